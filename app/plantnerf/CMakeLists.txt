@@ -1,0 +1,16 @@
+# The `plantnerf` CLI. Each subcommand lives in its own cmd_<name>.cc and registers itself with
+# PLANTNERF_REGISTER_COMMAND, so adding a command never touches main.cc or this file.
+file(GLOB PLANTNERF_COMMAND_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
+add_executable(plantnerf main.cc command.cc ${PLANTNERF_COMMAND_SRCS})
+set(plantnerf_cli_deps "")
+foreach(module ${PLANTNERF_CORE_MODULES})
+  if(TARGET plantnerf_${module})
+    list(APPEND plantnerf_cli_deps plantnerf_${module})
+  endif()
+endforeach()
+if(TARGET plantnerf_render)
+  list(APPEND plantnerf_cli_deps plantnerf_render)
+  target_compile_definitions(plantnerf PRIVATE PLANTNERF_HAVE_RENDER=1)
+endif()
+target_link_libraries(plantnerf PRIVATE ${plantnerf_cli_deps} CLI11::CLI11)
+set_target_properties(plantnerf PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLANTNERF_BIN_DIR})

@@ -1,0 +1,1 @@
+# Benchmarks (built with PLANTNERF_BUILD_BENCH); see docs/performance.md.

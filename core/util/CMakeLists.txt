@@ -1,0 +1,10 @@
+plantnerf_add_library(NAME plantnerf_util
+  SRCS
+    check.cc
+    file.cc
+    json.cc
+    logging.cc
+    progress.cc
+    rng.cc
+    threads.cc
+  DEPS fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)

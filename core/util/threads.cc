@@ -1,0 +1,100 @@
+#include "core/util/threads.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
+namespace plantnerf {
+
+int DefaultThreadCount() {
+  if (const char* env = std::getenv("PLANTNERF_THREADS")) {
+    const int n = std::atoi(env);
+    if (n > 0) return n;
+  }
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+ThreadPool::ThreadPool(int num_threads)
+    : num_threads_(num_threads > 0 ? num_threads : DefaultThreadCount()) {
+  for (int i = 1; i < num_threads_; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_start_.notify_all();
+  for (auto& w : workers_) w.join();
+}
+
+namespace {
+void ChunkRange(int64_t begin, int64_t end, int n, int i, int64_t* b, int64_t* e) {
+  const int64_t size = end - begin;
+  *b = begin + size * i / n;
+  *e = begin + size * (i + 1) / n;
+}
+}  // namespace
+
+void ThreadPool::ParallelFor(int64_t begin, int64_t end,
+                             const std::function<void(int64_t, int64_t, int)>& fn) {
+  if (end <= begin) return;
+  if (num_threads_ == 1) {
+    fn(begin, end, 0);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    task_ = &fn;
+    begin_ = begin;
+    end_ = end;
+    pending_ = num_threads_ - 1;
+    error_ = nullptr;
+    ++generation_;
+  }
+  cv_start_.notify_all();
+  std::exception_ptr own_error;
+  try {
+    int64_t b, e;
+    ChunkRange(begin, end, num_threads_, 0, &b, &e);
+    if (e > b) fn(b, e, 0);
+  } catch (...) {
+    own_error = std::current_exception();
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_done_.wait(lock, [this] { return pending_ == 0; });
+  task_ = nullptr;
+  if (own_error) std::rethrow_exception(own_error);
+  if (error_) std::rethrow_exception(error_);
+}
+
+void ThreadPool::WorkerLoop(int index) {
+  uint64_t seen = 0;
+  while (true) {
+    const std::function<void(int64_t, int64_t, int)>* task;
+    int64_t begin, end;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      task = task_;
+      begin = begin_;
+      end = end_;
+    }
+    try {
+      int64_t b, e;
+      ChunkRange(begin, end, num_threads_, index, &b, &e);
+      if (e > b) (*task)(b, e, index);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--pending_ == 0) cv_done_.notify_one();
+    }
+  }
+}
+
+}  // namespace plantnerf

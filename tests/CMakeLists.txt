@@ -1,0 +1,15 @@
+# GoogleTest suite, mirroring the source tree. Test names are `<module>/<name>` (ctest -R io/).
+add_library(plantnerf_test_main STATIC test_main.cc testing.cc)
+target_link_libraries(plantnerf_test_main PUBLIC GTest::gtest GTest::gmock plantnerf_util)
+target_include_directories(plantnerf_test_main PUBLIC ${PROJECT_SOURCE_DIR})
+
+foreach(module ${PLANTNERF_CORE_MODULES})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/${module}/CMakeLists.txt)
+    add_subdirectory(core/${module})
+  endif()
+endforeach()
+foreach(dir render ui app integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
