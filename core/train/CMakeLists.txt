@@ -1,0 +1,12 @@
+# plantnerf_train: losses, Adam (dense + lazy/sparse), LR schedule, presets, training data,
+# the Trainer controller, checkpoints and view rendering. Depends on field, volume, io, geometry.
+file(GLOB PLANTNERF_TRAIN_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+set(plantnerf_train_deps plantnerf_util)
+foreach(dep geometry io field volume)
+  if(TARGET plantnerf_${dep})
+    list(APPEND plantnerf_train_deps plantnerf_${dep})
+  endif()
+endforeach()
+plantnerf_add_library(NAME plantnerf_train
+  SRCS ${PLANTNERF_TRAIN_SRCS}
+  DEPS ${plantnerf_train_deps} Eigen3::Eigen)

@@ -1,0 +1,111 @@
+// Options of a training run (the "training" section of a preset, overridable from the CLI) and
+// the summary of a finished run.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/train/adam.h"
+#include "core/train/losses.h"
+#include "core/util/json.h"
+
+namespace plantnerf::train {
+
+// Everything that controls one training run. Defaults are the `fast` preset's; a preset's
+// "training" section overrides them key by key (the JSON keys are the field names).
+struct TrainOptions {
+  std::string preset = "fast";     // preset name or path the run was configured from
+  int64_t iterations = 3000;       // optimisation steps in all (> 0)
+  double time_budget_s = 0.0;      // wall-clock limit in seconds; 0: none (stops early, cleanly)
+  int batch_rays = 4096;           // rays per step (> 0)
+  uint64_t seed = 0x5eedULL;       // seeds parameters, batches, dropout masks, jitter
+  int threads = 0;                 // worker threads; 0: DefaultThreadCount()
+
+  // Learning rate and its schedule (LrSchedule semantics; the decay ends at `iterations`).
+  double learning_rate = 1e-2;     // peak learning rate (> 0)
+  int64_t lr_warmup_steps = 100;   // linear warm-up steps
+  std::string lr_decay = "exponential";  // "constant" | "exponential" | "cosine"
+  double lr_decay_start_fraction = 0.3;  // decay starts at this fraction of `iterations`
+  double lr_final_factor = 0.1;    // the rate at the end as a fraction of the peak
+  AdamOptions adam;                // β1, β2, ε, weight decay
+
+  // Losses.
+  LossOptions loss;                // photometric loss (nll | beta_nll | mse) and its options
+  int64_t mse_warmup_steps = 200;  // plain MSE for the first steps (β gets no gradient); 0: none
+  double lambda_distortion = 0.01; // weight of the mip-NeRF 360 distortion loss (≥ 0)
+  double coarse_loss_weight = 1.0; // hierarchical presets: weight of the coarse network's MSE
+
+  // Sparse-view regulariser (FreeNeRF): frequencies / hash levels switched on gradually.
+  bool frequency_annealing = true;         // on/off
+  double annealing_fraction = 0.3;         // all frequencies on after this fraction of iterations
+
+  // Occupancy grid.
+  int occupancy_update_interval = 16;      // steps between grid updates (> 0)
+
+  // Scene and capacity.
+  double bounds_margin = 0.1;              // the scene box is grown by this fraction of its size
+  bool auto_capacity = true;               // choose hash-table size and finest grid resolution
+                                           // from the scene extent and image resolution
+  float background[3] = {0.0f, 0.0f, 0.0f};// colour behind the scene (rgb in [0,1])
+
+  // Evaluation and early stopping.
+  int64_t eval_interval = 250;             // steps between held-out evaluations; 0: never
+  int eval_rays = 4096;                    // held-out rays per evaluation (fixed subset)
+  bool early_stop = true;                  // stop when held-out PSNR plateaus
+  int early_stop_patience = 4;             // evaluations without improvement before stopping
+  double early_stop_min_delta_db = 0.05;   // improvement smaller than this does not count
+
+  // Robustness.
+  int64_t snapshot_interval = 100;         // steps between in-memory good states (rollback)
+  int max_rollbacks = 4;                   // NaN/Inf rollbacks before the run is declared diverged
+
+  // Output.
+  int64_t checkpoint_interval = 1000;      // steps between checkpoints when a path is set; 0: end only
+  int64_t log_interval = 50;               // steps between training-log rows / iteration callbacks
+
+  // Checks every field; on failure writes "<field>: <why> (got <value>)" to *error.
+  bool IsValid(std::string* error) const;
+
+  // The options as JSON (every field; the keys are the field names).
+  Json ToJson() const;
+  // Overrides the fields present in `j` (a preset's "training" section). Throws UserError naming
+  // `context` and the key for a value of the wrong type or an unknown key.
+  void UpdateFromJson(const Json& j, const std::string& context);
+  // The schedule these options describe.
+  LrSchedule Schedule() const;
+};
+
+// Why a run ended.
+enum class Termination {
+  kIterations,   // reached `iterations`
+  kTimeBudget,   // the time budget ran out
+  kConverged,    // held-out PSNR plateaued (early stop)
+  kUserStop,     // RequestStop()
+  kDiverged,     // non-finite loss or parameters more than max_rollbacks times
+};
+
+// "iterations", "time_budget", "converged", "user_stop", "diverged".
+std::string TerminationName(Termination t);
+
+// The summary of a run (after Ceres' Solver::Summary).
+struct TrainSummary {
+  Termination termination = Termination::kIterations;  // why it ended
+  int64_t iterations = 0;          // steps done in all (including those before a resume)
+  int64_t start_iteration = 0;     // step the run started from (> 0 after a resume)
+  double seconds = 0.0;            // wall time of this Run()
+  double final_train_psnr = 0.0;   // PSNR on a fixed subset of training rays (dB)
+  double heldout_psnr = 0.0;       // PSNR on the held-out rays (dB); NaN without held-out views
+  double best_heldout_psnr = 0.0;  // best held-out PSNR seen during the run (NaN: none)
+  double samples_per_second = 0.0; // field samples (forward + backward) per second
+  double iterations_per_second = 0.0;  // steps per second
+  int rollbacks = 0;               // NaN/Inf rollbacks
+  double occupied_fraction = 1.0;  // occupancy grid fill at the end
+  std::string message;             // human-readable notes: warnings, rollbacks, why it stopped
+
+  // One paragraph for the CLI.
+  std::string BriefReport() const;
+  // As JSON (for --json and project.json).
+  Json ToJson() const;
+};
+
+}  // namespace plantnerf::train

@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "core/train/presets.h"
+#include "core/train/train_options.h"
+#include "core/util/check.h"
+#include "core/util/file.h"
+#include "tests/testing.h"
+
+namespace plantnerf::train {
+namespace {
+
+TEST(TrainOptions, DefaultsAreValid) {
+  std::string error;
+  EXPECT_TRUE(TrainOptions().IsValid(&error)) << error;
+}
+
+TEST(TrainOptions, InvalidValuesNameTheField) {
+  std::string error;
+  TrainOptions o;
+  o.iterations = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("iterations"), std::string::npos) << error;
+  o = TrainOptions();
+  o.lr_decay = "step";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("lr_decay"), std::string::npos) << error;
+  o = TrainOptions();
+  o.background[1] = 2.0f;
+  EXPECT_FALSE(o.IsValid(&error));
+}
+
+TEST(TrainOptions, JsonRoundTrip) {
+  TrainOptions a;
+  a.iterations = 1234;
+  a.loss.kind = LossKind::kBetaNll;
+  a.background[2] = 1.0f;
+  a.seed = 99;
+  TrainOptions b;
+  b.UpdateFromJson(a.ToJson(), "test");
+  EXPECT_EQ(b.ToJson(), a.ToJson());
+}
+
+TEST(TrainOptions, UnknownKeyAndWrongTypeAreUserErrors) {
+  TrainOptions o;
+  EXPECT_THROW(o.UpdateFromJson(Json{{"iteratoins", 5}}, "p.json: training"), UserError);
+  EXPECT_THROW(o.UpdateFromJson(Json{{"iterations", "many"}}, "p.json: training"), UserError);
+  EXPECT_THROW(o.UpdateFromJson(Json{{"loss", "l1"}}, "p.json: training"), UserError);
+  try {
+    o.UpdateFromJson(Json{{"iteratoins", 5}}, "p.json: training");
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("iteratoins"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("p.json"), std::string::npos);
+  }
+}
+
+TEST(Presets, MergeJsonIsRecursive) {
+  const Json base = {{"a", 1}, {"o", {{"x", 1}, {"y", 2}}}, {"arr", {1, 2}}};
+  const Json over = {{"o", {{"y", 3}}}, {"arr", {5}}, {"b", true}};
+  const Json m = MergeJson(base, over);
+  EXPECT_EQ(m["a"], 1);
+  EXPECT_EQ(m["o"]["x"], 1);
+  EXPECT_EQ(m["o"]["y"], 3);
+  EXPECT_EQ(m["arr"], Json({5}));
+  EXPECT_EQ(m["b"], true);
+}
+
+class PresetDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override { setenv("PLANTNERF_PRESET_DIR", dir_.path().c_str(), 1); }
+  void TearDown() override { unsetenv("PLANTNERF_PRESET_DIR"); }
+  testing::TempDir dir_;
+};
+
+TEST_F(PresetDirTest, ParentChainByNameAndPath) {
+  WriteFileAtomic(dir_ / "base.json", R"({"training": {"iterations": 10, "batch_rays": 64}, "field": {"otype": "A", "w": 1}})");
+  WriteFileAtomic(dir_ / "child.json", R"({"parent": "base", "training": {"iterations": 20}})");
+  WriteFileAtomic(dir_ / "sub/grandchild.json", R"({"parent": "../child.json", "field": {"w": 3}})");
+  const Json j = LoadPreset((dir_ / "sub/grandchild.json").string());
+  EXPECT_EQ(j["training"]["iterations"], 20);
+  EXPECT_EQ(j["training"]["batch_rays"], 64);
+  EXPECT_EQ(j["field"]["otype"], "A");
+  EXPECT_EQ(j["field"]["w"], 3);
+  EXPECT_FALSE(j.contains("parent"));
+  EXPECT_EQ(j["preset_chain"], Json({"grandchild", "child", "base"}));
+  EXPECT_EQ(LoadPreset("child")["name"], "child");
+  EXPECT_EQ(AvailablePresets(), (std::vector<std::string>{"base", "child"}));
+}
+
+TEST_F(PresetDirTest, CycleUnknownNameAndBadParentAreUserErrors) {
+  WriteFileAtomic(dir_ / "a.json", R"({"parent": "b"})");
+  WriteFileAtomic(dir_ / "b.json", R"({"parent": "a"})");
+  WriteFileAtomic(dir_ / "c.json", R"({"parent": 3})");
+  EXPECT_THROW(LoadPreset("a"), UserError);
+  EXPECT_THROW(LoadPreset("c"), UserError);
+  try {
+    LoadPreset("nope");
+    FAIL();
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("a, b, c"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace plantnerf::train
