@@ -1,0 +1,112 @@
+// The calibration store: the sorted non-conformity scores of the calibration plants, on disk, so
+// that any later session (the CLI, the viewer's α slider, a batch) can load q̂(α) without the
+// calibration plants. A store is a folder (DESIGN.md §1: `calibration/`) with two files:
+//
+//   scores.bin        little-endian binary; 32-byte header then two arrays:
+//                       char[8]  magic "PNCALSC1"
+//                       uint32   version (1)
+//                       uint32   value type (1 = float32)
+//                       uint64   n, the number of scores
+//                       uint32   number of plants
+//                       uint32   reserved (0)
+//                       float32[n] scores, ascending
+//                       uint16[n]  plant index of each score (into calibration.json "plants")
+//   calibration.json  metadata: plants (name, rays), n, ε, uncertainty source, preset, frames per
+//                     plant N, score statistics, q̂ at the table's α values, created-at (UTC).
+//
+// Both files are written atomically; scores.bin first, so a store interrupted mid-save either
+// keeps its old calibration.json (whose n no longer matches: a clear error on load) or is whole.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/conformal/quantile.h"
+#include "core/conformal/risk_control.h"
+#include "core/conformal/scores.h"
+#include "core/util/json.h"
+
+namespace plantnerf::conformal {
+
+// Options of the calibration stage.
+struct CalibrationOptions {
+  double epsilon = kDefaultEpsilon;                  // ε of Eq. 6, in (0, 1]
+  UncertaintySource source = UncertaintySource::kTotal;  // which U normalises the scores
+  std::string preset;                                // field preset the plants were trained with
+                                                     // ("fast", …); informative, may be empty
+  int frames_per_plant = 0;                          // N frames per plant; 0 = unknown
+
+  // True when the options are usable; otherwise writes why to `error` (if not null).
+  bool IsValid(std::string* error) const;
+};
+
+// Summary statistics of the stored scores.
+struct ScoreStats {
+  double min = 0.0;     // smallest score
+  double max = 0.0;     // largest score
+  double mean = 0.0;    // mean score
+  double median = 0.0;  // the ⌈n/2⌉-th smallest score
+};
+
+// What calibration.json says besides the scores.
+struct CalibrationMetadata {
+  int version = 1;                        // store format version
+  std::vector<std::string> plants;        // calibration plants, in index order
+  std::vector<int64_t> rays_per_plant;    // scores contributed by each plant
+  int64_t n = 0;                          // total number of scores
+  double epsilon = kDefaultEpsilon;       // ε the scores were computed with
+  UncertaintySource source = UncertaintySource::kTotal;  // U the scores were normalised by
+  std::string preset;                     // field preset of the plants
+  int frames_per_plant = 0;               // N frames per plant (0 = unknown)
+  ScoreStats stats;                       // score statistics
+  std::string created_at;                 // ISO 8601 UTC, e.g. "2026-12-14T18:30:00Z"
+};
+
+// A loaded or freshly built store.
+struct CalibrationStore {
+  CalibrationMetadata metadata;           // see above
+  std::vector<float> sorted_scores;       // all scores, ascending
+  std::vector<uint16_t> plant_of_score;   // plant index of each sorted score
+
+  // The pooled (ray-level) quantile q̂(α).
+  ConformalQuantile Quantile() const;
+  // The scores of each plant (in ascending order), for the plant-level guarantee.
+  std::vector<PlantScores> PerPlantScores() const;
+  // The plant-level CRC threshold λ̂(α).
+  PlantRiskControl RiskControl() const;
+};
+
+// The result of the calibration stage (printed by `plantnerf calibrate`).
+struct CalibrationSummary {
+  int num_plants = 0;                    // calibration plants
+  int64_t num_scores = 0;                // n
+  std::vector<double> alphas;            // α values reported
+  std::vector<double> q_hat;             // q̂(α) (may be +∞)
+  std::vector<double> plant_threshold;   // λ̂(α) of the plant-level guarantee (may be +∞)
+  std::string message;                   // one line for humans
+
+  // As JSON (infinite values as the string "inf").
+  Json ToJson() const;
+};
+
+// Builds a store from per-plant scores (validated: NaN / negative scores and empty plants are a
+// UserError naming the plant; more than 65535 plants is a UserError). Options must be valid.
+CalibrationStore BuildCalibrationStore(const std::vector<PlantScores>& plants,
+                                       const CalibrationOptions& options);
+
+// Summarises a store at the α values (default: the paper's 0.05, 0.10, 0.15, 0.20).
+CalibrationSummary SummarizeCalibration(const CalibrationStore& store,
+                                        const std::vector<double>& alphas = {0.05, 0.10, 0.15,
+                                                                             0.20});
+
+// Writes `dir`/scores.bin and `dir`/calibration.json atomically (creates `dir`).
+void SaveCalibrationStore(const CalibrationStore& store, const std::filesystem::path& dir);
+
+// Loads and validates a store. Throws UserError naming the file for a missing file, a bad
+// header, a size mismatch, scores that are NaN, negative or unsorted, or metadata that does not
+// match the scores.
+CalibrationStore LoadCalibrationStore(const std::filesystem::path& dir);
+
+}  // namespace plantnerf::conformal

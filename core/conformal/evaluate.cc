@@ -1,0 +1,137 @@
+#include "core/conformal/evaluate.h"
+
+#include <cmath>
+
+#include "core/conformal/quantile.h"
+#include "core/conformal/risk_control.h"
+#include "core/util/check.h"
+
+namespace plantnerf::conformal {
+
+namespace {
+
+Json NumberOrInf(double v) { return std::isfinite(v) ? Json(v) : Json(v > 0 ? "inf" : "-inf"); }
+
+std::vector<float> Concat(const std::vector<PlantResiduals>& plants, UncertaintySource source,
+                          bool errors) {
+  std::vector<float> out;
+  for (const PlantResiduals& p : plants) {
+    const std::vector<float> v = errors ? p.error : p.Uncertainty(source);
+    out.insert(out.end(), v.begin(), v.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+bool CoverageOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (alphas.empty()) return fail("at least one alpha is needed");
+  for (double a : alphas) {
+    if (!(a > 0.0 && a < 1.0)) return fail(fmt::format("alpha must be in (0, 1), got {}", a));
+  }
+  if (!std::isfinite(epsilon) || epsilon <= 0.0 || epsilon > 1.0) {
+    return fail(fmt::format("epsilon must be in (0, 1], got {}", epsilon));
+  }
+  return true;
+}
+
+std::vector<MethodEvaluation> EvaluateMethods(const std::vector<PlantResiduals>& calibration,
+                                              const std::vector<PlantResiduals>& test,
+                                              const CoverageOptions& options,
+                                              const std::vector<IntervalMethod>& methods) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("coverage options", error);
+  if (calibration.empty()) throw UserError("calibration plants", "none given", "0", ">= 1 plant");
+  if (test.empty()) throw UserError("test plants", "none given", "0", ">= 1 plant");
+  for (const PlantResiduals& p : calibration) p.Validate(p.plant);
+  for (const PlantResiduals& p : test) p.Validate(p.plant);
+  const std::vector<float> test_errors = Concat(test, UncertaintySource::kTotal, true);
+  if (test_errors.empty()) throw UserError("test plants", "no rays", "0", ">= 1 ray");
+
+  std::vector<MethodEvaluation> out;
+  for (const IntervalMethod& method : methods) {
+    MethodEvaluation ev;
+    ev.method = method;
+    const std::vector<PlantScores> cal_scores =
+        ScoresOfPlants(calibration, method.source, options.epsilon);
+    const std::vector<PlantScores> test_scores =
+        ScoresOfPlants(test, method.source, options.epsilon);
+    const std::vector<float> test_u = Concat(test, method.source, false);
+    const std::vector<float> pooled_test = PooledScores(test_scores);
+
+    ConformalQuantile quantile;
+    PlantRiskControl risk;
+    if (method.calibration == Calibration::kConformal) {
+      quantile = ConformalQuantile(PooledScores(cal_scores), "calibration scores");
+    } else if (method.calibration == Calibration::kPlantRisk) {
+      risk = PlantRiskControl(cal_scores);
+    }
+    const ScaleForAlpha scale = [&](double alpha) {
+      switch (method.calibration) {
+        case Calibration::kConformal:
+          return quantile.Quantile(alpha);
+        case Calibration::kPlantRisk:
+          return risk.Threshold(alpha);
+        case Calibration::kNone:
+          break;
+      }
+      return UncalibratedScale(alpha);
+    };
+    for (double alpha : options.alphas) {
+      MethodAtAlpha r;
+      r.alpha = alpha;
+      r.scale = scale(alpha);
+      r.coverage = ComputeCoverage(test_scores, r.scale);
+      r.mean_width = MeanIntervalWidth(test_u, r.scale, options.epsilon);
+      ev.at_alpha.push_back(std::move(r));
+    }
+    ev.reliability = ComputeReliability(pooled_test, scale);
+    ev.ause = ComputeSparsification(test_errors, test_u).ause;
+    ev.nll = GaussianNll(test_errors, test_u, options.epsilon);
+    out.push_back(std::move(ev));
+  }
+  return out;
+}
+
+Json EvaluationToJson(const std::vector<MethodEvaluation>& evaluations) {
+  Json methods = Json::array();
+  for (const MethodEvaluation& ev : evaluations) {
+    Json m;
+    m["method"] = ev.method.name;
+    m["uncertainty"] = std::string(UncertaintySourceName(ev.method.source));
+    m["calibration"] = ev.method.calibration == Calibration::kNone        ? "none"
+                       : ev.method.calibration == Calibration::kConformal ? "conformal"
+                                                                          : "plant_risk";
+    m["ece"] = ev.reliability.ece;
+    m["ause"] = ev.ause;
+    m["nll"] = ev.nll;
+    Json rows = Json::array();
+    for (const MethodAtAlpha& r : ev.at_alpha) {
+      Json row;
+      row["alpha"] = r.alpha;
+      row["scale"] = NumberOrInf(r.scale);
+      row["coverage_pooled"] = r.coverage.pooled;
+      row["coverage_mean_per_plant"] = r.coverage.mean_per_plant;
+      row["coverage_min_per_plant"] = r.coverage.min_per_plant;
+      row["coverage_max_per_plant"] = r.coverage.max_per_plant;
+      Json per_plant = Json::object();
+      for (size_t i = 0; i < r.coverage.plants.size(); ++i) {
+        per_plant[r.coverage.plants[i]] = r.coverage.per_plant[i];
+      }
+      row["coverage_per_plant"] = per_plant;
+      row["mean_width"] = NumberOrInf(r.mean_width);
+      rows.push_back(row);
+    }
+    m["at_alpha"] = rows;
+    m["reliability"] = {{"nominal", ev.reliability.nominal},
+                        {"empirical", ev.reliability.empirical}};
+    methods.push_back(m);
+  }
+  return Json{{"methods", methods}};
+}
+
+}  // namespace plantnerf::conformal
