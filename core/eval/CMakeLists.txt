@@ -1,0 +1,8 @@
+# plantnerf_eval: evaluation metrics (PSNR, SSIM, Chamfer / F-score, bootstrap intervals, Wilcoxon
+# signed-rank). The metric sources depend on util alone (DESIGN.md §2: pure maths); the KD-tree is
+# Debian's header-only nanoflann. Protocols and the report (issue 9) may add sources here; they
+# are globbed.
+file(GLOB PLANTNERF_EVAL_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+plantnerf_add_library(NAME plantnerf_eval
+  SRCS ${PLANTNERF_EVAL_SRCS}
+  DEPS plantnerf_util Eigen3::Eigen)
