@@ -97,10 +97,12 @@ class Field {
                         FieldWorkspace* ws) = 0;
 
   // Density only (no colour branch, no dropout): for occupancy updates and mesh extraction.
-  // Thread-safe with respect to other DensityOnly calls (uses its own scratch).
+  // Uses its own scratch (does not touch any workspace) and the field's thread pool: do not call
+  // it from inside a task of that pool, nor concurrently from two threads while a pool is set.
   virtual void DensityOnly(const float* positions_in_unit_box, int64_t n, float* sigma) const = 0;
 
   // Density and β(x) without the colour branch, with the given dropout (for 3D uncertainty).
+  // `beta` may be null. Same threading rules as DensityOnly.
   virtual void DensityAndBeta(const float* positions_in_unit_box, int64_t n,
                               const DropoutMode& dropout, float* sigma, float* beta) const = 0;
 

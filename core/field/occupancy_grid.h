@@ -72,7 +72,8 @@ class OccupancyGrid {
   // and thread count. `pool` may be null.
   void Update(const Field& field, uint64_t seed, ThreadPool* pool = nullptr);
 
-  // Sets the EMA of every cell from a callback-free array (tests, loading): ema.size() == r³.
+  // Sets the EMA of every cell (tests, loading; ema.size() == r³) and thresholds it at once
+  // (no warm-up), keeping the never-empty rule.
   void SetDensityEma(const std::vector<float>& ema);
 
   // Number of occupied cells.
@@ -98,7 +99,7 @@ class OccupancyGrid {
   void SetState(const State& state);
 
  private:
-  void RebuildBits();
+  void RebuildBits(bool threshold_now);
 
   OccupancyGridOptions options_;
   std::vector<float> ema_;

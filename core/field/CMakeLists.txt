@@ -1,0 +1,10 @@
+# plantnerf_field: encodings (frequency, hash grid, SH), MLP with dropout, the dual-head field,
+# the occupancy grid.
+plantnerf_add_library(NAME plantnerf_field
+  SRCS
+    dual_head_field.cc
+    dual_head_field_config.cc
+    encoding.cc
+    mlp.cc
+    occupancy_grid.cc
+  DEPS plantnerf_util Eigen3::Eigen)

@@ -1,0 +1,340 @@
+#include "core/field/dual_head_field.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/util/check.h"
+#include "core/util/rng.h"
+#include "core/util/threads.h"
+
+namespace plantnerf {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+inline float Softplus(float x) { return x > 20.0f ? x : std::log1p(std::exp(x)); }
+inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
+constexpr float kTruncExpMax = 15.0f;
+
+// Runs fn(begin, end, thread) over [0, n) with the pool, or inline. Thread ranges are whole
+// chunks of kChunk samples, so every chunk (and so every output) is the same for any thread count.
+void Parallel(ThreadPool* pool, int64_t n, const std::function<void(int64_t, int64_t, int)>& fn) {
+  constexpr int64_t kChunk = DualHeadField::kChunk;
+  const int64_t chunks = (n + kChunk - 1) / kChunk;
+  if (pool == nullptr || pool->num_threads() == 1 || chunks < 2) {
+    fn(0, n, 0);
+  } else {
+    pool->ParallelFor(0, chunks, [&](int64_t cb, int64_t ce, int thread) {
+      fn(cb * kChunk, std::min(n, ce * kChunk), thread);
+    });
+  }
+}
+
+// Unit direction, or +z for zero / non-finite input (so the colour branch never sees NaN).
+inline void SafeDirection(const float* d, float* out) {
+  const double n2 = double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
+  if (!(n2 > 1e-30 && n2 < 1e300)) {
+    out[0] = out[1] = 0.0f;
+    out[2] = 1.0f;
+    return;
+  }
+  const double inv = 1.0 / std::sqrt(n2);
+  for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(d[a] * inv);
+}
+
+}  // namespace
+
+// Activations of the last Forward (whole batch) and per-thread scratch.
+struct DualHeadField::Workspace : public FieldWorkspace {
+  int64_t n = 0;
+  DropoutMasks trunk_masks, color_masks;
+  std::vector<float> positions;                    // n×3 (clamped copy)
+  std::vector<float> enc;                          // n×E
+  std::vector<std::vector<float>> trunk_hidden;    // per hidden layer: n×H
+  std::vector<float> trunk_out;                    // n×O
+  std::vector<float> color_in;                     // n×C
+  std::vector<std::vector<float>> color_hidden;    // per hidden layer: n×Hc
+  std::vector<float> rgb;                          // n×3 (sigmoid outputs)
+  std::vector<float> d_enc;                        // n×E (hash grid backward)
+  struct PerThread {
+    std::vector<float> trunk_grads, color_grads, scratch;
+  };
+  std::vector<PerThread> threads;
+};
+
+DualHeadField::DualHeadField(const DualHeadConfig& config, uint64_t seed) : config_(config) {
+  if (config_.use_hash_grid) {
+    hash_grid_ = std::make_unique<HashGridEncoding>(config_.hash_grid, DeriveSeed(seed, 1));
+    enc_dim_ = hash_grid_->OutputDim();
+  } else {
+    freq_pos_ = std::make_unique<FrequencyEncoding>(3, config_.position_frequencies, true);
+    enc_dim_ = freq_pos_->OutputDim();
+  }
+  if (config_.direction_sh) {
+    dir_dim_ = 16;
+  } else {
+    freq_dir_ = std::make_unique<FrequencyEncoding>(3, config_.direction_frequencies, true);
+    dir_dim_ = freq_dir_->OutputDim();
+  }
+  config_.trunk.input_dim = enc_dim_;
+  config_.trunk.output_dim = 2 + config_.geo_features;
+  geo_begin_ = config_.feed_heads_to_color ? 0 : 2;
+  geo_dim_ = config_.trunk.output_dim - geo_begin_;
+  config_.color.input_dim = geo_dim_ + dir_dim_;
+  config_.color.output_dim = 3;
+  config_.color.skip_layers.clear();
+  trunk_ = std::make_unique<Mlp>(config_.trunk, config_.dropout, "trunk", DeriveSeed(seed, 2));
+  color_ = std::make_unique<Mlp>(config_.color, config_.dropout, "color_mlp", DeriveSeed(seed, 3));
+}
+
+DualHeadField::~DualHeadField() = default;
+
+std::unique_ptr<FieldWorkspace> DualHeadField::MakeWorkspace() const {
+  return std::make_unique<Workspace>();
+}
+
+std::vector<ParameterBlock*> DualHeadField::Parameters() {
+  std::vector<ParameterBlock*> blocks;
+  if (hash_grid_) blocks.push_back(hash_grid_->table());
+  blocks.push_back(trunk_->params());
+  blocks.push_back(color_->params());
+  return blocks;
+}
+
+void DualHeadField::ZeroGrad() {
+  if (hash_grid_) hash_grid_->ZeroGrad();
+  std::fill(trunk_->params()->grads.begin(), trunk_->params()->grads.end(), 0.0f);
+  std::fill(color_->params()->grads.begin(), color_->params()->grads.end(), 0.0f);
+}
+
+void DualHeadField::SetFrequencyAnnealing(float progress) {
+  if (hash_grid_) hash_grid_->SetAnnealing(progress, config_.annealing_min_levels);
+  if (freq_pos_) freq_pos_->SetAnnealing(progress, config_.annealing_min_levels);
+}
+
+void DualHeadField::EncodeChunk(const float* x, int64_t m, float* enc, float* scratch) const {
+  if (hash_grid_) {
+    hash_grid_->Forward(x, m, enc);
+  } else {
+    for (int64_t i = 0; i < 3 * m; ++i) scratch[i] = 2.0f * x[i] - 1.0f;
+    freq_pos_->Forward(scratch, m, enc);
+  }
+}
+
+void DualHeadField::TrunkHeads(const float* raw, float* sigma, float* beta) const {
+  if (sigma != nullptr) {
+    *sigma = config_.density_activation == DensityActivation::kTruncExp
+                 ? std::exp(std::min(raw[0], kTruncExpMax))
+                 : Softplus(raw[0]);
+  }
+  if (beta != nullptr) *beta = std::min(config_.beta_min + Softplus(raw[1]), config_.beta_max);
+}
+
+void DualHeadField::Forward(const float* positions, const float* directions, int64_t n,
+                            const DropoutMode& dropout, FieldOutput* out, FieldWorkspace* base) {
+  auto* ws = dynamic_cast<Workspace*>(base);
+  THROW_CHECK_MSG(ws != nullptr, "workspace of another field type");
+  THROW_CHECK_GE(n, 0);
+  const auto t0 = Clock::now();
+  out->Resize(n);
+  ws->n = n;
+  ws->trunk_masks = trunk_->Prepare(dropout);
+  ws->color_masks = color_->Prepare(dropout);
+  const int E = enc_dim_, H = config_.trunk.hidden_dim, O = config_.trunk.output_dim;
+  const int C = config_.color.input_dim, Hc = config_.color.hidden_dim;
+  const int nt = config_.trunk.num_hidden_layers, nc = config_.color.num_hidden_layers;
+  ws->positions.resize(3 * n);
+  ws->enc.resize(n * E);
+  ws->trunk_hidden.resize(nt);
+  for (auto& h : ws->trunk_hidden) h.resize(n * H);
+  ws->trunk_out.resize(n * O);
+  ws->color_in.resize(n * C);
+  ws->color_hidden.resize(nc);
+  for (auto& h : ws->color_hidden) h.resize(n * Hc);
+  ws->rgb.resize(3 * n);
+  const int threads = pool_ ? pool_->num_threads() : 1;
+  if (static_cast<int>(ws->threads.size()) < threads) ws->threads.resize(threads);
+  std::vector<double> t_enc(threads, 0.0), t_mlp(threads, 0.0);
+
+  Parallel(pool_, n, [&](int64_t begin, int64_t end, int thread) {
+    std::vector<float> scratch(std::max<int64_t>(3, dir_dim_) * kChunk), dir_scratch(3 * kChunk);
+    std::vector<float*> th(nt), ch(nc);
+    for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
+      const int64_t m = std::min(kChunk, end - s0);
+      const auto a = measure_ ? Clock::now() : Clock::time_point();
+      float* pos = ws->positions.data() + 3 * s0;
+      for (int64_t i = 0; i < 3 * m; ++i) {
+        const float v = positions[3 * s0 + i];
+        pos[i] = v >= 0.0f ? (v <= 1.0f ? v : 1.0f) : 0.0f;  // NaN → 0
+      }
+      float* enc = ws->enc.data() + s0 * E;
+      EncodeChunk(pos, m, enc, scratch.data());
+      const auto b = measure_ ? Clock::now() : Clock::time_point();
+      for (int l = 0; l < nt; ++l) th[l] = ws->trunk_hidden[l].data() + s0 * H;
+      float* tout = ws->trunk_out.data() + s0 * O;
+      trunk_->Forward(enc, m, ws->trunk_masks, s0, th.data(), tout);
+      // Colour input: [geometry features, direction encoding].
+      float* cin = ws->color_in.data() + s0 * C;
+      float* dirs = dir_scratch.data();
+      for (int64_t r = 0; r < m; ++r) SafeDirection(directions + 3 * (s0 + r), dirs + 3 * r);
+      if (config_.direction_sh) {
+        SphericalHarmonics16(dirs, m, scratch.data());
+      } else {
+        freq_dir_->Forward(dirs, m, scratch.data());
+      }
+      for (int64_t r = 0; r < m; ++r) {
+        std::copy_n(tout + r * O + geo_begin_, geo_dim_, cin + r * C);
+        std::copy_n(scratch.data() + r * dir_dim_, dir_dim_, cin + r * C + geo_dim_);
+      }
+      for (int l = 0; l < nc; ++l) ch[l] = ws->color_hidden[l].data() + s0 * Hc;
+      float* rgb = ws->rgb.data() + 3 * s0;
+      color_->Forward(cin, m, ws->color_masks, s0, ch.data(), rgb);
+      for (int64_t r = 0; r < m; ++r) {
+        for (int k = 0; k < 3; ++k) {
+          // NaN-safe sigmoid (a NaN logit gives 0.5 rather than poisoning the render).
+          const float v = rgb[3 * r + k];
+          rgb[3 * r + k] = v == v ? Sigmoid(v) : 0.5f;
+          out->rgb[3 * (s0 + r) + k] = rgb[3 * r + k];
+        }
+        TrunkHeads(tout + r * O, &out->sigma[s0 + r], &out->beta[s0 + r]);
+      }
+      if (measure_) {
+        const auto c = Clock::now();
+        t_enc[thread] += Ms(a, b);
+        t_mlp[thread] += Ms(b, c);
+      }
+    }
+  });
+  if (measure_) {
+    timings_ = Timings{};
+    timings_.enc_fwd = *std::max_element(t_enc.begin(), t_enc.end());
+    timings_.mlp_fwd = *std::max_element(t_mlp.begin(), t_mlp.end());
+  }
+  (void)t0;
+}
+
+void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const float* d_beta,
+                             FieldWorkspace* base) {
+  auto* ws = dynamic_cast<Workspace*>(base);
+  THROW_CHECK_MSG(ws != nullptr, "workspace of another field type");
+  const int64_t n = ws->n;
+  const int E = enc_dim_, H = config_.trunk.hidden_dim, O = config_.trunk.output_dim;
+  const int C = config_.color.input_dim, Hc = config_.color.hidden_dim;
+  const int nt = config_.trunk.num_hidden_layers, nc = config_.color.num_hidden_layers;
+  const int threads = pool_ ? pool_->num_threads() : 1;
+  if (static_cast<int>(ws->threads.size()) < threads) ws->threads.resize(threads);
+  const bool need_d_enc = hash_grid_ != nullptr;
+  if (need_d_enc) ws->d_enc.resize(n * E);
+  const size_t n_trunk = trunk_->params()->values.size();
+  const size_t n_color = color_->params()->values.size();
+  const int64_t width = std::max({H, Hc, O, C, 3});
+  std::vector<double> t_mlp(threads, 0.0);
+  const float beta_min = config_.beta_min, beta_max = config_.beta_max;
+  const bool trunc_exp = config_.density_activation == DensityActivation::kTruncExp;
+  const float trunk_scale = ws->trunk_masks.scale, color_scale = ws->color_masks.scale;
+
+  const auto t0 = Clock::now();
+  Parallel(pool_, n, [&](int64_t begin, int64_t end, int thread) {
+    const auto a = Clock::now();
+    auto& pt = ws->threads[thread];
+    pt.trunk_grads.assign(n_trunk, 0.0f);
+    pt.color_grads.assign(n_color, 0.0f);
+    pt.scratch.resize(2 * kChunk * width + kChunk * (3 + C + O));
+    float* mlp_scratch = pt.scratch.data();
+    float* d_rgb_raw = mlp_scratch + 2 * kChunk * width;
+    float* d_cin = d_rgb_raw + 3 * kChunk;
+    float* d_tout = d_cin + C * kChunk;
+    std::vector<const float*> th(nt), ch(nc);
+    for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
+      const int64_t m = std::min(kChunk, end - s0);
+      const float* rgb = ws->rgb.data() + 3 * s0;
+      for (int64_t i = 0; i < 3 * m; ++i) {
+        const float g = d_rgb ? d_rgb[3 * s0 + i] : 0.0f;
+        d_rgb_raw[i] = g * rgb[i] * (1.0f - rgb[i]);
+      }
+      for (int l = 0; l < nc; ++l) ch[l] = ws->color_hidden[l].data() + s0 * Hc;
+      const float* cin = ws->color_in.data() + s0 * C;
+      color_->Backward(cin, m, ch.data(), d_rgb_raw, color_scale, pt.color_grads.data(), d_cin,
+                       mlp_scratch);
+      const float* tout = ws->trunk_out.data() + s0 * O;
+      for (int64_t r = 0; r < m; ++r) {
+        float* dt = d_tout + r * O;
+        std::fill(dt, dt + O, 0.0f);
+        const float* dc = d_cin + r * C;
+        for (int k = 0; k < geo_dim_; ++k) dt[geo_begin_ + k] += dc[k];
+        const float* raw = tout + r * O;
+        const int64_t s = s0 + r;
+        if (d_sigma != nullptr && d_sigma[s] != 0.0f) {
+          const float dact = trunc_exp ? (raw[0] < kTruncExpMax ? std::exp(raw[0]) : 0.0f)
+                                       : Sigmoid(raw[0]);
+          dt[0] += d_sigma[s] * dact;
+        }
+        if (d_beta != nullptr && d_beta[s] != 0.0f) {
+          // Zero gradient past the clamp at beta_max.
+          if (beta_min + Softplus(raw[1]) < beta_max) dt[1] += d_beta[s] * Sigmoid(raw[1]);
+        }
+      }
+      for (int l = 0; l < nt; ++l) th[l] = ws->trunk_hidden[l].data() + s0 * H;
+      const float* enc = ws->enc.data() + s0 * E;
+      trunk_->Backward(enc, m, th.data(), d_tout, trunk_scale, pt.trunk_grads.data(),
+                       need_d_enc ? ws->d_enc.data() + s0 * E : nullptr, mlp_scratch);
+    }
+    t_mlp[thread] = Ms(a, Clock::now());
+  });
+  const auto t1 = Clock::now();
+  // Deterministic reduction: thread 0, 1, … in order.
+  float* tg = trunk_->params()->grads.data();
+  float* cg = color_->params()->grads.data();
+  for (int t = 0; t < threads; ++t) {
+    const auto& pt = ws->threads[t];
+    if (pt.trunk_grads.size() != n_trunk) continue;  // thread got no work
+    for (size_t i = 0; i < n_trunk; ++i) tg[i] += pt.trunk_grads[i];
+    for (size_t i = 0; i < n_color; ++i) cg[i] += pt.color_grads[i];
+  }
+  // Threads that did no work this call must not be summed again next call.
+  for (auto& pt : ws->threads) pt.trunk_grads.clear(), pt.color_grads.clear();
+  const auto t2 = Clock::now();
+  if (need_d_enc) hash_grid_->BackwardTable(ws->positions.data(), ws->d_enc.data(), n, pool_);
+  const auto t3 = Clock::now();
+  if (measure_) {
+    timings_.mlp_bwd = Ms(t0, t1);
+    timings_.reduce = Ms(t1, t2);
+    timings_.enc_bwd = Ms(t2, t3);
+  }
+}
+
+void DualHeadField::DensityAndBeta(const float* positions, int64_t n, const DropoutMode& dropout,
+                                   float* sigma, float* beta) const {
+  const DropoutMasks masks = trunk_->Prepare(dropout);
+  const int E = enc_dim_, H = config_.trunk.hidden_dim, O = config_.trunk.output_dim;
+  const int nt = config_.trunk.num_hidden_layers;
+  Parallel(pool_, n, [&](int64_t begin, int64_t end, int) {
+    std::vector<float> pos(3 * kChunk), scratch(3 * kChunk), enc(kChunk * E), tout(kChunk * O);
+    std::vector<std::vector<float>> hidden(nt, std::vector<float>(kChunk * H));
+    std::vector<float*> th(nt);
+    for (int l = 0; l < nt; ++l) th[l] = hidden[l].data();
+    for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
+      const int64_t m = std::min(kChunk, end - s0);
+      for (int64_t i = 0; i < 3 * m; ++i) {
+        const float v = positions[3 * s0 + i];
+        pos[i] = v >= 0.0f ? (v <= 1.0f ? v : 1.0f) : 0.0f;
+      }
+      EncodeChunk(pos.data(), m, enc.data(), scratch.data());
+      trunk_->Forward(enc.data(), m, masks, s0, th.data(), tout.data());
+      for (int64_t r = 0; r < m; ++r)
+        TrunkHeads(tout.data() + r * O, sigma ? sigma + s0 + r : nullptr,
+                   beta ? beta + s0 + r : nullptr);
+    }
+  });
+}
+
+void DualHeadField::DensityOnly(const float* positions, int64_t n, float* sigma) const {
+  DensityAndBeta(positions, n, DropoutMode::Off(), sigma, nullptr);
+}
+
+}  // namespace plantnerf

@@ -1,0 +1,371 @@
+#include "core/field/encoding.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/util/check.h"
+#include "core/util/rng.h"
+#include "core/util/threads.h"
+
+namespace plantnerf {
+
+// ---- Frequency encoding --------------------------------------------------------------------
+
+FrequencyEncoding::FrequencyEncoding(int input_dim, int num_bands, bool include_input)
+    : input_dim_(input_dim),
+      num_bands_(num_bands),
+      include_input_(include_input),
+      output_dim_((include_input ? input_dim : 0) + 2 * input_dim * num_bands),
+      band_weights_(num_bands, 1.0f) {
+  THROW_CHECK_GT(input_dim, 0);
+  THROW_CHECK_GE(num_bands, 0);
+}
+
+void FrequencyEncoding::SetAnnealing(float progress, int min_bands) {
+  progress = std::clamp(progress, 0.0f, 1.0f);
+  const float reach = min_bands + progress * (num_bands_ - min_bands);
+  for (int k = 0; k < num_bands_; ++k) band_weights_[k] = std::clamp(reach - k, 0.0f, 1.0f);
+}
+
+void FrequencyEncoding::Forward(const float* x, int64_t m, float* out) const {
+  const int d = input_dim_;
+  for (int64_t s = 0; s < m; ++s) {
+    const float* xs = x + s * d;
+    float* o = out + s * output_dim_;
+    if (include_input_) {
+      for (int i = 0; i < d; ++i) o[i] = xs[i];
+      o += d;
+    }
+    for (int k = 0; k < num_bands_; ++k) {
+      const float freq = std::ldexp(std::numbers::pi_v<float>, k);
+      const float wk = band_weights_[k];
+      for (int i = 0; i < d; ++i) {
+        const float a = freq * xs[i];
+        o[i] = wk * std::sin(a);
+        o[d + i] = wk * std::cos(a);
+      }
+      o += 2 * d;
+    }
+  }
+}
+
+void FrequencyEncoding::Backward(const float* x, const float* d_out, int64_t m,
+                                 float* d_x) const {
+  const int d = input_dim_;
+  for (int64_t s = 0; s < m; ++s) {
+    const float* xs = x + s * d;
+    const float* g = d_out + s * output_dim_;
+    float* dx = d_x + s * d;
+    for (int i = 0; i < d; ++i) dx[i] = 0.0f;
+    if (include_input_) {
+      for (int i = 0; i < d; ++i) dx[i] += g[i];
+      g += d;
+    }
+    for (int k = 0; k < num_bands_; ++k) {
+      const float freq = std::ldexp(std::numbers::pi_v<float>, k);
+      const float wk = band_weights_[k];
+      for (int i = 0; i < d; ++i) {
+        const float a = freq * xs[i];
+        dx[i] += wk * freq * (g[i] * std::cos(a) - g[d + i] * std::sin(a));
+      }
+      g += 2 * d;
+    }
+  }
+}
+
+// ---- Hash grid -----------------------------------------------------------------------------
+
+bool HashGridOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (num_levels < 1 || num_levels > 32) return fail("num_levels must be in [1, 32]");
+  if (features_per_level != 1 && features_per_level != 2 && features_per_level != 4 &&
+      features_per_level != 8)
+    return fail("features_per_level must be 1, 2, 4 or 8");
+  if (log2_table_size < 10 || log2_table_size > 24)
+    return fail("log2_table_size must be in [10, 24]");
+  if (base_resolution < 2) return fail("base_resolution must be >= 2");
+  if (max_resolution < base_resolution || max_resolution > (1 << 15))
+    return fail("max_resolution must be in [base_resolution, 32768]");
+  if (!(init_scale >= 0.0f && init_scale < 1.0f)) return fail("init_scale must be in [0, 1)");
+  return true;
+}
+
+Json HashGridOptions::ToJson() const {
+  return Json{{"n_levels", num_levels},
+              {"n_features_per_level", features_per_level},
+              {"log2_hashmap_size", log2_table_size},
+              {"base_resolution", base_resolution},
+              {"max_resolution", max_resolution},
+              {"init_scale", init_scale}};
+}
+
+HashGridOptions HashGridOptions::FromJson(const Json& j, const std::string& context) {
+  HashGridOptions o;
+  o.num_levels = JsonGetOr<int>(j, "n_levels", o.num_levels, context, "an integer");
+  o.features_per_level =
+      JsonGetOr<int>(j, "n_features_per_level", o.features_per_level, context, "an integer");
+  o.log2_table_size =
+      JsonGetOr<int>(j, "log2_hashmap_size", o.log2_table_size, context, "an integer");
+  o.base_resolution = JsonGetOr<int>(j, "base_resolution", o.base_resolution, context, "an integer");
+  o.max_resolution = JsonGetOr<int>(j, "max_resolution", o.max_resolution, context, "an integer");
+  o.init_scale = JsonGetOr<float>(j, "init_scale", o.init_scale, context, "a number");
+  std::string error;
+  if (!o.IsValid(&error)) throw UserError(context, "invalid hash grid options: " + error);
+  return o;
+}
+
+HashGridEncoding::HashGridEncoding(const HashGridOptions& options, uint64_t seed)
+    : options_(options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("hash grid", error);
+  const int L = options.num_levels;
+  const double b = L > 1 ? std::exp((std::log(double(options.max_resolution)) -
+                                     std::log(double(options.base_resolution))) /
+                                    (L - 1))
+                         : 1.0;
+  const uint64_t T = uint64_t{1} << options.log2_table_size;
+  uint64_t offset = 0;
+  for (int l = 0; l < L; ++l) {
+    const int res = static_cast<int>(std::floor(options.base_resolution * std::pow(b, l) + 1e-6));
+    const uint64_t verts = uint64_t(res + 1) * (res + 1) * (res + 1);
+    const bool dense = verts <= T;
+    const uint64_t size = dense ? verts : T;
+    level_resolution_.push_back(res);
+    level_dense_.push_back(dense);
+    level_offset_.push_back(static_cast<uint32_t>(offset));
+    level_size_.push_back(static_cast<uint32_t>(size));
+    offset += (size + 63) / 64 * 64;  // 64-row aligned: touched-bit words never straddle levels
+  }
+  level_weights_.assign(L, 1.0f);
+  const int F = options.features_per_level;
+  table_.name = "hash_grid.table";
+  table_.sparse = true;
+  table_.row_size = F;
+  table_.values.resize(offset * F);
+  table_.grads.assign(offset * F, 0.0f);
+  Rng rng(seed, 17);
+  for (float& v : table_.values) v = (2.0f * rng.Uniform() - 1.0f) * options.init_scale;
+  touched_bits_.assign(offset / 64, 0);
+  touched_per_level_.resize(L);
+}
+
+void HashGridEncoding::SetAnnealing(float progress, int min_levels) {
+  progress = std::clamp(progress, 0.0f, 1.0f);
+  const int L = options_.num_levels;
+  const float reach = min_levels + progress * (L - min_levels);
+  for (int l = 0; l < L; ++l) level_weights_[l] = std::clamp(reach - l, 0.0f, 1.0f);
+}
+
+namespace {
+
+// Corner indices (rows relative to the level) and trilinear weights of one sample at one level.
+struct Corners {
+  uint32_t index[8];
+  float weight[8];
+  float frac[3];
+  int cell[3];
+};
+
+inline float ClampUnit(float v) {
+  // NaN → 0 so a bad input never indexes outside the table.
+  return v >= 0.0f ? (v <= 1.0f ? v : 1.0f) : 0.0f;
+}
+
+inline void ComputeCorners(const float* x, int res, bool dense, uint32_t size, Corners* c) {
+  for (int a = 0; a < 3; ++a) {
+    const float p = ClampUnit(x[a]) * res;
+    int i = static_cast<int>(p);
+    if (i >= res) i = res - 1;
+    c->cell[a] = i;
+    c->frac[a] = p - i;
+  }
+  const uint32_t stride = res + 1;
+  for (int corner = 0; corner < 8; ++corner) {
+    const uint32_t ix = c->cell[0] + (corner & 1);
+    const uint32_t iy = c->cell[1] + ((corner >> 1) & 1);
+    const uint32_t iz = c->cell[2] + ((corner >> 2) & 1);
+    c->index[corner] = dense ? ix + stride * (iy + stride * iz)
+                             : (ix ^ (iy * 2654435761u) ^ (iz * 805459861u)) & (size - 1);
+    const float wx = (corner & 1) ? c->frac[0] : 1.0f - c->frac[0];
+    const float wy = ((corner >> 1) & 1) ? c->frac[1] : 1.0f - c->frac[1];
+    const float wz = ((corner >> 2) & 1) ? c->frac[2] : 1.0f - c->frac[2];
+    c->weight[corner] = wx * wy * wz;
+  }
+}
+
+}  // namespace
+
+void HashGridEncoding::Forward(const float* x, int64_t m, float* out) const {
+  const int L = options_.num_levels;
+  const int F = options_.features_per_level;
+  const int D = L * F;
+  const float* table = table_.values.data();
+  Corners c;
+  for (int64_t s = 0; s < m; ++s) {
+    const float* xs = x + 3 * s;
+    float* o = out + s * D;
+    for (int l = 0; l < L; ++l) {
+      const float lw = level_weights_[l];
+      float* ol = o + l * F;
+      if (lw == 0.0f) {
+        for (int f = 0; f < F; ++f) ol[f] = 0.0f;
+        continue;
+      }
+      ComputeCorners(xs, level_resolution_[l], level_dense_[l], level_size_[l], &c);
+      const float* tl = table + static_cast<size_t>(level_offset_[l]) * F;
+      if (F == 2) {
+        float a0 = 0, a1 = 0;
+        for (int k = 0; k < 8; ++k) {
+          const float* e = tl + 2 * c.index[k];
+          a0 += c.weight[k] * e[0];
+          a1 += c.weight[k] * e[1];
+        }
+        ol[0] = lw * a0;
+        ol[1] = lw * a1;
+      } else {
+        for (int f = 0; f < F; ++f) ol[f] = 0.0f;
+        for (int k = 0; k < 8; ++k) {
+          const float* e = tl + static_cast<size_t>(F) * c.index[k];
+          for (int f = 0; f < F; ++f) ol[f] += c.weight[k] * e[f];
+        }
+        for (int f = 0; f < F; ++f) ol[f] *= lw;
+      }
+    }
+  }
+}
+
+void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t n,
+                                     ThreadPool* pool) {
+  const int L = options_.num_levels;
+  const int F = options_.features_per_level;
+  const int D = L * F;
+  float* grads = table_.grads.data();
+  auto run_level = [&](int l) {
+    const float lw = level_weights_[l];
+    if (lw == 0.0f) return;
+    const int res = level_resolution_[l];
+    const bool dense = level_dense_[l];
+    const uint32_t size = level_size_[l];
+    const uint32_t offset = level_offset_[l];
+    float* gl = grads + static_cast<size_t>(offset) * F;
+    std::vector<uint32_t>& touched = touched_per_level_[l];
+    Corners c;
+    for (int64_t s = 0; s < n; ++s) {
+      const float* g = d_out + s * D + l * F;
+      bool any = false;
+      for (int f = 0; f < F; ++f) any |= (g[f] != 0.0f);
+      if (!any) continue;  // skip samples with no gradient (e.g. dropped or zero-weight)
+      ComputeCorners(x + 3 * s, res, dense, size, &c);
+      for (int k = 0; k < 8; ++k) {
+        const uint32_t row = offset + c.index[k];
+        uint64_t& word = touched_bits_[row >> 6];
+        const uint64_t bit = uint64_t{1} << (row & 63);
+        if (!(word & bit)) {
+          word |= bit;
+          touched.push_back(row);
+        }
+        const float w = lw * c.weight[k];
+        float* e = gl + static_cast<size_t>(F) * c.index[k];
+        for (int f = 0; f < F; ++f) e[f] += w * g[f];
+      }
+    }
+  };
+  if (pool == nullptr || pool->num_threads() == 1) {
+    for (int l = 0; l < L; ++l) run_level(l);
+  } else {
+    // Thread t takes levels t, t+T, t+2T, … (fine levels are the expensive ones and alternate).
+    const int T = pool->num_threads();
+    pool->ParallelFor(0, T, [&](int64_t b, int64_t e, int) {
+      for (int64_t t = b; t < e; ++t)
+        for (int l = static_cast<int>(t); l < L; l += T) run_level(l);
+    });
+  }
+  table_.touched_rows.clear();
+  for (int l = 0; l < L; ++l)
+    table_.touched_rows.insert(table_.touched_rows.end(), touched_per_level_[l].begin(),
+                               touched_per_level_[l].end());
+}
+
+void HashGridEncoding::BackwardPositions(const float* x, const float* d_out, int64_t m,
+                                         float* d_x) const {
+  const int L = options_.num_levels;
+  const int F = options_.features_per_level;
+  const int D = L * F;
+  const float* table = table_.values.data();
+  Corners c;
+  for (int64_t s = 0; s < m; ++s) {
+    const float* xs = x + 3 * s;
+    float* dx = d_x + 3 * s;
+    dx[0] = dx[1] = dx[2] = 0.0f;
+    for (int l = 0; l < L; ++l) {
+      const float lw = level_weights_[l];
+      if (lw == 0.0f) continue;
+      const int res = level_resolution_[l];
+      ComputeCorners(xs, res, level_dense_[l], level_size_[l], &c);
+      const float* tl = table + static_cast<size_t>(level_offset_[l]) * F;
+      const float* g = d_out + s * D + l * F;
+      for (int k = 0; k < 8; ++k) {
+        const float* e = tl + static_cast<size_t>(F) * c.index[k];
+        float ge = 0.0f;
+        for (int f = 0; f < F; ++f) ge += g[f] * e[f];
+        ge *= lw;
+        // d weight / d frac_a for this corner, times d frac / d x = res.
+        for (int a = 0; a < 3; ++a) {
+          float dw = ((k >> a) & 1) ? 1.0f : -1.0f;
+          for (int b = 0; b < 3; ++b) {
+            if (b == a) continue;
+            dw *= ((k >> b) & 1) ? c.frac[b] : 1.0f - c.frac[b];
+          }
+          dx[a] += ge * dw * res;
+        }
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+      if (!(xs[a] > 0.0f && xs[a] < 1.0f)) dx[a] = 0.0f;
+  }
+}
+
+void HashGridEncoding::ZeroGrad() {
+  const int F = options_.features_per_level;
+  for (auto& touched : touched_per_level_) {
+    for (uint32_t row : touched) {
+      touched_bits_[row >> 6] = 0;
+      float* e = table_.grads.data() + static_cast<size_t>(row) * F;
+      for (int f = 0; f < F; ++f) e[f] = 0.0f;
+    }
+    touched.clear();
+  }
+  table_.touched_rows.clear();
+}
+
+// ---- Spherical harmonics -------------------------------------------------------------------
+
+void SphericalHarmonics16(const float* directions, int64_t m, float* out) {
+  for (int64_t s = 0; s < m; ++s) {
+    const float x = directions[3 * s], y = directions[3 * s + 1], z = directions[3 * s + 2];
+    const float xy = x * y, xz = x * z, yz = y * z, x2 = x * x, y2 = y * y, z2 = z * z;
+    float* o = out + 16 * s;
+    o[0] = 0.28209479177387814f;
+    o[1] = -0.48860251190291987f * y;
+    o[2] = 0.48860251190291987f * z;
+    o[3] = -0.48860251190291987f * x;
+    o[4] = 1.0925484305920792f * xy;
+    o[5] = -1.0925484305920792f * yz;
+    o[6] = 0.94617469575755997f * z2 - 0.31539156525251999f;
+    o[7] = -1.0925484305920792f * xz;
+    o[8] = 0.54627421529603959f * x2 - 0.54627421529603959f * y2;
+    o[9] = 0.59004358992664352f * y * (-3.0f * x2 + y2);
+    o[10] = 2.8906114426405538f * xy * z;
+    o[11] = 0.45704579946446572f * y * (1.0f - 5.0f * z2);
+    o[12] = 0.3731763325901154f * z * (5.0f * z2 - 3.0f);
+    o[13] = 0.45704579946446572f * x * (1.0f - 5.0f * z2);
+    o[14] = 1.4453057213202769f * z * (x2 - y2);
+    o[15] = 0.59004358992664352f * x * (-x2 + 3.0f * y2);
+  }
+}
+
+}  // namespace plantnerf
