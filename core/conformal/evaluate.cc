@@ -39,30 +39,57 @@ bool CoverageOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// One method on the test plants, given how it maps α to a scale.
+MethodEvaluation EvaluateOne(const IntervalMethod& method, const ScaleForAlpha& scale,
+                             const std::vector<PlantResiduals>& test,
+                             const std::vector<float>& test_errors,
+                             const CoverageOptions& options) {
+  MethodEvaluation ev;
+  ev.method = method;
+  const std::vector<PlantScores> test_scores = ScoresOfPlants(test, method.source, options.epsilon);
+  const std::vector<float> test_u = Concat(test, method.source, false);
+  const std::vector<float> pooled_test = PooledScores(test_scores);
+  for (double alpha : options.alphas) {
+    MethodAtAlpha r;
+    r.alpha = alpha;
+    r.scale = scale(alpha);
+    r.coverage = ComputeCoverage(test_scores, r.scale);
+    r.mean_width = MeanIntervalWidth(test_u, r.scale, options.epsilon);
+    ev.at_alpha.push_back(std::move(r));
+  }
+  ev.reliability = ComputeReliability(pooled_test, scale);
+  ev.ause = ComputeSparsification(test_errors, test_u).ause;
+  ev.nll = GaussianNll(test_errors, test_u, options.epsilon);
+  return ev;
+}
+
+// Validates options and test plants; returns the pooled test errors.
+std::vector<float> PrepareTest(const std::vector<PlantResiduals>& test,
+                               const CoverageOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("coverage options", error);
+  if (test.empty()) throw UserError("test plants", "none given", "0", ">= 1 plant");
+  for (const PlantResiduals& p : test) p.Validate(p.plant);
+  std::vector<float> test_errors = Concat(test, UncertaintySource::kTotal, true);
+  if (test_errors.empty()) throw UserError("test plants", "no rays", "0", ">= 1 ray");
+  return test_errors;
+}
+
+}  // namespace
+
 std::vector<MethodEvaluation> EvaluateMethods(const std::vector<PlantResiduals>& calibration,
                                               const std::vector<PlantResiduals>& test,
                                               const CoverageOptions& options,
                                               const std::vector<IntervalMethod>& methods) {
-  std::string error;
-  if (!options.IsValid(&error)) throw UserError("coverage options", error);
+  const std::vector<float> test_errors = PrepareTest(test, options);
   if (calibration.empty()) throw UserError("calibration plants", "none given", "0", ">= 1 plant");
-  if (test.empty()) throw UserError("test plants", "none given", "0", ">= 1 plant");
   for (const PlantResiduals& p : calibration) p.Validate(p.plant);
-  for (const PlantResiduals& p : test) p.Validate(p.plant);
-  const std::vector<float> test_errors = Concat(test, UncertaintySource::kTotal, true);
-  if (test_errors.empty()) throw UserError("test plants", "no rays", "0", ">= 1 ray");
-
   std::vector<MethodEvaluation> out;
   for (const IntervalMethod& method : methods) {
-    MethodEvaluation ev;
-    ev.method = method;
     const std::vector<PlantScores> cal_scores =
         ScoresOfPlants(calibration, method.source, options.epsilon);
-    const std::vector<PlantScores> test_scores =
-        ScoresOfPlants(test, method.source, options.epsilon);
-    const std::vector<float> test_u = Concat(test, method.source, false);
-    const std::vector<float> pooled_test = PooledScores(test_scores);
-
     ConformalQuantile quantile;
     PlantRiskControl risk;
     if (method.calibration == Calibration::kConformal) {
@@ -81,18 +108,32 @@ std::vector<MethodEvaluation> EvaluateMethods(const std::vector<PlantResiduals>&
       }
       return UncalibratedScale(alpha);
     };
-    for (double alpha : options.alphas) {
-      MethodAtAlpha r;
-      r.alpha = alpha;
-      r.scale = scale(alpha);
-      r.coverage = ComputeCoverage(test_scores, r.scale);
-      r.mean_width = MeanIntervalWidth(test_u, r.scale, options.epsilon);
-      ev.at_alpha.push_back(std::move(r));
-    }
-    ev.reliability = ComputeReliability(pooled_test, scale);
-    ev.ause = ComputeSparsification(test_errors, test_u).ause;
-    ev.nll = GaussianNll(test_errors, test_u, options.epsilon);
-    out.push_back(std::move(ev));
+    out.push_back(EvaluateOne(method, scale, test, test_errors, options));
+  }
+  return out;
+}
+
+std::vector<MethodEvaluation> EvaluateWithStore(const CalibrationStore& store,
+                                                const std::vector<PlantResiduals>& test,
+                                                const CoverageOptions& options) {
+  CoverageOptions opts = options;
+  opts.epsilon = store.metadata.epsilon;  // scores must be computed as the store's were
+  const std::vector<float> test_errors = PrepareTest(test, opts);
+  const UncertaintySource source = store.metadata.source;
+  const std::string suffix =
+      source == UncertaintySource::kTotal ? "" : "_" + std::string(UncertaintySourceName(source));
+  const ConformalQuantile quantile = store.Quantile();
+  const PlantRiskControl risk = store.RiskControl();
+  std::vector<MethodEvaluation> out;
+  out.push_back(EvaluateOne({"conformal" + suffix, source, Calibration::kConformal},
+                            [&](double a) { return quantile.Quantile(a); }, test, test_errors,
+                            opts));
+  out.push_back(EvaluateOne({"conformal_plant" + suffix, source, Calibration::kPlantRisk},
+                            [&](double a) { return risk.Threshold(a); }, test, test_errors, opts));
+  for (const IntervalMethod& m : StandardMethods()) {
+    if (m.calibration != Calibration::kNone) continue;
+    out.push_back(EvaluateOne(m, [](double a) { return UncalibratedScale(a); }, test, test_errors,
+                              opts));
   }
   return out;
 }

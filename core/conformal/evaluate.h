@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/conformal/baselines.h"
+#include "core/conformal/calibration_store.h"
 #include "core/conformal/metrics.h"
 #include "core/conformal/scores.h"
 #include "core/util/json.h"
@@ -49,6 +50,14 @@ std::vector<MethodEvaluation> EvaluateMethods(const std::vector<PlantResiduals>&
                                               const CoverageOptions& options,
                                               const std::vector<IntervalMethod>& methods =
                                                   StandardMethods());
+
+// Evaluates against a saved calibration store (`plantnerf coverage --cal`): "conformal" and
+// "conformal_plant" from the store's scores (suffixed "_aleatoric"/"_epistemic" when the store was
+// built on that source), plus the three uncalibrated methods. The calibrated U_al / U_ep
+// baselines need the calibration plants' residuals (EvaluateMethods). ε is the store's.
+std::vector<MethodEvaluation> EvaluateWithStore(const CalibrationStore& store,
+                                                const std::vector<PlantResiduals>& test,
+                                                const CoverageOptions& options);
 
 // The evaluation as JSON (infinite values as "inf"): one object per method with per-α pooled
 // and per-plant coverage, widths, ECE, AUSE and NLL.

@@ -2,3 +2,9 @@ plantnerf_add_test(MODULE conformal NAME quantile SRCS quantile_test.cc DEPS pla
 plantnerf_add_test(MODULE conformal NAME coverage SRCS coverage_test.cc DEPS plantnerf_conformal)
 plantnerf_add_test(MODULE conformal NAME metrics SRCS metrics_test.cc DEPS plantnerf_conformal)
 plantnerf_add_test(MODULE conformal NAME store SRCS store_test.cc DEPS plantnerf_conformal)
+plantnerf_add_test(MODULE conformal NAME residual_file SRCS residual_file_test.cc DEPS plantnerf_conformal)
+# Runs the real `plantnerf` binary (calibrate, coverage).
+plantnerf_add_test(MODULE conformal NAME cli SRCS cli_test.cc DEPS plantnerf_conformal)
+if(TARGET plantnerf)
+  add_dependencies(test_conformal_cli plantnerf)
+endif()

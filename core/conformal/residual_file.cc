@@ -1,0 +1,97 @@
+#include "core/conformal/residual_file.h"
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "core/util/check.h"
+#include "core/util/file.h"
+
+namespace plantnerf::conformal {
+
+namespace {
+
+constexpr char kMagic[8] = {'P', 'N', 'R', 'E', 'S', 'I', 'D', '1'};
+constexpr uint32_t kVersion = 1;
+constexpr uint32_t kFloatsPerRay = 8;
+constexpr size_t kHeaderBytes = 24;
+static_assert(std::endian::native == std::endian::little, "residuals.bin is little-endian");
+
+template <typename T>
+void Append(std::string* out, const T& v) {
+  out->append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+
+}  // namespace
+
+std::filesystem::path ResidualFilePath(const std::filesystem::path& plant_dir) {
+  return plant_dir / "maps" / "residuals.bin";
+}
+
+void WriteResidualFile(const std::filesystem::path& path, std::span<const float> pred_rgb,
+                       std::span<const float> true_rgb, std::span<const float> u_al,
+                       std::span<const float> u_ep) {
+  // Validates sizes and values, naming the file.
+  (void)MakePlantResiduals("", pred_rgb, true_rgb, u_al, u_ep, path.string());
+  const uint64_t n = u_al.size();
+  std::string bytes;
+  bytes.reserve(kHeaderBytes + n * kFloatsPerRay * sizeof(float));
+  bytes.append(kMagic, sizeof(kMagic));
+  Append(&bytes, kVersion);
+  Append(&bytes, kFloatsPerRay);
+  Append(&bytes, n);
+  for (uint64_t j = 0; j < n; ++j) {
+    const float ray[kFloatsPerRay] = {pred_rgb[3 * j], pred_rgb[3 * j + 1], pred_rgb[3 * j + 2],
+                                      true_rgb[3 * j], true_rgb[3 * j + 1], true_rgb[3 * j + 2],
+                                      u_al[j],         u_ep[j]};
+    bytes.append(reinterpret_cast<const char*>(ray), sizeof(ray));
+  }
+  WriteFileAtomic(path, bytes);
+}
+
+PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::string& plant) {
+  RequireFile(path, "residual file");
+  const std::string bytes = ReadFileToString(path);
+  const std::string where = path.string();
+  if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    throw UserError(where, "not a residual file (bad header)",
+                    fmt::format("{} bytes", bytes.size()), "magic PNRESID1 and a 24-byte header");
+  }
+  uint32_t version = 0, floats = 0;
+  uint64_t n = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  std::memcpy(&floats, bytes.data() + 12, 4);
+  std::memcpy(&n, bytes.data() + 16, 8);
+  if (version != kVersion || floats != kFloatsPerRay) {
+    throw UserError(where, "unsupported residual file version or layout",
+                    fmt::format("version {}, {} floats per ray", version, floats),
+                    "version 1, 8 floats per ray");
+  }
+  const size_t expected = kHeaderBytes + n * kFloatsPerRay * sizeof(float);
+  if (bytes.size() != expected) {
+    throw UserError(where, "residual file has the wrong size (truncated or corrupt)",
+                    fmt::format("{} bytes", bytes.size()), fmt::format("{} bytes for {} rays", expected, n));
+  }
+  std::vector<float> raw(n * kFloatsPerRay);
+  std::memcpy(raw.data(), bytes.data() + kHeaderBytes, raw.size() * sizeof(float));
+  std::vector<float> pred(3 * n), truth(3 * n), u_al(n), u_ep(n);
+  for (uint64_t j = 0; j < n; ++j) {
+    const float* r = raw.data() + j * kFloatsPerRay;
+    for (int c = 0; c < 3; ++c) {
+      pred[3 * j + c] = r[c];
+      truth[3 * j + c] = r[3 + c];
+    }
+    u_al[j] = r[6];
+    u_ep[j] = r[7];
+  }
+  return MakePlantResiduals(plant, pred, truth, u_al, u_ep, where);
+}
+
+PlantResiduals ReadPlantResiduals(const std::filesystem::path& plant_dir) {
+  std::filesystem::path dir = plant_dir;
+  if (dir.filename().empty()) dir = dir.parent_path();  // "plant/" → "plant"
+  return ReadResidualFile(ResidualFilePath(dir), dir.filename().string());
+}
+
+}  // namespace plantnerf::conformal
