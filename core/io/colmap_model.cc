@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "core/util/check.h"
 #include "core/util/file.h"
@@ -198,15 +199,20 @@ class LineParser {
     const std::string t = Token(what);
     try {
       size_t pos = 0;
-      const long long v = std::stoll(t, &pos);
-      if (pos != t.size()) throw std::invalid_argument(t);
-      if (v < static_cast<long long>(std::numeric_limits<T>::min()) ||
-          static_cast<unsigned long long>(v) > static_cast<unsigned long long>(std::numeric_limits<T>::max())) {
-        throw std::out_of_range(t);
+      if constexpr (std::is_signed_v<T>) {
+        const long long v = std::stoll(t, &pos);
+        if (pos != t.size()) throw std::invalid_argument(t);
+        if (v < std::numeric_limits<T>::min() || v > std::numeric_limits<T>::max()) {
+          throw std::out_of_range(t);
+        }
+        return static_cast<T>(v);
+      } else {
+        if (!t.empty() && t[0] == '-') throw std::out_of_range(t);
+        const unsigned long long v = std::stoull(t, &pos);
+        if (pos != t.size()) throw std::invalid_argument(t);
+        if (v > std::numeric_limits<T>::max()) throw std::out_of_range(t);
+        return static_cast<T>(v);
       }
-      return static_cast<T>(v);
-    } catch (const UserError&) {
-      throw;
     } catch (const std::exception&) {
       throw UserError(where_, fmt::format("{} is not a valid integer", what), "\"" + t + "\"");
     }

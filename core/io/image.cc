@@ -183,6 +183,8 @@ void SaveImage(const fs::path& path, const Image& image, int jpeg_quality) {
     params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
   } else if (ext == ".tif" || ext == ".tiff" || ext == ".exr") {
     to_float = true;
+    // Deflate: OpenCV's default for float RGB TIFF is lossy SGILOG.
+    if (ext != ".exr") params = {cv::IMWRITE_TIFF_COMPRESSION, 8 /*COMPRESSION_ADOBE_DEFLATE*/};
     if (ext == ".exr") params = {cv::IMWRITE_EXR_TYPE, cv::IMWRITE_EXR_TYPE_FLOAT};
   } else {
     throw UserError(path.string(), "unknown image extension", ext.empty() ? "none" : ext,
