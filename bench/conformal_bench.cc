@@ -3,9 +3,11 @@
 // (sorting the calibration scores, saving/loading the store, ECE and AUSE on a view).
 //
 //   bench_conformal [--rays N] [--width W] [--height H] [--repeats R] [--threads T]
+//   bench_conformal --coverage-study 1
 //
 // Prints one line per measurement (median and max over R repeats, milliseconds) and exits with
-// status 1 when the slider median exceeds 5 ms.
+// status 1 when the slider median exceeds 5 ms. --coverage-study prints the synthetic-score
+// coverage tables of docs/results.md instead (seeded; no timing).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include "core/conformal/interval.h"
 #include "core/conformal/metrics.h"
 #include "core/conformal/quantile.h"
+#include "core/conformal/risk_control.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
 
@@ -42,6 +45,80 @@ Stats Summarise(std::vector<double> t) {
   return {t[t.size() / 2], t.back()};
 }
 
+// Coverage of split conformal on synthetic scores (docs/results.md): (a) i.i.d. scores, where the
+// finite-sample bounds must hold; (b) plants with a plant-level error scale (rays correlated
+// within a plant), where pooled ray-level calibration on few plants scatters per plant, and
+// plant-level risk control with more plants bounds the expected per-plant miss fraction.
+void CoverageStudy() {
+  Rng rng(20261214);
+  std::printf("(a) i.i.d. scores, 20000 splits of n calibration + 1 test score\n");
+  std::printf("| n | alpha | mean coverage | k/(n+1) | bounds [1-a, 1-a+1/(n+1)] |\n|---|---|---|---|---|\n");
+  for (int n : {19, 99, 999}) {
+    for (double alpha : {0.05, 0.10, 0.15, 0.20}) {
+      const int splits = 20000;
+      int covered = 0;
+      std::vector<float> cal(n);
+      double expected = 0.0;
+      for (int s = 0; s < splits; ++s) {
+        for (float& v : cal) v = static_cast<float>(std::abs(rng.Normal()));
+        const float test = static_cast<float>(std::abs(rng.Normal()));
+        const ConformalQuantile q(cal);
+        covered += test <= q.Quantile(alpha);
+        expected = q.ExpectedCoverage(alpha);
+      }
+      std::printf("| %d | %.2f | %.4f | %.4f | [%.4f, %.4f] |\n", n, alpha,
+                  static_cast<double>(covered) / splits, expected, 1 - alpha,
+                  std::min(1.0, 1 - alpha + 1.0 / (n + 1)));
+    }
+  }
+  // (b) Plants: scale_i = exp(0.3·N(0,1)) shared by a plant's rays; residual e = 1.5·scale·σ·‖z‖
+  // (MC-Dropout overconfident by 1.5×); 2000 rays per plant; 400 random draws of plants.
+  auto make_plant = [&](const std::string& name) {
+    PlantScores p{name, {}};
+    const double scale = std::exp(0.3 * rng.Normal());
+    for (int j = 0; j < 2000; ++j) {
+      const double x = rng.Normal(), y = rng.Normal(), z = rng.Normal();
+      p.scores.push_back(static_cast<float>(1.5 * scale * std::sqrt(x * x + y * y + z * z)));
+    }
+    return p;
+  };
+  std::printf("\n(b) plant-correlated scores, 400 draws of calibration + 3 test plants, alpha = 0.10\n");
+  std::printf("| calibration plants | method | mean pooled cov. | per-plant cov. 5th-95th pct | "
+              "test plants below 85 %% | mean plant miss |\n|---|---|---|---|---|---|\n");
+  for (int n_cal : {3, 19}) {
+    for (int method = 0; method < 3; ++method) {  // 0 conformal, 1 CRC, 2 uncalibrated
+      if (method == 1 && n_cal < 9) continue;    // CRC infeasible for α = 0.1 with < 9 plants
+      double pooled_sum = 0.0, miss_sum = 0.0;
+      int below = 0, count = 0;
+      std::vector<double> per_plant;
+      for (int draw = 0; draw < 400; ++draw) {
+        std::vector<PlantScores> cal;
+        for (int i = 0; i < n_cal; ++i) cal.push_back(make_plant("c"));
+        double q = 2.5003;  // χ₃⁻¹(0.9)
+        if (method == 0) q = ConformalQuantile(PooledScores(cal)).Quantile(0.1);
+        if (method == 1) q = PlantRiskControl(cal).Threshold(0.1);
+        int covered = 0, total = 0;
+        for (int t = 0; t < 3; ++t) {
+          const PlantScores test = make_plant("t");
+          const double miss = MissFraction(test.scores, q);
+          per_plant.push_back(1.0 - miss);
+          below += (1.0 - miss) < 0.85;
+          miss_sum += miss;
+          ++count;
+          covered += static_cast<int>(std::lround((1.0 - miss) * test.scores.size()));
+          total += static_cast<int>(test.scores.size());
+        }
+        pooled_sum += static_cast<double>(covered) / total;
+      }
+      std::sort(per_plant.begin(), per_plant.end());
+      const char* names[] = {"conformal (pooled rays)", "conformal_plant (CRC)", "mc_dropout (uncal.)"};
+      std::printf("| %d | %s | %.3f | %.3f-%.3f | %.1f %% | %.3f |\n", n_cal, names[method],
+                  pooled_sum / 400, per_plant[per_plant.size() / 20],
+                  per_plant[per_plant.size() * 19 / 20], 100.0 * below / count, miss_sum / count);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,6 +132,10 @@ int main(int argc, char** argv) {
     else if (a == "--height") height = static_cast<int>(v);
     else if (a == "--repeats") repeats = static_cast<int>(v);
     else if (a == "--threads") threads = static_cast<int>(v);
+    else if (a == "--coverage-study") {
+      CoverageStudy();
+      return 0;
+    }
   }
   Rng rng(Rng::kDefaultSeed);
   std::vector<float> scores(rays);
