@@ -5,6 +5,7 @@ plantnerf_add_library(NAME plantnerf_field
     dual_head_field.cc
     dual_head_field_config.cc
     encoding.cc
+    huge_pages.cc
     mlp.cc
     occupancy_grid.cc
   DEPS plantnerf_util Eigen3::Eigen)

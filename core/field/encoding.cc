@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/field/huge_pages.h"
 #include "core/util/check.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
@@ -145,12 +146,11 @@ HashGridEncoding::HashGridEncoding(const HashGridOptions& options, uint64_t seed
   table_.name = "hash_grid.table";
   table_.sparse = true;
   table_.row_size = F;
-  table_.values.resize(offset * F);
-  table_.grads.assign(offset * F, 0.0f);
+  AssignHugePages(&table_.values, offset * F);
+  AssignHugePages(&table_.grads, offset * F);
   Rng rng(seed, 17);
   for (float& v : table_.values) v = (2.0f * rng.Uniform() - 1.0f) * options.init_scale;
   touched_bits_.assign(offset / 64, 0);
-  touched_per_level_.resize(L);
 }
 
 void HashGridEncoding::SetAnnealing(float progress, int min_levels) {
@@ -204,19 +204,22 @@ void HashGridEncoding::Forward(const float* x, int64_t m, float* out) const {
   const int F = options_.features_per_level;
   const int D = L * F;
   const float* table = table_.values.data();
-  Corners c;
-  for (int64_t s = 0; s < m; ++s) {
-    const float* xs = x + 3 * s;
-    float* o = out + s * D;
-    for (int l = 0; l < L; ++l) {
-      const float lw = level_weights_[l];
-      float* ol = o + l * F;
+  // Level-major: one level's table (≤ 4 MiB at T = 2^19, F = 2) stays hot in cache while every
+  // sample of the chunk reads it.
+  for (int l = 0; l < L; ++l) {
+    const float lw = level_weights_[l];
+    const int res = level_resolution_[l];
+    const bool dense = level_dense_[l];
+    const uint32_t size = level_size_[l];
+    const float* tl = table + static_cast<size_t>(level_offset_[l]) * F;
+    Corners c;
+    for (int64_t s = 0; s < m; ++s) {
+      float* ol = out + s * D + l * F;
       if (lw == 0.0f) {
         for (int f = 0; f < F; ++f) ol[f] = 0.0f;
         continue;
       }
-      ComputeCorners(xs, level_resolution_[l], level_dense_[l], level_size_[l], &c);
-      const float* tl = table + static_cast<size_t>(level_offset_[l]) * F;
+      ComputeCorners(x + 3 * s, res, dense, size, &c);
       if (F == 2) {
         float a0 = 0, a1 = 0;
         for (int k = 0; k < 8; ++k) {
@@ -252,7 +255,6 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
     const uint32_t size = level_size_[l];
     const uint32_t offset = level_offset_[l];
     float* gl = grads + static_cast<size_t>(offset) * F;
-    std::vector<uint32_t>& touched = touched_per_level_[l];
     Corners c;
     for (int64_t s = 0; s < n; ++s) {
       const float* g = d_out + s * D + l * F;
@@ -262,12 +264,7 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
       ComputeCorners(x + 3 * s, res, dense, size, &c);
       for (int k = 0; k < 8; ++k) {
         const uint32_t row = offset + c.index[k];
-        uint64_t& word = touched_bits_[row >> 6];
-        const uint64_t bit = uint64_t{1} << (row & 63);
-        if (!(word & bit)) {
-          word |= bit;
-          touched.push_back(row);
-        }
+        touched_bits_[row >> 6] |= uint64_t{1} << (row & 63);
         const float w = lw * c.weight[k];
         float* e = gl + static_cast<size_t>(F) * c.index[k];
         for (int f = 0; f < F; ++f) e[f] += w * g[f];
@@ -284,10 +281,15 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
         for (int l = static_cast<int>(t); l < L; l += T) run_level(l);
     });
   }
+  // Touched rows, sorted and unique, from the bitmap (sequential access for the optimiser).
   table_.touched_rows.clear();
-  for (int l = 0; l < L; ++l)
-    table_.touched_rows.insert(table_.touched_rows.end(), touched_per_level_[l].begin(),
-                               touched_per_level_[l].end());
+  for (size_t w = 0; w < touched_bits_.size(); ++w) {
+    uint64_t word = touched_bits_[w];
+    while (word) {
+      table_.touched_rows.push_back(static_cast<uint32_t>(w * 64 + __builtin_ctzll(word)));
+      word &= word - 1;
+    }
+  }
 }
 
 void HashGridEncoding::BackwardPositions(const float* x, const float* d_out, int64_t m,
@@ -331,13 +333,10 @@ void HashGridEncoding::BackwardPositions(const float* x, const float* d_out, int
 
 void HashGridEncoding::ZeroGrad() {
   const int F = options_.features_per_level;
-  for (auto& touched : touched_per_level_) {
-    for (uint32_t row : touched) {
-      touched_bits_[row >> 6] = 0;
-      float* e = table_.grads.data() + static_cast<size_t>(row) * F;
-      for (int f = 0; f < F; ++f) e[f] = 0.0f;
-    }
-    touched.clear();
+  for (uint32_t row : table_.touched_rows) {
+    touched_bits_[row >> 6] = 0;
+    float* e = table_.grads.data() + static_cast<size_t>(row) * F;
+    for (int f = 0; f < F; ++f) e[f] = 0.0f;
   }
   table_.touched_rows.clear();
 }

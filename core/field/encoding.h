@@ -94,8 +94,9 @@ class HashGridEncoding {
   // out (m × L·F) for unit-box positions x (m × 3; clamped to [0,1]).
   void Forward(const float* x, int64_t m, float* out) const;
 
-  // Accumulates dL/dtable from d_out (n × L·F) into table().grads and records touched rows.
-  // Threads take whole levels (deterministic, no atomics). `pool` may be null.
+  // Accumulates dL/dtable from d_out (n × L·F) into table().grads and sets table().touched_rows
+  // to every row touched since ZeroGrad (sorted, unique). Threads take whole levels
+  // (deterministic, no atomics). `pool` may be null.
   void BackwardTable(const float* x, const float* d_out, int64_t n, ThreadPool* pool);
 
   // d_x (m × 3) = dL/dx from d_out (overwrites). Zero where x is outside (0,1) (clamped).
@@ -112,8 +113,7 @@ class HashGridEncoding {
   std::vector<bool> level_dense_;
   std::vector<float> level_weights_;
   ParameterBlock table_;
-  std::vector<uint64_t> touched_bits_;                 // one bit per row
-  std::vector<std::vector<uint32_t>> touched_per_level_;
+  std::vector<uint64_t> touched_bits_;  // one bit per row, set by BackwardTable
 };
 
 // Real spherical harmonics of degree 4 (16 coefficients, bands 0–3) of unit directions

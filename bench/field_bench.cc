@@ -1,0 +1,321 @@
+// Field kernel benchmark (issue #5, acceptance 3): per-kernel wall time of one training step of
+// the fast field on a batch of ~2^16 samples, samples/s, the paper field's throughput, and the
+// machine's float GEMM rate measured with Eigen in the same run.
+//
+//   bench_field [--threads N] [--reps R] [--samples S] [--paper-samples P]
+//
+// The step: march rays through an occupancy grid → field forward (encoding, MLPs) → compositing
+// forward/backward → field backward (MLPs, encoding) → a lazy Adam over the touched hash rows and
+// a dense Adam over the MLPs (a stand-in for core/train's optimiser, to time the whole step).
+// Figures are medians over R repetitions after one warm-up.
+#include <Eigen/Core>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/field/dual_head_field.h"
+#include "core/field/huge_pages.h"
+#include "core/field/occupancy_grid.h"
+#include "core/util/rng.h"
+#include "core/util/threads.h"
+#include "core/volume/compositing.h"
+#include "core/volume/sampling.h"
+
+namespace plantnerf {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// Eigen float GEMM (m×k · k×n) GFLOP/s on `threads` threads, each running its own product.
+double GemmGflops(int threads, ThreadPool* pool) {
+  const int m = 4096, k = 64, n = 64, reps = 40;
+  using Mat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<Mat> a(threads, Mat::Random(m, k)), b(threads, Mat::Random(k, n)), c(threads, Mat(m, n));
+  std::vector<double> times;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t = Clock::now();
+    pool->ParallelFor(0, threads, [&](int64_t lo, int64_t hi, int) {
+      for (int64_t i = lo; i < hi; ++i)
+        for (int r = 0; r < reps; ++r) c[i].noalias() = a[i] * b[i];
+    });
+    times.push_back(MsSince(t));
+  }
+  const double flops = 2.0 * m * k * n * reps * threads;
+  return flops / (Median(times) * 1e-3) * 1e-9;
+}
+
+// Lazy Adam over touched rows of sparse blocks, dense Adam otherwise (β1 0.9, β2 0.99).
+struct Adam {
+  std::vector<std::vector<float>> m, v;
+  int step = 0;
+  void Step(const std::vector<ParameterBlock*>& blocks, float lr, ThreadPool* pool) {
+    if (m.empty()) {
+      for (auto* b : blocks) {
+        m.emplace_back();
+        v.emplace_back();
+        AssignHugePages(&m.back(), b->values.size());
+        AssignHugePages(&v.back(), b->values.size());
+      }
+    }
+    ++step;
+    const float c1 = 1.0f - std::pow(0.9f, float(step)), c2 = 1.0f - std::pow(0.99f, float(step));
+    for (size_t k = 0; k < blocks.size(); ++k) {
+      ParameterBlock* b = blocks[k];
+      float* mk = m[k].data();
+      float* vk = v[k].data();
+      auto update = [&](size_t i) {
+        const float g = b->grads[i];
+        mk[i] = 0.9f * mk[i] + 0.1f * g;
+        vk[i] = 0.99f * vk[i] + 0.01f * g * g;
+        b->values[i] -= lr * (mk[i] / c1) / (std::sqrt(vk[i] / c2) + 1e-15f);
+      };
+      if (b->sparse) {
+        const auto& rows = b->touched_rows;
+        const int rs = b->row_size;
+        pool->ParallelFor(0, static_cast<int64_t>(rows.size()), [&](int64_t lo, int64_t hi, int) {
+          for (int64_t r = lo; r < hi; ++r)
+            for (int f = 0; f < rs; ++f) update(size_t(rows[r]) * rs + f);
+        });
+      } else {
+        for (size_t i = 0; i < b->values.size(); ++i) update(i);
+      }
+    }
+  }
+};
+
+// "AnonHugePages: … kB" of this process (whether the tables got transparent huge pages).
+std::string HugePageLine() {
+  FILE* f = std::fopen("/proc/self/smaps_rollup", "r");
+  if (!f) return "huge pages: unknown";
+  char line[256];
+  std::string result = "huge pages: none";
+  while (std::fgets(line, sizeof line, f))
+    if (std::strncmp(line, "AnonHugePages:", 14) == 0) result = std::string(line, std::strlen(line) - 1);
+  std::fclose(f);
+  return result;
+}
+
+struct Args {
+  int threads = 0;
+  int reps = 9;
+  int64_t samples = 1 << 16;
+  int64_t paper_samples = 4096;
+};
+
+Args ParseArgs(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const long long v = std::atoll(argv[i + 1]);
+    if (k == "--threads") a.threads = static_cast<int>(v);
+    else if (k == "--reps") a.reps = static_cast<int>(std::max(1LL, v));
+    else if (k == "--samples") a.samples = std::max(1024LL, v);
+    else if (k == "--paper-samples") a.paper_samples = std::max(256LL, v);
+  }
+  return a;
+}
+
+// Rays from an orbit of cameras towards the box centre; the grid has a "plant" blob occupied
+// (a sphere of radius 0.3 around the centre and a thin stem), as after occupancy pruning.
+void MakeScene(int64_t n_rays, OccupancyGrid* grid, std::vector<float>* o, std::vector<float>* d) {
+  const int r = grid->resolution();
+  std::vector<float> ema(size_t(r) * r * r, 0.0f);
+  for (int k = 0; k < r; ++k)
+    for (int j = 0; j < r; ++j)
+      for (int i = 0; i < r; ++i) {
+        const float x = (i + 0.5f) / r - 0.5f, y = (j + 0.5f) / r - 0.5f, z = (k + 0.5f) / r - 0.5f;
+        const bool blob = x * x + y * y + (z - 0.1f) * (z - 0.1f) < 0.09f;
+        const bool stem = x * x + y * y < 0.0009f && z < 0.1f;
+        if (blob || stem) ema[grid->CellIndex(i, j, k)] = 1.0f;
+      }
+  grid->SetDensityEma(ema);
+  Rng rng(7);
+  o->clear();
+  d->clear();
+  for (int64_t i = 0; i < n_rays; ++i) {
+    const float az = 6.2831853f * rng.Uniform(), el = 0.2f + 0.6f * rng.Uniform();
+    const Eigen::Vector3f origin(0.5f + 1.5f * std::cos(az) * std::cos(el),
+                                 0.5f + 1.5f * std::sin(az) * std::cos(el), 0.5f + 1.5f * std::sin(el));
+    const Eigen::Vector3f target(0.5f + 0.5f * (rng.Uniform() - 0.5f),
+                                 0.5f + 0.5f * (rng.Uniform() - 0.5f), 0.5f + 0.5f * (rng.Uniform() - 0.5f));
+    const Eigen::Vector3f dir = (target - origin).normalized();
+    for (int a = 0; a < 3; ++a) o->push_back(origin[a]), d->push_back(dir[a]);
+  }
+}
+
+int Run(const Args& args) {
+  ThreadPool pool(args.threads);
+  const int T = pool.num_threads();
+  fmt::print("field bench: {} thread(s), {} reps (median), target batch {} samples\n", T, args.reps,
+             args.samples);
+  ThreadPool one(1);
+  const double gemm1 = GemmGflops(1, &one);
+  const double gemmT = GemmGflops(T, &pool);
+  fmt::print("Eigen float GEMM 4096x64*64x64: {:.1f} GFLOP/s on 1 thread, {:.1f} on {}\n", gemm1,
+             gemmT, T);
+
+  // ---- fast preset field on a marched batch ----
+  auto field_ptr = MakeField(Json{{"otype", "HashGridField"}}, 1);
+  auto* field = dynamic_cast<DualHeadField*>(field_ptr.get());
+  field->SetThreadPool(&pool);
+  field->SetMeasureTimings(true);
+  OccupancyGridOptions go;
+  go.resolution = 128;
+  OccupancyGrid grid(go);
+  std::vector<float> origins, dirs;
+  const SceneBox box;  // unit box = world
+  MarchOptions mo;     // √3/512 step
+  RaySamples samples;
+  // Find the ray count that gives about args.samples samples.
+  int64_t n_rays = 4096;
+  for (int it = 0; it < 6; ++it) {
+    MakeScene(n_rays, &grid, &origins, &dirs);
+    MarchRays(origins.data(), dirs.data(), n_rays, box, &grid, mo, 1, &samples, &pool);
+    const double per_ray = double(samples.NumSamples()) / n_rays;
+    const int64_t next = std::max<int64_t>(64, int64_t(args.samples / std::max(per_ray, 1.0)));
+    if (std::abs(next - n_rays) < n_rays / 50) break;
+    n_rays = next;
+  }
+  const int64_t n = samples.NumSamples();
+  fmt::print("{}\n", HugePageLine());
+  fmt::print("batch: {} rays, {} samples ({:.1f} per ray), occupied cells {:.1f}%\n", n_rays, n,
+             double(n) / n_rays, 100.0 * grid.OccupiedFraction());
+
+  auto ws = field->MakeWorkspace();
+  FieldOutput out;
+  RayOutput rays_out;
+  SampleGrad sg;
+  Adam adam;
+  std::vector<float> d_rgb_ray(3 * n_rays);
+  std::vector<double> t_march, t_enc_f, t_mlp_f, t_comp_f, t_comp_b, t_mlp_b, t_red, t_enc_b,
+      t_adam, t_total;
+  for (int rep = 0; rep <= args.reps; ++rep) {
+    const auto t0 = Clock::now();
+    auto t = Clock::now();
+    MarchRays(origins.data(), dirs.data(), n_rays, box, &grid, mo, rep, &samples, &pool);
+    const double march = MsSince(t);
+    field->ZeroGrad();
+    field->Forward(samples.positions.data(), samples.directions.data(), n,
+                   DropoutMode::PerSample(rep), &out, ws.get());
+    const auto ft = field->timings();
+    CompositeInput in;
+    in.offsets = samples.offsets.data();
+    in.n_rays = n_rays;
+    in.sigma = out.sigma.data();
+    in.rgb = out.rgb.data();
+    in.beta = out.beta.data();
+    in.t_start = samples.t_start.data();
+    in.t_end = samples.t_end.data();
+    in.beta_min = 1e-3f;
+    t = Clock::now();
+    CompositeForward(in, &rays_out, &pool);
+    const double comp_f = MsSince(t);
+    for (int64_t i = 0; i < 3 * n_rays; ++i) d_rgb_ray[i] = (rays_out.rgb[i] - 0.5f) / n_rays;
+    CompositeGrad cg;
+    cg.d_rgb = d_rgb_ray.data();
+    cg.d_u_al = nullptr;
+    t = Clock::now();
+    CompositeBackward(in, rays_out, cg, &sg, &pool);
+    const double comp_b = MsSince(t);
+    field->Backward(sg.d_sigma.data(), sg.d_rgb.data(), sg.d_beta.data(), ws.get());
+    const auto bt = field->timings();
+    t = Clock::now();
+    adam.Step(field->Parameters(), 1e-2f, &pool);
+    const double adam_ms = MsSince(t);
+    const double total = MsSince(t0);
+    if (rep == 0) continue;  // warm-up
+    t_march.push_back(march);
+    t_enc_f.push_back(ft.enc_fwd);
+    t_mlp_f.push_back(ft.mlp_fwd);
+    t_comp_f.push_back(comp_f);
+    t_comp_b.push_back(comp_b);
+    t_mlp_b.push_back(bt.mlp_bwd);
+    t_red.push_back(bt.reduce);
+    t_enc_b.push_back(bt.enc_bwd);
+    t_adam.push_back(adam_ms);
+    t_total.push_back(total);
+  }
+  // Occupancy update cost (2^16 cells sampled + 2^16 occupied cells), amortised over 16 steps.
+  OccupancyGridOptions go_upd = go;
+  go_upd.warmup_updates = 0;
+  OccupancyGrid upd(go_upd);
+  std::vector<double> t_upd;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t = Clock::now();
+    upd.Update(*field, rep, &pool);
+    t_upd.push_back(MsSince(t));
+  }
+  const double total = Median(t_total);
+  fmt::print("\nfast preset (HashGridField, 16 levels x 2, 2^19 table, trunk 1x64, colour 2x64)\n");
+  fmt::print("{:<34} {:>9}\n", "kernel (batch of samples)", "ms");
+  auto row = [](const char* name, double ms) { fmt::print("{:<34} {:>9.2f}\n", name, ms); };
+  row("march (occupancy-guided)", Median(t_march));
+  row("encoding forward", Median(t_enc_f));
+  row("MLPs forward (+heads)", Median(t_mlp_f));
+  row("composite forward", Median(t_comp_f));
+  row("composite backward", Median(t_comp_b));
+  row("MLPs backward", Median(t_mlp_b));
+  row("grad reduction", Median(t_red));
+  row("encoding backward", Median(t_enc_b));
+  row("Adam (lazy hash + dense MLP)", Median(t_adam));
+  row("step total", total);
+  row("occupancy update (every 16 steps)", Median(t_upd));
+  const double amortised = total + Median(t_upd) / 16.0;
+  fmt::print("samples/s forward+backward (step total): {:.3f} M\n", n / (total * 1e-3) * 1e-6);
+  fmt::print("samples/s incl. amortised occupancy:     {:.3f} M\n", n / (amortised * 1e-3) * 1e-6);
+  const double fb = Median(t_enc_f) + Median(t_mlp_f) + Median(t_mlp_b) + Median(t_red) +
+                    Median(t_enc_b);
+  fmt::print("samples/s field forward+backward only:   {:.3f} M\n", n / (fb * 1e-3) * 1e-6);
+
+  // ---- paper preset field (8x256 MLP, frequency encoding) ----
+  auto paper = MakeField(Json{{"otype", "NerfMlpField"}}, 2);
+  paper->SetThreadPool(&pool);
+  const int64_t np = args.paper_samples;
+  std::vector<float> px(3 * np), pd(3 * np);
+  Rng rng(3);
+  for (int64_t i = 0; i < np; ++i) {
+    for (int a = 0; a < 3; ++a) px[3 * i + a] = rng.Uniform();
+    pd[3 * i] = 0.0f, pd[3 * i + 1] = 0.6f, pd[3 * i + 2] = 0.8f;
+  }
+  auto pws = paper->MakeWorkspace();
+  FieldOutput pout;
+  std::vector<float> gs(np, 1e-3f), gc(3 * np, 1e-3f), gb(np, 1e-3f);
+  std::vector<double> t_paper_f, t_paper_b;
+  for (int rep = 0; rep <= std::max(2, args.reps / 3); ++rep) {
+    auto t = Clock::now();
+    paper->Forward(px.data(), pd.data(), np, DropoutMode::PerSample(rep), &pout, pws.get());
+    const double f = MsSince(t);
+    t = Clock::now();
+    paper->Backward(gs.data(), gc.data(), gb.data(), pws.get());
+    const double b = MsSince(t);
+    if (rep == 0) continue;
+    t_paper_f.push_back(f);
+    t_paper_b.push_back(b);
+  }
+  const double pf = Median(t_paper_f), pb = Median(t_paper_b);
+  const double mlp_flops = 2.0 * 3.0 * double(paper->NumParameters()) * np;  // ≈ fwd + 2× bwd
+  fmt::print("\npaper preset (NerfMlpField 8x256 + skip, colour 1x128), batch {} samples\n", np);
+  row("forward", pf);
+  row("backward", pb);
+  fmt::print("samples/s forward+backward: {:.1f} k  (~{:.1f} GFLOP/s)\n", np / ((pf + pb) * 1e-3) * 1e-3,
+             mlp_flops / ((pf + pb) * 1e-3) * 1e-9);
+  return 0;
+}
+
+}  // namespace
+}  // namespace plantnerf
+
+int main(int argc, char** argv) { return plantnerf::Run(plantnerf::ParseArgs(argc, argv)); }
