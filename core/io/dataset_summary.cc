@@ -2,14 +2,18 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace plantnerf {
 
 namespace {
 Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+// Rounds values that are zero up to floating-point noise relative to the vector's size.
 std::string VecText(const Eigen::Vector3d& v) {
-  return fmt::format("({:.6g}, {:.6g}, {:.6g})", v.x(), v.y(), v.z());
+  const double scale = std::max(1.0, v.cwiseAbs().maxCoeff());
+  auto c = [&](double x) { return std::abs(x) < 1e-12 * scale ? 0.0 : x; };
+  return fmt::format("({:.6g}, {:.6g}, {:.6g})", c(v.x()), c(v.y()), c(v.z()));
 }
 double Degrees(double rad) { return rad * 180.0 / M_PI; }
 double FovY(const Camera& c) { return 2.0 * std::atan(c.height / (2.0 * c.fy)); }

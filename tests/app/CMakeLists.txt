@@ -1,0 +1,16 @@
+# CLI tests: run the built `plantnerf` binary (RunPlantnerf) and check its output and exit code.
+# One ctest per *_test.cc, named app/<stem without _test>; each links every core module (so a
+# test may also build its inputs with the library) and depends on the plantnerf binary.
+file(GLOB PLANTNERF_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+set(plantnerf_app_test_deps "")
+foreach(module ${PLANTNERF_CORE_MODULES})
+  if(TARGET plantnerf_${module})
+    list(APPEND plantnerf_app_test_deps plantnerf_${module})
+  endif()
+endforeach()
+foreach(src ${PLANTNERF_APP_TESTS})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX REPLACE "_test$" "" name ${stem})
+  plantnerf_add_test(MODULE app NAME ${name} SRCS ${src} DEPS ${plantnerf_app_test_deps})
+  add_dependencies(test_app_${name} plantnerf)
+endforeach()
