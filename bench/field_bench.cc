@@ -2,7 +2,7 @@
 // the fast field on a batch of ~2^16 samples, samples/s, the paper field's throughput, and the
 // machine's float GEMM rate measured with Eigen in the same run.
 //
-//   bench_field [--threads N] [--reps R] [--samples S] [--paper-samples P]
+//   bench_field [--threads N] [--reps R] [--samples S] [--paper-samples P] [--log2-table T]
 //
 // The step: march rays through an occupancy grid → field forward (encoding, MLPs) → compositing
 // forward/backward → field backward (MLPs, encoding) → a lazy Adam over the touched hash rows and
@@ -16,6 +16,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -113,6 +120,7 @@ struct Args {
   int reps = 9;
   int64_t samples = 1 << 16;
   int64_t paper_samples = 4096;
+  int log2_table = 19;
 };
 
 Args ParseArgs(int argc, char** argv) {
@@ -124,6 +132,7 @@ Args ParseArgs(int argc, char** argv) {
     else if (k == "--reps") a.reps = static_cast<int>(std::max(1LL, v));
     else if (k == "--samples") a.samples = std::max(1024LL, v);
     else if (k == "--paper-samples") a.paper_samples = std::max(256LL, v);
+    else if (k == "--log2-table") a.log2_table = static_cast<int>(v);
   }
   return a;
 }
@@ -168,7 +177,8 @@ int Run(const Args& args) {
              gemmT, T);
 
   // ---- fast preset field on a marched batch ----
-  auto field_ptr = MakeField(Json{{"otype", "HashGridField"}}, 1);
+  auto field_ptr = MakeField(
+      Json{{"otype", "HashGridField"}, {"encoding", {{"log2_hashmap_size", args.log2_table}}}}, 1);
   auto* field = dynamic_cast<DualHeadField*>(field_ptr.get());
   field->SetThreadPool(&pool);
   field->SetMeasureTimings(true);
@@ -200,18 +210,41 @@ int Run(const Args& args) {
   SampleGrad sg;
   Adam adam;
   std::vector<float> d_rgb_ray(3 * n_rays);
-  std::vector<double> t_march, t_enc_f, t_mlp_f, t_comp_f, t_comp_b, t_mlp_b, t_red, t_enc_b,
-      t_adam, t_total;
+  // Each kernel: wall ms and process CPU ms (all threads). CPU time is what the kernel costs;
+  // on a loaded machine wall time also counts waiting for a core.
+  struct Kernel {
+    const char* name;
+    std::vector<double> wall, cpu;
+  };
+  std::vector<Kernel> kernels = {{"march (occupancy-guided)"},  {"field forward"},
+                                 {"  encoding forward"},        {"  MLPs forward (+heads)"},
+                                 {"composite forward"},         {"composite backward"},
+                                 {"field backward"},            {"  MLPs backward"},
+                                 {"  grad reduction"},          {"  encoding backward"},
+                                 {"Adam (lazy hash + dense MLP)"}, {"step total"}};
+  auto timed = [&](int k, int rep, const std::function<void()>& fn) {
+    const auto t = Clock::now();
+    const double c = CpuMs();
+    fn();
+    if (rep > 0) {
+      kernels[k].wall.push_back(MsSince(t));
+      kernels[k].cpu.push_back(CpuMs() - c);
+    }
+  };
+  size_t touched = 0;
   for (int rep = 0; rep <= args.reps; ++rep) {
     const auto t0 = Clock::now();
-    auto t = Clock::now();
-    MarchRays(origins.data(), dirs.data(), n_rays, box, &grid, mo, rep, &samples, &pool);
-    const double march = MsSince(t);
-    field->ZeroGrad();
-    field->Forward(samples.positions.data(), samples.directions.data(), n,
-                   DropoutMode::PerSample(rep), &out, ws.get());
-    const auto ft = field->timings();
+    const double c0 = CpuMs();
     CompositeInput in;
+    timed(0, rep, [&] {
+      MarchRays(origins.data(), dirs.data(), n_rays, box, &grid, mo, rep, &samples, &pool);
+    });
+    field->ZeroGrad();
+    timed(1, rep, [&] {
+      field->Forward(samples.positions.data(), samples.directions.data(), n,
+                     DropoutMode::PerSample(rep), &out, ws.get());
+    });
+    const auto ft = field->timings();
     in.offsets = samples.offsets.data();
     in.n_rays = n_rays;
     in.sigma = out.sigma.data();
@@ -220,65 +253,60 @@ int Run(const Args& args) {
     in.t_start = samples.t_start.data();
     in.t_end = samples.t_end.data();
     in.beta_min = 1e-3f;
-    t = Clock::now();
-    CompositeForward(in, &rays_out, &pool);
-    const double comp_f = MsSince(t);
+    timed(4, rep, [&] { CompositeForward(in, &rays_out, &pool); });
     for (int64_t i = 0; i < 3 * n_rays; ++i) d_rgb_ray[i] = (rays_out.rgb[i] - 0.5f) / n_rays;
     CompositeGrad cg;
     cg.d_rgb = d_rgb_ray.data();
-    cg.d_u_al = nullptr;
-    t = Clock::now();
-    CompositeBackward(in, rays_out, cg, &sg, &pool);
-    const double comp_b = MsSince(t);
-    field->Backward(sg.d_sigma.data(), sg.d_rgb.data(), sg.d_beta.data(), ws.get());
+    timed(5, rep, [&] { CompositeBackward(in, rays_out, cg, &sg, &pool); });
+    timed(6, rep, [&] {
+      field->Backward(sg.d_sigma.data(), sg.d_rgb.data(), sg.d_beta.data(), ws.get());
+    });
     const auto bt = field->timings();
-    t = Clock::now();
-    adam.Step(field->Parameters(), 1e-2f, &pool);
-    const double adam_ms = MsSince(t);
-    const double total = MsSince(t0);
+    touched = field->hash_grid()->table()->touched_rows.size();
+    timed(10, rep, [&] { adam.Step(field->Parameters(), 1e-2f, &pool); });
     if (rep == 0) continue;  // warm-up
-    t_march.push_back(march);
-    t_enc_f.push_back(ft.enc_fwd);
-    t_mlp_f.push_back(ft.mlp_fwd);
-    t_comp_f.push_back(comp_f);
-    t_comp_b.push_back(comp_b);
-    t_mlp_b.push_back(bt.mlp_bwd);
-    t_red.push_back(bt.reduce);
-    t_enc_b.push_back(bt.enc_bwd);
-    t_adam.push_back(adam_ms);
-    t_total.push_back(total);
+    kernels[11].wall.push_back(MsSince(t0));
+    kernels[11].cpu.push_back(CpuMs() - c0);
+    const double parts[] = {ft.enc_fwd, ft.mlp_fwd, bt.mlp_bwd, bt.reduce, bt.enc_bwd};
+    const int index[] = {2, 3, 7, 8, 9};
+    for (int k = 0; k < 5; ++k) kernels[index[k]].cpu.push_back(parts[k]);
   }
-  // Occupancy update cost (2^16 cells sampled + 2^16 occupied cells), amortised over 16 steps.
+  // Occupancy update cost (2^16 random + 2^16 occupied cells of 128³), amortised over 16 steps.
   OccupancyGridOptions go_upd = go;
   go_upd.warmup_updates = 0;
   OccupancyGrid upd(go_upd);
-  std::vector<double> t_upd;
+  Kernel occ{"occupancy update (every 16 steps)"};
   for (int rep = 0; rep < 3; ++rep) {
     const auto t = Clock::now();
+    const double c = CpuMs();
     upd.Update(*field, rep, &pool);
-    t_upd.push_back(MsSince(t));
+    occ.wall.push_back(MsSince(t));
+    occ.cpu.push_back(CpuMs() - c);
   }
-  const double total = Median(t_total);
-  fmt::print("\nfast preset (HashGridField, 16 levels x 2, 2^19 table, trunk 1x64, colour 2x64)\n");
-  fmt::print("{:<34} {:>9}\n", "kernel (batch of samples)", "ms");
-  auto row = [](const char* name, double ms) { fmt::print("{:<34} {:>9.2f}\n", name, ms); };
-  row("march (occupancy-guided)", Median(t_march));
-  row("encoding forward", Median(t_enc_f));
-  row("MLPs forward (+heads)", Median(t_mlp_f));
-  row("composite forward", Median(t_comp_f));
-  row("composite backward", Median(t_comp_b));
-  row("MLPs backward", Median(t_mlp_b));
-  row("grad reduction", Median(t_red));
-  row("encoding backward", Median(t_enc_b));
-  row("Adam (lazy hash + dense MLP)", Median(t_adam));
-  row("step total", total);
-  row("occupancy update (every 16 steps)", Median(t_upd));
-  const double amortised = total + Median(t_upd) / 16.0;
-  fmt::print("samples/s forward+backward (step total): {:.3f} M\n", n / (total * 1e-3) * 1e-6);
-  fmt::print("samples/s incl. amortised occupancy:     {:.3f} M\n", n / (amortised * 1e-3) * 1e-6);
-  const double fb = Median(t_enc_f) + Median(t_mlp_f) + Median(t_mlp_b) + Median(t_red) +
-                    Median(t_enc_b);
-  fmt::print("samples/s field forward+backward only:   {:.3f} M\n", n / (fb * 1e-3) * 1e-6);
+  kernels.push_back(occ);
+  fmt::print("\nfast preset (HashGridField, 16 levels x 2, 2^{} table, trunk 1x64, colour 2x64)\n",
+             args.log2_table);
+  fmt::print("touched hash rows per step: {} of {}\n", touched,
+             field->hash_grid()->table()->values.size() / 2);
+  fmt::print("{:<36} {:>9} {:>9}\n", "kernel (one batch)", "wall ms", "CPU ms");
+  for (const Kernel& k : kernels) {
+    if (k.wall.empty()) {
+      fmt::print("{:<36} {:>9} {:>9.2f}\n", k.name, "", Median(k.cpu));
+    } else {
+      fmt::print("{:<36} {:>9.2f} {:>9.2f}\n", k.name, Median(k.wall), Median(k.cpu));
+    }
+  }
+  const double total = Median(kernels[11].wall), total_cpu = Median(kernels[11].cpu);
+  const double amortised = total + Median(occ.wall) / 16.0;
+  const double amortised_cpu = total_cpu + Median(occ.cpu) / 16.0;
+  fmt::print("samples/s, whole step incl. amortised occupancy: {:.3f} M (wall), {:.3f} M at "
+             "CPU time / {} threads\n",
+             n / (amortised * 1e-3) * 1e-6, n / (amortised_cpu / T * 1e-3) * 1e-6, T);
+  const double fb = Median(kernels[1].wall) + Median(kernels[6].wall);
+  const double fb_cpu = Median(kernels[1].cpu) + Median(kernels[6].cpu);
+  fmt::print("samples/s, field forward+backward only:         {:.3f} M (wall), {:.3f} M at "
+             "CPU time / {} threads\n",
+             n / (fb * 1e-3) * 1e-6, n / (fb_cpu / T * 1e-3) * 1e-6, T);
 
   // ---- paper preset field (8x256 MLP, frequency encoding) ----
   auto paper = MakeField(Json{{"otype", "NerfMlpField"}}, 2);
@@ -293,8 +321,9 @@ int Run(const Args& args) {
   auto pws = paper->MakeWorkspace();
   FieldOutput pout;
   std::vector<float> gs(np, 1e-3f), gc(3 * np, 1e-3f), gb(np, 1e-3f);
-  std::vector<double> t_paper_f, t_paper_b;
+  std::vector<double> t_paper_f, t_paper_b, c_paper;
   for (int rep = 0; rep <= std::max(2, args.reps / 3); ++rep) {
+    const double c = CpuMs();
     auto t = Clock::now();
     paper->Forward(px.data(), pd.data(), np, DropoutMode::PerSample(rep), &pout, pws.get());
     const double f = MsSince(t);
@@ -304,12 +333,14 @@ int Run(const Args& args) {
     if (rep == 0) continue;
     t_paper_f.push_back(f);
     t_paper_b.push_back(b);
+    c_paper.push_back(CpuMs() - c);
   }
   const double pf = Median(t_paper_f), pb = Median(t_paper_b);
+  fmt::print("CPU ms forward+backward: {:.2f} ({:.1f} k samples/s at CPU time / {} threads)\n",
+             Median(c_paper), np / (Median(c_paper) / T * 1e-3) * 1e-3, T);
   const double mlp_flops = 2.0 * 3.0 * double(paper->NumParameters()) * np;  // ≈ fwd + 2× bwd
   fmt::print("\npaper preset (NerfMlpField 8x256 + skip, colour 1x128), batch {} samples\n", np);
-  row("forward", pf);
-  row("backward", pb);
+  fmt::print("forward {:.2f} ms, backward {:.2f} ms (wall)\n", pf, pb);
   fmt::print("samples/s forward+backward: {:.1f} k  (~{:.1f} GFLOP/s)\n", np / ((pf + pb) * 1e-3) * 1e-3,
              mlp_flops / ((pf + pb) * 1e-3) * 1e-9);
   return 0;

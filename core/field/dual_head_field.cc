@@ -1,8 +1,8 @@
 #include "core/field/dual_head_field.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "core/util/check.h"
 #include "core/util/rng.h"
@@ -12,9 +12,16 @@ namespace plantnerf {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
+// CPU time in ms of the calling thread / of the whole process (all threads).
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+double ProcessCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 inline float Softplus(float x) { return x > 20.0f ? x : std::log1p(std::exp(x)); }
@@ -140,7 +147,6 @@ void DualHeadField::Forward(const float* positions, const float* directions, int
   auto* ws = dynamic_cast<Workspace*>(base);
   THROW_CHECK_MSG(ws != nullptr, "workspace of another field type");
   THROW_CHECK_GE(n, 0);
-  const auto t0 = Clock::now();
   out->Resize(n);
   ws->n = n;
   ws->trunk_masks = trunk_->Prepare(dropout);
@@ -166,7 +172,7 @@ void DualHeadField::Forward(const float* positions, const float* directions, int
     std::vector<float*> th(nt), ch(nc);
     for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
       const int64_t m = std::min(kChunk, end - s0);
-      const auto a = measure_ ? Clock::now() : Clock::time_point();
+      const double a = measure_ ? ThreadCpuMs() : 0.0;
       float* pos = ws->positions.data() + 3 * s0;
       for (int64_t i = 0; i < 3 * m; ++i) {
         const float v = positions[3 * s0 + i];
@@ -174,7 +180,7 @@ void DualHeadField::Forward(const float* positions, const float* directions, int
       }
       float* enc = ws->enc.data() + s0 * E;
       EncodeChunk(pos, m, enc, scratch.data());
-      const auto b = measure_ ? Clock::now() : Clock::time_point();
+      const double b = measure_ ? ThreadCpuMs() : 0.0;
       for (int l = 0; l < nt; ++l) th[l] = ws->trunk_hidden[l].data() + s0 * H;
       float* tout = ws->trunk_out.data() + s0 * O;
       trunk_->Forward(enc, m, ws->trunk_masks, s0, th.data(), tout);
@@ -204,18 +210,16 @@ void DualHeadField::Forward(const float* positions, const float* directions, int
         TrunkHeads(tout + r * O, &out->sigma[s0 + r], &out->beta[s0 + r]);
       }
       if (measure_) {
-        const auto c = Clock::now();
-        t_enc[thread] += Ms(a, b);
-        t_mlp[thread] += Ms(b, c);
+        const double c = ThreadCpuMs();
+        t_enc[thread] += b - a;
+        t_mlp[thread] += c - b;
       }
     }
   });
   if (measure_) {
     timings_ = Timings{};
-    timings_.enc_fwd = *std::max_element(t_enc.begin(), t_enc.end());
-    timings_.mlp_fwd = *std::max_element(t_mlp.begin(), t_mlp.end());
+    for (int t = 0; t < threads; ++t) timings_.enc_fwd += t_enc[t], timings_.mlp_fwd += t_mlp[t];
   }
-  (void)t0;
 }
 
 void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const float* d_beta,
@@ -233,14 +237,12 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
   const size_t n_trunk = trunk_->params()->values.size();
   const size_t n_color = color_->params()->values.size();
   const int64_t width = std::max({H, Hc, O, C, 3});
-  std::vector<double> t_mlp(threads, 0.0);
   const float beta_min = config_.beta_min, beta_max = config_.beta_max;
   const bool trunc_exp = config_.density_activation == DensityActivation::kTruncExp;
   const float trunk_scale = ws->trunk_masks.scale, color_scale = ws->color_masks.scale;
 
-  const auto t0 = Clock::now();
+  const double t0 = measure_ ? ProcessCpuMs() : 0.0;
   Parallel(pool_, n, [&](int64_t begin, int64_t end, int thread) {
-    const auto a = Clock::now();
     auto& pt = ws->threads[thread];
     pt.trunk_grads.assign(n_trunk, 0.0f);
     pt.color_grads.assign(n_color, 0.0f);
@@ -284,9 +286,8 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
       trunk_->Backward(enc, m, th.data(), d_tout, trunk_scale, pt.trunk_grads.data(),
                        need_d_enc ? ws->d_enc.data() + s0 * E : nullptr, mlp_scratch);
     }
-    t_mlp[thread] = Ms(a, Clock::now());
   });
-  const auto t1 = Clock::now();
+  const double t1 = measure_ ? ProcessCpuMs() : 0.0;
   // Deterministic reduction: thread 0, 1, … in order.
   float* tg = trunk_->params()->grads.data();
   float* cg = color_->params()->grads.data();
@@ -298,13 +299,13 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
   }
   // Threads that did no work this call must not be summed again next call.
   for (auto& pt : ws->threads) pt.trunk_grads.clear(), pt.color_grads.clear();
-  const auto t2 = Clock::now();
+  const double t2 = measure_ ? ProcessCpuMs() : 0.0;
   if (need_d_enc) hash_grid_->BackwardTable(ws->positions.data(), ws->d_enc.data(), n, pool_);
-  const auto t3 = Clock::now();
+  const double t3 = measure_ ? ProcessCpuMs() : 0.0;
   if (measure_) {
-    timings_.mlp_bwd = Ms(t0, t1);
-    timings_.reduce = Ms(t1, t2);
-    timings_.enc_bwd = Ms(t2, t3);
+    timings_.mlp_bwd = t1 - t0;
+    timings_.reduce = t2 - t1;
+    timings_.enc_bwd = t3 - t2;
   }
 }
 

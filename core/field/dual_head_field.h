@@ -67,7 +67,7 @@ struct DualHeadConfig {
 class DualHeadField : public Field {
  public:
   // Samples per chunk processed by one thread at a time (fits L2 for the fast preset).
-  static constexpr int64_t kChunk = 256;
+  static constexpr int64_t kChunk = 512;
 
   // Builds and initialises the field from a resolved config.
   DualHeadField(const DualHeadConfig& config, uint64_t seed);
@@ -98,9 +98,9 @@ class DualHeadField : public Field {
   // Floats per sample of the position encoding.
   int EncodingDim() const { return enc_dim_; }
 
-  // Per-kernel wall time of the last Forward/Backward in ms (benchmark breakdown; summed over
-  // threads' wall time of the parallel regions): encode, trunk, colour forward; colour+trunk
-  // backward, encoding backward, reduction.
+  // Per-kernel CPU time of the last Forward/Backward in ms, summed over threads (benchmark
+  // breakdown; CPU time is robust to other load on the machine): encoding forward, MLPs forward
+  // (with heads), MLPs backward, gradient reduction, encoding backward.
   struct Timings {
     double enc_fwd = 0, mlp_fwd = 0, mlp_bwd = 0, enc_bwd = 0, reduce = 0;
   };

@@ -197,6 +197,72 @@ inline void ComputeCorners(const float* x, int res, bool dense, uint32_t size, C
   }
 }
 
+// Corners of kBlock samples at once in lane-major arrays, so the compiler vectorises the index
+// and weight arithmetic across samples (the per-sample version is ~100 scalar ops per level).
+constexpr int kBlock = 16;
+struct CornerBlock {
+  uint32_t index[8][kBlock];
+  float weight[8][kBlock];
+};
+
+template <bool kDense>
+inline void ComputeCornerBlock(const float* x, int count, int res, uint32_t size,
+                               CornerBlock* cb) {
+  float f[3][kBlock];
+  uint32_t c[3][kBlock];
+  for (int a = 0; a < 3; ++a) {
+    for (int j = 0; j < kBlock; ++j) {
+      const float v = j < count ? x[3 * j + a] : 0.0f;
+      const float p = ClampUnit(v) * res;
+      int i = static_cast<int>(p);
+      i = i < res ? i : res - 1;
+      c[a][j] = static_cast<uint32_t>(i);
+      f[a][j] = p - i;
+    }
+  }
+  const uint32_t stride = res + 1;
+  for (int corner = 0; corner < 8; ++corner) {
+    const uint32_t ox = corner & 1, oy = (corner >> 1) & 1, oz = (corner >> 2) & 1;
+    for (int j = 0; j < kBlock; ++j) {
+      const uint32_t ix = c[0][j] + ox, iy = c[1][j] + oy, iz = c[2][j] + oz;
+      cb->index[corner][j] = kDense ? ix + stride * (iy + stride * iz)
+                                    : (ix ^ (iy * 2654435761u) ^ (iz * 805459861u)) & (size - 1);
+      const float wx = ox ? f[0][j] : 1.0f - f[0][j];
+      const float wy = oy ? f[1][j] : 1.0f - f[1][j];
+      const float wz = oz ? f[2][j] : 1.0f - f[2][j];
+      cb->weight[corner][j] = wx * wy * wz;
+    }
+  }
+}
+
+inline void ComputeCornerBlock(const float* x, int count, int res, bool dense, uint32_t size,
+                               CornerBlock* cb) {
+  if (dense) {
+    ComputeCornerBlock<true>(x, count, res, size, cb);
+  } else {
+    ComputeCornerBlock<false>(x, count, res, size, cb);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// Corners are computed kAhead samples early and their table lines prefetched, so the gathers of
+// one sample overlap the cache misses of the next ones (fine levels miss L2 on every sample).
+constexpr int kAhead = 8;
+
+inline void PrefetchCorners(const float* base, int F, const Corners& c, bool write) {
+  for (int k = 0; k < 8; k += 1) {
+    const float* p = base + static_cast<size_t>(F) * c.index[k];
+    if (write) {
+      __builtin_prefetch(p, 1, 3);
+    } else {
+      __builtin_prefetch(p, 0, 3);
+    }
+  }
+}
+
 }  // namespace
 
 void HashGridEncoding::Forward(const float* x, int64_t m, float* out) const {
@@ -204,38 +270,55 @@ void HashGridEncoding::Forward(const float* x, int64_t m, float* out) const {
   const int F = options_.features_per_level;
   const int D = L * F;
   const float* table = table_.values.data();
-  // Level-major: one level's table (≤ 4 MiB at T = 2^19, F = 2) stays hot in cache while every
-  // sample of the chunk reads it.
+  // Level-major: one level's table stays hot in cache while every sample of the chunk reads it.
+  // Blocks of kBlock samples: corners of block b+1 are computed (vectorised) and their lines
+  // prefetched before the gathers of block b.
+  CornerBlock blocks[2];
+  const int64_t n_blocks = (m + kBlock - 1) / kBlock;
   for (int l = 0; l < L; ++l) {
     const float lw = level_weights_[l];
     const int res = level_resolution_[l];
     const bool dense = level_dense_[l];
     const uint32_t size = level_size_[l];
     const float* tl = table + static_cast<size_t>(level_offset_[l]) * F;
-    Corners c;
-    for (int64_t s = 0; s < m; ++s) {
-      float* ol = out + s * D + l * F;
-      if (lw == 0.0f) {
-        for (int f = 0; f < F; ++f) ol[f] = 0.0f;
-        continue;
-      }
-      ComputeCorners(x + 3 * s, res, dense, size, &c);
-      if (F == 2) {
-        float a0 = 0, a1 = 0;
-        for (int k = 0; k < 8; ++k) {
-          const float* e = tl + 2 * c.index[k];
-          a0 += c.weight[k] * e[0];
-          a1 += c.weight[k] * e[1];
+    if (lw == 0.0f) {
+      for (int64_t s = 0; s < m; ++s)
+        for (int f = 0; f < F; ++f) out[s * D + l * F + f] = 0.0f;
+      continue;
+    }
+    auto prepare = [&](int64_t b, CornerBlock* cb) {
+      const int64_t s0 = b * kBlock;
+      const int count = static_cast<int>(std::min<int64_t>(kBlock, m - s0));
+      ComputeCornerBlock(x + 3 * s0, count, res, dense, size, cb);
+      for (int k = 0; k < 8; k += 2)  // x-neighbours mostly share a cache line
+        for (int j = 0; j < count; ++j)
+          __builtin_prefetch(tl + static_cast<size_t>(F) * cb->index[k][j], 0, 3);
+    };
+    prepare(0, &blocks[0]);
+    for (int64_t b = 0; b < n_blocks; ++b) {
+      if (b + 1 < n_blocks) prepare(b + 1, &blocks[(b + 1) & 1]);
+      const CornerBlock& cb = blocks[b & 1];
+      const int64_t s0 = b * kBlock;
+      const int count = static_cast<int>(std::min<int64_t>(kBlock, m - s0));
+      for (int j = 0; j < count; ++j) {
+        float* ol = out + (s0 + j) * D + l * F;
+        if (F == 2) {
+          float a0 = 0, a1 = 0;
+          for (int k = 0; k < 8; ++k) {
+            const float* e = tl + 2 * cb.index[k][j];
+            a0 += cb.weight[k][j] * e[0];
+            a1 += cb.weight[k][j] * e[1];
+          }
+          ol[0] = lw * a0;
+          ol[1] = lw * a1;
+        } else {
+          for (int f = 0; f < F; ++f) ol[f] = 0.0f;
+          for (int k = 0; k < 8; ++k) {
+            const float* e = tl + static_cast<size_t>(F) * cb.index[k][j];
+            for (int f = 0; f < F; ++f) ol[f] += cb.weight[k][j] * e[f];
+          }
+          for (int f = 0; f < F; ++f) ol[f] *= lw;
         }
-        ol[0] = lw * a0;
-        ol[1] = lw * a1;
-      } else {
-        for (int f = 0; f < F; ++f) ol[f] = 0.0f;
-        for (int k = 0; k < 8; ++k) {
-          const float* e = tl + static_cast<size_t>(F) * c.index[k];
-          for (int f = 0; f < F; ++f) ol[f] += c.weight[k] * e[f];
-        }
-        for (int f = 0; f < F; ++f) ol[f] *= lw;
       }
     }
   }
@@ -255,20 +338,43 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
     const uint32_t size = level_size_[l];
     const uint32_t offset = level_offset_[l];
     float* gl = grads + static_cast<size_t>(offset) * F;
-    Corners c;
-    for (int64_t s = 0; s < n; ++s) {
+    uint64_t* bits = touched_bits_.data();
+    // Samples with a zero gradient at this level (dropped, or zero weight) are skipped.
+    auto has_grad = [&](int64_t s) {
       const float* g = d_out + s * D + l * F;
       bool any = false;
       for (int f = 0; f < F; ++f) any |= (g[f] != 0.0f);
-      if (!any) continue;  // skip samples with no gradient (e.g. dropped or zero-weight)
-      ComputeCorners(x + 3 * s, res, dense, size, &c);
+      return any;
+    };
+    Corners ring[kAhead];
+    int64_t ring_sample[kAhead];
+    int head = 0, count = 0;
+    int64_t next = 0;
+    auto refill = [&] {
+      while (count < kAhead && next < n) {
+        const int64_t s = next++;
+        if (!has_grad(s)) continue;
+        const int slot = (head + count) % kAhead;
+        ComputeCorners(x + 3 * s, res, dense, size, &ring[slot]);
+        PrefetchCorners(gl, F, ring[slot], true);
+        ring_sample[slot] = s;
+        ++count;
+      }
+    };
+    refill();
+    while (count > 0) {
+      const Corners& c = ring[head];
+      const float* g = d_out + ring_sample[head] * D + l * F;
       for (int k = 0; k < 8; ++k) {
         const uint32_t row = offset + c.index[k];
-        touched_bits_[row >> 6] |= uint64_t{1} << (row & 63);
+        bits[row >> 6] |= uint64_t{1} << (row & 63);
         const float w = lw * c.weight[k];
         float* e = gl + static_cast<size_t>(F) * c.index[k];
         for (int f = 0; f < F; ++f) e[f] += w * g[f];
       }
+      head = (head + 1) % kAhead;
+      --count;
+      refill();
     }
   };
   if (pool == nullptr || pool->num_threads() == 1) {
