@@ -157,7 +157,7 @@ CalibrationSummary SummarizeCalibration(const CalibrationStore& store,
     s.q_hat.push_back(q.Quantile(a));
     s.plant_threshold.push_back(crc.Threshold(a));
   }
-  s.message = fmt::format("calibrated on {} plants, {} scores; q̂(0.1) = {}", s.num_plants,
+  s.message = fmt::format("calibrated on {} plants, {} scores; q̂(0.1) = {:.4g}", s.num_plants,
                           s.num_scores, q.Quantile(0.1));
   return s;
 }

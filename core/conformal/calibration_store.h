@@ -70,7 +70,8 @@ struct CalibrationStore {
   std::vector<float> sorted_scores;       // all scores, ascending
   std::vector<uint16_t> plant_of_score;   // plant index of each sorted score
 
-  // The pooled (ray-level) quantile q̂(α).
+  // The pooled (ray-level) quantile q̂(α). Copies and re-validates the scores (O(n)): build it
+  // once (e.g. when a store is loaded) and query it per α, which is O(1).
   ConformalQuantile Quantile() const;
   // The scores of each plant (in ascending order), for the plant-level guarantee.
   std::vector<PlantScores> PerPlantScores() const;
