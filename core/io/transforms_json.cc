@@ -170,6 +170,19 @@ Dataset ReadTransformsJson(const fs::path& file) {
   if (j.contains("aabb_scale")) {
     dataset.aabb_scale = JsonFiniteNumber(j.at("aabb_scale"), where + ": aabb_scale");
   }
+  if (j.contains("scene_bounds")) {
+    // plantnerf extension: the bounds of the dataset this file was written from (e.g. from SfM
+    // points, which transforms.json cannot carry).
+    const std::string bctx = where + ": scene_bounds";
+    const Json& b = j.at("scene_bounds");
+    if (!b.is_object() || !b.contains("min") || !b.contains("max")) {
+      throw UserError(bctx, "is not {\"min\": [x, y, z], \"max\": [x, y, z]}", DescribeJson(b));
+    }
+    const Eigen::MatrixXd lo = JsonMatrix(Json::array({b.at("min")}), 1, 3, bctx + ".min");
+    const Eigen::MatrixXd hi = JsonMatrix(Json::array({b.at("max")}), 1, 3, bctx + ".max");
+    dataset.bounds = AlignedBox(lo.row(0).transpose(), hi.row(0).transpose());
+    if (dataset.bounds.IsEmpty()) throw UserError(bctx, "min is larger than max");
+  }
   for (size_t i = 0; i < frames.size(); ++i) {
     const Json& f = frames[i];
     const std::string ctx = fmt::format("{}: frames[{}]", where, i);
@@ -228,6 +241,11 @@ Json TransformsJsonFromDataset(const Dataset& dataset, const fs::path& json_dir)
   if (shared) PutIntrinsics(dataset.cameras[0], &j);
   if (dataset.aabb_scale != 0) j["aabb_scale"] = dataset.aabb_scale;
   if (!dataset.units.empty() && dataset.units != "unknown") j["units"] = dataset.units;
+  if (!dataset.bounds.IsEmpty()) {
+    const AlignedBox& b = dataset.bounds;
+    j["scene_bounds"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}},
+                         {"max", {b.max.x(), b.max.y(), b.max.z()}}};
+  }
   Json frames = Json::array();
   for (const DatasetFrame& f : dataset.frames) {
     Json jf = Json::object();

@@ -23,6 +23,8 @@ Json TransformsJsonFromDataset(const Dataset& dataset, const std::filesystem::pa
 
 // Writes `dataset` as transforms.json, atomically. With one camera the intrinsics are top-level,
 // else each frame carries its own. file_path = image path relative to the file's folder.
+// Non-empty bounds are written as "scene_bounds": {"min": [...], "max": [...]} (a plantnerf
+// extension that ReadTransformsJson reads back, so SfM-derived bounds survive the conversion).
 // Numbers are written in shortest round-trip form; reading back gives the same dataset.
 void WriteTransformsJson(const Dataset& dataset, const std::filesystem::path& file);
 

@@ -78,12 +78,14 @@ TEST(TransformsJson, ReadWriteReadIsLossless) {
     Dataset d = testing::OrbitDataset(7, 2.5, 0.5, distorted, tmp / "images");
     d.aabb_scale = 4;
     d.units = "m";
+    d.bounds = AlignedBox(Eigen::Vector3d(-1, -2, -3), Eigen::Vector3d(1.0 / 3.0, 2, 3));
     if (distorted) d.cameras.push_back(d.cameras[0].Scaled(0.5)), d.frames[3].camera_index = 1;
     WriteTransformsJson(d, tmp / "transforms.json");
     const Dataset once = ReadTransformsJson(tmp / "transforms.json");
     testing::ExpectSameGeometry(d, once, 1e-14);
     EXPECT_EQ(once.aabb_scale, 4);
     EXPECT_EQ(once.units, "m");
+    EXPECT_EQ(once.bounds, d.bounds);
     EXPECT_EQ(once.cameras.size(), d.cameras.size());
     WriteTransformsJson(once, tmp / "again/../transforms2.json");
     const Dataset twice = ReadTransformsJson(tmp / "transforms2.json");
