@@ -53,6 +53,21 @@ void WriteKeptFrames(const fs::path& input, const fs::path& output_dir,
       format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 95}
                       : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
   cv::Mat frame;
+  if (!source->FramePath(0).empty()) {
+    // An image folder: read only the kept images.
+    for (int64_t index : kept) {
+      const fs::path path = source->FramePath(index);
+      frame = cv::imread(path.string(), cv::IMREAD_COLOR);
+      if (frame.empty()) throw UserError(path.string(), "cannot decode image (second pass)");
+      AtomicFile file(output_dir / FrameFileName(index, format));
+      if (!cv::imwrite(file.temp_path().string(), frame, params)) {
+        throw UserError(file.path().string(), "cannot write the frame image", "",
+                        "a writable output folder");
+      }
+      file.Commit();
+    }
+    return;
+  }
   for (int64_t index = 0; index <= last; ++index) {
     if (!source->Next(&frame)) {
       throw UserError(input.string(), "the second decoding pass ended early",

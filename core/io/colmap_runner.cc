@@ -1,0 +1,521 @@
+#include "core/io/colmap_runner.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <system_error>
+#include <thread>
+
+#include "core/io/colmap_model.h"
+#include "core/io/dataset.h"
+#include "core/io/transforms_json.h"
+#include "core/util/check.h"
+#include "core/util/file.h"
+#include "core/util/logging.h"
+
+namespace plantnerf {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+const std::vector<std::string> kImageExtensions = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
+
+bool IsImageName(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) != kImageExtensions.end();
+}
+
+std::vector<std::string> ListImages(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return names;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && IsImageName(entry.path())) {
+      names.push_back(entry.path().filename().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// The outcome of one child process.
+struct ProcessResult {
+  int exit_code = -1;      // exit status, or 128 + signal
+  bool timed_out = false;  // killed at the deadline
+  double seconds = 0.0;
+};
+
+// Runs `args` (args[0] = executable path) with stdout and stderr appended to `log_path`, headless
+// (QT_QPA_PLATFORM=offscreen), killing its process group at `deadline`.
+ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& log_path,
+                        Clock::time_point deadline) {
+  THROW_CHECK(!args.empty());
+  {
+    std::ofstream log(log_path, std::ios::app);
+    log << "\n$";
+    for (const auto& a : args) log << ' ' << a;
+    log << '\n';
+  }
+  const auto start = Clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) throw UserError(args[0], "cannot start a process (fork failed)");
+  if (pid == 0) {
+    setpgid(0, 0);
+    const int fd = open(log_path.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    const int null_fd = open("/dev/null", O_RDONLY);
+    if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
+    setenv("QT_QPA_PLATFORM", "offscreen", 1);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  ProcessResult result;
+  int status = 0;
+  while (true) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) break;
+    if (Clock::now() >= deadline) {
+      kill(-pid, SIGKILL);
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      result.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (WIFEXITED(status)) {
+    result.exit_code = WEXITSTATUS(status);
+  } else if (WIFSIGNALED(status)) {
+    result.exit_code = 128 + WTERMSIG(status);
+  }
+  result.seconds = SecondsSince(start);
+  return result;
+}
+
+// Statistics of one model (read from COLMAP's binary files).
+struct ModelStats {
+  fs::path dir;
+  int num_registered = 0;
+  int num_points = 0;
+  double mean_reprojection_error_px = 0.0;
+  double mean_track_length = 0.0;
+};
+
+ModelStats ComputeStats(const fs::path& dir) {
+  const ColmapModel model = ReadColmapModel(dir);
+  ModelStats stats;
+  stats.dir = dir;
+  stats.num_registered = static_cast<int>(model.images.size());
+  stats.num_points = static_cast<int>(model.points3D.size());
+  double weighted_error = 0.0;
+  double observations = 0.0;
+  for (const auto& [id, point] : model.points3D) {
+    const double n = static_cast<double>(point.track.size());
+    if (point.error >= 0.0) weighted_error += point.error * n;
+    observations += n;
+  }
+  if (observations > 0) {
+    stats.mean_reprojection_error_px = weighted_error / observations;
+    stats.mean_track_length = observations / std::max(1, stats.num_points);
+  }
+  return stats;
+}
+
+std::string ThreadsArg(int num_threads) { return std::to_string(num_threads > 0 ? num_threads : -1); }
+
+}  // namespace
+
+bool ColmapRunnerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (colmap_binary.empty()) return fail("colmap_binary is empty: expected \"colmap\" or a path");
+  if (matcher != "sequential" && matcher != "exhaustive") {
+    return fail(fmt::format("matcher = \"{}\": must be \"sequential\" or \"exhaustive\"", matcher));
+  }
+  if (sequential_overlap < 1) {
+    return fail(fmt::format("sequential_overlap = {}: must be >= 1", sequential_overlap));
+  }
+  if (camera_model != "OPENCV" && camera_model != "PINHOLE" && camera_model != "SIMPLE_RADIAL" &&
+      camera_model != "RADIAL" && camera_model != "SIMPLE_PINHOLE") {
+    return fail(fmt::format("camera_model = \"{}\": must be OPENCV, PINHOLE, SIMPLE_PINHOLE, "
+                            "SIMPLE_RADIAL or RADIAL", camera_model));
+  }
+  if (max_image_size < 100) {
+    return fail(fmt::format("max_image_size = {}: must be >= 100", max_image_size));
+  }
+  if (!(sift_peak_threshold > 0.0 && sift_peak_threshold < 1.0)) {
+    return fail(fmt::format("sift_peak_threshold = {}: must be in (0, 1)", sift_peak_threshold));
+  }
+  if (max_num_features < 100) {
+    return fail(fmt::format("max_num_features = {}: must be >= 100", max_num_features));
+  }
+  if (min_registered < 2) {
+    return fail(fmt::format("min_registered = {}: must be >= 2", min_registered));
+  }
+  if (!(max_mean_reprojection_error_px > 0.0)) {
+    return fail(fmt::format("max_mean_reprojection_error_px = {}: must be > 0",
+                            max_mean_reprojection_error_px));
+  }
+  if (!(timeout_s > 0.0)) return fail(fmt::format("timeout_s = {}: must be > 0", timeout_s));
+  if (num_threads < 0) return fail(fmt::format("num_threads = {}: must be >= 0", num_threads));
+  return true;
+}
+
+Json ColmapRunnerOptions::ToJson() const {
+  return Json{{"colmap_binary", colmap_binary},
+              {"matcher", matcher},
+              {"exhaustive_fallback", exhaustive_fallback},
+              {"sequential_overlap", sequential_overlap},
+              {"camera_model", camera_model},
+              {"single_camera", single_camera},
+              {"max_image_size", max_image_size},
+              {"sift_peak_threshold", sift_peak_threshold},
+              {"max_num_features", max_num_features},
+              {"min_registered", min_registered},
+              {"max_mean_reprojection_error_px", max_mean_reprojection_error_px},
+              {"timeout_s", timeout_s},
+              {"num_threads", num_threads}};
+}
+
+Json ColmapRunSummary::ToJson() const {
+  return Json{{"success", success},
+              {"matcher", matcher},
+              {"attempts", attempts},
+              {"num_images", num_images},
+              {"num_registered", num_registered},
+              {"num_points", num_points},
+              {"num_models", num_models},
+              {"mean_reprojection_error_px", mean_reprojection_error_px},
+              {"mean_track_length", mean_track_length},
+              {"extract_seconds", extract_seconds},
+              {"match_seconds", match_seconds},
+              {"map_seconds", map_seconds},
+              {"total_seconds", total_seconds},
+              {"model_dir", model_dir},
+              {"log_path", log_path},
+              {"message", message}};
+}
+
+std::string ColmapRunSummary::BriefReport() const {
+  return fmt::format(
+      "COLMAP ({} matching, {} attempt{}): {} of {} images registered, {} points, mean "
+      "reprojection error {:.3f} px, track length {:.2f}\n"
+      "  time: extract {:.1f} s, match {:.1f} s, map {:.1f} s, total {:.1f} s; log: {}{}",
+      matcher, attempts, attempts == 1 ? "" : "s", num_registered, num_images, num_points,
+      mean_reprojection_error_px, mean_track_length, extract_seconds, match_seconds, map_seconds,
+      total_seconds, log_path, message.empty() ? "" : "\n  " + message);
+}
+
+std::optional<fs::path> FindColmapBinary(const std::string& binary) {
+  auto executable = [](const fs::path& p) {
+    std::error_code ec;
+    return fs::is_regular_file(p, ec) && access(p.c_str(), X_OK) == 0;
+  };
+  if (binary.find('/') != std::string::npos) {
+    if (executable(binary)) return fs::absolute(binary);
+    return std::nullopt;
+  }
+  const char* path_env = std::getenv("PATH");
+  std::string path = path_env != nullptr ? path_env : "/usr/local/bin:/usr/bin:/bin";
+  size_t begin = 0;
+  while (begin <= path.size()) {
+    size_t end = path.find(':', begin);
+    if (end == std::string::npos) end = path.size();
+    const std::string dir = path.substr(begin, end - begin);
+    if (!dir.empty() && executable(fs::path(dir) / binary)) return fs::path(dir) / binary;
+    begin = end + 1;
+  }
+  return std::nullopt;
+}
+
+ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::string>& image_names,
+                           const fs::path& workspace_dir, const fs::path& log_path,
+                           const ColmapRunnerOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("COLMAP options", error);
+  const auto colmap = FindColmapBinary(options.colmap_binary);
+  if (!colmap) {
+    throw UserError(options.colmap_binary, "COLMAP executable not found", "",
+                    "COLMAP 3.8 installed (Debian: apt-get install colmap; scripts/setup-deps) or "
+                    "--colmap <path>");
+  }
+  const std::vector<std::string> names = image_names.empty() ? ListImages(image_dir) : image_names;
+  if (names.empty()) {
+    throw UserError(image_dir.string(), "no images to pose", "", "a folder of frames (.png/.jpg)");
+  }
+  const auto start = Clock::now();
+  const auto deadline =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.timeout_s));
+  std::error_code ec;
+  fs::create_directories(workspace_dir, ec);
+  fs::create_directories(log_path.parent_path(), ec);
+  const fs::path database = workspace_dir / "database.db";
+  fs::remove(database, ec);  // a fresh run: stale features of other frames would be matched too
+  const fs::path image_list = workspace_dir / "image_list.txt";
+  {
+    std::string list;
+    for (const auto& n : names) list += n + "\n";
+    WriteFileAtomic(image_list, list);
+  }
+
+  ColmapRunSummary summary;
+  summary.num_images = static_cast<int>(names.size());
+  summary.log_path = log_path.string();
+  const std::string threads = ThreadsArg(options.num_threads);
+  auto run = [&](const std::vector<std::string>& args, const std::string& step) {
+    std::vector<std::string> full = {colmap->string()};
+    full.insert(full.end(), args.begin(), args.end());
+    const ProcessResult r = RunLogged(full, log_path, deadline);
+    if (r.timed_out) {
+      throw UserError("COLMAP " + step,
+                      fmt::format("timed out after {:.0f} s (timeout {:.0f} s); log: {}",
+                                  SecondsSince(start), options.timeout_s, log_path.string()),
+                      "", "a larger timeout, fewer frames, or a smaller max image size");
+    }
+    return r;
+  };
+  auto require_ok = [&](const ProcessResult& r, const std::string& step) {
+    if (r.exit_code != 0) {
+      throw UserError("COLMAP " + step, fmt::format("failed with exit code {}; see the log {}",
+                                                    r.exit_code, log_path.string()));
+    }
+  };
+
+  auto t = Clock::now();
+  require_ok(run({"feature_extractor", "--database_path", database.string(), "--image_path",
+                  image_dir.string(), "--image_list_path", image_list.string(),
+                  "--ImageReader.single_camera", options.single_camera ? "1" : "0",
+                  "--ImageReader.camera_model", options.camera_model,
+                  "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads,
+                  "--SiftExtraction.max_image_size", std::to_string(options.max_image_size),
+                  "--SiftExtraction.max_num_features", std::to_string(options.max_num_features),
+                  "--SiftExtraction.peak_threshold", fmt::format("{}", options.sift_peak_threshold)},
+                 "feature_extractor"),
+             "feature_extractor");
+  summary.extract_seconds = SecondsSince(t);
+
+  std::vector<std::string> matchers = {options.matcher};
+  if (options.matcher == "sequential" && options.exhaustive_fallback) matchers.push_back("exhaustive");
+  std::string last_problem;
+  for (const std::string& matcher : matchers) {
+    ++summary.attempts;
+    t = Clock::now();
+    std::vector<std::string> match_args = {matcher + "_matcher", "--database_path",
+                                           database.string(), "--SiftMatching.use_gpu", "0",
+                                           "--SiftMatching.num_threads", threads};
+    if (matcher == "sequential") {
+      match_args.insert(match_args.end(), {"--SequentialMatching.overlap",
+                                           std::to_string(options.sequential_overlap),
+                                           "--SequentialMatching.loop_detection", "0"});
+    }
+    require_ok(run(match_args, matcher + "_matcher"), matcher + "_matcher");
+    summary.match_seconds += SecondsSince(t);
+
+    t = Clock::now();
+    const fs::path sparse = workspace_dir / ("sparse_" + matcher);
+    const fs::path sparse_txt = workspace_dir / ("sparse_" + matcher + "_txt");
+    fs::remove_all(sparse, ec);
+    fs::remove_all(sparse_txt, ec);
+    fs::create_directories(sparse, ec);
+    const ProcessResult mapped =
+        run({"mapper", "--database_path", database.string(), "--image_path", image_dir.string(),
+             "--image_list_path", image_list.string(), "--output_path", sparse.string(),
+             "--Mapper.num_threads", threads},
+            "mapper");
+    // The mapper exits non-zero when it builds no model at all; that is a policy failure.
+    std::vector<ModelStats> models;
+    for (const auto& entry : fs::directory_iterator(sparse, ec)) {
+      if (entry.is_directory() && IsColmapModelDir(entry.path())) {
+        models.push_back(ComputeStats(entry.path()));
+      }
+    }
+    std::sort(models.begin(), models.end(), [](const ModelStats& a, const ModelStats& b) {
+      if (a.num_registered != b.num_registered) return a.num_registered > b.num_registered;
+      return a.dir < b.dir;
+    });
+    ModelStats best = models.empty() ? ModelStats{} : models.front();
+    if (!models.empty()) {
+      // The chosen model also as text (for people and other tools), beside the binary one.
+      const fs::path txt = sparse_txt / best.dir.filename();
+      fs::create_directories(txt, ec);
+      require_ok(run({"model_converter", "--input_path", best.dir.string(), "--output_path",
+                      txt.string(), "--output_type", "TXT"},
+                     "model_converter"),
+                 "model_converter");
+      for (const char* file : {"cameras.bin", "images.bin", "points3D.bin"}) {
+        fs::copy_file(best.dir / file, txt / file, fs::copy_options::overwrite_existing, ec);
+      }
+      best.dir = txt;
+    }
+    summary.map_seconds += SecondsSince(t);
+    // Keep the best attempt's numbers (the last attempt wins ties).
+    if (models.empty() ? summary.num_registered == 0 : best.num_registered >= summary.num_registered) {
+      summary.matcher = matcher;
+      summary.num_models = static_cast<int>(models.size());
+      summary.num_registered = best.num_registered;
+      summary.num_points = best.num_points;
+      summary.mean_reprojection_error_px = best.mean_reprojection_error_px;
+      summary.mean_track_length = best.mean_track_length;
+      summary.model_dir = models.empty() ? "" : best.dir.string();
+    }
+    if (models.empty()) {
+      last_problem = fmt::format("{} matching: the mapper built no model (exit code {})", matcher,
+                                 mapped.exit_code);
+    } else if (best.num_registered < options.min_registered) {
+      last_problem = fmt::format("{} matching: only {} of {} frames registered (need {})", matcher,
+                                 best.num_registered, names.size(), options.min_registered);
+    } else if (best.mean_reprojection_error_px > options.max_mean_reprojection_error_px) {
+      last_problem = fmt::format("{} matching: mean reprojection error {:.2f} px > {:.2f} px",
+                                 matcher, best.mean_reprojection_error_px,
+                                 options.max_mean_reprojection_error_px);
+    } else {
+      summary.matcher = matcher;
+      summary.num_models = static_cast<int>(models.size());
+      summary.num_registered = best.num_registered;
+      summary.num_points = best.num_points;
+      summary.mean_reprojection_error_px = best.mean_reprojection_error_px;
+      summary.mean_track_length = best.mean_track_length;
+      summary.model_dir = best.dir.string();
+      summary.success = true;
+      last_problem.clear();
+      break;
+    }
+    LogWarning("COLMAP: {}", last_problem);
+  }
+  summary.total_seconds = SecondsSince(start);
+  if (!summary.success) {
+    summary.message = fmt::format(
+        "structure from motion failed: {} of {} frames registered ({}). Try more frames "
+        "(plantnerf select -n 40), slower camera motion, or more texture in view (a patterned "
+        "background or mat); COLMAP's log: {}",
+        summary.num_registered, summary.num_images, last_problem, log_path.string());
+  } else if (summary.num_registered < summary.num_images) {
+    summary.message = fmt::format("{} of {} frames could not be registered and have no pose",
+                                  summary.num_images - summary.num_registered, summary.num_images);
+  }
+  return summary;
+}
+
+bool PoseStageOptions::IsValid(std::string* error) const { return colmap.IsValid(error); }
+
+Json PoseStageSummary::ToJson() const {
+  Json j{{"method", method},
+         {"imported_from", imported_from},
+         {"imported_format", imported_format},
+         {"transforms_path", transforms_path},
+         {"num_frames", num_frames}};
+  j["colmap"] = colmap ? colmap->ToJson() : Json(nullptr);
+  return j;
+}
+
+std::string PoseStageSummary::BriefReport() const {
+  std::string text;
+  if (method == "import") {
+    text = fmt::format("imported {} posed frames ({}) from {}", num_frames, imported_format,
+                       imported_from);
+  } else {
+    text = fmt::format("posed {} frames with COLMAP", num_frames);
+    if (colmap) text += "\n  " + colmap->BriefReport();
+  }
+  return text + "\n  wrote " + transforms_path;
+}
+
+std::pair<fs::path, std::vector<std::string>> FindProjectImages(const fs::path& project_dir) {
+  for (const char* sub : {"frames", "images"}) {
+    const fs::path dir = project_dir / sub;
+    auto names = ListImages(dir);
+    if (!names.empty()) return {dir, names};
+  }
+  throw UserError(project_dir.string(), "the project has no frames to pose", "",
+                  "images in <project>/frames/ (plantnerf select) or <project>/images/");
+}
+
+PoseStageSummary EstimateProjectPoses(const fs::path& project_dir, const PoseStageOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("pose options", error);
+  RequireDirectory(project_dir, "project folder");
+  const fs::path poses_dir = project_dir / "poses";
+  const fs::path transforms = poses_dir / "transforms.json";
+  PoseStageSummary summary;
+  summary.transforms_path = transforms.string();
+
+  // Known poses: an explicit dataset, or one in the project folder itself.
+  fs::path known = options.known_poses;
+  if (known.empty() && !options.force_colmap && !DetectDatasetFormat(project_dir).empty()) {
+    known = project_dir;
+  }
+  if (!known.empty()) {
+    const std::string format = DetectDatasetFormat(known);
+    if (format.empty()) {
+      throw UserError(known.string(), "no known poses found", "",
+                      "a transforms.json, a COLMAP model (sparse/0) or a ROMI scan folder");
+    }
+    const Dataset dataset = LoadDataset(known);
+    WriteTransformsJson(dataset, transforms);
+    summary.method = "import";
+    summary.imported_from = known.string();
+    summary.imported_format = format;
+    summary.num_frames = static_cast<int>(dataset.frames.size());
+    LogInfo("pose: imported {} frames ({}) from {}", summary.num_frames, format, known.string());
+    WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
+    return summary;
+  }
+
+  const auto [image_dir, names] = FindProjectImages(project_dir);
+  LogInfo("pose: running COLMAP on {} frames in {} (log: {})", names.size(), image_dir.string(),
+          (poses_dir / "colmap.log").string());
+  std::error_code ec;
+  fs::create_directories(poses_dir, ec);
+  fs::remove(poses_dir / "colmap.log", ec);
+  const ColmapRunSummary run = RunColmap(fs::absolute(image_dir), names, poses_dir / "colmap",
+                                         poses_dir / "colmap.log", options.colmap);
+  summary.method = "colmap";
+  summary.colmap = run;
+  WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
+  if (!run.success) throw UserError(project_dir.string(), run.message);
+
+  // The chosen model as text in poses/sparse/, and transforms.json through the dataset reader.
+  const fs::path model_out = poses_dir / "sparse";
+  fs::remove_all(model_out, ec);
+  fs::create_directories(model_out, ec);
+  for (const char* file : {"cameras.txt", "images.txt", "points3D.txt", "cameras.bin",
+                           "images.bin", "points3D.bin"}) {
+    fs::copy_file(fs::path(run.model_dir) / file, model_out / file,
+                  fs::copy_options::overwrite_existing, ec);
+    if (ec) throw UserError((model_out / file).string(), "cannot write", ec.message());
+  }
+  LoadDatasetOptions load;
+  load.image_dir = fs::absolute(image_dir);
+  const Dataset dataset = LoadDataset(model_out, load);
+  WriteTransformsJson(dataset, transforms);
+  summary.num_frames = static_cast<int>(dataset.frames.size());
+  WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
+  if (!run.message.empty()) LogWarning("pose: {}", run.message);
+  return summary;
+}
+
+}  // namespace plantnerf

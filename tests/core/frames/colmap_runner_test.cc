@@ -1,0 +1,184 @@
+// The COLMAP runner and the pose stage without the slow real-data run: options, a missing
+// binary, the failure policy's message, the timeout, importing known poses.
+// (Belongs to core/io/colmap_runner; lives in tests/core/frames until tests/core/io globs files.)
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/io/colmap_runner.h"
+#include "core/io/dataset.h"
+#include "core/io/transforms_json.h"
+#include "core/util/check.h"
+#include "core/util/json.h"
+#include "tests/testing.h"
+
+namespace plantnerf {
+namespace {
+namespace fs = std::filesystem;
+
+void ExpectContains(const std::string& message, const std::string& part) {
+  EXPECT_NE(message.find(part), std::string::npos) << "message: \"" << message << "\"";
+}
+
+// A few noise images, so COLMAP has something to extract but nothing to reconstruct.
+void WriteNoiseFrames(const fs::path& dir, int count) {
+  fs::create_directories(dir);
+  cv::RNG rng(11);
+  for (int i = 0; i < count; ++i) {
+    cv::Mat image(240, 320, CV_8UC3);
+    rng.fill(image, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(255));
+    cv::GaussianBlur(image, image, cv::Size(0, 0), 1.5);
+    ASSERT_TRUE(cv::imwrite((dir / fmt::format("{:06d}.png", i)).string(), image));
+  }
+}
+
+TEST(ColmapRunnerOptions, DefaultsAreValid) {
+  std::string error;
+  EXPECT_TRUE(ColmapRunnerOptions{}.IsValid(&error)) << error;
+  EXPECT_TRUE(PoseStageOptions{}.IsValid(&error)) << error;
+  EXPECT_EQ(ColmapRunnerOptions{}.camera_model, "OPENCV");
+  EXPECT_EQ(ColmapRunnerOptions{}.matcher, "sequential");
+  EXPECT_EQ(ColmapRunnerOptions{}.ToJson().at("min_registered"), 3);
+}
+
+TEST(ColmapRunnerOptions, RejectsBadValues) {
+  const std::vector<std::pair<std::function<void(ColmapRunnerOptions*)>, std::string>> cases = {
+      {[](auto* o) { o->matcher = "vocab_tree"; }, "matcher"},
+      {[](auto* o) { o->camera_model = "FISHEYE"; }, "camera_model"},
+      {[](auto* o) { o->timeout_s = 0; }, "timeout_s"},
+      {[](auto* o) { o->min_registered = 1; }, "min_registered"},
+      {[](auto* o) { o->max_mean_reprojection_error_px = -1; }, "max_mean_reprojection_error_px"},
+      {[](auto* o) { o->max_image_size = 10; }, "max_image_size"},
+      {[](auto* o) { o->sequential_overlap = 0; }, "sequential_overlap"},
+      {[](auto* o) { o->colmap_binary = ""; }, "colmap_binary"},
+      {[](auto* o) { o->sift_peak_threshold = 0; }, "sift_peak_threshold"},
+      {[](auto* o) { o->num_threads = -1; }, "num_threads"},
+  };
+  for (const auto& [change, name] : cases) {
+    ColmapRunnerOptions options;
+    change(&options);
+    std::string error;
+    EXPECT_FALSE(options.IsValid(&error)) << name;
+    ExpectContains(error, name);
+  }
+}
+
+TEST(ColmapRunner, FindsTheInstalledBinaryAndNotAMissingOne) {
+  EXPECT_TRUE(FindColmapBinary("colmap").has_value()) << "colmap is not installed";
+  EXPECT_FALSE(FindColmapBinary("colmap-does-not-exist").has_value());
+  EXPECT_FALSE(FindColmapBinary("/nonexistent/bin/colmap").has_value());
+}
+
+TEST(ColmapRunner, MissingColmapIsAClearError) {
+  testing::TempDir project;
+  WriteNoiseFrames(project / "frames", 3);
+  PoseStageOptions options;
+  options.colmap.colmap_binary = "/nonexistent/bin/colmap";
+  try {
+    EstimateProjectPoses(project.path(), options);
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    ExpectContains(e.what(), "COLMAP executable not found");
+    ExpectContains(e.what(), "apt-get install colmap");
+  }
+  EXPECT_FALSE(fs::exists(project / "poses" / "transforms.json"));
+}
+
+TEST(ColmapRunner, ProjectWithoutFramesIsAClearError) {
+  testing::TempDir project;
+  try {
+    EstimateProjectPoses(project.path(), PoseStageOptions{});
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    ExpectContains(e.what(), "no frames to pose");
+  }
+}
+
+TEST(ColmapRunner, UnregistrableFramesFailWithCountAndAdvice) {
+  testing::TempDir project;
+  WriteNoiseFrames(project / "frames", 3);
+  PoseStageOptions options;
+  options.colmap.num_threads = 2;
+  try {
+    EstimateProjectPoses(project.path(), options);
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    ExpectContains(e.what(), "of 3 frames registered");
+    ExpectContains(e.what(), "more frames");
+    ExpectContains(e.what(), "slower camera motion");
+    ExpectContains(e.what(), "texture");
+  }
+  // Both matchers were tried, COLMAP's output went to the log, and no transforms.json was made.
+  const Json summary = ReadJsonFile(project / "poses" / "pose_summary.json");
+  EXPECT_EQ(summary.at("colmap").at("attempts"), 2);
+  EXPECT_EQ(summary.at("colmap").at("success"), false);
+  EXPECT_GT(fs::file_size(project / "poses" / "colmap.log"), 0u);
+  EXPECT_FALSE(fs::exists(project / "poses" / "transforms.json"));
+}
+
+TEST(ColmapRunner, TimeoutStopsColmap) {
+  testing::TempDir project;
+  WriteNoiseFrames(project / "frames", 3);
+  PoseStageOptions options;
+  options.colmap.timeout_s = 0.05;
+  try {
+    EstimateProjectPoses(project.path(), options);
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    ExpectContains(e.what(), "timed out");
+  }
+}
+
+// A project that already holds transforms.json: pose imports it, COLMAP does not run.
+TEST(PoseStage, ImportsKnownPosesFromTheProject) {
+  testing::TempDir project;
+  WriteNoiseFrames(project / "images", 3);
+  Dataset dataset;
+  dataset.cameras.push_back(Camera::Pinhole(320, 240, 300, 300, 160, 120));
+  for (int i = 0; i < 3; ++i) {
+    DatasetFrame frame;
+    frame.name = fmt::format("{:06d}", i);
+    frame.image_path = project / "images" / fmt::format("{:06d}.png", i);
+    frame.cam_from_world = Rigid3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1 * i, 0, 2));
+    dataset.frames.push_back(frame);
+  }
+  WriteTransformsJson(dataset, project / "transforms.json");
+  PoseStageOptions options;
+  options.colmap.colmap_binary = "/nonexistent/bin/colmap";  // proves COLMAP is not needed
+  const PoseStageSummary summary = EstimateProjectPoses(project.path(), options);
+  EXPECT_EQ(summary.method, "import");
+  EXPECT_EQ(summary.imported_format, "transforms.json");
+  EXPECT_EQ(summary.num_frames, 3);
+  const Dataset back = LoadDataset(project / "poses" / "transforms.json");
+  ASSERT_EQ(back.frames.size(), 3u);
+  EXPECT_NEAR(back.frames[2].cam_from_world.translation.x(), 0.2, 1e-9);
+  EXPECT_TRUE(fs::exists(project / "poses" / "pose_summary.json"));
+}
+
+TEST(PoseStage, ImportsARomiScan) {
+  PLANTNERF_SHARED_DATA_OR_SKIP(romi, "romi-arabidopsis-real");
+  testing::TempDir project;
+  PoseStageOptions options;
+  options.known_poses = romi;
+  const PoseStageSummary summary = EstimateProjectPoses(project.path(), options);
+  EXPECT_EQ(summary.method, "import");
+  EXPECT_EQ(summary.imported_format, "romi");
+  EXPECT_EQ(summary.num_frames, 60);
+  EXPECT_EQ(LoadDataset(project / "poses" / "transforms.json").frames.size(), 60u);
+}
+
+TEST(PoseStage, UnknownKnownPosesIsAClearError) {
+  testing::TempDir project;
+  fs::create_directories(project / "not_a_dataset");
+  PoseStageOptions options;
+  options.known_poses = project / "not_a_dataset";
+  try {
+    EstimateProjectPoses(project.path(), options);
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    ExpectContains(e.what(), "no known poses found");
+  }
+}
+
+}  // namespace
+}  // namespace plantnerf
