@@ -1,0 +1,158 @@
+#include "core/mesh/convex_hull.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+namespace plantnerf::mesh {
+namespace {
+
+struct HullFace {
+  int a, b, c;
+  Eigen::Vector3d normal;  // unit, outward
+  double offset;           // normal · x for x on the face
+  bool alive = true;
+};
+
+HullFace MakeFace(const std::vector<Eigen::Vector3d>& p, int a, int b, int c) {
+  HullFace f{a, b, c, Eigen::Vector3d::Zero(), 0.0};
+  const Eigen::Vector3d n = (p[b] - p[a]).cross(p[c] - p[a]);
+  const double len = n.norm();
+  f.normal = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  f.offset = f.normal.dot(p[a]);
+  return f;
+}
+
+}  // namespace
+
+TriangleMesh ConvexHull(const std::vector<Eigen::Vector3f>& points_in) {
+  TriangleMesh hull;
+  const int n = static_cast<int>(points_in.size());
+  if (n < 4) return hull;
+  std::vector<Eigen::Vector3d> p(n);
+  for (int i = 0; i < n; ++i) p[i] = points_in[i].cast<double>();
+  // Initial tetrahedron: extreme x, farthest from it, farthest from the line, from the plane.
+  int i0 = 0, i1 = 0;
+  for (int i = 1; i < n; ++i) {
+    if (p[i].x() < p[i0].x()) i0 = i;
+    if (p[i].x() > p[i1].x()) i1 = i;
+  }
+  double scale = 0.0;
+  for (int i = 0; i < n; ++i) scale = std::max(scale, (p[i] - p[i0]).norm());
+  if (scale == 0.0) return hull;
+  const double eps = 1e-10 * scale;
+  if ((p[i1] - p[i0]).norm() <= eps) {
+    for (int i = 0; i < n; ++i) {
+      if ((p[i] - p[i0]).norm() > (p[i1] - p[i0]).norm()) i1 = i;
+    }
+  }
+  const Eigen::Vector3d axis = (p[i1] - p[i0]).normalized();
+  int i2 = -1;
+  double best = eps;
+  for (int i = 0; i < n; ++i) {
+    const double d = ((p[i] - p[i0]) - axis * axis.dot(p[i] - p[i0])).norm();
+    if (d > best) best = d, i2 = i;
+  }
+  if (i2 < 0) return hull;
+  const Eigen::Vector3d plane = (p[i1] - p[i0]).cross(p[i2] - p[i0]).normalized();
+  int i3 = -1;
+  best = eps * 10;
+  for (int i = 0; i < n; ++i) {
+    const double d = std::abs(plane.dot(p[i] - p[i0]));
+    if (d > best) best = d, i3 = i;
+  }
+  if (i3 < 0) return hull;
+  if (plane.dot(p[i3] - p[i0]) > 0) std::swap(i1, i2);  // make (i0,i1,i2) face away from i3
+  std::vector<HullFace> faces = {MakeFace(p, i0, i1, i2), MakeFace(p, i0, i3, i1),
+                                 MakeFace(p, i1, i3, i2), MakeFace(p, i2, i3, i0)};
+  int64_t alive = 4;
+  std::vector<char> on_hull(n, 0);
+  for (int i : {i0, i1, i2, i3}) on_hull[i] = 1;
+  std::unordered_set<uint64_t> visible_edges;
+  std::vector<int> visible;
+  auto edge_key = [](int a, int b) { return (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b); };
+  // Insert the extreme points of 26 directions first; their hull then pre-filters the rest
+  // (a point inside it can never be on the final hull), which skips most plant vertices.
+  std::vector<int> order;
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (!dx && !dy && !dz) continue;
+        const Eigen::Vector3d d(dx, dy, dz);
+        int arg = 0;
+        for (int i = 1; i < n; ++i) {
+          if (d.dot(p[i]) > d.dot(p[arg])) arg = i;
+        }
+        order.push_back(arg);
+      }
+    }
+  }
+  const size_t num_extremes = order.size();
+  for (int i = 0; i < n; ++i) order.push_back(i);
+  std::vector<HullFace> filter;
+  for (size_t oi = 0; oi < order.size(); ++oi) {
+    const int q = order[oi];
+    if (oi == num_extremes) {
+      for (const HullFace& f : faces) {
+        if (f.alive) filter.push_back(f);
+      }
+    }
+    if (on_hull[q]) continue;
+    if (oi >= num_extremes) {
+      bool inside = true;
+      for (const HullFace& f : filter) {
+        if (f.normal.dot(p[q]) - f.offset > -eps) {
+          inside = false;
+          break;
+        }
+      }
+      if (inside) continue;
+    }
+    visible.clear();
+    for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+      if (faces[f].alive && faces[f].normal.dot(p[q]) - faces[f].offset > eps) visible.push_back(f);
+    }
+    if (visible.empty()) continue;
+    visible_edges.clear();
+    for (int f : visible) {
+      const HullFace& h = faces[f];
+      visible_edges.insert(edge_key(h.a, h.b));
+      visible_edges.insert(edge_key(h.b, h.c));
+      visible_edges.insert(edge_key(h.c, h.a));
+    }
+    for (int f : visible) {
+      faces[f].alive = false;
+      --alive;
+      const int v[3] = {faces[f].a, faces[f].b, faces[f].c};
+      for (int k = 0; k < 3; ++k) {
+        const int a = v[k], b = v[(k + 1) % 3];
+        if (!visible_edges.count(edge_key(b, a))) {
+          faces.push_back(MakeFace(p, a, b, q));
+          ++alive;
+        }
+      }
+    }
+    on_hull[q] = 1;
+    if (static_cast<int64_t>(faces.size()) > 2 * alive + 1024) {
+      faces.erase(std::remove_if(faces.begin(), faces.end(), [](const HullFace& f) { return !f.alive; }),
+                  faces.end());
+    }
+  }
+  std::vector<int> remap(n, -1);
+  for (const HullFace& f : faces) {
+    if (!f.alive) continue;
+    Eigen::Vector3i tri;
+    const int v[3] = {f.a, f.b, f.c};
+    for (int k = 0; k < 3; ++k) {
+      if (remap[v[k]] < 0) {
+        remap[v[k]] = static_cast<int>(hull.vertices.size());
+        hull.vertices.push_back(points_in[v[k]]);
+      }
+      tri[k] = remap[v[k]];
+    }
+    hull.faces.push_back(tri);
+  }
+  return hull;
+}
+
+}  // namespace plantnerf::mesh
