@@ -1,6 +1,6 @@
-# One ctest per *_test.cc file, named frames/<stem without _test>. The COLMAP runner tests live
-# here until tests/core/io globs its own files (they belong to core/io/colmap_runner).
-# colmap_romi runs COLMAP on 20 real photos (~1 min on 2 cores): label slow.
+# One ctest per *_test.cc file, named frames/<stem without _test>. colmap_romi (the real-data
+# acceptance run of core/io/colmap_runner: COLMAP on 20 ROMI photos, ~30-60 s on 2 cores) lives
+# here so that it can carry the `slow` label; the fast runner tests are tests/core/io.
 file(GLOB PLANTNERF_FRAMES_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${PLANTNERF_FRAMES_TESTS})
   get_filename_component(stem ${src} NAME_WE)

@@ -1,6 +1,6 @@
 // The COLMAP runner and the pose stage without the slow real-data run: options, a missing
 // binary, the failure policy's message, the timeout, importing known poses.
-// (Belongs to core/io/colmap_runner; lives in tests/core/frames until tests/core/io globs files.)
+// The slow real-data run (20 ROMI frames) is tests/core/frames/colmap_romi_test.cc (label slow).
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
