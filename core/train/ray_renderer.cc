@@ -1,0 +1,231 @@
+#include "core/train/ray_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "core/util/check.h"
+#include "core/util/rng.h"
+
+namespace plantnerf::train {
+
+bool SamplingOptions::IsValid(std::string* error) const {
+  if (mode != "march" && mode != "hierarchical") {
+    if (error) *error = fmt::format("sampling mode must be march or hierarchical (got {})", mode);
+    return false;
+  }
+  if (coarse_samples < 1 || coarse_samples > 4096 || fine_samples < 0 || fine_samples > 4096) {
+    if (error) *error = "coarse_samples must lie in [1, 4096] and fine_samples in [0, 4096]";
+    return false;
+  }
+  return march.IsValid(error);
+}
+
+Json SamplingOptions::ToJson() const {
+  return Json{{"mode", mode},
+              {"step_size", march.step_size},
+              {"cone_angle", march.cone_angle},
+              {"max_step_size", march.max_step_size},
+              {"max_samples_per_ray", march.max_samples_per_ray},
+              {"coarse_samples", coarse_samples},
+              {"fine_samples", fine_samples}};
+}
+
+SamplingOptions SamplingOptions::FromJson(const Json& j, const std::string& context) {
+  SamplingOptions o;
+  if (j.is_null()) return o;
+  if (!j.is_object()) throw UserError(context, "must be a JSON object", DescribeJson(j), "an object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    if (k == "mode") {
+      o.mode = JsonGet<std::string>(j, k, context, "\"march\" or \"hierarchical\"");
+    } else if (k == "step_size") {
+      o.march.step_size = static_cast<float>(JsonGetFinite(j, k, context));
+    } else if (k == "cone_angle") {
+      o.march.cone_angle = static_cast<float>(JsonGetFinite(j, k, context));
+    } else if (k == "max_step_size") {
+      o.march.max_step_size = static_cast<float>(JsonGetFinite(j, k, context));
+    } else if (k == "max_samples_per_ray") {
+      o.march.max_samples_per_ray = JsonGet<int>(j, k, context, "an integer");
+    } else if (k == "coarse_samples") {
+      o.coarse_samples = JsonGet<int>(j, k, context, "an integer");
+    } else if (k == "fine_samples") {
+      o.fine_samples = JsonGet<int>(j, k, context, "an integer");
+    } else {
+      throw UserError(context, "unknown sampling option \"" + k + "\"", DescribeJson(it.value()),
+                      "mode, step_size, cone_angle, max_step_size, max_samples_per_ray, "
+                      "coarse_samples or fine_samples");
+    }
+  }
+  std::string error;
+  if (!o.IsValid(&error)) throw UserError(context, error);
+  return o;
+}
+
+namespace {
+
+CompositeInput MakeCompositeInput(const ModelView& model, const RaySamples& samples,
+                                  const FieldOutput& out) {
+  CompositeInput in;
+  in.offsets = samples.offsets.data();
+  in.n_rays = samples.NumRays();
+  in.sigma = out.sigma.data();
+  in.rgb = out.rgb.data();
+  in.beta = out.beta.data();
+  in.t_start = samples.t_start.data();
+  in.t_end = samples.t_end.data();
+  for (int c = 0; c < 3; ++c) in.background[c] = model.background[c];
+  in.beta_min = model.beta_min;
+  return in;
+}
+
+// Field forward over the samples; an empty batch gives empty outputs without calling the field.
+void ForwardSamples(Field* field, const RaySamples& samples, const DropoutMode& dropout,
+                    FieldOutput* out, FieldWorkspace* ws) {
+  const int64_t ns = samples.NumSamples();
+  out->Resize(ns);
+  if (ns == 0) return;
+  field->Forward(samples.positions.data(), samples.directions.data(), ns, dropout, out, ws);
+}
+
+bool AllFinite(const std::vector<float>& v) {
+  for (float x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void RenderRays(const ModelView& model, const float* origins_in_world,
+                const float* directions_in_world, int64_t n, const DropoutMode& dropout,
+                RenderResult* out, ThreadPool* pool, int64_t chunk_rays) {
+  THROW_CHECK(model.field != nullptr);
+  THROW_CHECK_GT(chunk_rays, 0);
+  out->rgb.resize(3 * n);
+  out->u_al.resize(n);
+  out->depth.resize(n);
+  out->opacity.resize(n);
+  out->num_samples = 0;
+  const bool hierarchical = model.sampling.Hierarchical();
+  THROW_CHECK(!hierarchical || model.coarse_field != nullptr);
+  auto ws = model.field->MakeWorkspace();
+  auto coarse_ws = hierarchical ? model.coarse_field->MakeWorkspace() : nullptr;
+  RaySamples coarse, samples;
+  FieldOutput field_out;
+  RayOutput ray_out;
+  MarchOptions march = model.sampling.march;
+  march.jitter = false;
+  for (int64_t begin = 0; begin < n; begin += chunk_rays) {
+    const int64_t m = std::min(chunk_rays, n - begin);
+    const float* o = origins_in_world + 3 * begin;
+    const float* d = directions_in_world + 3 * begin;
+    if (hierarchical) {
+      SampleStratified(o, d, m, model.box, model.sampling.coarse_samples, false, 0, &coarse, pool);
+      ForwardSamples(model.coarse_field, coarse, DropoutMode::Off(), &field_out, coarse_ws.get());
+      CompositeForward(MakeCompositeInput(model, coarse, field_out), &ray_out, pool);
+      out->num_samples += coarse.NumSamples();
+      SampleImportance(coarse, ray_out.weights.data(), model.sampling.fine_samples, false, 0,
+                       &samples, pool);
+    } else {
+      MarchRays(o, d, m, model.box, model.grid, march, 0, &samples, pool);
+    }
+    ForwardSamples(model.field, samples, dropout, &field_out, ws.get());
+    CompositeForward(MakeCompositeInput(model, samples, field_out), &ray_out, pool);
+    out->num_samples += samples.NumSamples();
+    std::copy(ray_out.rgb.begin(), ray_out.rgb.end(), out->rgb.begin() + 3 * begin);
+    std::copy(ray_out.u_al.begin(), ray_out.u_al.end(), out->u_al.begin() + begin);
+    std::copy(ray_out.opacity.begin(), ray_out.opacity.end(), out->opacity.begin() + begin);
+    for (int64_t r = 0; r < m; ++r) out->depth[begin + r] = ray_out.depth[r] * model.box.scale;
+  }
+}
+
+TrainStep::TrainStep(const ModelView& model) : model_(model) {
+  THROW_CHECK(model_.field != nullptr);
+  ws_ = model_.field->MakeWorkspace();
+  if (model_.sampling.Hierarchical()) {
+    THROW_CHECK(model_.coarse_field != nullptr);
+    coarse_ws_ = model_.coarse_field->MakeWorkspace();
+  }
+}
+
+double TrainStep::RunStage(Field* field, const RaySamples& samples, const float* target_rgb,
+                           int64_t n, const LossOptions& loss, double lambda_distortion,
+                           double weight, uint64_t dropout_seed, ThreadPool* pool,
+                           StepResult* result, std::vector<float>* weights_out) {
+  FieldWorkspace* ws = field == model_.field ? ws_.get() : coarse_ws_.get();
+  ForwardSamples(field, samples, DropoutMode::PerSample(dropout_seed), &field_out_, ws);
+  const CompositeInput in = MakeCompositeInput(model_, samples, field_out_);
+  CompositeForward(in, &ray_out_, pool);
+  d_rgb_.resize(3 * n);
+  d_u_al_.resize(n);
+  const auto value = EvaluateLoss<float>(loss, ray_out_.rgb, {target_rgb, static_cast<size_t>(3 * n)},
+                                         ray_out_.u_al, d_rgb_, d_u_al_);
+  const float w = static_cast<float>(weight);
+  for (float& g : d_rgb_) g *= w;
+  for (float& g : d_u_al_) g *= w;
+  double total = weight * value.value;
+  CompositeGrad grad;
+  grad.d_rgb = d_rgb_.data();
+  grad.d_u_al = d_u_al_.data();
+  if (lambda_distortion > 0) {
+    const double distortion = DistortionLoss(samples.offsets.data(), n, ray_out_.weights.data(),
+                                             samples.t_start.data(), samples.t_end.data(), true,
+                                             &d_weights_);
+    const float s = static_cast<float>(lambda_distortion * weight);
+    for (float& g : d_weights_) g *= s;
+    grad.d_weights = d_weights_.data();
+    total += lambda_distortion * weight * distortion;
+    result->distortion = distortion;
+  }
+  if (weights_out) *weights_out = ray_out_.weights;
+  if (field == model_.field) result->mse = value.mse;
+  const int64_t ns = samples.NumSamples();
+  result->num_samples += ns;
+  if (!std::isfinite(total)) {
+    result->finite = false;
+    return total;
+  }
+  if (ns == 0) return total;
+  CompositeBackward(in, ray_out_, grad, &sample_grad_, pool);
+  if (!AllFinite(sample_grad_.d_sigma) || !AllFinite(sample_grad_.d_rgb) ||
+      !AllFinite(sample_grad_.d_beta)) {
+    result->finite = false;
+    return total;
+  }
+  field->Backward(sample_grad_.d_sigma.data(), sample_grad_.d_rgb.data(),
+                  sample_grad_.d_beta.data(), ws);
+  return total;
+}
+
+StepResult TrainStep::Run(const float* origins_in_world, const float* directions_in_world,
+                          const float* target_rgb, int64_t n, const StepLoss& loss,
+                          uint64_t step_seed, ThreadPool* pool) {
+  StepResult result;
+  if (model_.sampling.Hierarchical()) {
+    SampleStratified(origins_in_world, directions_in_world, n, model_.box,
+                     model_.sampling.coarse_samples, true, DeriveSeed(step_seed, 1),
+                     &coarse_samples_, pool);
+    LossOptions coarse_loss = loss.photometric;
+    coarse_loss.kind = LossKind::kMse;
+    result.loss += RunStage(model_.coarse_field, coarse_samples_, target_rgb, n, coarse_loss, 0.0,
+                            loss.coarse_weight, DeriveSeed(step_seed, 2), pool, &result,
+                            &coarse_weights_);
+    if (!result.finite) return result;
+    SampleImportance(coarse_samples_, coarse_weights_.data(), model_.sampling.fine_samples, true,
+                     DeriveSeed(step_seed, 3), &samples_, pool);
+  } else {
+    MarchRays(origins_in_world, directions_in_world, n, model_.box, model_.grid,
+              model_.sampling.march, DeriveSeed(step_seed, 1), &samples_, pool);
+  }
+  result.loss += RunStage(model_.field, samples_, target_rgb, n, loss.photometric,
+                          loss.lambda_distortion, 1.0, DeriveSeed(step_seed, 4), pool, &result,
+                          nullptr);
+  samples_per_ray_ = n > 0 ? static_cast<double>(samples_.NumSamples()) / n : 0.0;
+  if (!std::isfinite(result.loss)) result.finite = false;
+  return result;
+}
+
+}  // namespace plantnerf::train

@@ -1,0 +1,112 @@
+// Renders batches of world rays with a trained field (sampling → field → compositing), and runs
+// the forward + backward pass of one training step on a batch. Both presets go through here:
+//  * "march" (fast, balanced): occupancy-guided marching with a fixed step (core/volume);
+//  * "hierarchical" (paper): 64 stratified coarse samples through the coarse field, 128
+//    importance samples from the coarse weights, the union through the fine field (NeRF §5.2).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/field/field.h"
+#include "core/field/occupancy_grid.h"
+#include "core/train/losses.h"
+#include "core/volume/compositing.h"
+#include "core/volume/sampling.h"
+#include "core/util/json.h"
+#include "core/util/threads.h"
+
+namespace plantnerf::train {
+
+// How rays are sampled (the "sampling" section of a preset).
+struct SamplingOptions {
+  std::string mode = "march";  // "march" (occupancy-guided) or "hierarchical" (coarse → fine)
+  MarchOptions march;          // march mode: step, cone angle, per-ray cap
+  int coarse_samples = 64;     // hierarchical: stratified samples through the coarse field
+  int fine_samples = 128;      // hierarchical: importance samples (the fine field sees both)
+
+  // True for the hierarchical mode.
+  bool Hierarchical() const { return mode == "hierarchical"; }
+  // Checks the mode and the counts (and the march options).
+  bool IsValid(std::string* error) const;
+  // JSON round trip ("step_size", "cone_angle", "max_step_size", "max_samples_per_ray",
+  // "coarse_samples", "fine_samples", "mode"); unknown keys are UserErrors naming `context`.
+  Json ToJson() const;
+  static SamplingOptions FromJson(const Json& j, const std::string& context);
+};
+
+// What a model is made of, for rendering: non-owning pointers.
+struct ModelView {
+  Field* field = nullptr;                 // the (fine) field
+  Field* coarse_field = nullptr;          // hierarchical mode only
+  const OccupancyGrid* grid = nullptr;    // march mode (null: every cell occupied)
+  SceneBox box;                           // world ↔ unit box
+  SamplingOptions sampling;               // how to sample
+  float beta_min = 1e-3f;                 // compositing floor of u_al (the field's β_min)
+  float background[3] = {0, 0, 0};        // colour behind the scene
+};
+
+// Per-ray render results.
+struct RenderResult {
+  std::vector<float> rgb;      // n×3
+  std::vector<float> u_al;     // n: composited β (+ β_min)
+  std::vector<float> depth;    // n: Σ w_i t_i in WORLD units (not divided by opacity)
+  std::vector<float> opacity;  // n: Σ w_i
+  int64_t num_samples = 0;     // field samples evaluated (fine + coarse)
+};
+
+// Renders n rays in chunks of `chunk_rays` with the given dropout (Off for a deterministic
+// render). No jitter. Thread use follows the field's pool and `pool`.
+void RenderRays(const ModelView& model, const float* origins_in_world,
+                const float* directions_in_world, int64_t n, const DropoutMode& dropout,
+                RenderResult* out, ThreadPool* pool = nullptr, int64_t chunk_rays = 8192);
+
+// Loss settings of one step.
+struct StepLoss {
+  LossOptions photometric;          // the loss of the (fine) colour
+  double lambda_distortion = 0.0;   // weight of the distortion loss
+  double coarse_weight = 1.0;       // hierarchical: weight of the coarse network's MSE
+};
+
+// What one step measured.
+struct StepResult {
+  double loss = 0;          // photometric + λ·distortion (+ coarse)
+  double mse = 0;           // of the fine colour, for the training PSNR
+  double distortion = 0;    // the distortion loss (before λ)
+  int64_t num_samples = 0;  // field samples (fine + coarse)
+  bool finite = true;       // loss and every per-sample gradient finite
+};
+
+// Buffers of the training step, reused across steps (they grow and never shrink).
+class TrainStep {
+ public:
+  explicit TrainStep(const ModelView& model);
+
+  // Forward + backward of one batch: ACCUMULATES parameter gradients into the field(s) (the
+  // caller zeroes them and runs the optimiser). Sampling jitter and dropout masks come from
+  // `step_seed`. When the result is not finite the field's gradients must be discarded.
+  StepResult Run(const float* origins_in_world, const float* directions_in_world,
+                 const float* target_rgb, int64_t n, const StepLoss& loss, uint64_t step_seed,
+                 ThreadPool* pool);
+
+  // Mean samples per ray of the last step.
+  double SamplesPerRay() const { return samples_per_ray_; }
+
+ private:
+  double RunStage(Field* field, const RaySamples& samples, const float* target_rgb, int64_t n,
+                  const LossOptions& loss, double lambda_distortion, double weight,
+                  uint64_t dropout_seed, ThreadPool* pool, StepResult* result,
+                  std::vector<float>* weights_out);
+
+  ModelView model_;
+  RaySamples coarse_samples_, samples_;
+  std::unique_ptr<FieldWorkspace> ws_, coarse_ws_;
+  FieldOutput field_out_;
+  RayOutput ray_out_;
+  SampleGrad sample_grad_;
+  std::vector<float> d_rgb_, d_u_al_, d_weights_, coarse_weights_;
+  double samples_per_ray_ = 0;
+};
+
+}  // namespace plantnerf::train
