@@ -1,0 +1,290 @@
+#include "core/mesh/extract.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/mesh/marching_cubes.h"
+#include "core/util/check.h"
+#include "core/util/logging.h"
+#include "core/util/rng.h"
+
+namespace plantnerf::mesh {
+namespace {
+
+std::vector<Eigen::Vector3f> Directions(const MeshOptions& options) {
+  std::vector<Eigen::Vector3f> dirs = options.view_directions;
+  if (dirs.empty()) {
+    dirs = {Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(),
+            -Eigen::Vector3f::UnitY(), Eigen::Vector3f::UnitZ(), -Eigen::Vector3f::UnitZ()};
+  }
+  for (auto& d : dirs) d.normalize();
+  return dirs;
+}
+
+// Colour, U_al, U_ep at the vertices (unit-box positions), moved to world afterwards.
+void FinishMesh(Field& field, const SceneBox& box, const MeshOptions& options, TriangleMesh* mesh) {
+  const int64_t n = static_cast<int64_t>(mesh->vertices.size());
+  std::vector<float> xyz(3 * n), rgb, u_al, u_ep;
+  for (int64_t v = 0; v < n; ++v) {
+    for (int k = 0; k < 3; ++k) xyz[3 * v + k] = std::clamp(mesh->vertices[v][k], 0.0f, 1.0f);
+  }
+  PointUncertainty(field, xyz.data(), n, options, &rgb, &u_al, &u_ep);
+  mesh->vertex_colors.resize(n);
+  for (int64_t v = 0; v < n; ++v) {
+    mesh->vertex_colors[v] = Eigen::Vector3f(rgb[3 * v], rgb[3 * v + 1], rgb[3 * v + 2]);
+    mesh->vertices[v] = box.ToWorld(mesh->vertices[v]);
+  }
+  mesh->vertex_scalars[kUncertaintyAl] = std::move(u_al);
+  mesh->vertex_scalars[kUncertaintyEp] = std::move(u_ep);
+  mesh->ComputeVertexNormals();
+}
+
+}  // namespace
+
+bool MeshOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (resolution < 16 || resolution > 1024) return fail(fmt::format("resolution must be in [16, 1024] (got {})", resolution));
+  if (!std::isfinite(iso) || iso <= 0.0f) return fail(fmt::format("iso must be a positive density (got {})", iso));
+  if (!(filter_factor > 0.0) || !std::isfinite(filter_factor)) return fail(fmt::format("filter_factor must be > 0 (got {})", filter_factor));
+  if (std::isnan(q_hat) || q_hat < 0.0) return fail(fmt::format("q_hat must be >= 0 or +inf (got {})", q_hat));
+  if (!(threshold_override >= 0.0) || !std::isfinite(threshold_override)) return fail(fmt::format("threshold_override must be >= 0 (got {})", threshold_override));
+  if (mc_passes < 2) return fail(fmt::format("mc_passes must be >= 2 (got {})", mc_passes));
+  for (const auto& d : view_directions) {
+    if (!d.allFinite() || d.norm() == 0.0f) return fail("view_directions must be finite and non-zero");
+  }
+  if (block_size < 1 || block_size > 64) return fail(fmt::format("block_size must be in [1, 64] (got {})", block_size));
+  if (batch_size < 1) return fail(fmt::format("batch_size must be >= 1 (got {})", batch_size));
+  return components.IsValid(error);
+}
+
+Json MeshOptions::ToJson() const {
+  Json dirs = Json::array();
+  for (const auto& d : view_directions) dirs.push_back({d.x(), d.y(), d.z()});
+  return {{"resolution", resolution}, {"iso", iso}, {"filter", filter},
+          {"filter_factor", filter_factor},
+          {"q_hat", std::isfinite(q_hat) ? Json(q_hat) : Json("inf")},
+          {"threshold_override", threshold_override}, {"mc_passes", mc_passes},
+          {"view_directions", dirs}, {"seed", seed}, {"block_size", block_size},
+          {"min_component_faces", components.min_faces},
+          {"min_component_area_fraction", components.min_area_fraction}};
+}
+
+Json MeshSummary::ToJson() const {
+  return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
+          {"points_inside", points_inside}, {"points_filtered", points_filtered},
+          {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")},
+          {"mean_u_total_inside", mean_u_total_inside}, {"faces_unfiltered", faces_unfiltered},
+          {"faces_filtered", faces_filtered}, {"components_removed", components_removed},
+          {"seconds", seconds}, {"message", message}};
+}
+
+void PointUncertainty(Field& field, const float* positions, int64_t n, const MeshOptions& options,
+                      std::vector<float>* rgb, std::vector<float>* u_al, std::vector<float>* u_ep) {
+  const std::vector<Eigen::Vector3f> dirs = Directions(options);
+  const int passes = options.mc_passes;
+  rgb->assign(3 * n, 0.0f);
+  u_al->assign(n, 0.0f);
+  u_ep->assign(n, 0.0f);
+  auto ws = field.MakeWorkspace();
+  FieldOutput out;
+  std::vector<float> dir_buffer;
+  for (int64_t begin = 0; begin < n; begin += options.batch_size) {
+    const int64_t m = std::min(options.batch_size, n - begin);
+    const float* pos = positions + 3 * begin;
+    dir_buffer.resize(3 * m);
+    for (const Eigen::Vector3f& d : dirs) {
+      for (int64_t i = 0; i < m; ++i) {
+        for (int k = 0; k < 3; ++k) dir_buffer[3 * i + k] = d[k];
+      }
+      // Welford's running mean and sum of squared deviations, per point (in double).
+      std::vector<double> mean(3 * m, 0.0), m2(m, 0.0);
+      for (int k = 0; k < passes; ++k) {
+        field.Forward(pos, dir_buffer.data(), m, DropoutMode::FixedPass(DeriveSeed(options.seed, k)),
+                      &out, ws.get());
+        for (int64_t i = 0; i < m; ++i) {
+          double delta_sq = 0.0;
+          for (int c = 0; c < 3; ++c) {
+            const double x = out.rgb[3 * i + c];
+            const double delta = x - mean[3 * i + c];
+            mean[3 * i + c] += delta / (k + 1);
+            delta_sq += delta * (x - mean[3 * i + c]);
+          }
+          m2[i] += delta_sq;
+          (*u_al)[begin + i] += out.beta[i];
+        }
+      }
+      for (int64_t i = 0; i < m; ++i) {
+        for (int c = 0; c < 3; ++c) (*rgb)[3 * (begin + i) + c] += static_cast<float>(mean[3 * i + c]);
+        (*u_ep)[begin + i] += static_cast<float>(m2[i] / (passes - 1));
+      }
+    }
+  }
+  const float nd = static_cast<float>(dirs.size());
+  for (auto& x : *rgb) x /= nd;
+  for (auto& x : *u_ep) x /= nd;
+  for (auto& x : *u_al) x /= nd * passes;
+}
+
+MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const SceneBox& box,
+                       const MeshOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("mesh options", error);
+  MeshResult result;
+  MeshSummary& summary = result.summary;
+
+  // 1. Region: occupied cells' bounding box plus one cell, in the unit box.
+  Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Ones();
+  int occ_res = 0;
+  if (occupancy) {
+    occ_res = occupancy->resolution();
+    Eigen::Vector3i cmin = Eigen::Vector3i::Constant(occ_res), cmax = Eigen::Vector3i::Constant(-1);
+    for (int k = 0; k < occ_res; ++k)
+      for (int j = 0; j < occ_res; ++j)
+        for (int i = 0; i < occ_res; ++i)
+          if (occupancy->IsCellOccupied(i, j, k)) {
+            cmin = cmin.cwiseMin(Eigen::Vector3i(i, j, k));
+            cmax = cmax.cwiseMax(Eigen::Vector3i(i, j, k));
+          }
+    if (cmax.x() < 0) {
+      summary.message = "the occupancy grid has no occupied cell: empty mesh";
+      return result;
+    }
+    lo = ((cmin.array() - 1).cast<float>() / occ_res).max(0.0f).matrix();
+    hi = ((cmax.array() + 2).cast<float>() / occ_res).min(1.0f).matrix();
+  }
+  const Eigen::Vector3f extent = hi - lo;
+  const float h = extent.maxCoeff() / (options.resolution - 1);
+  // One padding layer on each side (always outside, so the surface closes).
+  const Eigen::Vector3i dims = ((extent / h).array().ceil().cast<int>() + 3).matrix();
+  ScalarGrid grid;
+  grid.Resize(dims.x(), dims.y(), dims.z(), 0.0f);
+  grid.spacing = Eigen::Vector3f::Constant(h);
+  grid.origin = lo - Eigen::Vector3f::Constant(h);
+  summary.grid_nx = dims.x();
+  summary.grid_ny = dims.y();
+  summary.grid_nz = dims.z();
+
+  // Block mask: a block is sampled when it overlaps an occupied cell (dilated by one cell).
+  MarchingCubesOptions mc;
+  mc.iso = options.iso;
+  mc.block_size = options.block_size;
+  const int bs = options.block_size;
+  const int bx = NumBlocks(dims.x(), bs), by = NumBlocks(dims.y(), bs), bz = NumBlocks(dims.z(), bs);
+  mc.block_mask.assign(static_cast<size_t>(bx) * by * bz, occupancy ? 0 : 1);
+  if (occupancy) {
+    for (int kb = 0; kb < bz; ++kb)
+      for (int jb = 0; jb < by; ++jb)
+        for (int ib = 0; ib < bx; ++ib) {
+          const Eigen::Vector3f b0 = grid.Position(ib * bs, jb * bs, kb * bs);
+          const Eigen::Vector3f b1 = grid.Position((ib + 1) * bs, (jb + 1) * bs, (kb + 1) * bs);
+          const Eigen::Vector3i c0 = ((b0.array() * occ_res).floor().cast<int>() - 1).max(0).matrix();
+          const Eigen::Vector3i c1 = ((b1.array() * occ_res).floor().cast<int>() + 1).min(occ_res - 1).matrix();
+          bool any = false;
+          for (int k = c0.z(); k <= c1.z() && !any; ++k)
+            for (int j = c0.y(); j <= c1.y() && !any; ++j)
+              for (int i = c0.x(); i <= c1.x() && !any; ++i) any = occupancy->IsCellOccupied(i, j, k);
+          mc.block_mask[ib + static_cast<size_t>(bx) * (jb + static_cast<size_t>(by) * kb)] = any;
+        }
+  }
+  // Sample σ at the interior points of marked blocks.
+  std::vector<int64_t> point_ids;
+  std::vector<char> listed(grid.values.size(), 0);
+  for (int kb = 0; kb < bz; ++kb)
+    for (int jb = 0; jb < by; ++jb)
+      for (int ib = 0; ib < bx; ++ib) {
+        if (!mc.block_mask[ib + static_cast<size_t>(bx) * (jb + static_cast<size_t>(by) * kb)]) continue;
+        for (int k = std::max(kb * bs, 1); k <= std::min((kb + 1) * bs, dims.z() - 2); ++k)
+          for (int j = std::max(jb * bs, 1); j <= std::min((jb + 1) * bs, dims.y() - 2); ++j)
+            for (int i = std::max(ib * bs, 1); i <= std::min((ib + 1) * bs, dims.x() - 2); ++i) {
+              const int64_t id = grid.Index(i, j, k);
+              if (!listed[id]) {
+                listed[id] = 1;
+                point_ids.push_back(id);
+              }
+            }
+      }
+  std::sort(point_ids.begin(), point_ids.end());
+  summary.points_sampled = static_cast<int64_t>(point_ids.size());
+  auto position_of = [&](int64_t id) {
+    const int i = static_cast<int>(id % dims.x());
+    const int j = static_cast<int>((id / dims.x()) % dims.y());
+    const int k = static_cast<int>(id / (static_cast<int64_t>(dims.x()) * dims.y()));
+    return grid.Position(i, j, k);
+  };
+  std::vector<float> xyz(3 * point_ids.size()), sigma(point_ids.size());
+  for (size_t p = 0; p < point_ids.size(); ++p) {
+    const Eigen::Vector3f x = position_of(point_ids[p]).cwiseMax(0.0f).cwiseMin(1.0f);
+    for (int k = 0; k < 3; ++k) xyz[3 * p + k] = x[k];
+  }
+  for (size_t begin = 0; begin < point_ids.size(); begin += options.batch_size) {
+    const int64_t m = std::min<int64_t>(options.batch_size, point_ids.size() - begin);
+    field.DensityOnly(xyz.data() + 3 * begin, m, sigma.data() + begin);
+  }
+  for (size_t p = 0; p < point_ids.size(); ++p) grid.values[point_ids[p]] = sigma[p];
+
+  // 2–3. Uncertainty at the inside points, filter.
+  ScalarGrid filtered = grid;
+  summary.threshold = options.threshold_override > 0 ? options.threshold_override
+                                                     : options.filter_factor * options.q_hat;
+  std::vector<float> inside_xyz;
+  std::vector<int64_t> inside_ids;
+  for (size_t p = 0; p < point_ids.size(); ++p) {
+    if (sigma[p] > options.iso) {
+      inside_ids.push_back(point_ids[p]);
+      inside_xyz.insert(inside_xyz.end(), xyz.begin() + 3 * p, xyz.begin() + 3 * p + 3);
+    }
+  }
+  summary.points_inside = static_cast<int64_t>(inside_ids.size());
+  if (options.filter && !inside_ids.empty()) {
+    std::vector<float> rgb, u_al, u_ep;
+    PointUncertainty(field, inside_xyz.data(), summary.points_inside, options, &rgb, &u_al, &u_ep);
+    double total = 0.0;
+    for (size_t q = 0; q < inside_ids.size(); ++q) {
+      const double u = static_cast<double>(u_al[q]) + u_ep[q];
+      total += u;
+      if (u > summary.threshold) {
+        filtered.values[inside_ids[q]] = 0.0f;
+        ++summary.points_filtered;
+      }
+    }
+    summary.mean_u_total_inside = total / inside_ids.size();
+  }
+
+  // 4–5. Marching cubes, components, attributes.
+  auto build = [&](const ScalarGrid& g, ComponentFilterSummary* cs) {
+    TriangleMesh m = MarchingCubes(g, mc);
+    m = RemoveSmallComponents(m, options.components, cs);
+    FinishMesh(field, box, options, &m);
+    return m;
+  };
+  ComponentFilterSummary unfiltered_cs, filtered_cs;
+  result.unfiltered = build(grid, &unfiltered_cs);
+  if (options.filter) {
+    result.filtered = summary.points_filtered > 0 ? build(filtered, &filtered_cs) : result.unfiltered;
+    if (summary.points_filtered == 0) filtered_cs = unfiltered_cs;
+  } else {
+    result.filtered = result.unfiltered;
+    filtered_cs = unfiltered_cs;
+  }
+  summary.faces_unfiltered = static_cast<int64_t>(result.unfiltered.NumFaces());
+  summary.faces_filtered = static_cast<int64_t>(result.filtered.NumFaces());
+  summary.components_removed = filtered_cs.components_before - filtered_cs.components_kept;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.message = fmt::format(
+      "mesh: grid {}x{}x{}, {} points sampled, {} inside, {} removed by U_total > {:.4g}; "
+      "{} faces filtered / {} unfiltered, {} tiny components dropped, {:.1f} s",
+      dims.x(), dims.y(), dims.z(), summary.points_sampled, summary.points_inside,
+      summary.points_filtered, summary.threshold, summary.faces_filtered, summary.faces_unfiltered,
+      summary.components_removed, summary.seconds);
+  LogInfo("{}", summary.message);
+  return result;
+}
+
+}  // namespace plantnerf::mesh

@@ -1,0 +1,99 @@
+// Uncertainty-filtered mesh extraction from a trained field (DESIGN.md §3.5, paper §3.5):
+//  1. the grid covers the bounding box of the occupancy grid's occupied cells (plus one cell),
+//     `resolution` points along its longest side; density σ is sampled only in blocks that
+//     overlap occupied cells (the rest is empty) and the outer layer is set to 0 so every surface
+//     closes;
+//  2. at every grid point with σ > iso, K MC-dropout passes (one mask per pass,
+//     DropoutMode::FixedPass) for D view directions give the point's colour mean,
+//     U_ep(x) = 1/(K−1) Σ_k ‖c_k − c̄‖² (averaged over the directions) and U_al(x) = mean β(x);
+//  3. filter: σ := 0 where U_total = U_al + U_ep > filter_factor · q̂ (paper rule, factor 1.5);
+//  4. marching cubes at `iso` on the filtered and on the unfiltered grid, tiny components
+//     removed, vertices moved to world coordinates;
+//  5. per vertex: colour (mean over passes and directions), U_al and U_ep (same estimator),
+//     stored as vertex_colors and vertex_scalars "uncertainty_al" / "uncertainty_ep".
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/field/field.h"
+#include "core/field/occupancy_grid.h"
+#include "core/geometry/triangle_mesh.h"
+#include "core/mesh/mesh_topology.h"
+#include "core/util/json.h"
+#include "core/volume/sampling.h"
+
+namespace plantnerf {
+class ThreadPool;
+}
+
+namespace plantnerf::mesh {
+
+// Name of the per-vertex aleatoric scalar in meshes, PLY ("uncertainty_al") and glb ("_UNCERTAINTY_AL").
+inline constexpr const char* kUncertaintyAl = "uncertainty_al";
+// Name of the per-vertex epistemic scalar ("uncertainty_ep" / "_UNCERTAINTY_EP").
+inline constexpr const char* kUncertaintyEp = "uncertainty_ep";
+
+// Options of ExtractMesh.
+struct MeshOptions {
+  int resolution = 192;        // grid points along the longest side of the occupied region (16…1024)
+  float iso = 25.0f;           // density iso-level σ (unit-box units, per unit of t in the unit box)
+  bool filter = true;          // build the uncertainty-filtered mesh (else it equals the unfiltered one)
+  double filter_factor = 1.5;  // remove density where U_total > filter_factor · q̂ (> 0)
+  double q_hat = std::numeric_limits<double>::infinity();  // conformal q̂(α); +∞: nothing is removed
+  double threshold_override = 0.0;  // > 0: use this U_total threshold instead of factor · q̂
+  int mc_passes = 8;           // K dropout passes per point (≥ 2)
+  // View directions (world axes, normalised on use) that colour and uncertainty are averaged
+  // over; empty: ±x, ±y, ±z.
+  std::vector<Eigen::Vector3f> view_directions;
+  uint64_t seed = 0x6d657368ULL;  // seeds of the dropout passes (pass k uses DeriveSeed(seed, k))
+  int block_size = 8;          // marching-cubes block edge in cubes (sparse sampling granularity)
+  ComponentFilterOptions components;  // removal of tiny disconnected pieces
+  int64_t batch_size = 1 << 16;       // points per field call
+  // Validates the options; writes what is wrong to `error`.
+  bool IsValid(std::string* error) const;
+  // Resolved options as JSON (for project.json / traits.json).
+  Json ToJson() const;
+};
+
+// What ExtractMesh did.
+struct MeshSummary {
+  int grid_nx = 0, grid_ny = 0, grid_nz = 0;  // sample points per axis
+  int64_t points_sampled = 0;     // grid points whose density was evaluated
+  int64_t points_inside = 0;      // of those, σ > iso
+  int64_t points_filtered = 0;    // inside points zeroed by the uncertainty filter
+  double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
+  double mean_u_total_inside = 0; // mean U_total over the inside points
+  int64_t faces_unfiltered = 0;   // faces of the unfiltered mesh (after component removal)
+  int64_t faces_filtered = 0;     // faces of the filtered mesh (after component removal)
+  int components_removed = 0;     // tiny components dropped (filtered mesh)
+  double seconds = 0.0;           // wall time
+  std::string message;            // one line for the CLI / GUI
+  // JSON object with every field.
+  Json ToJson() const;
+};
+
+// Both meshes, in world coordinates, with colours, normals and the two uncertainty scalars.
+struct MeshResult {
+  TriangleMesh filtered;
+  TriangleMesh unfiltered;
+  MeshSummary summary;
+};
+
+// Per-point colour and uncertainty from K dropout passes × D directions (step 2 above).
+// positions_in_unit_box: n×3. Writes rgb (n×3), u_al (n), u_ep (n). `field` is used through
+// Forward (not thread-safe: one caller at a time).
+void PointUncertainty(Field& field, const float* positions_in_unit_box, int64_t n,
+                      const MeshOptions& options, std::vector<float>* rgb,
+                      std::vector<float>* u_al, std::vector<float>* u_ep);
+
+// Runs the extraction. `grid` may be null (the whole unit box is sampled). Throws UserError for
+// invalid options.
+MeshResult ExtractMesh(Field& field, const OccupancyGrid* grid, const SceneBox& box,
+                       const MeshOptions& options);
+
+}  // namespace plantnerf::mesh
