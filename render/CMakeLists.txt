@@ -44,6 +44,10 @@ endif()
 if(TARGET plantnerf_synth)
   list(APPEND PLANTNERF_RENDER_SRCS synth_render.cc)
   list(APPEND PLANTNERF_RENDER_DEPS plantnerf_synth ${OpenCV_LIBS})
+  if(TARGET plantnerf_io)
+    list(APPEND PLANTNERF_RENDER_SRCS synth_job.cc)
+    list(APPEND PLANTNERF_RENDER_DEPS plantnerf_io)
+  endif()
 endif()
 plantnerf_add_library(NAME plantnerf_render
   SRCS ${PLANTNERF_RENDER_SRCS}

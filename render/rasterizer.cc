@@ -136,6 +136,10 @@ void MeshRasterizer::Setup() {
     else glRenderbufferStorage(GL_RENDERBUFFER, format, width_, height_);
     return rb;
   };
+  // Clamp the multisampling to what the driver offers (llvmpipe: 4).
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  options_.msaa_samples = std::clamp(options_.msaa_samples, 1, std::max(1, static_cast<int>(max_samples)));
   const int samples = options_.msaa_samples;
   msaa_color_rb_ = renderbuffer(GL_RGBA8, samples);
   msaa_depth_rb_ = renderbuffer(GL_DEPTH_COMPONENT24, samples);

@@ -23,7 +23,7 @@ namespace plantnerf::render {
 // Options of MeshRasterizer.
 struct RasterOptions {
   Eigen::Vector3f background = Eigen::Vector3f(1.0f, 1.0f, 1.0f);  // colour behind the mesh, [0, 1]
-  int msaa_samples = 4;          // colour-pass multisampling (1 = off; labels/depth never use it)
+  int msaa_samples = 4;          // colour-pass multisampling (1 = off; clamped to GL_MAX_SAMPLES; labels/depth never use it)
   Eigen::Vector3f light_dir_world = Eigen::Vector3f(0.35f, 0.25f, 0.9f);  // toward the light (normalised)
   float ambient = 0.45f;         // ambient light level
   float diffuse = 0.7f;          // Lambert light level

@@ -28,6 +28,19 @@ bool SynthRenderOptions::IsValid(std::string* error) const {
   return true;
 }
 
+Eigen::Vector2d SubFrameJitter(int s, int k) {
+  if (k <= 1) return Eigen::Vector2d::Zero();
+  if (k == 4) {
+    static const double kRotatedGrid[4][2] = {{-0.375, -0.125}, {0.125, -0.375}, {0.375, 0.125}, {-0.125, 0.375}};
+    return {kRotatedGrid[s][0], kRotatedGrid[s][1]};
+  }
+  double radical = 0, f = 0.5;
+  for (unsigned i = static_cast<unsigned>(s) + 1; i > 0; i >>= 1, f *= 0.5) {
+    if (i & 1) radical += f;
+  }
+  return {(s + 0.5) / k - 0.5, radical - 0.5};
+}
+
 SynthRenderer::SynthRenderer(Context* context, const synth::SynthPlant& plant,
                              const synth::HandheldTrajectory& trajectory, const SynthRenderOptions& options)
     : trajectory_(trajectory), options_(options) {
@@ -67,7 +80,13 @@ SynthFrame SynthRenderer::RenderFrame(int index, bool with_labels_depth) {
     // Sub-frame times centred on the frame time, spread over the shutter interval.
     const double offset = k > 1 ? (static_cast<double>(s) / (k - 1) - 0.5) * options_.shutter * frame_dt : 0.0;
     const Rigid3 cam_from_world = trajectory_.CamFromWorldAt(t0 + offset);
-    rasterizer_->RenderColor(camera, cam_from_world, &sub_frame_);
+    Camera jittered = camera;
+    if (options_.jitter_antialias) {
+      const Eigen::Vector2d d = SubFrameJitter(s, k);
+      jittered.cx += d.x();
+      jittered.cy += d.y();
+    }
+    rasterizer_->RenderColor(jittered, cam_from_world, &sub_frame_);
     for (size_t i = 0; i < n; ++i) accumulator_[i] = static_cast<uint16_t>(accumulator_[i] + sub_frame_[i]);
   }
   frame.exposure = ExposureAt(index);
@@ -114,7 +133,7 @@ std::vector<uint8_t> RenderContactSheet(Context* context, const std::vector<synt
     t.width = tile_width;
     t.height = tile_height;
     t.num_frames = 1;
-    t.fill = 0.95;
+    t.fill = 1.05;
     const synth::HandheldTrajectory framing(t, centre, radius);
     const Rigid3 cam_from_world = synth::LookAtCamFromWorld(centre, framing.orbit_radius(), 0.6, 0.45);
     std::vector<uint8_t> rgb;

@@ -18,8 +18,10 @@ namespace plantnerf::render {
 
 // Options of SynthRenderer.
 struct SynthRenderOptions {
-  RasterOptions raster;              // background, MSAA, lighting
+  RasterOptions raster = NoMsaa();   // background, MSAA (off: sub-frame jitter antialiases), lighting
   int motion_blur_samples = 4;       // sub-frames per frame (1 = no motion blur), in [1, 64]
+  bool jitter_antialias = true;      // offset each sub-frame by a sub-pixel amount (accumulation-buffer
+                                     // antialiasing; much cheaper than MSAA on llvmpipe)
   double shutter = 0.5;              // exposure time as a fraction of the frame interval, [0, 1]
   double exposure_variation = 0.08;  // amplitude of the smooth exposure drift (0 = constant), [0, 0.5)
   double noise_std = 0.008;          // read-noise standard deviation, in [0, 1] intensity units
@@ -28,7 +30,18 @@ struct SynthRenderOptions {
 
   // True when every field is in range; otherwise writes why to *error.
   bool IsValid(std::string* error) const;
+
+  // RasterOptions with msaa_samples = 1.
+  static RasterOptions NoMsaa() {
+    RasterOptions r;
+    r.msaa_samples = 1;
+    return r;
+  }
 };
+
+// Sub-pixel offset (in pixels, within ±0.5) of sub-frame `s` of `k`: a rotated grid for k = 4,
+// else a stratified / van der Corput pattern. Zero for k = 1.
+Eigen::Vector2d SubFrameJitter(int s, int k);
 
 // One rendered frame. Images are row-major, row 0 at the top.
 struct SynthFrame {

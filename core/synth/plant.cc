@@ -306,11 +306,11 @@ class Builder {
       radii.push_back(S(0.0022) * (1.0 - 0.6 * t / 10.0));
     }
     Tube(rachis, radii, stem_color_);
-    const int pairs = 2 + static_cast<int>(rng_.UniformInt(2));
+    const int pairs = 3 + static_cast<int>(rng_.UniformInt(2));
     auto leaflet = [&](double t, double side_angle, double scale) {
       const Eigen::Vector3d base = Bezier(p0, p1, p2, t);
       LeafShape leaf;
-      leaf.length = S(U(0.035, 0.05)) * scale;
+      leaf.length = S(U(0.045, 0.065)) * scale;
       leaf.max_width = leaf.length * U(0.45, 0.6);
       leaf.peak_at = U(0.35, 0.45);
       leaf.fullness = 0.9;
@@ -323,7 +323,7 @@ class Builder {
       Leaf(leaf, base, Jitter(color, 0.05));
     };
     for (int p = 0; p < pairs; ++p) {
-      const double t = 0.35 + 0.55 * p / pairs;
+      const double t = 0.25 + 0.65 * p / pairs;
       leaflet(t, Deg(U(60, 80)), 0.8 + 0.2 * p / pairs);
       leaflet(t + 0.03, -Deg(U(60, 80)), 0.8 + 0.2 * p / pairs);
     }

@@ -27,7 +27,7 @@ std::string RegionName(RegionLabel label);
 
 // Options of ComputeRegionLabels.
 struct RegionOptions {
-  double edge_distance_m = 0.003;  // leaf-edge band width, in the mesh's units (≥ 0)
+  double edge_distance_m = 0.0015; // leaf-edge band width, in the mesh's units (≥ 0)
   int min_views = 2;               // a vertex seen by fewer cameras is occluded (≥ 1)
   double depth_tolerance = 1e-3;   // relative distance slack of the visibility test (> 0)
   int num_threads = 0;             // 0 = all cores
