@@ -246,24 +246,6 @@ inline void ComputeCornerBlock(const float* x, int count, int res, bool dense, u
 
 }  // namespace
 
-namespace {
-
-// Corners are computed kAhead samples early and their table lines prefetched, so the gathers of
-// one sample overlap the cache misses of the next ones (fine levels miss L2 on every sample).
-constexpr int kAhead = 8;
-
-inline void PrefetchCorners(const float* base, int F, const Corners& c, bool write) {
-  for (int k = 0; k < 8; k += 1) {
-    const float* p = base + static_cast<size_t>(F) * c.index[k];
-    if (write) {
-      __builtin_prefetch(p, 1, 3);
-    } else {
-      __builtin_prefetch(p, 0, 3);
-    }
-  }
-}
-
-}  // namespace
 
 void HashGridEncoding::Forward(const float* x, int64_t m, float* out) const {
   const int L = options_.num_levels;
@@ -339,42 +321,39 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
     const uint32_t offset = level_offset_[l];
     float* gl = grads + static_cast<size_t>(offset) * F;
     uint64_t* bits = touched_bits_.data();
-    // Samples with a zero gradient at this level (dropped, or zero weight) are skipped.
-    auto has_grad = [&](int64_t s) {
-      const float* g = d_out + s * D + l * F;
-      bool any = false;
-      for (int f = 0; f < F; ++f) any |= (g[f] != 0.0f);
-      return any;
+    // Blocks of kBlock samples (corners vectorised); the next block's gradient lines are
+    // prefetched before this block scatters. Samples with a zero gradient at this level (dropped,
+    // or zero weight) are skipped.
+    CornerBlock blocks[2];
+    const int64_t n_blocks = (n + kBlock - 1) / kBlock;
+    auto prepare = [&](int64_t b, CornerBlock* cb) {
+      const int64_t s0 = b * kBlock;
+      const int count = static_cast<int>(std::min<int64_t>(kBlock, n - s0));
+      ComputeCornerBlock(x + 3 * s0, count, res, dense, size, cb);
+      for (int k = 0; k < 8; k += 2)
+        for (int j = 0; j < count; ++j)
+          __builtin_prefetch(gl + static_cast<size_t>(F) * cb->index[k][j], 1, 3);
     };
-    Corners ring[kAhead];
-    int64_t ring_sample[kAhead];
-    int head = 0, count = 0;
-    int64_t next = 0;
-    auto refill = [&] {
-      while (count < kAhead && next < n) {
-        const int64_t s = next++;
-        if (!has_grad(s)) continue;
-        const int slot = (head + count) % kAhead;
-        ComputeCorners(x + 3 * s, res, dense, size, &ring[slot]);
-        PrefetchCorners(gl, F, ring[slot], true);
-        ring_sample[slot] = s;
-        ++count;
+    prepare(0, &blocks[0]);
+    for (int64_t b = 0; b < n_blocks; ++b) {
+      if (b + 1 < n_blocks) prepare(b + 1, &blocks[(b + 1) & 1]);
+      const CornerBlock& cb = blocks[b & 1];
+      const int64_t s0 = b * kBlock;
+      const int count = static_cast<int>(std::min<int64_t>(kBlock, n - s0));
+      for (int j = 0; j < count; ++j) {
+        const float* g = d_out + (s0 + j) * D + l * F;
+        bool any = false;
+        for (int f = 0; f < F; ++f) any |= (g[f] != 0.0f);
+        if (!any) continue;
+        for (int k = 0; k < 8; ++k) {
+          const uint32_t idx = cb.index[k][j];
+          const uint32_t row = offset + idx;
+          bits[row >> 6] |= uint64_t{1} << (row & 63);
+          const float w = lw * cb.weight[k][j];
+          float* e = gl + static_cast<size_t>(F) * idx;
+          for (int f = 0; f < F; ++f) e[f] += w * g[f];
+        }
       }
-    };
-    refill();
-    while (count > 0) {
-      const Corners& c = ring[head];
-      const float* g = d_out + ring_sample[head] * D + l * F;
-      for (int k = 0; k < 8; ++k) {
-        const uint32_t row = offset + c.index[k];
-        bits[row >> 6] |= uint64_t{1} << (row & 63);
-        const float w = lw * c.weight[k];
-        float* e = gl + static_cast<size_t>(F) * c.index[k];
-        for (int f = 0; f < F; ++f) e[f] += w * g[f];
-      }
-      head = (head + 1) % kAhead;
-      --count;
-      refill();
     }
   };
   if (pool == nullptr || pool->num_threads() == 1) {
