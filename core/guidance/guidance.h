@@ -1,0 +1,104 @@
+// Re-capture guidance (DESIGN.md §3.5, paper §6.4): where to film again, and why.
+// Viewing directions around the plant are binned (azimuth × elevation about the up axis); each
+// bin gets a virtual camera on a sphere around the plant centre (radius: the mean distance of the
+// training cameras) looking at the centre; a ViewUncertaintyFn renders that view and returns its
+// mean U_ep and U_al; bins are ranked by U_ep. Advice per bin: high epistemic → "film more views
+// from here"; high aleatoric → "improve light / move slower" (thresholds relative to the median
+// over the bins, see GuidanceOptions).
+//
+// Bin frame: up = the given up axis; azimuth 0 = the world x axis projected onto the horizontal
+// plane (world y when x is nearly vertical), azimuth grows counter-clockwise seen from above
+// (right-handed about up); elevation 0 = horizontal through the plant centre, 90° = straight
+// above.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/geometry/camera.h"
+#include "core/geometry/rigid3.h"
+#include "core/util/json.h"
+
+namespace plantnerf::guidance {
+
+// Mean uncertainty of one rendered view (over the pixels that see the plant).
+struct ViewUncertainty {
+  double mean_u_ep = 0.0;  // mean epistemic variance
+  double mean_u_al = 0.0;  // mean aleatoric variance
+};
+
+// Renders the view of `camera` at `cam_from_world` and averages its uncertainty maps.
+using ViewUncertaintyFn = std::function<ViewUncertainty(const Camera& camera, const Rigid3& cam_from_world)>;
+
+// Options of ComputeGuidance.
+struct GuidanceOptions {
+  int azimuth_bins = 12;           // bins around the up axis (≥ 3)
+  int elevation_bins = 3;          // bins in elevation (≥ 1)
+  double min_elevation_deg = -10;  // lower edge of the lowest bin (> −90)
+  double max_elevation_deg = 70;   // upper edge of the highest bin (< 90, > min)
+  int image_size = 32;             // virtual views are image_size × image_size pixels (≥ 4)
+  double horizontal_fov_deg = 50;  // virtual camera field of view, in (10, 150)
+  double distance_scale = 1.0;     // virtual camera distance = this × mean training distance (> 0)
+  double epistemic_factor = 1.5;   // "film more views" when U_ep > factor × median U_ep (> 0)
+  double aleatoric_factor = 1.5;   // "improve light / move slower" when U_al > factor × median U_al
+  int top_k = 3;                   // bins listed as recommendations (≥ 1)
+  // Validates the options; writes what is wrong to `error`.
+  bool IsValid(std::string* error) const;
+};
+
+// One direction bin.
+struct GuidanceBin {
+  int azimuth_index = 0;        // 0 … azimuth_bins − 1
+  int elevation_index = 0;      // 0 … elevation_bins − 1
+  double azimuth_deg = 0;       // bin centre
+  double elevation_deg = 0;     // bin centre
+  Eigen::Vector3d camera_center_in_world = Eigen::Vector3d::Zero();  // virtual camera
+  Rigid3 cam_from_world;        // virtual camera pose (OpenCV axes)
+  int training_cameras = 0;     // training cameras whose direction falls in this bin
+  ViewUncertainty uncertainty;  // rendered
+  int rank = 0;                 // 1 = highest U_ep
+  bool film_more = false;       // U_ep > epistemic_factor × median
+  bool improve_light = false;   // U_al > aleatoric_factor × median
+  std::string advice;           // human-readable advice
+};
+
+// The scene the guidance is computed for.
+struct GuidanceScene {
+  Eigen::Vector3d plant_center_in_world = Eigen::Vector3d::Zero();  // what the cameras look at
+  Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitZ();          // unit up axis
+  std::vector<Eigen::Vector3d> training_centers_in_world;          // existing cameras
+  std::string units = "unknown";                                   // length unit of the world
+};
+
+// The result (guidance.json).
+struct Guidance {
+  std::vector<GuidanceBin> bins;   // azimuth fastest
+  std::vector<int> ranking;        // bin indices, highest U_ep first
+  double distance = 0;             // virtual camera distance
+  double median_u_ep = 0, median_u_al = 0;
+  std::string message;             // one-line summary
+  // guidance.json content.
+  Json ToJson(const GuidanceScene& scene, const GuidanceOptions& options) const;
+};
+
+// The unit direction from the centre to the camera of (azimuth, elevation) in the bin frame.
+Eigen::Vector3d BinDirection(const Eigen::Vector3d& up_in_world, double azimuth_deg, double elevation_deg);
+
+// Azimuth (degrees in [0, 360)) and elevation (degrees) of a direction in the bin frame.
+void DirectionAngles(const Eigen::Vector3d& up_in_world, const Eigen::Vector3d& direction,
+                     double* azimuth_deg, double* elevation_deg);
+
+// cam_from_world of a camera at `eye` looking at `target`, `up` pointing up in the image.
+Rigid3 LookAtCamFromWorld(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up);
+
+// Bins, renders and ranks. Needs at least one training camera (for the distance) unless
+// scene.training_centers_in_world is empty and the caller scales distance_scale as an absolute
+// distance. Throws UserError for invalid options.
+Guidance ComputeGuidance(const GuidanceScene& scene, const GuidanceOptions& options,
+                         const ViewUncertaintyFn& render);
+
+}  // namespace plantnerf::guidance
