@@ -213,6 +213,7 @@ int Run(const Args& args) {
   // Each kernel: wall ms and process CPU ms (all threads). CPU time is what the kernel costs;
   // on a loaded machine wall time also counts waiting for a core.
   struct Kernel {
+    Kernel(const char* n) : name(n) {}  // NOLINT: implicit, for the brace list below
     const char* name;
     std::vector<double> wall, cpu;
   };

@@ -261,13 +261,14 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
       }
       for (int l = 0; l < nc; ++l) ch[l] = ws->color_hidden[l].data() + s0 * Hc;
       const float* cin = ws->color_in.data() + s0 * C;
+      // Only the geometry columns of the colour input need a gradient (directions are fixed).
       color_->Backward(cin, m, ch.data(), d_rgb_raw, color_scale, pt.color_grads.data(), d_cin,
-                       mlp_scratch);
+                       mlp_scratch, geo_dim_);
       const float* tout = ws->trunk_out.data() + s0 * O;
       for (int64_t r = 0; r < m; ++r) {
         float* dt = d_tout + r * O;
         std::fill(dt, dt + O, 0.0f);
-        const float* dc = d_cin + r * C;
+        const float* dc = d_cin + r * geo_dim_;
         for (int k = 0; k < geo_dim_; ++k) dt[geo_begin_ + k] += dc[k];
         const float* raw = tout + r * O;
         const int64_t s = s0 + r;

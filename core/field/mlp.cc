@@ -163,15 +163,17 @@ void Mlp::Forward(const float* x, int64_t m, const DropoutMasks& masks, int64_t 
 }
 
 void Mlp::Backward(const float* x, int64_t m, const float* const* hidden, const float* d_y,
-                   float scale, float* grads, float* d_x, float* scratch) const {
+                   float scale, float* grads, float* d_x, float* scratch, int d_x_cols) const {
   const int H = shape_.num_hidden_layers;
   const int hin = shape_.hidden_dim;
   const int xin = shape_.input_dim;
+  const int dxc = d_x_cols < 0 ? xin : d_x_cols;
+  THROW_CHECK(dxc <= xin && (dxc == xin || shape_.skip_layers.empty()));
   const float* values = params_.values.data();
   const int64_t width = std::max(shape_.hidden_dim, shape_.output_dim);
   float* buf_a = scratch;
   float* buf_b = scratch + m * width;
-  if (d_x != nullptr) std::fill(d_x, d_x + m * xin, 0.0f);
+  if (d_x != nullptr && dxc == xin) std::fill(d_x, d_x + m * xin, 0.0f);
   // `d` holds dL/d(pre-activation) of layer l.
   const float* d = d_y;
   for (int l = H; l >= 0; --l) {
@@ -198,7 +200,11 @@ void Mlp::Backward(const float* x, int64_t m, const float* const* hidden, const 
     if (l == 0) {
       Eigen::Map<const RowMat> X(x, m, xin);
       GW.noalias() += X.transpose() * D;
-      if (d_x != nullptr) Eigen::Map<RowMat>(d_x, m, xin).noalias() += D * W.transpose();
+      if (d_x != nullptr && dxc == xin) {
+        Eigen::Map<RowMat>(d_x, m, xin).noalias() += D * W.transpose();
+      } else if (d_x != nullptr) {
+        Eigen::Map<RowMat>(d_x, m, dxc).noalias() = D * W.topRows(dxc).transpose();
+      }
     } else {
       Eigen::Map<const RowMat> X(hidden[l - 1], m, hin);
       // dL/dH_{l−1} goes to the other buffer, which becomes dpre of layer l−1.

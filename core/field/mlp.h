@@ -66,10 +66,11 @@ class Mlp {
                float* const* hidden, float* y) const;
 
   // Backward of the same m samples: accumulates dL/dparams into grads (params().values layout),
-  // writes dL/dx into d_x (m × input_dim) when non-null. d_y is m × output_dim. `scratch` needs
-  // 2·m·max(hidden_dim, output_dim) floats. `scale` is masks.scale of the forward pass.
+  // writes dL/dx into d_x when non-null: m × d_x_cols, the gradient of the first d_x_cols input
+  // columns (−1: all input_dim; fewer only without skip layers). d_y is m × output_dim.
+  // `scratch` needs 2·m·max(hidden_dim, output_dim) floats. `scale` is masks.scale of the forward.
   void Backward(const float* x, int64_t m, const float* const* hidden, const float* d_y,
-                float scale, float* grads, float* d_x, float* scratch) const;
+                float scale, float* grads, float* d_x, float* scratch, int d_x_cols = -1) const;
 
  private:
   void ApplyHidden(int layer, float* y, int64_t m, const DropoutMasks& masks,
