@@ -7,6 +7,9 @@
 //    it); points outside are clamped to the box. Directions are unit vectors in world axes.
 //  - Forward() stores what Backward() needs in the Workspace; call Backward() with the same
 //    workspace before the next Forward() on it. Backward() ACCUMULATES into the parameter grads.
+//  - Forward() and the density calls only read the parameters: with no thread pool set, several
+//    threads may run them at once, each with its own workspace (MC passes, tiles of a render).
+//  - Outputs of Forward() are bitwise independent of the thread count (fixed 512-sample chunks).
 //  - Training is deterministic for a fixed seed and thread count (fixed chunking, per-thread
 //    gradient buffers reduced in a fixed order, hash-table gradients partitioned by level).
 //  - Sparse ParameterBlocks (hash tables) list in `touched_rows` every row whose gradient may be
