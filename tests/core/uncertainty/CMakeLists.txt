@@ -1,0 +1,1 @@
+plantnerf_add_test(MODULE uncertainty NAME mc_dropout SRCS mc_dropout_test.cc DEPS plantnerf_uncertainty)
