@@ -52,7 +52,9 @@ Stats Summarise(std::vector<double> t) {
 void CoverageStudy() {
   Rng rng(20261214);
   std::printf("(a) i.i.d. scores, 20000 splits of n calibration + 1 test score\n");
-  std::printf("| n | alpha | mean coverage | k/(n+1) | bounds [1-a, 1-a+1/(n+1)] |\n|---|---|---|---|---|\n");
+  std::printf(
+      "| n | alpha | mean coverage | k/(n+1) | bounds [1-a, 1-a+1/(n+1)] "
+      "|\n|---|---|---|---|---|\n");
   for (int n : {19, 99, 999}) {
     for (double alpha : {0.05, 0.10, 0.15, 0.20}) {
       const int splits = 20000;
@@ -82,12 +84,14 @@ void CoverageStudy() {
     }
     return p;
   };
-  std::printf("\n(b) plant-correlated scores, 400 draws of calibration + 3 test plants, alpha = 0.10\n");
-  std::printf("| calibration plants | method | mean pooled cov. | per-plant cov. 5th-95th pct | "
-              "test plants below 85 %% | mean plant miss |\n|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n(b) plant-correlated scores, 400 draws of calibration + 3 test plants, alpha = 0.10\n");
+  std::printf(
+      "| calibration plants | method | mean pooled cov. | per-plant cov. 5th-95th pct | "
+      "test plants below 85 %% | mean plant miss |\n|---|---|---|---|---|---|\n");
   for (int n_cal : {3, 19}) {
     for (int method = 0; method < 3; ++method) {  // 0 conformal, 1 CRC, 2 uncalibrated
-      if (method == 1 && n_cal < 9) continue;    // CRC infeasible for α = 0.1 with < 9 plants
+      if (method == 1 && n_cal < 9) continue;     // CRC infeasible for α = 0.1 with < 9 plants
       double pooled_sum = 0.0, miss_sum = 0.0;
       int below = 0, count = 0;
       std::vector<double> per_plant;
@@ -111,7 +115,8 @@ void CoverageStudy() {
         pooled_sum += static_cast<double>(covered) / total;
       }
       std::sort(per_plant.begin(), per_plant.end());
-      const char* names[] = {"conformal (pooled rays)", "conformal_plant (CRC)", "mc_dropout (uncal.)"};
+      const char* names[] = {"conformal (pooled rays)", "conformal_plant (CRC)",
+                             "mc_dropout (uncal.)"};
       std::printf("| %d | %s | %.3f | %.3f-%.3f | %.1f %% | %.3f |\n", n_cal, names[method],
                   pooled_sum / 400, per_plant[per_plant.size() / 20],
                   per_plant[per_plant.size() * 19 / 20], 100.0 * below / count, miss_sum / count);
@@ -127,11 +132,16 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const long v = std::strtol(argv[i + 1], nullptr, 10);
-    if (a == "--rays") rays = v;
-    else if (a == "--width") width = static_cast<int>(v);
-    else if (a == "--height") height = static_cast<int>(v);
-    else if (a == "--repeats") repeats = static_cast<int>(v);
-    else if (a == "--threads") threads = static_cast<int>(v);
+    if (a == "--rays")
+      rays = v;
+    else if (a == "--width")
+      width = static_cast<int>(v);
+    else if (a == "--height")
+      height = static_cast<int>(v);
+    else if (a == "--repeats")
+      repeats = static_cast<int>(v);
+    else if (a == "--threads")
+      threads = static_cast<int>(v);
     else if (a == "--coverage-study") {
       CoverageStudy();
       return 0;
@@ -169,9 +179,10 @@ int main(int argc, char** argv) {
       checksum += half_width[r % pixels];
     }
     const Stats s = Summarise(times);
-    std::printf("slider: q̂(α) + half-width map %dx%d, %d thread(s): median %6.3f ms, max %6.3f ms"
-                " (checksum %.3g)\n",
-                width, height, pass == 0 ? 1 : pool.num_threads(), s.median, s.max, checksum);
+    std::printf(
+        "slider: q̂(α) + half-width map %dx%d, %d thread(s): median %6.3f ms, max %6.3f ms"
+        " (checksum %.3g)\n",
+        width, height, pass == 0 ? 1 : pool.num_threads(), s.median, s.max, checksum);
     if (pass == 1 && s.median > 5.0) {
       std::printf("FAIL: slider median above 5 ms\n");
       return 1;
@@ -191,7 +202,8 @@ int main(int argc, char** argv) {
 
   // Store save / load.
   {
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "plantnerf_bench_cal";
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / "plantnerf_bench_cal";
     const std::vector<PlantScores> plants = {
         {"a", std::vector<float>(scores.begin(), scores.begin() + rays / 3)},
         {"b", std::vector<float>(scores.begin() + rays / 3, scores.begin() + 2 * rays / 3)},

@@ -22,8 +22,8 @@ conformal::PlantResiduals ReadPlantArgument(const std::string& arg) {
   if (std::filesystem::is_regular_file(path)) {
     // <plant>/maps/residuals.bin → plant name from the folder two levels up, else the stem.
     const std::filesystem::path plant_dir = path.parent_path().parent_path();
-    const std::string name = plant_dir.filename().empty() ? path.stem().string()
-                                                          : plant_dir.filename().string();
+    const std::string name =
+        plant_dir.filename().empty() ? path.stem().string() : plant_dir.filename().string();
     return conformal::ReadResidualFile(path, name);
   }
   return conformal::ReadPlantResiduals(path);

@@ -43,14 +43,14 @@ std::vector<conformal::PlantResiduals> ReadPlants(const std::vector<std::string>
 }
 
 std::string Table(const std::vector<conformal::MethodEvaluation>& evaluations) {
-  std::string text = fmt::format("{:<24} {:>5} {:>8} {:>9} {:>17} {:>9}\n", "method", "alpha",
-                                 "q", "coverage", "per-plant min-max", "width");
+  std::string text = fmt::format("{:<24} {:>5} {:>8} {:>9} {:>17} {:>9}\n", "method", "alpha", "q",
+                                 "coverage", "per-plant min-max", "width");
   for (const auto& ev : evaluations) {
     for (const auto& r : ev.at_alpha) {
-      text += fmt::format("{:<24} {:>5.2f} {:>8.4g} {:>8.2f}% {:>7.2f}%-{:>6.2f}% {:>9.4g}\n",
-                          ev.method.name, r.alpha, r.scale, 100 * r.coverage.pooled,
-                          100 * r.coverage.min_per_plant, 100 * r.coverage.max_per_plant,
-                          r.mean_width);
+      text +=
+          fmt::format("{:<24} {:>5.2f} {:>8.4g} {:>8.2f}% {:>7.2f}%-{:>6.2f}% {:>9.4g}\n",
+                      ev.method.name, r.alpha, r.scale, 100 * r.coverage.pooled,
+                      100 * r.coverage.min_per_plant, 100 * r.coverage.max_per_plant, r.mean_width);
     }
   }
   text += fmt::format("\n{:<24} {:>8} {:>8} {:>9}\n", "method", "ECE", "AUSE", "NLL");
@@ -72,15 +72,16 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
   };
   auto args = std::make_shared<Args>();
   auto* cal = app->add_option("--cal", args->cal, "Calibration store folder (plantnerf calibrate)");
-  auto* cal_plants = app->add_option(
-      "--cal-plants", args->cal_plants,
-      "Calibration plants' projects instead of a store (enables the calibrated U_al/U_ep baselines)");
+  auto* cal_plants = app->add_option("--cal-plants", args->cal_plants,
+                                     "Calibration plants' projects instead of a store (enables the "
+                                     "calibrated U_al/U_ep baselines)");
   cal->excludes(cal_plants);
   app->add_option("--plants", args->plants, "Test plant projects (each with maps/residuals.bin)")
       ->required();
   app->add_option("--alpha", args->alphas, "Miscoverage levels, comma-separated")
       ->capture_default_str();
-  app->add_option("--epsilon", args->epsilon, "ε of the scores (with --cal-plants; a store has its own)")
+  app->add_option("--epsilon", args->epsilon,
+                  "ε of the scores (with --cal-plants; a store has its own)")
       ->capture_default_str();
   app->add_option("-o,--output", args->output, "Also write the full evaluation as JSON here");
 
@@ -93,8 +94,8 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
     const std::vector<conformal::PlantResiduals> test = ReadPlants(args->plants);
     std::vector<conformal::MethodEvaluation> evaluations;
     if (!args->cal.empty()) {
-      evaluations = conformal::EvaluateWithStore(conformal::LoadCalibrationStore(args->cal), test,
-                                                 options);
+      evaluations =
+          conformal::EvaluateWithStore(conformal::LoadCalibrationStore(args->cal), test, options);
     } else if (!args->cal_plants.empty()) {
       evaluations = conformal::EvaluateMethods(ReadPlants(args->cal_plants), test, options);
     } else {
@@ -110,6 +111,6 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
 }  // namespace
 }  // namespace plantnerf
 
-PLANTNERF_REGISTER_COMMAND(coverage, "coverage",
-                           "Coverage, width, ECE, AUSE, NLL of calibrated vs uncalibrated intervals",
-                           plantnerf::SetupCoverage);
+PLANTNERF_REGISTER_COMMAND(
+    coverage, "coverage", "Coverage, width, ECE, AUSE, NLL of calibrated vs uncalibrated intervals",
+    plantnerf::SetupCoverage);

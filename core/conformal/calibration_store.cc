@@ -90,7 +90,9 @@ std::vector<PlantScores> CalibrationStore::PerPlantScores() const {
   return plants;
 }
 
-PlantRiskControl CalibrationStore::RiskControl() const { return PlantRiskControl(PerPlantScores()); }
+PlantRiskControl CalibrationStore::RiskControl() const {
+  return PlantRiskControl(PerPlantScores());
+}
 
 Json CalibrationSummary::ToJson() const {
   Json j;
@@ -201,7 +203,8 @@ void SaveCalibrationStore(const CalibrationStore& store, const std::filesystem::
                       {"median", m.stats.median}};
   const ConformalQuantile q = store.Quantile();
   Json qj = Json::object();
-  for (double a : {0.05, 0.10, 0.15, 0.20}) qj[fmt::format("{:.2f}", a)] = NumberOrInf(q.Quantile(a));
+  for (double a : {0.05, 0.10, 0.15, 0.20})
+    qj[fmt::format("{:.2f}", a)] = NumberOrInf(q.Quantile(a));
   j["q_hat"] = qj;  // informative only; Load recomputes from the scores
   j["created_at"] = m.created_at;
   WriteJsonFile(dir / "calibration.json", j);
@@ -228,13 +231,14 @@ CalibrationStore LoadCalibrationStore(const std::filesystem::path& dir) {
   m.n = JsonGet<int64_t>(j, "n", ctx, "the number of scores");
   m.epsilon = JsonGetFinite(j, "epsilon", ctx);
   ValidateEpsilon(m.epsilon, ctx + ": epsilon");
-  m.source = ParseUncertaintySource(JsonGetOr<std::string>(j, "uncertainty", "total", ctx, "a name"),
-                                    ctx + ": uncertainty");
+  m.source = ParseUncertaintySource(
+      JsonGetOr<std::string>(j, "uncertainty", "total", ctx, "a name"), ctx + ": uncertainty");
   m.preset = JsonGetOr<std::string>(j, "preset", "", ctx, "a preset name");
   m.frames_per_plant = JsonGetOr<int>(j, "frames_per_plant", 0, ctx, "an integer");
   m.created_at = JsonGetOr<std::string>(j, "created_at", "", ctx, "a date");
   const Json plants = JsonGet<Json>(j, "plants", ctx, "an array of {name, rays}");
-  if (!plants.is_array()) throw UserError(ctx + ": plants", "not an array", DescribeJson(plants), "an array");
+  if (!plants.is_array())
+    throw UserError(ctx + ": plants", "not an array", DescribeJson(plants), "an array");
   for (size_t i = 0; i < plants.size(); ++i) {
     const std::string pctx = fmt::format("{}: plants[{}]", ctx, i);
     m.plants.push_back(JsonGet<std::string>(plants[i], "name", pctx, "a plant name"));

@@ -32,11 +32,11 @@ namespace plantnerf::conformal {
 
 // Options of the calibration stage.
 struct CalibrationOptions {
-  double epsilon = kDefaultEpsilon;                  // ε of Eq. 6, in (0, 1]
+  double epsilon = kDefaultEpsilon;                      // ε of Eq. 6, in (0, 1]
   UncertaintySource source = UncertaintySource::kTotal;  // which U normalises the scores
-  std::string preset;                                // field preset the plants were trained with
-                                                     // ("fast", …); informative, may be empty
-  int frames_per_plant = 0;                          // N frames per plant; 0 = unknown
+  std::string preset;        // field preset the plants were trained with
+                             // ("fast", …); informative, may be empty
+  int frames_per_plant = 0;  // N frames per plant; 0 = unknown
 
   // True when the options are usable; otherwise writes why to `error` (if not null).
   bool IsValid(std::string* error) const;
@@ -52,23 +52,23 @@ struct ScoreStats {
 
 // What calibration.json says besides the scores.
 struct CalibrationMetadata {
-  int version = 1;                        // store format version
-  std::vector<std::string> plants;        // calibration plants, in index order
-  std::vector<int64_t> rays_per_plant;    // scores contributed by each plant
-  int64_t n = 0;                          // total number of scores
-  double epsilon = kDefaultEpsilon;       // ε the scores were computed with
+  int version = 1;                                       // store format version
+  std::vector<std::string> plants;                       // calibration plants, in index order
+  std::vector<int64_t> rays_per_plant;                   // scores contributed by each plant
+  int64_t n = 0;                                         // total number of scores
+  double epsilon = kDefaultEpsilon;                      // ε the scores were computed with
   UncertaintySource source = UncertaintySource::kTotal;  // U the scores were normalised by
-  std::string preset;                     // field preset of the plants
-  int frames_per_plant = 0;               // N frames per plant (0 = unknown)
-  ScoreStats stats;                       // score statistics
-  std::string created_at;                 // ISO 8601 UTC, e.g. "2026-12-14T18:30:00Z"
+  std::string preset;                                    // field preset of the plants
+  int frames_per_plant = 0;                              // N frames per plant (0 = unknown)
+  ScoreStats stats;                                      // score statistics
+  std::string created_at;  // ISO 8601 UTC, e.g. "2026-12-14T18:30:00Z"
 };
 
 // A loaded or freshly built store.
 struct CalibrationStore {
-  CalibrationMetadata metadata;           // see above
-  std::vector<float> sorted_scores;       // all scores, ascending
-  std::vector<uint16_t> plant_of_score;   // plant index of each sorted score
+  CalibrationMetadata metadata;          // see above
+  std::vector<float> sorted_scores;      // all scores, ascending
+  std::vector<uint16_t> plant_of_score;  // plant index of each sorted score
 
   // The pooled (ray-level) quantile q̂(α). Copies and re-validates the scores (O(n)): build it
   // once (e.g. when a store is loaded) and query it per α, which is O(1).
@@ -81,12 +81,12 @@ struct CalibrationStore {
 
 // The result of the calibration stage (printed by `plantnerf calibrate`).
 struct CalibrationSummary {
-  int num_plants = 0;                    // calibration plants
-  int64_t num_scores = 0;                // n
-  std::vector<double> alphas;            // α values reported
-  std::vector<double> q_hat;             // q̂(α) (may be +∞)
-  std::vector<double> plant_threshold;   // λ̂(α) of the plant-level guarantee (may be +∞)
-  std::string message;                   // one line for humans
+  int num_plants = 0;                   // calibration plants
+  int64_t num_scores = 0;               // n
+  std::vector<double> alphas;           // α values reported
+  std::vector<double> q_hat;            // q̂(α) (may be +∞)
+  std::vector<double> plant_threshold;  // λ̂(α) of the plant-level guarantee (may be +∞)
+  std::string message;                  // one line for humans
 
   // As JSON (infinite values as the string "inf").
   Json ToJson() const;

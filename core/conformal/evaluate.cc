@@ -125,15 +125,16 @@ std::vector<MethodEvaluation> EvaluateWithStore(const CalibrationStore& store,
   const ConformalQuantile quantile = store.Quantile();
   const PlantRiskControl risk = store.RiskControl();
   std::vector<MethodEvaluation> out;
-  out.push_back(EvaluateOne({"conformal" + suffix, source, Calibration::kConformal},
-                            [&](double a) { return quantile.Quantile(a); }, test, test_errors,
-                            opts));
-  out.push_back(EvaluateOne({"conformal_plant" + suffix, source, Calibration::kPlantRisk},
-                            [&](double a) { return risk.Threshold(a); }, test, test_errors, opts));
+  out.push_back(EvaluateOne(
+      {"conformal" + suffix, source, Calibration::kConformal},
+      [&](double a) { return quantile.Quantile(a); }, test, test_errors, opts));
+  out.push_back(EvaluateOne(
+      {"conformal_plant" + suffix, source, Calibration::kPlantRisk},
+      [&](double a) { return risk.Threshold(a); }, test, test_errors, opts));
   for (const IntervalMethod& m : StandardMethods()) {
     if (m.calibration != Calibration::kNone) continue;
-    out.push_back(EvaluateOne(m, [](double a) { return UncalibratedScale(a); }, test, test_errors,
-                              opts));
+    out.push_back(EvaluateOne(
+        m, [](double a) { return UncalibratedScale(a); }, test, test_errors, opts));
   }
   return out;
 }

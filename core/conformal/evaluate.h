@@ -19,7 +19,7 @@ namespace plantnerf::conformal {
 // Options of the coverage evaluation.
 struct CoverageOptions {
   std::vector<double> alphas = {0.05, 0.10, 0.15, 0.20};  // miscoverage levels of the table
-  double epsilon = kDefaultEpsilon;                        // ε of Eq. 6
+  double epsilon = kDefaultEpsilon;                       // ε of Eq. 6
 
   // True when every α is in (0, 1), there is at least one, and ε is in (0, 1]; otherwise
   // writes why to `error` (if not null).
@@ -28,28 +28,26 @@ struct CoverageOptions {
 
 // One method at one α.
 struct MethodAtAlpha {
-  double alpha = 0.0;        // miscoverage level
-  double scale = 0.0;        // q (q̂, λ̂ or the χ₃ radius); may be +∞
-  CoverageReport coverage;   // on the test plants
-  double mean_width = 0.0;   // MeanIntervalWidth over all test rays
+  double alpha = 0.0;       // miscoverage level
+  double scale = 0.0;       // q (q̂, λ̂ or the χ₃ radius); may be +∞
+  CoverageReport coverage;  // on the test plants
+  double mean_width = 0.0;  // MeanIntervalWidth over all test rays
 };
 
 // One method over all α, with its α-free metrics.
 struct MethodEvaluation {
-  IntervalMethod method;               // name, uncertainty, calibration
-  std::vector<MethodAtAlpha> at_alpha; // one per CoverageOptions::alphas
-  ReliabilityCurve reliability;        // coverage at 0.01…0.99 and the ECE
-  double ause = 0.0;                   // AUSE of the method's uncertainty (pooled test rays)
-  double nll = 0.0;                    // GaussianNll with U of the method's source
+  IntervalMethod method;                // name, uncertainty, calibration
+  std::vector<MethodAtAlpha> at_alpha;  // one per CoverageOptions::alphas
+  ReliabilityCurve reliability;         // coverage at 0.01…0.99 and the ECE
+  double ause = 0.0;                    // AUSE of the method's uncertainty (pooled test rays)
+  double nll = 0.0;                     // GaussianNll with U of the method's source
 };
 
 // Evaluates `methods` (default: StandardMethods()). UserError when options are invalid, there
 // are no calibration or no test plants, or any plant's data is invalid (naming the plant).
-std::vector<MethodEvaluation> EvaluateMethods(const std::vector<PlantResiduals>& calibration,
-                                              const std::vector<PlantResiduals>& test,
-                                              const CoverageOptions& options,
-                                              const std::vector<IntervalMethod>& methods =
-                                                  StandardMethods());
+std::vector<MethodEvaluation> EvaluateMethods(
+    const std::vector<PlantResiduals>& calibration, const std::vector<PlantResiduals>& test,
+    const CoverageOptions& options, const std::vector<IntervalMethod>& methods = StandardMethods());
 
 // Evaluates against a saved calibration store (`plantnerf coverage --cal`): "conformal" and
 // "conformal_plant" from the store's scores (suffixed "_aleatoric"/"_epistemic" when the store was

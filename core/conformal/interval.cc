@@ -64,8 +64,7 @@ void FillHalfWidthMap(std::span<const float> u, double q, double epsilon,
   });
 }
 
-bool InInterval(const float* pred_rgb, const float* true_rgb, double u, double q,
-                double epsilon) {
+bool InInterval(const float* pred_rgb, const float* true_rgb, double u, double q, double epsilon) {
   double sum = 0.0;
   for (int c = 0; c < 3; ++c) {
     const double d = static_cast<double>(pred_rgb[c]) - static_cast<double>(true_rgb[c]);

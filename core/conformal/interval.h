@@ -29,7 +29,6 @@ void FillHalfWidthMap(std::span<const float> u, double q, double epsilon,
 
 // True when the true colour lies in the ball around the prediction: ‖c − ĉ‖ ≤ q·sqrt(U + ε).
 // `pred_rgb` and `true_rgb` point at 3 floats.
-bool InInterval(const float* pred_rgb, const float* true_rgb, double u, double q,
-                double epsilon);
+bool InInterval(const float* pred_rgb, const float* true_rgb, double u, double q, double epsilon);
 
 }  // namespace plantnerf::conformal

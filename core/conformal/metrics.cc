@@ -39,9 +39,8 @@ CoverageReport ComputeCoverage(const std::vector<PlantScores>& test_plants, doub
   }
   if (report.num_rays > 0) report.pooled = static_cast<double>(covered) / report.num_rays;
   if (!report.per_plant.empty()) {
-    report.mean_per_plant =
-        std::accumulate(report.per_plant.begin(), report.per_plant.end(), 0.0) /
-        report.per_plant.size();
+    report.mean_per_plant = std::accumulate(report.per_plant.begin(), report.per_plant.end(), 0.0) /
+                            report.per_plant.size();
     report.min_per_plant = *std::min_element(report.per_plant.begin(), report.per_plant.end());
     report.max_per_plant = *std::max_element(report.per_plant.begin(), report.per_plant.end());
   }
@@ -73,8 +72,9 @@ ReliabilityCurve ComputeReliability(std::span<const float> test_scores,
     const double q = scale(1.0 - c);
     double emp = 0.0;
     if (!sorted.empty()) {
-      const auto it = std::upper_bound(sorted.begin(), sorted.end(), q,
-                                       [](double v, float s) { return v < static_cast<double>(s); });
+      const auto it = std::upper_bound(sorted.begin(), sorted.end(), q, [](double v, float s) {
+        return v < static_cast<double>(s);
+      });
       emp = static_cast<double>(it - sorted.begin()) / static_cast<double>(sorted.size());
     }
     curve.empirical.push_back(emp);

@@ -19,13 +19,13 @@ double Coverage(std::span<const float> scores, double q);
 
 // Coverage pooled over all rays of all plants and per plant.
 struct CoverageReport {
-  double pooled = 0.0;                 // covered rays / all rays
-  std::vector<std::string> plants;     // plant names, in input order
-  std::vector<double> per_plant;       // covered fraction per plant
-  double mean_per_plant = 0.0;         // mean of per_plant (each plant weighs the same)
-  double min_per_plant = 0.0;          // worst plant
-  double max_per_plant = 0.0;          // best plant
-  int64_t num_rays = 0;                // rays in the pooled figure
+  double pooled = 0.0;              // covered rays / all rays
+  std::vector<std::string> plants;  // plant names, in input order
+  std::vector<double> per_plant;    // covered fraction per plant
+  double mean_per_plant = 0.0;      // mean of per_plant (each plant weighs the same)
+  double min_per_plant = 0.0;       // worst plant
+  double max_per_plant = 0.0;       // best plant
+  int64_t num_rays = 0;             // rays in the pooled figure
 };
 
 // Coverage of the test plants' scores at scale q, pooled and per plant.

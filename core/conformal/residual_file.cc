@@ -42,9 +42,14 @@ void WriteResidualFile(const std::filesystem::path& path, std::span<const float>
   Append(&bytes, kFloatsPerRay);
   Append(&bytes, n);
   for (uint64_t j = 0; j < n; ++j) {
-    const float ray[kFloatsPerRay] = {pred_rgb[3 * j], pred_rgb[3 * j + 1], pred_rgb[3 * j + 2],
-                                      true_rgb[3 * j], true_rgb[3 * j + 1], true_rgb[3 * j + 2],
-                                      u_al[j],         u_ep[j]};
+    const float ray[kFloatsPerRay] = {pred_rgb[3 * j],
+                                      pred_rgb[3 * j + 1],
+                                      pred_rgb[3 * j + 2],
+                                      true_rgb[3 * j],
+                                      true_rgb[3 * j + 1],
+                                      true_rgb[3 * j + 2],
+                                      u_al[j],
+                                      u_ep[j]};
     bytes.append(reinterpret_cast<const char*>(ray), sizeof(ray));
   }
   WriteFileAtomic(path, bytes);
@@ -71,7 +76,8 @@ PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::st
   const size_t expected = kHeaderBytes + n * kFloatsPerRay * sizeof(float);
   if (bytes.size() != expected) {
     throw UserError(where, "residual file has the wrong size (truncated or corrupt)",
-                    fmt::format("{} bytes", bytes.size()), fmt::format("{} bytes for {} rays", expected, n));
+                    fmt::format("{} bytes", bytes.size()),
+                    fmt::format("{} bytes for {} rays", expected, n));
   }
   std::vector<float> raw(n * kFloatsPerRay);
   std::memcpy(raw.data(), bytes.data() + kHeaderBytes, raw.size() * sizeof(float));

@@ -42,8 +42,8 @@ double PlantRiskControl::Threshold(double alpha) const {
   // n_p/(n_p+1)·R̂ + 1/(n_p+1) ≤ α  ⇔  R̂ ≤ (α(n_p+1) − 1)/n_p.
   const double target = (alpha * (np + 1.0) - 1.0) / np + 1e-12;
   // First index with risk ≤ target (risk_ is non-increasing).
-  const auto it = std::partition_point(risk_.begin(), risk_.end(),
-                                       [&](double r) { return r > target; });
+  const auto it =
+      std::partition_point(risk_.begin(), risk_.end(), [&](double r) { return r > target; });
   THROW_CHECK(it != risk_.end());
   return static_cast<double>(values_[static_cast<size_t>(it - risk_.begin())]);
 }

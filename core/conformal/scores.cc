@@ -95,9 +95,9 @@ std::vector<float> ScoresFromErrors(std::span<const float> errors, std::span<con
   return scores;
 }
 
-std::vector<float> ComputeScores(std::span<const float> pred_rgb,
-                                 std::span<const float> true_rgb, std::span<const float> u,
-                                 double epsilon, const std::string& where) {
+std::vector<float> ComputeScores(std::span<const float> pred_rgb, std::span<const float> true_rgb,
+                                 std::span<const float> u, double epsilon,
+                                 const std::string& where) {
   const std::vector<float> errors = ColorErrors(pred_rgb, true_rgb, where);
   return ScoresFromErrors(errors, u, epsilon, where);
 }

@@ -49,9 +49,9 @@ std::vector<float> ScoresFromErrors(std::span<const float> errors, std::span<con
 
 // Scores from arrays (paper Eq. 6): interleaved predicted and true RGB (3 floats per ray) and
 // one uncertainty per ray. Same errors as ScoresFromErrors.
-std::vector<float> ComputeScores(std::span<const float> pred_rgb,
-                                 std::span<const float> true_rgb, std::span<const float> u,
-                                 double epsilon, const std::string& where);
+std::vector<float> ComputeScores(std::span<const float> pred_rgb, std::span<const float> true_rgb,
+                                 std::span<const float> u, double epsilon,
+                                 const std::string& where);
 
 // The scores of one plant: the exchangeable unit of calibration (rays within a plant are
 // correlated; plants are drawn independently).
@@ -63,10 +63,10 @@ struct PlantScores {
 // Per-ray quantities of one plant, enough for every method and metric of this module:
 // colour error and the two uncertainty components (variances, per colour channel).
 struct PlantResiduals {
-  std::string plant;          // plant name
-  std::vector<float> error;   // ‖ĉ − c‖ per ray
-  std::vector<float> u_al;    // aleatoric variance per ray (composited β)
-  std::vector<float> u_ep;    // epistemic variance per ray (MC-Dropout)
+  std::string plant;         // plant name
+  std::vector<float> error;  // ‖ĉ − c‖ per ray
+  std::vector<float> u_al;   // aleatoric variance per ray (composited β)
+  std::vector<float> u_ep;   // epistemic variance per ray (MC-Dropout)
 
   // Number of rays.
   size_t size() const { return error.size(); }

@@ -17,10 +17,10 @@ void RequireSameShape(const ImageView& a, const ImageView& b, const char* where)
            v.pixels.size() == static_cast<size_t>(v.width) * v.height * v.channels;
   };
   if (!consistent(a) || !consistent(b)) {
-    throw UserError(where, "image buffer does not match its size",
-                    fmt::format("{}x{}x{} with {} values", a.width, a.height, a.channels,
-                                a.pixels.size()),
-                    "width·height·channels values");
+    throw UserError(
+        where, "image buffer does not match its size",
+        fmt::format("{}x{}x{} with {} values", a.width, a.height, a.channels, a.pixels.size()),
+        "width·height·channels values");
   }
   if (a.width != b.width || a.height != b.height || a.channels != b.channels) {
     throw UserError(where, "images have different shapes",

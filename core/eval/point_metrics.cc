@@ -1,11 +1,10 @@
 #include "core/eval/point_metrics.h"
 
 #include <Eigen/Geometry>
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nanoflann.hpp>
 
 #include "core/util/check.h"
 #include "core/util/rng.h"
@@ -106,16 +105,14 @@ PointMetrics ComparePointSets(const std::vector<Eigen::Vector3f>& reconstruction
   m.chamfer = 0.5 * (m.accuracy + m.completeness);
   m.precision = static_cast<double>(precise) / d_rec.size();
   m.recall = static_cast<double>(recalled) / d_gt.size();
-  m.f_score = m.precision + m.recall > 0.0
-                  ? 2.0 * m.precision * m.recall / (m.precision + m.recall)
-                  : 0.0;
+  m.f_score =
+      m.precision + m.recall > 0.0 ? 2.0 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
   return m;
 }
 
 std::vector<Eigen::Vector3f> SampleSurface(const std::vector<Eigen::Vector3f>& vertices,
-                                           const std::vector<Eigen::Vector3i>& faces,
-                                           int64_t count, uint64_t seed,
-                                           const std::string& where) {
+                                           const std::vector<Eigen::Vector3i>& faces, int64_t count,
+                                           uint64_t seed, const std::string& where) {
   THROW_CHECK_GE(count, 0);
   if (faces.empty()) throw UserError(where, "mesh has no faces to sample", "0 faces", ">= 1 face");
   std::vector<double> cumulative(faces.size());

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -71,8 +70,7 @@ PointMetrics ComparePointSets(const std::vector<Eigen::Vector3f>& reconstruction
 // TriangleMesh::vertices / ::faces), deterministically from `seed`. A mesh with no faces or zero
 // area is a UserError naming `where`.
 std::vector<Eigen::Vector3f> SampleSurface(const std::vector<Eigen::Vector3f>& vertices,
-                                           const std::vector<Eigen::Vector3i>& faces,
-                                           int64_t count, uint64_t seed,
-                                           const std::string& where = "mesh");
+                                           const std::vector<Eigen::Vector3i>& faces, int64_t count,
+                                           uint64_t seed, const std::string& where = "mesh");
 
 }  // namespace plantnerf::eval

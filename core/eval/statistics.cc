@@ -103,7 +103,8 @@ WilcoxonResult WilcoxonSignedRank(std::span<const double> x, std::span<const dou
   // Midranks of |d|, doubled so that they are integers (2·rank ∈ ℕ).
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(d[a]) < std::abs(d[b]); });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return std::abs(d[a]) < std::abs(d[b]); });
   std::vector<int> rank2(n);
   double tie_term = 0.0;
   for (int i = 0; i < n;) {

@@ -12,8 +12,8 @@ namespace plantnerf::eval {
 
 // Bootstrap options.
 struct BootstrapOptions {
-  int resamples = 10000;     // B, number of resamples with replacement
-  double confidence = 0.95;  // central interval probability
+  int resamples = 10000;          // B, number of resamples with replacement
+  double confidence = 0.95;       // central interval probability
   uint64_t seed = 0x5eed5eedULL;  // Rng seed: the interval is deterministic for a seed
 
   // True when B ≥ 100 and 0 < confidence < 1; otherwise writes why to `error` (if not null).

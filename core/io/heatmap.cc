@@ -1,12 +1,11 @@
 #include "core/io/heatmap.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/util/check.h"
 #include "core/util/file.h"
@@ -98,8 +97,10 @@ bool HeatmapOptions::IsValid(std::string* error) const {
     if (error) *error = why;
     return false;
   };
-  if (!auto_range && !(std::isfinite(min_value) && std::isfinite(max_value) && min_value < max_value)) {
-    return fail(fmt::format("need finite min_value < max_value, got {} and {}", min_value, max_value));
+  if (!auto_range &&
+      !(std::isfinite(min_value) && std::isfinite(max_value) && min_value < max_value)) {
+    return fail(
+        fmt::format("need finite min_value < max_value, got {} and {}", min_value, max_value));
   }
   if (!(upper_percentile > 0.0 && upper_percentile <= 100.0)) {
     return fail(fmt::format("upper_percentile must be in (0, 100], got {}", upper_percentile));
@@ -116,8 +117,8 @@ HeatmapRange ResolveHeatmapRange(std::span<const float> values, const HeatmapOpt
       if (std::isfinite(v)) finite.push_back(v);
     }
     if (finite.empty()) return {0.0, 1.0};
-    const size_t k = static_cast<size_t>(
-        std::ceil(options.upper_percentile / 100.0 * finite.size()) - 1);
+    const size_t k =
+        static_cast<size_t>(std::ceil(options.upper_percentile / 100.0 * finite.size()) - 1);
     std::nth_element(finite.begin(), finite.begin() + k, finite.end());
     range.max_value = finite[k];
     range.min_value = *std::min_element(finite.begin(), finite.end());
@@ -159,9 +160,8 @@ Rgb8Image RenderHeatmap(std::span<const float> values, int width, int height,
   const Rgb8Image map = ColorizeMap(values, width, height, options);
   if (!options.colorbar) return map;
   const HeatmapRange range = ResolveHeatmapRange(values, options);
-  const std::string title = options.units.empty()
-                                ? options.label
-                                : fmt::format("{} [{}]", options.label, options.units);
+  const std::string title =
+      options.units.empty() ? options.label : fmt::format("{} [{}]", options.label, options.units);
   const int font = cv::FONT_HERSHEY_SIMPLEX;
   const double font_scale = 0.4;
   int baseline = 0;
@@ -169,7 +169,8 @@ Rgb8Image RenderHeatmap(std::span<const float> values, int width, int height,
   int tick_width = 0;
   for (int i = 0; i <= 4; ++i) {
     const double v = range.min_value + (range.max_value - range.min_value) * i / 4.0;
-    tick_width = std::max(tick_width, cv::getTextSize(TickText(v), font, font_scale, 1, &baseline).width);
+    tick_width =
+        std::max(tick_width, cv::getTextSize(TickText(v), font, font_scale, 1, &baseline).width);
   }
   const int margin = 10, bar_w = 16, title_h = title_size.height + 10;
   const int bar_x = width + margin;
@@ -182,7 +183,8 @@ Rgb8Image RenderHeatmap(std::span<const float> values, int width, int height,
                 static_cast<size_t>(width) * 3);
   }
   const cv::Scalar black(0, 0, 0);
-  cv::putText(canvas, title, {bar_x, title_size.height + 4}, font, font_scale, black, 1, cv::LINE_AA);
+  cv::putText(canvas, title, {bar_x, title_size.height + 4}, font, font_scale, black, 1,
+              cv::LINE_AA);
   const int bar_top = title_h + 4;
   const int bar_bottom = canvas_h - 10;
   const std::array<Rgb8, 256>& table = ColormapTable(options.colormap);
@@ -204,7 +206,8 @@ Rgb8Image RenderHeatmap(std::span<const float> values, int width, int height,
     cv::putText(canvas, TickText(v), {bar_x + bar_w + 6, y + 4}, font, font_scale, black, 1,
                 cv::LINE_AA);
   }
-  Rgb8Image out{canvas_w, canvas_h, std::vector<uint8_t>(static_cast<size_t>(canvas_w) * canvas_h * 3)};
+  Rgb8Image out{canvas_w, canvas_h,
+                std::vector<uint8_t>(static_cast<size_t>(canvas_w) * canvas_h * 3)};
   for (int y = 0; y < canvas_h; ++y) {
     std::memcpy(out.rgb.data() + static_cast<size_t>(y) * canvas_w * 3, canvas.ptr<uint8_t>(y),
                 static_cast<size_t>(canvas_w) * 3);

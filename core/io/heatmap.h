@@ -37,16 +37,16 @@ Rgb8 ColormapColor(Colormap colormap, double t);
 // Options of a heatmap picture.
 struct HeatmapOptions {
   Colormap colormap = Colormap::kViridis;  // colour table
-  double min_value = 0.0;        // value at the low end of the bar (when !auto_range)
-  double max_value = 1.0;        // value at the high end of the bar (when !auto_range)
-  bool auto_range = true;        // range from the finite values (see upper_percentile)
+  double min_value = 0.0;                  // value at the low end of the bar (when !auto_range)
+  double max_value = 1.0;                  // value at the high end of the bar (when !auto_range)
+  bool auto_range = true;                  // range from the finite values (see upper_percentile)
   double upper_percentile = 99.0;  // auto range: low end = min, high end = this percentile of
-                                 // the finite values (robust against a few huge values), (0, 100]
+                                   // the finite values (robust against a few huge values), (0, 100]
   std::string label = "U_total";   // what the map shows, drawn above the colour bar
   std::string units = "variance";  // units, drawn as "[units]" after the label
-  bool colorbar = true;          // draw the colour bar with 5 tick values
-  Rgb8 nan_color = {128, 128, 128};   // colour of NaN pixels (no data)
-  Rgb8 inf_color = {255, 255, 255};   // colour of +∞ pixels (e.g. q̂ = ∞: no finite interval)
+  bool colorbar = true;            // draw the colour bar with 5 tick values
+  Rgb8 nan_color = {128, 128, 128};  // colour of NaN pixels (no data)
+  Rgb8 inf_color = {255, 255, 255};  // colour of +∞ pixels (e.g. q̂ = ∞: no finite interval)
 
   // True when the options are usable; otherwise writes why to `error` (if not null).
   bool IsValid(std::string* error) const;
@@ -63,9 +63,9 @@ HeatmapRange ResolveHeatmapRange(std::span<const float> values, const HeatmapOpt
 
 // An 8-bit RGB picture.
 struct Rgb8Image {
-  int width = 0;              // pixels per row
-  int height = 0;             // rows
-  std::vector<uint8_t> rgb;   // row-major, 3 bytes per pixel, RGB
+  int width = 0;             // pixels per row
+  int height = 0;            // rows
+  std::vector<uint8_t> rgb;  // row-major, 3 bytes per pixel, RGB
 
   // The colour at (x, y).
   Rgb8 at(int x, int y) const {

@@ -45,7 +45,8 @@ TEST(ConformalCli, CalibrateThenCoverage) {
   EXPECT_EQ(meta["preset"], "fast");
 
   const auto cov = testing::RunPlantnerf(fmt::format(
-      "--json coverage --cal {0}/cal --plants {0}/test1 {0}/test2 --alpha 0.1,0.2 -o {0}/cov.json", d));
+      "--json coverage --cal {0}/cal --plants {0}/test1 {0}/test2 --alpha 0.1,0.2 -o {0}/cov.json",
+      d));
   ASSERT_EQ(cov.exit_code, 0) << cov.output;
   const Json j = ReadJsonFile(dir / "cov.json");
   ASSERT_EQ(j["methods"][0]["method"], "conformal");
@@ -61,7 +62,8 @@ TEST(ConformalCli, CalibrateThenCoverage) {
       fmt::format("coverage --cal {0}/cal --plants {0}/test1 --alpha 1.5", d));
   EXPECT_EQ(bad_alpha.exit_code, 1) << bad_alpha.output;
   EXPECT_NE(bad_alpha.output.find("alpha"), std::string::npos) << bad_alpha.output;
-  const auto missing = testing::RunPlantnerf(fmt::format("calibrate --plants {0}/nope -o {0}/c2", d));
+  const auto missing =
+      testing::RunPlantnerf(fmt::format("calibrate --plants {0}/nope -o {0}/c2", d));
   EXPECT_EQ(missing.exit_code, 1) << missing.output;
   EXPECT_NE(missing.output.find("residuals.bin"), std::string::npos) << missing.output;
 }

@@ -36,7 +36,10 @@ int64_t BinomialQuantile(double prob, int64_t r, double p) {
   int64_t lo = 0, hi = r;
   while (lo < hi) {
     const int64_t mid = (lo + hi) / 2;
-    if (BinomialCdf(mid, r, p) >= prob) hi = mid; else lo = mid + 1;
+    if (BinomialCdf(mid, r, p) >= prob)
+      hi = mid;
+    else
+      lo = mid + 1;
   }
   return lo;
 }
@@ -55,15 +58,18 @@ TEST(SplitConformal, MeanCoverageWithinFiniteSampleBounds) {
       std::vector<float> cal(n);
       for (int64_t split = 0; split < kSplits; ++split) {
         // Heavy-tailed positive scores: |N(0,1)| / sqrt(Uniform): any continuous law works.
-        for (float& s : cal) s = static_cast<float>(std::abs(rng.Normal()) / std::sqrt(rng.UniformDouble() + 1e-3));
-        const float test = static_cast<float>(std::abs(rng.Normal()) / std::sqrt(rng.UniformDouble() + 1e-3));
+        for (float& s : cal)
+          s = static_cast<float>(std::abs(rng.Normal()) / std::sqrt(rng.UniformDouble() + 1e-3));
+        const float test =
+            static_cast<float>(std::abs(rng.Normal()) / std::sqrt(rng.UniformDouble() + 1e-3));
         const ConformalQuantile q(cal);
         covered += static_cast<double>(test) <= q.Quantile(alpha) ? 1 : 0;
       }
       const double lower = 1.0 - alpha;
       const double upper = std::min(1.0, 1.0 - alpha + 1.0 / (n + 1));
       const int64_t min_count = BinomialQuantile(1e-6, kSplits, lower);
-      const int64_t max_count = upper >= 1.0 ? kSplits : BinomialQuantile(1.0 - 1e-6, kSplits, upper);
+      const int64_t max_count =
+          upper >= 1.0 ? kSplits : BinomialQuantile(1.0 - 1e-6, kSplits, upper);
       EXPECT_GE(covered, min_count) << "n=" << n << " alpha=" << alpha;
       EXPECT_LE(covered, max_count) << "n=" << n << " alpha=" << alpha;
       // Sharper: the exact expectation k/(n+1).
@@ -114,7 +120,8 @@ TEST(PlantRiskControl, ExpectedPlantMissFractionAtMostAlpha) {
       EXPECT_LE(mean_miss, alpha + std::sqrt(std::log(1e6) / (2.0 * kSplits)))
           << "n_plants=" << n_plants << " alpha=" << alpha;
       // ... and it is not vacuous: CRC is tight to within 2/(n_p+1) (Angelopoulos et al. Thm 2).
-      EXPECT_GE(mean_miss, alpha - 2.0 / (n_plants + 1) - std::sqrt(std::log(1e6) / (2.0 * kSplits)));
+      EXPECT_GE(mean_miss,
+                alpha - 2.0 / (n_plants + 1) - std::sqrt(std::log(1e6) / (2.0 * kSplits)));
     }
   }
 }
@@ -155,7 +162,8 @@ TEST(Epsilon, SameQuantileOrderingAcrossRange) {
       u[set].push_back(uj);
       const double sigma = std::sqrt(std::max<double>(uj, 1e-3));
       const double ex = rng.Normal(), ey = rng.Normal(), ez = rng.Normal();
-      errors[set].push_back(static_cast<float>(scale * sigma * std::sqrt(ex * ex + ey * ey + ez * ez)));
+      errors[set].push_back(
+          static_cast<float>(scale * sigma * std::sqrt(ex * ex + ey * ey + ez * ez)));
     }
   }
   for (double alpha : {0.05, 0.1, 0.2}) {

@@ -96,7 +96,8 @@ TEST(Ece, PerfectlyCalibratedGaussianIsNearZero) {
   const int n = 100000;
   const PlantResiduals p = GaussianPlant("g", n, 1.0, &rng);
   const std::vector<float> s = p.Scores(UncertaintySource::kTotal, kDefaultEpsilon, "g").scores;
-  const ReliabilityCurve curve = ComputeReliability(s, [](double a) { return UncalibratedScale(a); });
+  const ReliabilityCurve curve =
+      ComputeReliability(s, [](double a) { return UncalibratedScale(a); });
   ASSERT_EQ(curve.nominal.size(), 99u);
   EXPECT_DOUBLE_EQ(curve.nominal.front(), 0.01);
   EXPECT_DOUBLE_EQ(curve.nominal.back(), 0.99);
@@ -128,7 +129,8 @@ TEST(Ause, OracleUncertaintyGivesZeroAndRandomDoesNot) {
   EXPECT_DOUBLE_EQ(oracle.fraction_removed[1], 0.01);
   const SparsificationCurve random = ComputeSparsification(e, u_random);
   EXPECT_GT(random.ause, 0.1);
-  for (size_t i = 0; i < random.oracle.size(); ++i) EXPECT_LE(random.oracle[i], random.by_uncertainty[i] + 1e-12);
+  for (size_t i = 0; i < random.oracle.size(); ++i)
+    EXPECT_LE(random.oracle[i], random.by_uncertainty[i] + 1e-12);
   // Hand case: errors {3, 1}, steps = 2: removal of 0 then 1 ray. Oracle removes 3 → RMSE 1;
   // reversed uncertainty removes 1 → RMSE 3. Start: sqrt((9+1)/2). AUSE = (0 + (3 − 1))/2 = 1.
   const std::vector<float> he = {3.0f, 1.0f}, hu = {0.0f, 1.0f};
@@ -142,8 +144,9 @@ TEST(Ause, OracleUncertaintyGivesZeroAndRandomDoesNot) {
 TEST(Nll, IsotropicGaussianHandValues) {
   // One ray, e = 0, σ² = 1 (U = 1 − ε): NLL = 1.5·log(2π).
   const double eps = 1e-6;
-  EXPECT_NEAR(GaussianNll(std::vector<float>{0.0f}, std::vector<float>{static_cast<float>(1.0 - eps)}, eps),
-              1.5 * std::log(2.0 * std::numbers::pi), 1e-6);
+  EXPECT_NEAR(
+      GaussianNll(std::vector<float>{0.0f}, std::vector<float>{static_cast<float>(1.0 - eps)}, eps),
+      1.5 * std::log(2.0 * std::numbers::pi), 1e-6);
   // e = 0.3, U = 0.01: 0.09/0.02 + 1.5·log(2π·0.01).
   const double var = 0.01 + eps;
   EXPECT_NEAR(GaussianNll(std::vector<float>{0.3f}, std::vector<float>{0.01f}, eps),
@@ -164,8 +167,10 @@ TEST(EvaluateMethods, ConformalFixesMiscalibratedUncertainty) {
   Rng rng(testing::kTestSeed + 5);
   std::vector<PlantResiduals> cal, test;
   // Errors 1.6× larger than the uncertainty claims: uncalibrated MC-Dropout under-covers.
-  for (int i = 0; i < 3; ++i) cal.push_back(GaussianPlant("cal" + std::to_string(i), 20000, 1.6, &rng));
-  for (int i = 0; i < 3; ++i) test.push_back(GaussianPlant("test" + std::to_string(i), 20000, 1.6, &rng));
+  for (int i = 0; i < 3; ++i)
+    cal.push_back(GaussianPlant("cal" + std::to_string(i), 20000, 1.6, &rng));
+  for (int i = 0; i < 3; ++i)
+    test.push_back(GaussianPlant("test" + std::to_string(i), 20000, 1.6, &rng));
   CoverageOptions options;
   std::string error;
   ASSERT_TRUE(options.IsValid(&error)) << error;

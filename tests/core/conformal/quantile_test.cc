@@ -60,10 +60,10 @@ TEST(ConformalQuantile, HandComputedCases) {
 
 TEST(ConformalQuantile, Ties) {
   const ConformalQuantile q({1.0f, 1.0f, 1.0f, 2.0f, 2.0f});  // n = 5
-  EXPECT_FLOAT_EQ(q.Quantile(0.5), 1.0f);  // k = 3
-  EXPECT_FLOAT_EQ(q.Quantile(0.4), 2.0f);  // k = ceil(3.6) = 4
-  EXPECT_FLOAT_EQ(q.Quantile(0.2), 2.0f);  // k = ceil(4.8) = 5
-  EXPECT_EQ(q.Quantile(0.1), kInf);        // k = ceil(5.4) = 6 > 5
+  EXPECT_FLOAT_EQ(q.Quantile(0.5), 1.0f);                     // k = 3
+  EXPECT_FLOAT_EQ(q.Quantile(0.4), 2.0f);                     // k = ceil(3.6) = 4
+  EXPECT_FLOAT_EQ(q.Quantile(0.2), 2.0f);                     // k = ceil(4.8) = 5
+  EXPECT_EQ(q.Quantile(0.1), kInf);                           // k = ceil(5.4) = 6 > 5
   const ConformalQuantile all_zero(std::vector<float>(10, 0.0f));
   EXPECT_EQ(all_zero.Quantile(0.1), 0.0);
 }
@@ -84,9 +84,9 @@ TEST(ConformalQuantile, NoScoresIsAlwaysInfinite) {
 
 TEST(ConformalQuantile, AlphaLimits) {
   const ConformalQuantile q({0.4f, 0.1f, 0.3f, 0.2f});
-  EXPECT_EQ(q.Quantile(1e-9), kInf);             // α → 0: k = n+1
-  EXPECT_FLOAT_EQ(q.Quantile(1.0 - 1e-9), 0.1f);  // α → 1: the smallest score
-  EXPECT_FLOAT_EQ(q.Quantile(1.0 - 1e-13), 0.1f); // within the tolerance of 1: clamped to k = 1
+  EXPECT_EQ(q.Quantile(1e-9), kInf);               // α → 0: k = n+1
+  EXPECT_FLOAT_EQ(q.Quantile(1.0 - 1e-9), 0.1f);   // α → 1: the smallest score
+  EXPECT_FLOAT_EQ(q.Quantile(1.0 - 1e-13), 0.1f);  // within the tolerance of 1: clamped to k = 1
   EXPECT_THROW(q.Quantile(0.0), UserError);
   EXPECT_THROW(q.Quantile(1.0), UserError);
   EXPECT_THROW(q.Quantile(-0.1), UserError);
@@ -141,8 +141,8 @@ TEST(Scores, RejectsBadInput) {
 }
 
 TEST(Scores, UncertaintySourceNamesRoundTrip) {
-  for (UncertaintySource s : {UncertaintySource::kTotal, UncertaintySource::kAleatoric,
-                              UncertaintySource::kEpistemic}) {
+  for (UncertaintySource s :
+       {UncertaintySource::kTotal, UncertaintySource::kAleatoric, UncertaintySource::kEpistemic}) {
     EXPECT_EQ(ParseUncertaintySource(UncertaintySourceName(s), "x"), s);
   }
   EXPECT_THROW(ParseUncertaintySource("both", "x"), UserError);

@@ -31,7 +31,8 @@ TEST(ResidualFile, RoundTripAndValidation) {
   EXPECT_EQ(r.u_al, u_al);
   EXPECT_EQ(r.u_ep, u_ep);
   EXPECT_THROW(WriteResidualFile(path, pred, truth, u_al, std::vector<float>{0.0f}), UserError);
-  EXPECT_THROW(WriteResidualFile(path, pred, truth, u_al, std::vector<float>{0.0f, -1.0f}), UserError);
+  EXPECT_THROW(WriteResidualFile(path, pred, truth, u_al, std::vector<float>{0.0f, -1.0f}),
+               UserError);
   // Corruption: truncated, bad magic, NaN inside: all name the file.
   const std::string good = ReadFileToString(path);
   for (int kind = 0; kind < 3; ++kind) {

@@ -1,12 +1,11 @@
 // The calibration store on disk: round trip, validation of every file, default options.
-#include "core/conformal/calibration_store.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
 
+#include "core/conformal/calibration_store.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
 #include "tests/testing.h"
@@ -37,7 +36,8 @@ TEST(CalibrationStore, BuildSaveLoadRoundTrip) {
   EXPECT_EQ(store.plant_of_score, (std::vector<uint16_t>{1, 0, 0, 1, 0, 2}));
   EXPECT_EQ(store.metadata.n, 6);
   SaveCalibrationStore(store, dir / "cal");
-  EXPECT_EQ(testing::ListFiles(dir / "cal"), (std::vector<std::string>{"calibration.json", "scores.bin"}));
+  EXPECT_EQ(testing::ListFiles(dir / "cal"),
+            (std::vector<std::string>{"calibration.json", "scores.bin"}));
   const CalibrationStore loaded = LoadCalibrationStore(dir / "cal");
   EXPECT_EQ(loaded.sorted_scores, store.sorted_scores);
   EXPECT_EQ(loaded.plant_of_score, store.plant_of_score);
@@ -100,9 +100,12 @@ TEST(CalibrationStore, LoadRejectsCorruptFiles) {
   SaveCalibrationStore(BuildCalibrationStore(SomePlants(), CalibrationOptions()), dir.path());
   ASSERT_NO_THROW(LoadCalibrationStore(dir.path()));
   const float nan = std::nanf(""), negative = -1.0f, small = 0.01f;
-  ExpectCorruptScoresRejected(dir.path(), [&](std::string* b) { std::memcpy(b->data() + 32 + 4, &nan, 4); });
-  ExpectCorruptScoresRejected(dir.path(), [&](std::string* b) { std::memcpy(b->data() + 32, &negative, 4); });
-  ExpectCorruptScoresRejected(dir.path(), [&](std::string* b) { std::memcpy(b->data() + 32 + 8, &small, 4); });
+  ExpectCorruptScoresRejected(dir.path(),
+                              [&](std::string* b) { std::memcpy(b->data() + 32 + 4, &nan, 4); });
+  ExpectCorruptScoresRejected(dir.path(),
+                              [&](std::string* b) { std::memcpy(b->data() + 32, &negative, 4); });
+  ExpectCorruptScoresRejected(dir.path(),
+                              [&](std::string* b) { std::memcpy(b->data() + 32 + 8, &small, 4); });
   ExpectCorruptScoresRejected(dir.path(), [](std::string* b) { b->resize(b->size() - 2); });
   ExpectCorruptScoresRejected(dir.path(), [](std::string* b) { (*b)[0] = 'X'; });
   ExpectCorruptScoresRejected(dir.path(), [](std::string* b) { (*b)[b->size() - 2] = 9; });

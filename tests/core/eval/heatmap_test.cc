@@ -3,10 +3,10 @@
 #include "core/io/heatmap.h"
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 #include "core/util/check.h"
@@ -41,8 +41,8 @@ TEST(Colormap, KnownEndpoints) {
 }
 
 TEST(Heatmap, ColorizeMapsValuesNanAndInf) {
-  const std::vector<float> values = {0.0f, 0.5f, 1.0f, std::nanf(""),
-                                     std::numeric_limits<float>::infinity(), 2.0f};
+  const std::vector<float> values = {
+      0.0f, 0.5f, 1.0f, std::nanf(""), std::numeric_limits<float>::infinity(), 2.0f};
   HeatmapOptions options;
   options.auto_range = false;
   options.min_value = 0.0;

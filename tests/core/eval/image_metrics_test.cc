@@ -22,7 +22,8 @@ double ReferenceSsim(const std::vector<float>& a, const std::vector<float>& b, i
   std::vector<double> win(k * k);
   double sum = 0.0;
   for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) sum += win[(dy + r) * k + dx + r] = std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
+    for (int dx = -r; dx <= r; ++dx)
+      sum += win[(dy + r) * k + dx + r] = std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
   for (double& v : win) v /= sum;
   double total = 0.0;
   int count = 0;
@@ -33,7 +34,11 @@ double ReferenceSsim(const std::vector<float>& a, const std::vector<float>& b, i
         for (int dx = -r; dx <= r; ++dx) {
           const double g = win[(dy + r) * k + dx + r];
           const double va = a[(y + dy) * w + x + dx], vb = b[(y + dy) * w + x + dx];
-          mx += g * va; my += g * vb; sxx += g * va * va; syy += g * vb * vb; sxy += g * va * vb;
+          mx += g * va;
+          my += g * vb;
+          sxx += g * va * va;
+          syy += g * vb * vb;
+          sxy += g * va * vb;
         }
       }
       const double vx = sxx - mx * mx, vy = syy - my * my, cxy = sxy - mx * my;
@@ -49,7 +54,8 @@ TEST(Psnr, KnownValues) {
   EXPECT_TRUE(std::isinf(Psnr(View(a, 4, 4, 3), View(b, 4, 4, 3))));
   for (float& v : b) v += 0.1f;  // MSE = 0.01 → 20 dB
   EXPECT_NEAR(Psnr(View(a, 4, 4, 3), View(b, 4, 4, 3)), 20.0, 1e-5);
-  EXPECT_NEAR(Psnr(View(a, 4, 4, 3), View(b, 4, 4, 3), 255.0), 20.0 + 20.0 * std::log10(255.0), 1e-4);
+  EXPECT_NEAR(Psnr(View(a, 4, 4, 3), View(b, 4, 4, 3), 255.0), 20.0 + 20.0 * std::log10(255.0),
+              1e-4);
   const std::vector<float> small(2 * 2 * 3, 0.0f);
   EXPECT_THROW(Psnr(View(a, 4, 4, 3), View(small, 2, 2, 3)), UserError);
   EXPECT_THROW(Psnr(View(a, 5, 4, 3), View(a, 5, 4, 3)), UserError);  // buffer size mismatch
@@ -80,8 +86,11 @@ TEST(Ssim, ConstantImagesAnalytic) {
   // Constants a, b: σ = 0, so SSIM = (2ab + C1)/(a² + b² + C1).
   const std::vector<float> a(16 * 16, 0.6f), b(16 * 16, 0.4f);
   const double c1 = 1e-4;
-  EXPECT_NEAR(Ssim(View(a, 16, 16, 1), View(b, 16, 16, 1)), (2 * 0.6 * 0.4 + c1) / (0.36 + 0.16 + c1), 1e-6);
-  EXPECT_THROW(Ssim(View(std::vector<float>(100, 0.f), 10, 10, 1), View(std::vector<float>(100, 0.f), 10, 10, 1)), UserError);
+  EXPECT_NEAR(Ssim(View(a, 16, 16, 1), View(b, 16, 16, 1)),
+              (2 * 0.6 * 0.4 + c1) / (0.36 + 0.16 + c1), 1e-6);
+  EXPECT_THROW(Ssim(View(std::vector<float>(100, 0.f), 10, 10, 1),
+                    View(std::vector<float>(100, 0.f), 10, 10, 1)),
+               UserError);
 }
 
 TEST(SsimOptions, DefaultsAreValid) {

@@ -45,7 +45,8 @@ TEST(Bootstrap, ContainsTheMeanAndShrinksWithN) {
 // Brute force over all 2^n sign assignments with the midranks of |d| (the definition).
 double BruteForceTwoSided(const std::vector<double>& d) {
   std::vector<double> nz;
-  for (double x : d) if (x != 0) nz.push_back(x);
+  for (double x : d)
+    if (x != 0) nz.push_back(x);
   const int n = static_cast<int>(nz.size());
   std::vector<double> rank(n);
   for (int i = 0; i < n; ++i) {
@@ -57,11 +58,13 @@ double BruteForceTwoSided(const std::vector<double>& d) {
     rank[i] = less + (equal + 1) / 2.0;
   }
   double w = 0;
-  for (int i = 0; i < n; ++i) if (nz[i] > 0) w += rank[i];
+  for (int i = 0; i < n; ++i)
+    if (nz[i] > 0) w += rank[i];
   int le = 0, ge = 0;
   for (int mask = 0; mask < (1 << n); ++mask) {
     double s = 0;
-    for (int i = 0; i < n; ++i) if (mask & (1 << i)) s += rank[i];
+    for (int i = 0; i < n; ++i)
+      if (mask & (1 << i)) s += rank[i];
     le += s <= w + 1e-9;
     ge += s >= w - 1e-9;
   }
@@ -76,17 +79,19 @@ TEST(Wilcoxon, ExactSmallSamples) {
   EXPECT_EQ(r.w_plus, 21);
   EXPECT_EQ(r.statistic, 0);
   EXPECT_DOUBLE_EQ(r.p_value, 2.0 / 64);
-  EXPECT_DOUBLE_EQ(WilcoxonSignedRank(six, zeros, {.alternative = Alternative::kGreater}).p_value, 1.0 / 64);
-  EXPECT_DOUBLE_EQ(WilcoxonSignedRank(six, zeros, {.alternative = Alternative::kLess}).p_value, 1.0);
+  EXPECT_DOUBLE_EQ(WilcoxonSignedRank(six, zeros, {.alternative = Alternative::kGreater}).p_value,
+                   1.0 / 64);
+  EXPECT_DOUBLE_EQ(WilcoxonSignedRank(six, zeros, {.alternative = Alternative::kLess}).p_value,
+                   1.0);
   const std::vector<double> five = {1, 2, 3, 4, 5};
   EXPECT_DOUBLE_EQ(WilcoxonSignedRank(five, std::vector<double>(5, 0.0)).p_value, 2.0 / 32);
 }
 
 TEST(Wilcoxon, TextbookCriticalValues) {
   // Two-sided α = 0.05 critical values of T (reject when T ≤ value), standard tables.
-  const std::vector<std::pair<int, int>> table = {{6, 0},  {7, 2},   {8, 3},   {9, 5},  {10, 8},
-                                                  {11, 10}, {12, 13}, {13, 17}, {14, 21}, {15, 25},
-                                                  {20, 52}};
+  const std::vector<std::pair<int, int>> table = {{6, 0},   {7, 2},   {8, 3},   {9, 5},
+                                                  {10, 8},  {11, 10}, {12, 13}, {13, 17},
+                                                  {14, 21}, {15, 25}, {20, 52}};
   for (const auto& [n, critical] : table) {
     for (int t : {critical, critical + 1}) {
       // |d| = 1..n; negative signs on ranks summing to t (greedy from the largest).
@@ -94,13 +99,18 @@ TEST(Wilcoxon, TextbookCriticalValues) {
       for (int i = 0; i < n; ++i) d[i] = i + 1;
       int left = t;
       for (int rank = n; rank >= 1 && left > 0; --rank) {
-        if (rank <= left) { d[rank - 1] = -d[rank - 1]; left -= rank; }
+        if (rank <= left) {
+          d[rank - 1] = -d[rank - 1];
+          left -= rank;
+        }
       }
       ASSERT_EQ(left, 0);
       const WilcoxonResult r = WilcoxonSignedRank(d, std::vector<double>(n, 0.0));
       ASSERT_EQ(r.statistic, t);
-      if (t == critical) EXPECT_LE(r.p_value, 0.05) << "n=" << n << " T=" << t;
-      else EXPECT_GT(r.p_value, 0.05) << "n=" << n << " T=" << t;
+      if (t == critical)
+        EXPECT_LE(r.p_value, 0.05) << "n=" << n << " T=" << t;
+      else
+        EXPECT_GT(r.p_value, 0.05) << "n=" << n << " T=" << t;
     }
   }
 }
