@@ -4,6 +4,7 @@ set(PLANTNERF_SYNTH_SRCS
   mesh_bvh.cc
   plant.cc
   plant_parts.cc
+  raycast_render.cc
   regions.cc
   texture.cc
   trajectory.cc)

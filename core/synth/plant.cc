@@ -141,7 +141,6 @@ class Builder {
     MainStem(height, S(U(0.005, 0.02)), S(0.0012), S(0.0006), 24, &stem);
     const int n_nodes = 3 + static_cast<int>(rng_.UniformInt(2));
     std::vector<Eigen::Vector3d> nodes = {stem.front()};
-    std::vector<double> node_azimuths;
     double f = 0.0;
     double node_az = U(0, 2 * kPi);
     for (int k = 0; k < n_nodes; ++k) {
@@ -168,12 +167,10 @@ class Builder {
              stem_color_);
         if (options_.flowers) Inflorescence(tip, Eigen::Vector3d(0.3 * dir.x(), 0.3 * dir.y(), 1.0));
       }
-      node_azimuths.push_back(node_az);
       node_az += Deg(kGoldenAngle + U(-10, 10));
     }
     nodes.push_back(stem.back());
     RecordNodes(nodes, azimuths);
-    (void)node_azimuths;
     const Eigen::Vector3d top_axis = (stem.back() - stem[stem.size() - 2]).normalized();
     if (options_.flowers) Inflorescence(stem.back(), top_axis);
     if (options_.fruits) {

@@ -10,6 +10,7 @@
 #include "core/geometry/ray.h"
 #include "core/synth/mesh_bvh.h"
 #include "core/synth/plant.h"
+#include "core/synth/raycast_render.h"
 #include "core/synth/trajectory.h"
 #include "core/util/check.h"
 #include "render/synth_render.h"
@@ -174,6 +175,33 @@ TEST_P(RasterizerTest, SynthFramesAreDeterministicBlurredAndNoisy) {
   EXPECT_EQ(d.RenderFrame(5, false).rgb, direct);
   EXPECT_NE(direct, fa.rgb);
   for (int i = 0; i < 30; ++i) EXPECT_NEAR(a.ExposureAt(i), 1.0, o.exposure_variation + 1e-9);
+}
+
+TEST_P(RasterizerTest, CpuRaycastRendererMatchesGl) {
+  PLANTNERF_CONTEXT_OR_SKIP(context, GetParam());
+  const PlantScene scene = MakeScene(synth::Species::kStrapLeaf, 200, 150);
+  const Camera& camera = scene.trajectory->camera();
+  const Rigid3 cam_from_world = scene.trajectory->CamFromWorld(7);
+  RasterOptions o;
+  o.msaa_samples = 1;
+  MeshRasterizer r(context.get(), camera.width, camera.height, o);
+  r.SetMesh(scene.plant.mesh);
+  r.SetTexture(scene.plant.texture.width, scene.plant.texture.height, scene.plant.texture.rgb.data());
+  std::vector<uint8_t> gl;
+  r.RenderColor(camera, cam_from_world, &gl);
+  const synth::MeshBvh bvh(scene.plant.mesh);
+  const synth::RaycastImage cpu = synth::RaycastRender(scene.plant, bvh, camera, cam_from_world);
+  double diff = 0;
+  int count = 0;
+  for (size_t i = 0; i < cpu.labels.size(); ++i) {
+    if (cpu.labels[i] == 0) continue;
+    for (int c = 0; c < 3; ++c) diff += std::abs(gl[3 * i + c] / 255.0 - cpu.rgb[3 * i + c]);
+    count += 3;
+  }
+  ASSERT_GT(count, 1500);
+  // Same shading model; differences come from texture filtering (GL mipmaps) and edge pixels.
+  std::printf("CPU raycast vs GL: mean |rgb difference| %.4f over %d plant pixels\n", diff / count, count / 3);
+  EXPECT_LT(diff / count, 0.03);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, RasterizerTest, ::testing::Values(Backend::kOsMesa, Backend::kEgl),

@@ -3,6 +3,7 @@
 #include "core/geometry/ray.h"
 #include "core/synth/mesh_bvh.h"
 #include "core/synth/plant.h"
+#include "core/synth/raycast_render.h"
 #include "core/synth/regions.h"
 #include "core/synth/trajectory.h"
 #include "core/util/check.h"
@@ -144,6 +145,36 @@ TEST(Regions, PlantOrbitHasEveryRegion) {
   const RegionLabels r = ComputeRegionLabels(plant.mesh, traj.camera(), traj.AllCamFromWorld());
   for (int l = 1; l <= 5; ++l) EXPECT_GT(r.counts[l], 0) << RegionName(static_cast<RegionLabel>(l));
   EXPECT_EQ(r.counts[0], 0);
+}
+
+TEST(RaycastRender, LabelsDepthAndBackground) {
+  std::string error;
+  EXPECT_TRUE(RaycastOptions().IsValid(&error)) << error;
+  SynthPlant plant;
+  AddSquare(0.0, static_cast<int>(OrganLabel::kLeaf), 0.5, &plant.mesh);
+  plant.mesh.vertex_colors.assign(4, Eigen::Vector3f(0.0f, 1.0f, 0.0f));
+  const MeshBvh bvh(plant.mesh);
+  // Looking straight down from z = 2: the square covers the centre, depth 2.
+  const Camera camera = Camera::Pinhole(40, 30, 30, 30, 20.2, 15.2);  // edges between pixel centres
+  const Rigid3 cam_from_world = LookAt(Eigen::Vector3d(0, 0, 2), Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  RaycastOptions o;
+  o.background = Eigen::Vector3f(0.2f, 0.3f, 0.4f);
+  o.ambient = 1.0f;
+  o.diffuse = 0.0f;
+  o.backlight = 0.0f;
+  const RaycastImage img = RaycastRender(plant, bvh, camera, cam_from_world, o);
+  const size_t centre = 15 * 40 + 20;
+  EXPECT_EQ(img.labels[centre], static_cast<int>(OrganLabel::kLeaf));
+  EXPECT_NEAR(img.depth[centre], 2.0f, 1e-5f);
+  EXPECT_NEAR(img.rgb[3 * centre + 1], 1.0f, 1e-5f);
+  EXPECT_EQ(img.labels[0], 0);
+  EXPECT_FLOAT_EQ(img.rgb[2], 0.4f);
+  // The square spans 0.5 / 2 · 30 = 7.5 px each side of the principal point: 15 × 15 pixels.
+  int covered = 0;
+  for (uint8_t l : img.labels) covered += l != 0;
+  EXPECT_EQ(covered, 15 * 15);
+  o.samples_per_axis = 0;
+  EXPECT_THROW(RaycastRender(plant, bvh, camera, cam_from_world, o), UserError);
 }
 
 }  // namespace
