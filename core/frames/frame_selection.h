@@ -67,8 +67,9 @@ struct FrameSelectionOptions {
   // longer side is at most this many pixels (default 640; 0 = full resolution).
   int sharpness_max_side = 640;
   // Optical flow (Farneback) and the homography are computed on the grey frame downscaled to at
-  // most this longer side (default 240 px).
-  int flow_max_side = 240;
+  // most this longer side (default 160 px: Farneback is most of the scoring time, and 160 px
+  // still resolves 0.1 % of the width in motion).
+  int flow_max_side = 160;
   // ψ_coverage of frame t is ‖H(t ← t−span) − I‖_F, the homography from frame t−span to frame t
   // (composed from consecutive ones, in coordinates normalised by half the longer side): how
   // much new view frame t shows relative to the frame `span` steps back. Default 5 (= ω: the
