@@ -22,6 +22,19 @@ std::vector<float> Concat(const std::vector<PlantResiduals>& plants, Uncertainty
   return out;
 }
 
+// The per-channel Gaussian variance of `source` (see CoverageOptions::u_ep_is_channel_sum).
+std::vector<float> GaussianVariance(const PlantResiduals& p, UncertaintySource source,
+                                    const CoverageOptions& options) {
+  if (!options.u_ep_is_channel_sum || source == UncertaintySource::kAleatoric) {
+    return p.Uncertainty(source);
+  }
+  std::vector<float> u(p.size());
+  for (size_t j = 0; j < u.size(); ++j) {
+    u[j] = p.u_ep[j] / 3.0f + (source == UncertaintySource::kTotal ? p.u_al[j] : 0.0f);
+  }
+  return u;
+}
+
 }  // namespace
 
 bool CoverageOptions::IsValid(std::string* error) const {
@@ -48,8 +61,18 @@ MethodEvaluation EvaluateOne(const IntervalMethod& method, const ScaleForAlpha& 
                              const CoverageOptions& options) {
   MethodEvaluation ev;
   ev.method = method;
-  const std::vector<PlantScores> test_scores = ScoresOfPlants(test, method.source, options.epsilon);
-  const std::vector<float> test_u = Concat(test, method.source, false);
+  // Uncalibrated rows read U as a Gaussian per-channel variance; calibrated rows use U as given.
+  const bool gaussian = method.calibration == Calibration::kNone;
+  std::vector<PlantScores> test_scores;
+  std::vector<float> test_u, gaussian_u;
+  for (const PlantResiduals& p : test) {
+    const std::vector<float> u = p.Uncertainty(method.source);
+    const std::vector<float> g = GaussianVariance(p, method.source, options);
+    const std::vector<float>& used = gaussian ? g : u;
+    test_scores.push_back({p.plant, ScoresFromErrors(p.error, used, options.epsilon, p.plant)});
+    test_u.insert(test_u.end(), used.begin(), used.end());
+    gaussian_u.insert(gaussian_u.end(), g.begin(), g.end());
+  }
   const std::vector<float> pooled_test = PooledScores(test_scores);
   for (double alpha : options.alphas) {
     MethodAtAlpha r;
@@ -61,7 +84,7 @@ MethodEvaluation EvaluateOne(const IntervalMethod& method, const ScaleForAlpha& 
   }
   ev.reliability = ComputeReliability(pooled_test, scale);
   ev.ause = ComputeSparsification(test_errors, test_u).ause;
-  ev.nll = GaussianNll(test_errors, test_u, options.epsilon);
+  ev.nll = GaussianNll(test_errors, gaussian_u, options.epsilon);
   return ev;
 }
 

@@ -20,6 +20,12 @@ namespace plantnerf::conformal {
 struct CoverageOptions {
   std::vector<double> alphas = {0.05, 0.10, 0.15, 0.20};  // miscoverage levels of the table
   double epsilon = kDefaultEpsilon;                       // ε of Eq. 6
+  // True when U_ep is the sum of the per-channel variances over RGB (a trace, as core/uncertainty
+  // computes it: 1/(K−1) Σ‖ĉ_k − ĉ‖²) while U_al is a per-channel variance (β). The Gaussian
+  // quantities — the uncalibrated intervals and the NLL — then use the per-channel variance
+  // U_al + U_ep/3 (U_ep/3 for the epistemic-only rows). Conformal scores keep
+  // U_total = U_al + U_ep exactly as in paper Eq. 6 either way. false: U_ep is per channel.
+  bool u_ep_is_channel_sum = true;
 
   // True when every α is in (0, 1), there is at least one, and ε is in (0, 1]; otherwise
   // writes why to `error` (if not null).

@@ -201,5 +201,32 @@ TEST(EvaluateMethods, ConformalFixesMiscalibratedUncertainty) {
   EXPECT_THROW(EvaluateMethods(cal, test, bad), UserError);
 }
 
+TEST(EvaluateMethods, EpistemicChannelSumConvention) {
+  // U_ep stored as a trace (3 × the per-channel variance), U_al = 0, residuals exactly Gaussian
+  // with the per-channel variance: the uncalibrated baseline is nominal only when told.
+  Rng rng(testing::kTestSeed + 6);
+  auto plant = [&](const std::string& name) {
+    PlantResiduals p = GaussianPlant(name, 20000, 1.0, &rng);
+    for (size_t j = 0; j < p.size(); ++j) {
+      p.u_ep[j] = 3.0f * (p.u_al[j] + p.u_ep[j]);
+      p.u_al[j] = 0.0f;
+    }
+    return p;
+  };
+  const std::vector<PlantResiduals> cal = {plant("c")}, test = {plant("t")};
+  CoverageOptions options;
+  options.alphas = {0.1};
+  ASSERT_TRUE(options.u_ep_is_channel_sum);  // the project's convention (core/uncertainty)
+  const auto as_trace = EvaluateMethods(cal, test, options);
+  options.u_ep_is_channel_sum = false;
+  const auto per_channel = EvaluateMethods(cal, test, options);
+  ASSERT_EQ(as_trace[2].method.name, "mc_dropout");
+  EXPECT_NEAR(as_trace[2].at_alpha[0].coverage.pooled, 0.9, 0.01);
+  EXPECT_GT(per_channel[2].at_alpha[0].coverage.pooled, 0.98);  // √3 too wide
+  EXPECT_LT(as_trace[2].nll, per_channel[2].nll);
+  // Conformal rows do not depend on the convention.
+  EXPECT_EQ(as_trace[0].at_alpha[0].coverage.pooled, per_channel[0].at_alpha[0].coverage.pooled);
+}
+
 }  // namespace
 }  // namespace plantnerf::conformal
