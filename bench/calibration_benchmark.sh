@@ -1,0 +1,60 @@
+#!/bin/bash
+# Plant-wise conformal calibration benchmark of issue 6 (docs/results.md "MC-Dropout
+# uncertainty and plant-wise conformal calibration"): 6 procedural rosettes (3 calibration,
+# 3 test), 30 frames each at 160×120, `fast` preset with a shortened schedule, K-pass MC-Dropout
+# maps of the held-out views (every 8th frame: 4 views, 76 800 rays per plant), then
+# `plantnerf calibrate` / `plantnerf coverage`, a K sweep and a p sweep.
+#
+#   bench/calibration_benchmark.sh <work dir> [stage…]   stages: synth train maps cal sweepk sweepp timing
+#
+# Environment: PLANTNERF (the CLI, default build/bin/plantnerf), BENCH (bench_uncertainty,
+# default build/bin/bench_uncertainty), ITERS (500), BATCH (1024), BUDGET (s, 240), JOBS (2
+# plants trained at once, 1 thread each).
+set -euo pipefail
+W=${1:?work dir}; shift
+STAGES=${*:-synth train maps cal sweepk sweepp timing}
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+PLANTNERF=${PLANTNERF:-$ROOT/build/bin/plantnerf}
+BENCH=${BENCH:-$ROOT/build/bin/bench_uncertainty}
+ITERS=${ITERS:-500}; BATCH=${BATCH:-1024}; BUDGET=${BUDGET:-240}; JOBS=${JOBS:-2}
+CAL="p1 p2 p3"; TEST="p4 p5 p6"; ALL="$CAL $TEST"
+mkdir -p "$W"; cd "$W"
+log() { echo "[$(date +%T)] $*"; }
+train_all() { # model_dir dropout plants…
+  local dir=$1 p=$2; shift 2
+  local extra=""; [ "$p" != "-" ] && extra="--dropout $p"
+  printf '%s\n' "$@" | xargs -P "$JOBS" -I{} sh -c \
+    "$BENCH train {} --iters $ITERS --batch $BATCH --budget $BUDGET --threads 1 --model-dir $dir $extra > {}/$dir.log 2>&1 && tail -1 {}/$dir.log"
+}
+for stage in $STAGES; do
+  case $stage in
+  synth)
+    for i in 1 2 3 4 5 6; do
+      [ -f p$i/transforms.json ] || "$PLANTNERF" synth --species rosette --seed $i --frames 30 \
+        --width 160 --height 120 --no-video -o p$i > /dev/null
+    done ;;
+  train) log "train p=0.1"; train_all model - $ALL ;;
+  maps)
+    for p in $ALL; do log "maps $p K=20"; "$BENCH" maps $p --K 20 --threads 2 | tail -1; done ;;
+  cal)
+    "$PLANTNERF" calibrate --plants $CAL -o cal --preset fast --frames 30
+    "$PLANTNERF" coverage --cal cal --plants $TEST --alpha 0.05,0.1,0.15,0.2 -o coverage.json
+    "$BENCH" evaluate --cal $CAL --test $TEST > evaluate_K20.json ;;
+  sweepk)
+    for k in 5 10 50; do
+      for p in $ALL; do "$BENCH" maps $p --K $k --maps-dir maps_K$k --no-images --threads 2 | tail -1; done
+      "$BENCH" evaluate --cal $CAL --test $TEST --maps-dir maps_K$k > evaluate_K$k.json
+    done ;;
+  sweepp)
+    # p needs retraining: 2 calibration + 2 test plants per p.
+    for p in 0.05 0.2; do
+      d=model_p$p; log "train p=$p"; train_all $d $p p1 p2 p4 p5
+      for q in p1 p2 p4 p5; do "$BENCH" maps $q --K 20 --model-dir $d --maps-dir maps_p$p --no-images --threads 2 | tail -1; done
+      "$BENCH" evaluate --cal p1 p2 --test p4 p5 --maps-dir maps_p$p > evaluate_p$p.json
+    done
+    "$BENCH" evaluate --cal p1 p2 --test p4 p5 > evaluate_p0.1_4plants.json ;;
+  timing)
+    "$BENCH" timing p4 --size 400 --K 20 --repeats 3 --threads 2 > timing_400.json; cat timing_400.json ;;
+  esac
+done
+log done
