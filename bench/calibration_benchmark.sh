@@ -8,7 +8,7 @@
 #   bench/calibration_benchmark.sh <work dir> [stage…]   stages: synth train maps cal sweepk sweepp timing
 #
 # Environment: PLANTNERF (the CLI, default build/bin/plantnerf), BENCH (bench_uncertainty,
-# default build/bin/bench_uncertainty), ITERS (500), BATCH (1024), BUDGET (s, 240), JOBS (2
+# default build/bin/bench_uncertainty), ITERS (400), BATCH (1024), BUDGET (s, 150), JOBS (2
 # plants trained at once, 1 thread each).
 set -euo pipefail
 W=${1:?work dir}; shift
@@ -16,7 +16,7 @@ STAGES=${*:-synth train maps cal sweepk sweepp timing}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PLANTNERF=${PLANTNERF:-$ROOT/build/bin/plantnerf}
 BENCH=${BENCH:-$ROOT/build/bin/bench_uncertainty}
-ITERS=${ITERS:-500}; BATCH=${BATCH:-1024}; BUDGET=${BUDGET:-240}; JOBS=${JOBS:-2}
+ITERS=${ITERS:-400}; BATCH=${BATCH:-1024}; BUDGET=${BUDGET:-150}; JOBS=${JOBS:-2}
 CAL="p1 p2 p3"; TEST="p4 p5 p6"; ALL="$CAL $TEST"
 mkdir -p "$W"; cd "$W"
 log() { echo "[$(date +%T)] $*"; }
@@ -24,7 +24,7 @@ train_all() { # model_dir dropout plants…
   local dir=$1 p=$2; shift 2
   local extra=""; [ "$p" != "-" ] && extra="--dropout $p"
   printf '%s\n' "$@" | xargs -P "$JOBS" -I{} sh -c \
-    "$BENCH train {} --iters $ITERS --batch $BATCH --budget $BUDGET --threads 1 --model-dir $dir $extra > {}/$dir.log 2>&1 && tail -1 {}/$dir.log"
+    "$BENCH train {} --iters $ITERS --batch $BATCH --budget $BUDGET --threads 1 --quick --model-dir $dir $extra > {}/$dir.log 2>&1 && tail -1 {}/$dir.log"
 }
 for stage in $STAGES; do
   case $stage in

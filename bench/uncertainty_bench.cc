@@ -1,6 +1,8 @@
 // MC-Dropout uncertainty benchmark driver (issue 6, acceptance 2–4). Subcommands:
 //   bench_uncertainty train <plant> [--budget 90] [--iters N] [--batch R] [--dropout p]
-//                           [--model-dir model] [--threads 2]
+//                           [--model-dir model] [--threads 2] [--quick]
+//       --quick: occupancy pruning after 4 updates every 8 steps and a 2× march step (for the
+//       loaded 2-core machine; see docs/results.md).
 //       trains the fast preset on <plant> (a synth plant folder with transforms.json), optionally
 //       with another dropout p (the p sweep needs retraining), into <plant>/<model-dir>/.
 //   bench_uncertainty maps <plant> [--K 20] [--model-dir model] [--maps-dir maps] [--no-images]
@@ -50,6 +52,7 @@ struct Args {
   std::string model_dir = "model", maps_dir = "maps";
   std::vector<double> alphas = {0.05, 0.10, 0.15, 0.20};
   bool images = true;
+  bool quick = false;
 };
 
 Args Parse(int argc, char** argv) {
@@ -74,6 +77,7 @@ Args Parse(int argc, char** argv) {
     else if (s == "--model-dir") a.model_dir = next();
     else if (s == "--maps-dir") a.maps_dir = next();
     else if (s == "--no-images") a.images = false;
+    else if (s == "--quick") a.quick = true;
     else if (s == "--cal") list = &a.cal;
     else if (s == "--test") list = &a.test;
     else if (s == "--alpha") {
@@ -98,6 +102,7 @@ int Train(const Args& a) {
   Json overrides = {{"preset", "fast"}, {"time_budget_s", a.budget}, {"threads", a.threads}};
   if (a.iterations > 0) overrides["iterations"] = a.iterations;
   if (a.batch > 0) overrides["batch_rays"] = a.batch;
+  if (a.quick) overrides["occupancy_update_interval"] = 8;
   train::TrainOptions options;
   options.UpdateFromJson(preset.value("training", Json::object()), "fast: training");
   options.UpdateFromJson(overrides, "command line");
@@ -108,6 +113,12 @@ int Train(const Args& a) {
   Json config = train::ResolveRunConfig(preset, overrides, data);
   config["data"] = train::DataSectionJson(paths.dataset, data_options);
   if (a.dropout >= 0) config["field"]["dropout"] = a.dropout;
+  if (a.quick) {
+    // Loaded shared machine: prune empty space early (4 grid updates, every 8 steps) and march
+    // with twice the preset's step, so that a plant trains in minutes at ~0.5 it/s.
+    config["occupancy"]["warmup_updates"] = 4;
+    config["sampling"]["step_size"] = 2.0 * config["sampling"].value("step_size", 0.0067658);
+  }
   const fs::path model_dir = plant / a.model_dir;
   fs::create_directories(model_dir);
   train::Trainer trainer(config, &data);
