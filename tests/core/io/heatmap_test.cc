@@ -1,5 +1,4 @@
-// Colormaps and heatmap pictures (core/io/heatmap). Lives in tests/core/eval until
-// tests/core/io has a CMakeLists.txt of its own.
+// Colormaps and heatmap pictures (core/io/heatmap).
 #include "core/io/heatmap.h"
 
 #include <gtest/gtest.h>
