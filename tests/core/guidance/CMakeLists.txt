@@ -1,7 +1,13 @@
-# One ctest per *_test.cc file, named guidance/<stem without _test>.
+# One ctest per *_test.cc file, named guidance/<stem without _test>. field_guidance trains a small
+# field (about a minute on 2 cores) and is labelled slow.
 file(GLOB PLANTNERF_GUIDANCE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${PLANTNERF_GUIDANCE_TESTS})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX REPLACE "_test$" "" name ${stem})
-  plantnerf_add_test(MODULE guidance NAME ${name} SRCS ${src} DEPS plantnerf_guidance plantnerf_synth)
+  if(name STREQUAL "field_guidance")
+    plantnerf_add_test(MODULE guidance NAME ${name} SRCS ${src}
+      DEPS plantnerf_guidance plantnerf_train LABELS slow TIMEOUT 600)
+  else()
+    plantnerf_add_test(MODULE guidance NAME ${name} SRCS ${src} DEPS plantnerf_guidance plantnerf_synth)
+  endif()
 endforeach()

@@ -1,0 +1,91 @@
+#include "core/guidance/field_view_uncertainty.h"
+
+#include <fmt/format.h>
+
+#include "core/util/check.h"
+#include "core/util/rng.h"
+
+namespace plantnerf::guidance {
+
+bool FieldViewOptions::IsValid(std::string* error) const {
+  if (mc_passes < 2) {
+    if (error) *error = fmt::format("mc_passes must be >= 2 (got {})", mc_passes);
+    return false;
+  }
+  if (!(min_opacity > 0.0f && min_opacity <= 1.0f)) {
+    if (error) *error = fmt::format("min_opacity must be in (0, 1] (got {})", min_opacity);
+    return false;
+  }
+  return true;
+}
+
+ViewMaps RenderUncertaintyMaps(const train::ModelView& model, const Camera& camera,
+                               const Rigid3& cam_from_world, const FieldViewOptions& options,
+                               ThreadPool* pool) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("guidance view options", error);
+  const int w = camera.width, h = camera.height;
+  const int64_t n = static_cast<int64_t>(w) * h;
+  const Eigen::Matrix3d world_from_cam = cam_from_world.rotation.conjugate().toRotationMatrix();
+  const Eigen::Vector3d center = CameraCenterInWorld(cam_from_world);
+  std::vector<float> origins(3 * n), directions(3 * n);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int64_t p = static_cast<int64_t>(y) * w + x;
+      const Eigen::Vector3d d = (world_from_cam * camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5))).normalized();
+      for (int k = 0; k < 3; ++k) {
+        origins[3 * p + k] = static_cast<float>(center[k]);
+        directions[3 * p + k] = static_cast<float>(d[k]);
+      }
+    }
+  }
+  ViewMaps maps;
+  maps.width = w;
+  maps.height = h;
+  maps.u_al.assign(n, 0.0f);
+  maps.u_ep.assign(n, 0.0f);
+  maps.opacity.assign(n, 0.0f);
+  std::vector<double> mean(3 * n, 0.0), m2(n, 0.0);
+  train::RenderResult r;
+  const int K = options.mc_passes;
+  for (int k = 0; k < K; ++k) {
+    train::RenderRays(model, origins.data(), directions.data(), n,
+                      DropoutMode::FixedPass(DeriveSeed(options.seed, k)), &r, pool);
+    for (int64_t p = 0; p < n; ++p) {
+      double dsq = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        const double v = r.rgb[3 * p + c];
+        const double delta = v - mean[3 * p + c];
+        mean[3 * p + c] += delta / (k + 1);
+        dsq += delta * (v - mean[3 * p + c]);
+      }
+      m2[p] += dsq;
+      maps.u_al[p] += r.u_al[p] / K;
+      maps.opacity[p] += r.opacity[p] / K;
+    }
+  }
+  for (int64_t p = 0; p < n; ++p) maps.u_ep[p] = static_cast<float>(m2[p] / (K - 1));
+  return maps;
+}
+
+ViewUncertaintyFn FieldViewUncertainty(const train::ModelView& model, const FieldViewOptions& options,
+                                       ThreadPool* pool) {
+  return [model, options, pool](const Camera& camera, const Rigid3& cam_from_world) {
+    const ViewMaps maps = RenderUncertaintyMaps(model, camera, cam_from_world, options, pool);
+    ViewUncertainty u;
+    int64_t count = 0;
+    for (size_t p = 0; p < maps.u_ep.size(); ++p) {
+      if (maps.opacity[p] < options.min_opacity) continue;
+      u.mean_u_ep += maps.u_ep[p];
+      u.mean_u_al += maps.u_al[p];
+      ++count;
+    }
+    if (count > 0) {
+      u.mean_u_ep /= count;
+      u.mean_u_al /= count;
+    }
+    return u;
+  };
+}
+
+}  // namespace plantnerf::guidance
