@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/conformal/interval.h"
+#include "core/conformal/quantile.h"
 #include "core/util/check.h"
 
 namespace plantnerf::conformal {
@@ -24,6 +25,19 @@ int64_t CountCovered(std::span<const float> scores, double q) {
 double Coverage(std::span<const float> scores, double q) {
   if (scores.empty()) return 0.0;
   return static_cast<double>(CountCovered(scores, q)) / static_cast<double>(scores.size());
+}
+
+CoverageCurve::CoverageCurve(std::vector<float> scores, const std::string& where)
+    : sorted_(std::move(scores)) {
+  ValidateScores(sorted_, where);
+  std::sort(sorted_.begin(), sorted_.end());
+}
+
+double CoverageCurve::At(double q) const {
+  if (sorted_.empty()) return 0.0;
+  const auto it = std::upper_bound(sorted_.begin(), sorted_.end(), q,
+                                   [](double v, float s) { return v < static_cast<double>(s); });
+  return static_cast<double>(it - sorted_.begin()) / static_cast<double>(sorted_.size());
 }
 
 CoverageReport ComputeCoverage(const std::vector<PlantScores>& test_plants, double q) {

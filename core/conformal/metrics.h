@@ -17,6 +17,21 @@ namespace plantnerf::conformal {
 // Empirical coverage: the fraction of scores with s ≤ q (1 for q = +∞; 0 for no scores).
 double Coverage(std::span<const float> scores, double q);
 
+// Empirical coverage of one fixed set of scores at any scale q in O(log n) (the viewer's
+// "coverage updates with the α slider" on held-out views with ground truth).
+class CoverageCurve {
+ public:
+  // Validates (ValidateScores with `where`) and sorts the scores.
+  explicit CoverageCurve(std::vector<float> scores, const std::string& where = "scores");
+  // Coverage(scores, q): fraction of scores ≤ q (1 for q = +∞, 0 for no scores).
+  double At(double q) const;
+  // Number of scores.
+  size_t size() const { return sorted_.size(); }
+
+ private:
+  std::vector<float> sorted_;
+};
+
 // Coverage pooled over all rays of all plants and per plant.
 struct CoverageReport {
   double pooled = 0.0;              // covered rays / all rays

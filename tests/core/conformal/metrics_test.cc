@@ -66,6 +66,20 @@ TEST(Coverage, PooledAndPerPlant) {
   EXPECT_DOUBLE_EQ(Coverage(std::vector<float>{0.3f}, 0.3f), 1.0);  // boundary counts as covered
 }
 
+TEST(Coverage, CurveMatchesLinearScan) {
+  Rng rng(testing::kTestSeed + 7);
+  std::vector<float> s(5000);
+  for (float& v : s) v = static_cast<float>(std::abs(rng.Normal()));
+  s[10] = s[11];  // a tie
+  const CoverageCurve curve(s);
+  for (double q : {0.0, 0.1, 0.5, 1.0, 2.0, 10.0, static_cast<double>(s[11])}) {
+    EXPECT_DOUBLE_EQ(curve.At(q), Coverage(s, q)) << q;
+  }
+  EXPECT_EQ(curve.At(kInf), 1.0);
+  EXPECT_EQ(CoverageCurve({}).At(1.0), 0.0);
+  EXPECT_THROW(CoverageCurve({-1.0f}), UserError);
+}
+
 TEST(Interval, HalfWidthMapAndWidth) {
   std::vector<float> u = {0.0f, 0.01f, 0.04f, -1e-9f};
   std::vector<float> h(u.size());
