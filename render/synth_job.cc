@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -144,6 +145,21 @@ class FrameWriter {
   std::exception_ptr error_;
 };
 
+// Removes frame files NNNNN.png with index >= num_frames left by an earlier, longer run, so the
+// folder always describes one run.
+void RemoveStaleFrames(const fs::path& out, int num_frames) {
+  for (const char* sub : {"images", "masks", "depth"}) {
+    const fs::path dir = out / sub;
+    if (!fs::is_directory(dir)) continue;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() != 9 || name.substr(5) != ".png") continue;
+      if (!std::all_of(name.begin(), name.begin() + 5, [](char c) { return c >= '0' && c <= '9'; })) continue;
+      if (std::stoi(name.substr(0, 5)) >= num_frames) fs::remove(entry.path());
+    }
+  }
+}
+
 }  // namespace
 
 bool SynthJobOptions::IsValid(std::string* error) const {
@@ -272,6 +288,7 @@ SynthSummary RunSynthJob(const SynthJobOptions& input, const fs::path& output_di
   summary.seconds_generate = Seconds(start);
 
   // Frames.
+  RemoveStaleFrames(output_dir, trajectory.num_frames());
   const auto render_start = Clock::now();
   double render_seconds = 0;
   {

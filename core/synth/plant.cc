@@ -141,6 +141,7 @@ class Builder {
     MainStem(height, S(U(0.005, 0.02)), S(0.0012), S(0.0006), 24, &stem);
     const int n_nodes = 3 + static_cast<int>(rng_.UniformInt(2));
     std::vector<Eigen::Vector3d> nodes = {stem.front()};
+    std::vector<double> node_azimuths;
     double f = 0.0;
     double node_az = U(0, 2 * kPi);
     for (int k = 0; k < n_nodes; ++k) {
@@ -167,10 +168,15 @@ class Builder {
              stem_color_);
         if (options_.flowers) Inflorescence(tip, Eigen::Vector3d(0.3 * dir.x(), 0.3 * dir.y(), 1.0));
       }
+      node_azimuths.push_back(node_az);
       node_az += Deg(kGoldenAngle + U(-10, 10));
     }
     nodes.push_back(stem.back());
-    RecordNodes(nodes, azimuths);
+    RecordNodes(nodes, node_azimuths);
+    for (size_t i = 1; i < azimuths.size(); ++i) {
+      traits_.rosette_divergence_angles_deg.push_back(
+          std::fmod(std::fmod((azimuths[i] - azimuths[i - 1]) * 180.0 / kPi, 360.0) + 360.0, 360.0));
+    }
     const Eigen::Vector3d top_axis = (stem.back() - stem[stem.size() - 2]).normalized();
     if (options_.flowers) Inflorescence(stem.back(), top_axis);
     if (options_.fruits) {
@@ -400,6 +406,7 @@ Json PlantTraits::ToJson() const {
   j["stem_length_m"] = stem_length_m;
   j["internode_lengths_m"] = internode_lengths_m;
   j["divergence_angles_deg"] = divergence_angles_deg;
+  if (!rosette_divergence_angles_deg.empty()) j["rosette_divergence_angles_deg"] = rosette_divergence_angles_deg;
   j["num_leaves"] = num_leaves;
   j["num_fruits_or_flowers"] = num_fruits;
   j["bbox_min"] = {bbox_min.x(), bbox_min.y(), bbox_min.z()};

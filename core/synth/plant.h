@@ -53,7 +53,9 @@ struct PlantTraits {
   double leaf_area_m2 = 0;                   // one-sided area of the leaf faces
   double stem_length_m = 0;                  // length of the main stem
   std::vector<double> internode_lengths_m;   // along the main stem, base → top, between nodes
-  std::vector<double> divergence_angles_deg; // azimuth between successive leaves on the main axis, in [0, 360)
+  std::vector<double> divergence_angles_deg; // azimuth between successive organs at the main-stem
+                                             // nodes (the ROMI phyllotaxis), in [0, 360)
+  std::vector<double> rosette_divergence_angles_deg;  // rosette only: between successive rosette leaves
   int num_leaves = 0;                        // leaves (blades; a compound leaf counts its leaflets once as one leaf)
   int num_fruits = 0;                        // fruits and flowers
   Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero();  // mesh bounding box

@@ -101,6 +101,13 @@ TEST(SynthJob, SameSeedSameBytesDifferentSeedDifferentPlant) {
     EXPECT_EQ(ReadFileToString(dir / "a" / f), ReadFileToString(dir / "b" / f)) << f;
     EXPECT_NE(ReadFileToString(dir / "a" / f), ReadFileToString(dir / "c" / f)) << f;
   }
+  // A shorter run into the same folder leaves no frames of the longer one behind.
+  SynthJobOptions shorter = SmallJob(11);
+  shorter.trajectory.num_frames = 4;
+  RunSynthJob(shorter, dir / "a");
+  EXPECT_TRUE(fs::exists(dir / "a" / "images" / "00003.png"));
+  EXPECT_FALSE(fs::exists(dir / "a" / "images" / "00004.png"));
+  EXPECT_FALSE(fs::exists(dir / "a" / "masks" / "00011.png"));
 }
 
 TEST(SynthJob, BatchWritesAManifestWithBothRolesPerSpecies) {

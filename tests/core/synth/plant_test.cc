@@ -90,7 +90,10 @@ TEST(Plant, PhyllotaxisFollowsThePreset) {
   o.species = Species::kStrapLeaf;
   for (double a : GeneratePlant(o).traits.divergence_angles_deg) EXPECT_NEAR(a, 180.0, 12.5);
   o.species = Species::kRosette;
-  for (double a : GeneratePlant(o).traits.divergence_angles_deg) EXPECT_NEAR(a, 137.5, 8.5);
+  const PlantTraits t = GeneratePlant(o).traits;
+  for (double a : t.divergence_angles_deg) EXPECT_NEAR(a, 137.5, 10.5);
+  ASSERT_GE(t.rosette_divergence_angles_deg.size(), 8u);
+  for (double a : t.rosette_divergence_angles_deg) EXPECT_NEAR(a, 137.5, 8.5);
 }
 
 TEST(Plant, SameSeedIsIdenticalDifferentSeedDiffers) {
