@@ -38,10 +38,10 @@ struct PointIndex::Tree {
 };
 
 PointIndex::PointIndex(std::vector<Eigen::Vector3f> points) : points_(std::move(points)) {
-  if (!points_.empty()) tree_ = new Tree(&points_);
+  if (!points_.empty()) tree_ = std::make_unique<Tree>(&points_);
 }
 
-PointIndex::~PointIndex() { delete tree_; }
+PointIndex::~PointIndex() = default;
 
 double PointIndex::NearestDistance(const Eigen::Vector3f& query) const {
   if (tree_ == nullptr) return std::numeric_limits<double>::infinity();

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,7 @@ class PointIndex {
  private:
   struct Tree;
   std::vector<Eigen::Vector3f> points_;
-  Tree* tree_ = nullptr;
+  std::unique_ptr<Tree> tree_;  // null when there are no points
 };
 
 // Chamfer / F-score options.
