@@ -1,0 +1,129 @@
+// `plantnerf render <project> --view K | --all-test`: renders views of a trained model into
+// maps/: <view>_rgb.png (8-bit), <view>_depth.tiff (world units, Σ w·t, 32-bit float),
+// <view>_beta.tiff (composited aleatoric variance U_al, 32-bit float), and render.json with the
+// PSNR of each view against its image. Deterministic (no dropout).
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "app/plantnerf/command.h"
+#include "core/io/dataset.h"
+#include "core/io/image.h"
+#include "core/train/checkpoint.h"
+#include "core/train/losses.h"
+#include "core/train/project.h"
+#include "core/train/ray_renderer.h"
+#include "core/train/training_data.h"
+#include "core/util/logging.h"
+#include "core/util/threads.h"
+
+namespace plantnerf::cli {
+namespace {
+
+std::string SafeName(std::string name) {
+  const auto dot = name.find_last_of('.');
+  if (dot != std::string::npos && name.find('/', dot) == std::string::npos) name.resize(dot);
+  for (char& c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) c = '_';
+  }
+  return name;
+}
+
+struct RenderArgs {
+  std::string project;
+  std::string checkpoint;
+  std::string output;
+  int view = -1;
+  bool all_test = false;
+};
+
+int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
+  namespace fs = std::filesystem;
+  const fs::path project(args.project);
+  const fs::path checkpoint_path =
+      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
+  const fs::path maps_dir = args.output.empty() ? project / "maps" : fs::path(args.output);
+  if (args.view < 0 && !args.all_test) {
+    throw UserError("render", "say which views to render", "", "--view K or --all-test");
+  }
+  const train::Checkpoint checkpoint = train::ReadCheckpoint(checkpoint_path);
+  train::LoadedModel model = train::ModelFromCheckpoint(checkpoint);
+  ThreadPool pool(flags.threads);
+  model.field->SetThreadPool(&pool);
+  if (model.coarse_field) model.coarse_field->SetThreadPool(&pool);
+  if (!model.config.contains("data")) {
+    throw UserError(checkpoint_path.string(), "the checkpoint does not say which dataset it was trained on");
+  }
+  fs::path dataset_path;
+  train::TrainingDataOptions data_options = train::DataOptionsFromJson(model.config["data"], &dataset_path);
+  for (int c = 0; c < 3; ++c) data_options.background[c] = model.background[c];
+  const train::TrainingData data = train::TrainingData::FromDataset(LoadDataset(dataset_path), data_options);
+  std::vector<int> views;
+  if (args.all_test) {
+    views = data.heldout_views();
+    if (views.empty()) throw UserError("--all-test", "the model has no held-out views", "", "--view K");
+  }
+  if (args.view >= 0) {
+    if (args.view >= static_cast<int>(data.views().size())) {
+      throw UserError("--view", "no such view", std::to_string(args.view),
+                      fmt::format("0 … {}", data.views().size() - 1));
+    }
+    views.push_back(args.view);
+  }
+  const train::ModelView view_model = model.View();
+  Json report = Json::array();
+  std::string text;
+  for (int v : views) {
+    const train::TrainingView& view = data.views()[v];
+    train::RayBatch rays;
+    data.ViewRays(v, &rays);
+    train::RenderResult r;
+    train::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
+                      DropoutMode::Off(), &r, &pool);
+    const int w = view.camera.width, h = view.camera.height;
+    Image rgb(w, h, 3), depth(w, h, 1), beta(w, h, 1);
+    double sq = 0;
+    for (int64_t p = 0; p < rays.size(); ++p) {
+      for (int c = 0; c < 3; ++c) {
+        rgb.pixels[3 * p + c] = r.rgb[3 * p + c];
+        const double d = static_cast<double>(r.rgb[3 * p + c]) - rays.rgb[3 * p + c];
+        sq += d * d;
+      }
+      depth.pixels[p] = r.depth[p];
+      beta.pixels[p] = r.u_al[p];
+    }
+    const double psnr = train::PsnrFromMse(sq / (3.0 * rays.size()));
+    const std::string stem = fmt::format("{:03d}_{}", v, SafeName(view.name));
+    SaveImage(maps_dir / (stem + "_rgb.png"), rgb);
+    SaveImage(maps_dir / (stem + "_depth.tiff"), depth);
+    SaveImage(maps_dir / (stem + "_beta.tiff"), beta);
+    report.push_back({{"view", v}, {"name", view.name}, {"heldout", view.heldout}, {"psnr", psnr},
+                      {"rgb", (maps_dir / (stem + "_rgb.png")).string()},
+                      {"depth", (maps_dir / (stem + "_depth.tiff")).string()},
+                      {"beta", (maps_dir / (stem + "_beta.tiff")).string()}});
+    text += fmt::format("view {:3d} {:<30} {} PSNR {:.2f} dB → {}/{}_*\n", v, view.name,
+                        view.heldout ? "held-out" : "train   ", psnr, maps_dir.string(), stem);
+  }
+  WriteJsonFile(maps_dir / "render.json", Json{{"checkpoint", checkpoint_path.string()},
+                                               {"step", model.step}, {"views", report}});
+  PrintSummary(flags, report, text);
+  return kExitOk;
+}
+
+CommandRunner SetupRender(CLI::App* app, const GlobalFlags& flags) {
+  auto args = std::make_shared<RenderArgs>();
+  app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
+  app->add_option("--view", args->view, "Render view K (index over all frames, dataset order)");
+  app->add_flag("--all-test", args->all_test, "Render every held-out view");
+  app->add_option("--checkpoint", args->checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
+  app->add_option("-o,--output", args->output, "Folder for the maps (default: <project>/maps)");
+  return [args, &flags]() { return RunRender(*args, flags); };
+}
+
+}  // namespace
+
+PLANTNERF_REGISTER_COMMAND(render, "render", "Render rgb, depth and β maps of a trained model",
+                           SetupRender);
+
+}  // namespace plantnerf::cli

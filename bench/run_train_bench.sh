@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Runs bench_train (ours) and bench/pytorch_mlp.py (PyTorch CPU, the paper's MLP on the same
+# 4096-sample batch) one after the other and prints the ratios that docs/performance.md quotes.
+# Usage: bench/run_train_bench.sh [build-dir] [--quick]
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="${1:-$here/../build}"
+quick="${2:-}"
+bin="$build/bin/bench_train"
+[[ -x "$bin" ]] || { echo "missing $bin: build the bench_train target first" >&2; exit 1; }
+ours="$("$bin" --json $quick)"
+if [[ "$quick" == "--quick" ]]; then steps=4; else steps=10; fi
+py="${PYTHON:-/usr/bin/python3}"
+torch="$("$py" "$here/pytorch_mlp.py" --json --steps "$steps" --threads 1,2)"
+python3 - "$ours" "$torch" <<'PY'
+import json, sys
+ours, torch = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+for t in (1, 2):
+    print(f"threads {t}: GEMM peak {ours[f'gemm_gflops_4096x256x256_t{t}']:.1f} GFLOP/s (4096x256x256), "
+          f"{ours[f'gemm_gflops_4096x64x64_t{t}']:.1f} (4096x64x64)")
+    print(f"  fast field step: {ours[f'fast_field_step_samples_per_s_t{t}']/1e6:.3f} M samples/s")
+    p = ours[f'paper_field_step_samples_per_s_t{t}']
+    line = f"  paper MLP step (4096 samples): ours {p:.0f} samples/s"
+    if "results" in torch:
+        r = [x for x in torch["results"] if x["threads"] == t][0]
+        line += f", PyTorch {torch['torch']} {r['samples_per_second']:.0f} samples/s, ratio {p / r['samples_per_second']:.2f}x"
+    else:
+        line += f" (PyTorch: {torch.get('error')})"
+    print(line)
+print(f"whole steps, 2 threads: fast {ours['fast_trainer_samples_per_s_t2']/1e6:.3f} M samples/s, "
+      f"paper {ours['paper_trainer_samples_per_s_t2']:.0f} samples/s")
+PY
