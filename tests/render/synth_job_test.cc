@@ -147,5 +147,17 @@ TEST(SynthCli, BadArgumentsGiveClearErrorsAndNoOutput) {
   EXPECT_NE(r.output.find("\"strap-leaf\""), std::string::npos);
 }
 
+TEST(SynthCli, GlfwWindowBackendUnderXvfb) {
+  if (!fs::exists(testing::PlantnerfBinary())) GTEST_SKIP() << "plantnerf binary not built";
+  if (testing::RunCommand("command -v xvfb-run").exit_code != 0) GTEST_SKIP() << "xvfb-run not installed";
+  testing::TempDir dir;
+  const auto r = testing::RunCommand("xvfb-run -a " + testing::PlantnerfBinary().string() +
+                                     " --json synth --gl glfw --frames 3 --width 64 --height 48 -o " +
+                                     (dir / "w").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"gl_backend\": \"glfw"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(dir / "w" / "masks" / "00002.png"));
+}
+
 }  // namespace
 }  // namespace plantnerf::render
