@@ -5,18 +5,19 @@
 # maps of the held-out views (every 8th frame: 4 views, 76 800 rays per plant), then
 # `plantnerf calibrate` / `plantnerf coverage`, a K sweep and a p sweep.
 #
-#   bench/calibration_benchmark.sh <work dir> [stage…]   stages: synth train maps cal sweepk sweepp timing
+#   bench/calibration_benchmark.sh <work dir> [stage…]
+#   stages (default all but maps): synth train residuals maps cal sweepk sweepp timing
 #
 # Environment: PLANTNERF (the CLI, default build/bin/plantnerf), BENCH (bench_uncertainty,
-# default build/bin/bench_uncertainty), ITERS (400), BATCH (1024), BUDGET (s, 150), JOBS (2
+# default build/bin/bench_uncertainty), ITERS (100), BATCH (1024), BUDGET (s, 200), RAYS (2048 held-out rays per plant), JOBS (2
 # plants trained at once, 1 thread each).
 set -euo pipefail
 W=${1:?work dir}; shift
-STAGES=${*:-synth train maps cal sweepk sweepp timing}
+STAGES=${*:-synth train residuals cal sweepk sweepp timing}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PLANTNERF=${PLANTNERF:-$ROOT/build/bin/plantnerf}
 BENCH=${BENCH:-$ROOT/build/bin/bench_uncertainty}
-ITERS=${ITERS:-400}; BATCH=${BATCH:-1024}; BUDGET=${BUDGET:-150}; JOBS=${JOBS:-2}
+ITERS=${ITERS:-100}; BATCH=${BATCH:-1024}; BUDGET=${BUDGET:-200}; JOBS=${JOBS:-2}; RAYS=${RAYS:-2048}
 CAL="p1 p2 p3"; TEST="p4 p5 p6"; ALL="$CAL $TEST"
 mkdir -p "$W"; cd "$W"
 log() { echo "[$(date +%T)] $*"; }
@@ -34,22 +35,24 @@ for stage in $STAGES; do
         --width 160 --height 120 --no-video -o p$i > /dev/null
     done ;;
   train) log "train p=0.1"; train_all model - $ALL ;;
-  maps)
+  maps)  # full-view maps of every held-out view (slow on a loaded machine)
     for p in $ALL; do log "maps $p K=20"; "$BENCH" maps $p --K 20 --threads 2 | tail -1; done ;;
+  residuals)  # residual files from RAYS fixed random held-out rays per plant
+    for p in $ALL; do "$BENCH" residuals $p --K 20 --rays $RAYS --threads 2; done ;;
   cal)
     "$PLANTNERF" calibrate --plants $CAL -o cal --preset fast --frames 30
     "$PLANTNERF" coverage --cal cal --plants $TEST --alpha 0.05,0.1,0.15,0.2 -o coverage.json
     "$BENCH" evaluate --cal $CAL --test $TEST > evaluate_K20.json ;;
   sweepk)
     for k in 5 10 50; do
-      for p in $ALL; do "$BENCH" maps $p --K $k --maps-dir maps_K$k --no-images --threads 2 | tail -1; done
+      for p in $ALL; do "$BENCH" residuals $p --K $k --rays $RAYS --maps-dir maps_K$k --threads 2; done
       "$BENCH" evaluate --cal $CAL --test $TEST --maps-dir maps_K$k > evaluate_K$k.json
     done ;;
   sweepp)
     # p needs retraining: 2 calibration + 2 test plants per p.
     for p in 0.05 0.2; do
       d=model_p$p; log "train p=$p"; train_all $d $p p1 p2 p4 p5
-      for q in p1 p2 p4 p5; do "$BENCH" maps $q --K 20 --model-dir $d --maps-dir maps_p$p --no-images --threads 2 | tail -1; done
+      for q in p1 p2 p4 p5; do "$BENCH" residuals $q --K 20 --rays $RAYS --model-dir $d --maps-dir maps_p$p --threads 2; done
       "$BENCH" evaluate --cal p1 p2 --test p4 p5 --maps-dir maps_p$p > evaluate_p$p.json
     done
     "$BENCH" evaluate --cal p1 p2 --test p4 p5 > evaluate_p0.1_4plants.json ;;

@@ -7,6 +7,9 @@
 //       with another dropout p (the p sweep needs retraining), into <plant>/<model-dir>/.
 //   bench_uncertainty maps <plant> [--K 20] [--model-dir model] [--maps-dir maps] [--no-images]
 //       K-pass MC-Dropout maps of the held-out views + <plant>/<maps-dir>/residuals.bin.
+//   bench_uncertainty residuals <plant> [--K 20] [--rays 2048] [--model-dir model] [--maps-dir maps]
+//       the residual file from a fixed random subset of held-out rays (the benchmark's default:
+//       full-view maps cost too much on the loaded machine) + residuals.json (PSNR, mean U's).
 //   bench_uncertainty timing <plant> [--size 400] [--K 20] [--repeats 3] [--model-dir model]
 //       times the K-pass render of one size×size view (shared-encoding and generic paths, and the
 //       deterministic single pass), median of the repeats, as JSON.
@@ -29,6 +32,7 @@
 #include "core/io/dataset.h"
 #include "core/train/checkpoint.h"
 #include "core/train/presets.h"
+#include "core/train/losses.h"
 #include "core/train/project.h"
 #include "core/train/trainer.h"
 #include "core/uncertainty/maps.h"
@@ -53,6 +57,7 @@ struct Args {
   std::vector<double> alphas = {0.05, 0.10, 0.15, 0.20};
   bool images = true;
   bool quick = false;
+  int64_t rays = 2048;
 };
 
 Args Parse(int argc, char** argv) {
@@ -78,6 +83,7 @@ Args Parse(int argc, char** argv) {
     else if (s == "--maps-dir") a.maps_dir = next();
     else if (s == "--no-images") a.images = false;
     else if (s == "--quick") a.quick = true;
+    else if (s == "--rays") a.rays = std::stoll(next());
     else if (s == "--cal") list = &a.cal;
     else if (s == "--test") list = &a.test;
     else if (s == "--alpha") {
@@ -102,7 +108,10 @@ int Train(const Args& a) {
   Json overrides = {{"preset", "fast"}, {"time_budget_s", a.budget}, {"threads", a.threads}};
   if (a.iterations > 0) overrides["iterations"] = a.iterations;
   if (a.batch > 0) overrides["batch_rays"] = a.batch;
-  if (a.quick) overrides["occupancy_update_interval"] = 8;
+  if (a.quick) {
+    overrides["occupancy_update_interval"] = 8;
+    overrides["mse_warmup_steps"] = 20;  // the NLL (and so β) must train within ~100 steps
+  }
   train::TrainOptions options;
   options.UpdateFromJson(preset.value("training", Json::object()), "fast: training");
   options.UpdateFromJson(overrides, "command line");
@@ -161,6 +170,34 @@ int Maps(const Args& a) {
   const auto summary = uncertainty::WriteUncertaintyMaps(l.model, *l.data, l.data->heldout_views(),
                                                          plant / a.maps_dir, options, &pool);
   std::cout << summary.message << std::endl;
+  return 0;
+}
+
+// A fixed random subset of held-out rays → K-pass MC-Dropout → <plant>/<maps-dir>/residuals.bin.
+int Residuals(const Args& a) {
+  if (a.positional.size() != 1) throw UserError("residuals", "one plant folder expected");
+  const fs::path plant = a.positional[0];
+  ThreadPool pool(a.threads);
+  Loaded l = Load(plant, a.model_dir, &pool);
+  train::RayBatch batch;
+  l.data->FixedRays(true, a.rays, 0x7265736964ULL, &batch);
+  uncertainty::McDropoutOptions options;
+  options.passes = a.passes;
+  uncertainty::UncertaintyRays u;
+  const auto s = uncertainty::RenderUncertainty(l.model.View(), batch.origins.data(),
+                                                batch.directions.data(), batch.size(), options, &u,
+                                                &pool);
+  fs::create_directories(plant / a.maps_dir);
+  conformal::WriteResidualFile(plant / a.maps_dir / "residuals.bin", u.rgb, batch.rgb, u.u_al, u.u_ep);
+  double sq = 0, al = 0, ep = 0;
+  for (int64_t i = 0; i < 3 * batch.size(); ++i) sq += (u.rgb[i] - batch.rgb[i]) * (u.rgb[i] - batch.rgb[i]);
+  for (int64_t i = 0; i < batch.size(); ++i) al += u.u_al[i], ep += u.u_ep[i];
+  const double n = std::max<double>(1, batch.size());
+  Json j = {{"plant", plant.filename().string()}, {"K", a.passes}, {"rays", batch.size()},
+            {"psnr", train::PsnrFromMse(sq / (3 * n))}, {"mean_u_al", al / n}, {"mean_u_ep", ep / n},
+            {"samples_per_ray", s.samples / n}, {"seconds", s.seconds}};
+  WriteJsonFile(plant / a.maps_dir / "residuals.json", j);
+  std::cout << j.dump() << std::endl;
   return 0;
 }
 
@@ -244,6 +281,7 @@ int main(int argc, char** argv) {
     const plantnerf::Args a = plantnerf::Parse(argc, argv);
     if (a.command == "train") return plantnerf::Train(a);
     if (a.command == "maps") return plantnerf::Maps(a);
+    if (a.command == "residuals") return plantnerf::Residuals(a);
     if (a.command == "timing") return plantnerf::Timing(a);
     if (a.command == "evaluate") return plantnerf::Evaluate(a);
     throw plantnerf::UserError("bench_uncertainty", "unknown subcommand", a.command,
