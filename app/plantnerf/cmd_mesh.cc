@@ -33,7 +33,7 @@ struct MeshArgs {
   double factor = 1.5;
   bool no_filter = false;
   int resolution = 192;
-  float iso = 25.0f;
+  float iso = 0.0f;
   int passes = 8;
 };
 
@@ -133,7 +133,7 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("--factor", args->factor, "Remove density where U_total > factor·q̂")->capture_default_str();
   app->add_flag("--no-filter", args->no_filter, "Do not filter (plant.* equals plant_unfiltered.*)");
   app->add_option("--resolution", args->resolution, "Grid points along the longest side")->capture_default_str();
-  app->add_option("--iso", args->iso, "Density iso-level (unit-box units)")->capture_default_str();
+  app->add_option("--iso", args->iso, "Density iso-level (unit-box units; 0: ln 2 / grid spacing)")->capture_default_str();
   app->add_option("--passes", args->passes, "MC-dropout passes per point")->capture_default_str();
   app->add_option("--cal", args->cal, "Calibration store (default: <project>/calibration)");
   app->add_option("--units", args->units, "Length unit of the world (default: mm for ROMI, else unknown)");

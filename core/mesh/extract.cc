@@ -50,7 +50,7 @@ bool MeshOptions::IsValid(std::string* error) const {
     return false;
   };
   if (resolution < 16 || resolution > 1024) return fail(fmt::format("resolution must be in [16, 1024] (got {})", resolution));
-  if (!std::isfinite(iso) || iso <= 0.0f) return fail(fmt::format("iso must be a positive density (got {})", iso));
+  if (!std::isfinite(iso) || iso < 0.0f) return fail(fmt::format("iso must be a density >= 0 (0: automatic; got {})", iso));
   if (!(filter_factor > 0.0) || !std::isfinite(filter_factor)) return fail(fmt::format("filter_factor must be > 0 (got {})", filter_factor));
   if (std::isnan(q_hat) || q_hat < 0.0) return fail(fmt::format("q_hat must be >= 0 or +inf (got {})", q_hat));
   if (!(threshold_override >= 0.0) || !std::isfinite(threshold_override)) return fail(fmt::format("threshold_override must be >= 0 (got {})", threshold_override));
@@ -78,7 +78,7 @@ Json MeshOptions::ToJson() const {
 Json MeshSummary::ToJson() const {
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
-          {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")},
+          {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")}, {"iso", iso},
           {"mean_u_total_inside", mean_u_total_inside}, {"faces_unfiltered", faces_unfiltered},
           {"faces_filtered", faces_filtered}, {"components_removed", components_removed},
           {"seconds", seconds}, {"message", message}};
@@ -172,8 +172,10 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.grid_nz = dims.z();
 
   // Block mask: a block is sampled when it overlaps an occupied cell (dilated by one cell).
+  const float iso = options.iso > 0.0f ? options.iso : static_cast<float>(std::log(2.0) / h);
+  summary.iso = iso;
   MarchingCubesOptions mc;
-  mc.iso = options.iso;
+  mc.iso = iso;
   mc.block_size = options.block_size;
   const int bs = options.block_size;
   const int bx = NumBlocks(dims.x(), bs), by = NumBlocks(dims.y(), bs), bz = NumBlocks(dims.z(), bs);
@@ -236,7 +238,7 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   std::vector<float> inside_xyz;
   std::vector<int64_t> inside_ids;
   for (size_t p = 0; p < point_ids.size(); ++p) {
-    if (sigma[p] > options.iso) {
+    if (sigma[p] > iso) {
       inside_ids.push_back(point_ids[p]);
       inside_xyz.insert(inside_xyz.end(), xyz.begin() + 3 * p, xyz.begin() + 3 * p + 3);
     }
@@ -278,9 +280,9 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.components_removed = filtered_cs.components_before - filtered_cs.components_kept;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.message = fmt::format(
-      "mesh: grid {}x{}x{}, {} points sampled, {} inside, {} removed by U_total > {:.4g}; "
+      "mesh: grid {}x{}x{}, iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g}; "
       "{} faces filtered / {} unfiltered, {} tiny components dropped, {:.1f} s",
-      dims.x(), dims.y(), dims.z(), summary.points_sampled, summary.points_inside,
+      dims.x(), dims.y(), dims.z(), iso, summary.points_sampled, summary.points_inside,
       summary.points_filtered, summary.threshold, summary.faces_filtered, summary.faces_unfiltered,
       summary.components_removed, summary.seconds);
   LogInfo("{}", summary.message);

@@ -41,7 +41,9 @@ inline constexpr const char* kUncertaintyEp = "uncertainty_ep";
 // Options of ExtractMesh.
 struct MeshOptions {
   int resolution = 192;        // grid points along the longest side of the occupied region (16…1024)
-  float iso = 25.0f;           // density iso-level σ (unit-box units, per unit of t in the unit box)
+  // Density iso-level σ (unit-box units, per unit of t in the unit box); 0: automatic,
+  // ln 2 / grid spacing — the density at which a ray crossing one grid cell is 50 % opaque.
+  float iso = 0.0f;
   bool filter = true;          // build the uncertainty-filtered mesh (else it equals the unfiltered one)
   double filter_factor = 1.5;  // remove density where U_total > filter_factor · q̂ (> 0)
   double q_hat = std::numeric_limits<double>::infinity();  // conformal q̂(α); +∞: nothing is removed
@@ -67,6 +69,7 @@ struct MeshSummary {
   int64_t points_inside = 0;      // of those, σ > iso
   int64_t points_filtered = 0;    // inside points zeroed by the uncertainty filter
   double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
+  double iso = 0.0;               // density iso-level used (resolved when MeshOptions::iso is 0)
   double mean_u_total_inside = 0; // mean U_total over the inside points
   int64_t faces_unfiltered = 0;   // faces of the unfiltered mesh (after component removal)
   int64_t faces_filtered = 0;     // faces of the filtered mesh (after component removal)

@@ -48,6 +48,7 @@ OccupancyGrid GridFor(const testing::AnalyticField& field) {
 MeshOptions Options() {
   MeshOptions options;
   options.resolution = 64;
+  options.iso = 25.0f;
   options.mc_passes = 6;
   options.view_directions = {Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitZ()};
   options.q_hat = 0.05;  // threshold 0.075: plant U_total = 0.01, floater ≈ 0.01 + 0.25
@@ -62,6 +63,9 @@ TEST(ExtractMesh, DefaultOptionsAreValid) {
   EXPECT_FALSE(bad.IsValid(&error));
   bad = {};
   bad.resolution = 4;
+  EXPECT_FALSE(bad.IsValid(&error));
+  bad = {};
+  bad.iso = -1.0f;
   EXPECT_FALSE(bad.IsValid(&error));
   testing::AnalyticField field;
   EXPECT_THROW(ExtractMesh(field, nullptr, Box(), bad), UserError);
