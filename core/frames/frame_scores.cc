@@ -1,13 +1,12 @@
 #include "core/frames/frame_scores.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
-
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 
 #include "core/util/check.h"
 #include "core/util/threads.h"
@@ -169,8 +168,8 @@ std::vector<RawFrameScores> ScoreFrames(FrameSource* source, const FrameSelectio
       }
       if (scores.empty() && count == 0 && !have_carry) frame_size = bgr[0].size();
       if (bgr[count].size() != frame_size) {
-        throw UserError(source->Describe(), fmt::format("frame {} changed size",
-                                                        scores.size() + count),
+        throw UserError(source->Describe(),
+                        fmt::format("frame {} changed size", scores.size() + count),
                         fmt::format("{}x{}", bgr[count].cols, bgr[count].rows),
                         fmt::format("{}x{}", frame_size.width, frame_size.height));
       }
@@ -188,8 +187,7 @@ std::vector<RawFrameScores> ScoreFrames(FrameSource* source, const FrameSelectio
     });
     pool.ParallelFor(0, static_cast<int64_t>(count), [&](int64_t begin, int64_t end, int) {
       for (int64_t i = begin; i < end; ++i) {
-        const PreparedFrame* previous =
-            i > 0 ? &prepared[i - 1] : (have_carry ? &carry : nullptr);
+        const PreparedFrame* previous = i > 0 ? &prepared[i - 1] : (have_carry ? &carry : nullptr);
         batch_scores[i] = ScorePair(previous, prepared[i], first_index + i);
       }
     });

@@ -7,7 +7,6 @@
 #pragma once
 
 #include <opencv2/core.hpp>
-
 #include <vector>
 
 #include "core/frames/frame_selection.h"

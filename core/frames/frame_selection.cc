@@ -1,8 +1,8 @@
 #include "core/frames/frame_selection.h"
 
-#include <Eigen/Core>
 #include <fmt/ranges.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -35,12 +35,18 @@ ScoreNormalization ParseNormalization(const std::string& name, const std::string
 
 std::string VerdictName(FrameVerdict verdict) {
   switch (verdict) {
-    case FrameVerdict::kKept: return "kept";
-    case FrameVerdict::kDuplicate: return "duplicate";
-    case FrameVerdict::kBlurred: return "blurred";
-    case FrameVerdict::kNms: return "nms";
-    case FrameVerdict::kRank: return "rank";
-    case FrameVerdict::kUniform: return "uniform";
+    case FrameVerdict::kKept:
+      return "kept";
+    case FrameVerdict::kDuplicate:
+      return "duplicate";
+    case FrameVerdict::kBlurred:
+      return "blurred";
+    case FrameVerdict::kNms:
+      return "nms";
+    case FrameVerdict::kRank:
+      return "rank";
+    case FrameVerdict::kUniform:
+      return "uniform";
   }
   return "unknown";
 }
@@ -51,8 +57,10 @@ bool FrameSelectionOptions::IsValid(std::string* error) const {
     return false;
   };
   if (num_frames < 3) {
-    return fail(fmt::format("num_frames = {}: must be at least 3 (structure from motion needs "
-                            "three views)", num_frames));
+    return fail(
+        fmt::format("num_frames = {}: must be at least 3 (structure from motion needs "
+                    "three views)",
+                    num_frames));
   }
   double weight_sum = 0.0;
   for (double w : weights) {
@@ -65,16 +73,17 @@ bool FrameSelectionOptions::IsValid(std::string* error) const {
   if (!(weight_sum > 0.0)) return fail("weights: at least one weight must be > 0 (got 0,0,0)");
   if (nms_window < 1) return fail(fmt::format("nms_window = {}: must be >= 1", nms_window));
   if (sharpness_max_side != 0 && sharpness_max_side < 32) {
-    return fail(fmt::format("sharpness_max_side = {}: must be 0 (full size) or >= 32",
-                            sharpness_max_side));
+    return fail(
+        fmt::format("sharpness_max_side = {}: must be 0 (full size) or >= 32", sharpness_max_side));
   }
   if (flow_max_side < 32 || flow_max_side > 4096) {
     return fail(fmt::format("flow_max_side = {}: must be in [32, 4096]", flow_max_side));
   }
-  if (coverage_span < 1) return fail(fmt::format("coverage_span = {}: must be >= 1", coverage_span));
+  if (coverage_span < 1)
+    return fail(fmt::format("coverage_span = {}: must be >= 1", coverage_span));
   if (!std::isfinite(duplicate_max_motion) || duplicate_max_motion < 0.0) {
-    return fail(fmt::format("duplicate_max_motion = {}: must be finite and >= 0",
-                            duplicate_max_motion));
+    return fail(
+        fmt::format("duplicate_max_motion = {}: must be finite and >= 0", duplicate_max_motion));
   }
   if (!std::isfinite(duplicate_relative_motion) || duplicate_relative_motion < 0.0 ||
       duplicate_relative_motion >= 1.0) {

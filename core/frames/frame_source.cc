@@ -1,10 +1,9 @@
 #include "core/frames/frame_source.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
-
 #include <algorithm>
 #include <cctype>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <system_error>
 
 #include "core/util/check.h"
@@ -13,7 +12,7 @@ namespace plantnerf::frames {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& ImageFolderExtensions() {
-  static const std::vector<std::string> kExtensions = {".png", ".jpg",  ".jpeg",
+  static const std::vector<std::string> kExtensions = {".png", ".jpg", ".jpeg",
                                                        ".bmp", ".tif", ".tiff"};
   return kExtensions;
 }

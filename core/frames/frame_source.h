@@ -3,11 +3,10 @@
 // order, so the interface is a forward-only reader; seeking in compressed video is unreliable.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -29,7 +28,8 @@ class FrameSource {
   virtual int64_t AnnouncedFrameCount() const = 0;
   // Frames per second from the container; 0 for image folders or when unknown.
   virtual double FramesPerSecond() const = 0;
-  // What is being read, e.g. "video cup.mp4 (640x480, 26.8 fps)" or "image folder frames/ (40 images)".
+  // What is being read, e.g. "video cup.mp4 (640x480, 26.8 fps)" or "image folder frames/ (40
+  // images)".
   virtual std::string Describe() const = 0;
   // Source file of frame `index` when the input is an image folder (empty for a video).
   virtual std::filesystem::path FramePath(int64_t index) const { return {}; }

@@ -1,8 +1,7 @@
 #include "core/frames/select_frames.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <chrono>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <set>
 #include <system_error>
@@ -25,18 +24,18 @@ double SecondsSince(Clock::time_point start) {
 }
 
 Json DecisionToJson(const FrameDecision& d, const std::string& file) {
-  Json j{{"index", d.raw.index},
-         {"kept", d.verdict == FrameVerdict::kKept},
-         {"reason", VerdictName(d.verdict)},
-         {"score", d.score},
-         {"raw",
-          {{"sharpness", d.raw.sharpness},
-           {"motion", d.raw.has_previous ? Json(d.raw.motion) : Json(nullptr)},
-           {"motion_p90", d.raw.has_previous ? Json(d.raw.motion_p90) : Json(nullptr)},
-           {"coverage", d.raw.has_previous ? Json(d.raw.coverage) : Json(nullptr)},
-           {"step_homography", d.raw.has_previous ? Json(d.raw.step_homography) : Json(nullptr)}}},
-         {"normalized",
-          {{"sharpness", d.sharpness}, {"motion", d.motion}, {"coverage", d.coverage}}}};
+  Json j{
+      {"index", d.raw.index},
+      {"kept", d.verdict == FrameVerdict::kKept},
+      {"reason", VerdictName(d.verdict)},
+      {"score", d.score},
+      {"raw",
+       {{"sharpness", d.raw.sharpness},
+        {"motion", d.raw.has_previous ? Json(d.raw.motion) : Json(nullptr)},
+        {"motion_p90", d.raw.has_previous ? Json(d.raw.motion_p90) : Json(nullptr)},
+        {"coverage", d.raw.has_previous ? Json(d.raw.coverage) : Json(nullptr)},
+        {"step_homography", d.raw.has_previous ? Json(d.raw.step_homography) : Json(nullptr)}}},
+      {"normalized", {{"sharpness", d.sharpness}, {"motion", d.motion}, {"coverage", d.coverage}}}};
   if (!file.empty()) j["file"] = file;
   if (d.kept_by_relaxed_nms) j["kept_by_relaxed_nms"] = true;
   return j;
@@ -49,9 +48,9 @@ void WriteKeptFrames(const fs::path& input, const fs::path& output_dir,
   auto source = OpenFrameSource(input);
   const std::set<int64_t> wanted(kept.begin(), kept.end());
   const int64_t last = kept.empty() ? -1 : kept.back();
-  const std::vector<int> params =
-      format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 95}
-                      : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
+  const std::vector<int> params = format == "jpg"
+                                      ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 95}
+                                      : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
   cv::Mat frame;
   if (!source->FramePath(0).empty()) {
     // An image folder: read only the kept images.
@@ -89,8 +88,7 @@ void RemoveStaleFrames(const fs::path& output_dir, const std::set<std::string>& 
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(output_dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && std::regex_match(name, kFramePattern) &&
-        keep.count(name) == 0) {
+    if (entry.is_regular_file() && std::regex_match(name, kFramePattern) && keep.count(name) == 0) {
       fs::remove(entry.path(), ec);
     }
   }
@@ -216,8 +214,8 @@ FrameSelectionSummary SelectFrames(const fs::path& input, const fs::path& output
                  {"selected", result.kept},
                  {"frames", std::move(frames)}};
   WriteJsonFile(output_dir / "selection.json", selection);
-  LogInfo("frame selection: kept {} of {} frames -> {}", summary.num_selected,
-          summary.num_decoded, output_dir.string());
+  LogInfo("frame selection: kept {} of {} frames -> {}", summary.num_selected, summary.num_decoded,
+          output_dir.string());
   return summary;
 }
 

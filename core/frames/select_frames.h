@@ -33,14 +33,14 @@ struct FrameSelectionSummary {
   bool nms_relaxed = false;        // NMS had to be relaxed to reach N
   int width = 0;                   // frame size
   int height = 0;
-  double decode_seconds = 0.0;     // decoding (first pass)
-  double score_seconds = 0.0;      // scoring
-  double write_seconds = 0.0;      // second decode pass + writing the frames and selection.json
-  double total_seconds = 0.0;      // wall time
+  double decode_seconds = 0.0;  // decoding (first pass)
+  double score_seconds = 0.0;   // scoring
+  double write_seconds = 0.0;   // second decode pass + writing the frames and selection.json
+  double total_seconds = 0.0;   // wall time
   double scoring_frames_per_second = 0.0;  // decoded and scored frames per second, first pass
-  int num_threads = 1;             // scoring threads
-  std::vector<int64_t> selected;   // source indices of the written frames, ascending
-  std::string message;             // empty, or a warning (e.g. fewer frames than asked for)
+  int num_threads = 1;                     // scoring threads
+  std::vector<int64_t> selected;           // source indices of the written frames, ascending
+  std::string message;                     // empty, or a warning (e.g. fewer frames than asked for)
 
   // The summary as JSON (--json, project.json).
   Json ToJson() const;

@@ -31,11 +31,13 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-const std::vector<std::string> kImageExtensions = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
+const std::vector<std::string> kImageExtensions = {".png", ".jpg", ".jpeg",
+                                                   ".bmp", ".tif", ".tiff"};
 
 bool IsImageName(const fs::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return std::find(kImageExtensions.begin(), kImageExtensions.end(), ext) != kImageExtensions.end();
 }
 
@@ -143,7 +145,9 @@ ModelStats ComputeStats(const fs::path& dir) {
   return stats;
 }
 
-std::string ThreadsArg(int num_threads) { return std::to_string(num_threads > 0 ? num_threads : -1); }
+std::string ThreadsArg(int num_threads) {
+  return std::to_string(num_threads > 0 ? num_threads : -1);
+}
 
 }  // namespace
 
@@ -161,8 +165,10 @@ bool ColmapRunnerOptions::IsValid(std::string* error) const {
   }
   if (camera_model != "OPENCV" && camera_model != "PINHOLE" && camera_model != "SIMPLE_RADIAL" &&
       camera_model != "RADIAL" && camera_model != "SIMPLE_PINHOLE") {
-    return fail(fmt::format("camera_model = \"{}\": must be OPENCV, PINHOLE, SIMPLE_PINHOLE, "
-                            "SIMPLE_RADIAL or RADIAL", camera_model));
+    return fail(
+        fmt::format("camera_model = \"{}\": must be OPENCV, PINHOLE, SIMPLE_PINHOLE, "
+                    "SIMPLE_RADIAL or RADIAL",
+                    camera_model));
   }
   if (max_image_size < 100) {
     return fail(fmt::format("max_image_size = {}: must be >= 100", max_image_size));
@@ -268,8 +274,8 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
     throw UserError(image_dir.string(), "no images to pose", "", "a folder of frames (.png/.jpg)");
   }
   const auto start = Clock::now();
-  const auto deadline =
-      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.timeout_s));
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(options.timeout_s));
   std::error_code ec;
   fs::create_directories(workspace_dir, ec);
   fs::create_directories(log_path.parent_path(), ec);
@@ -306,31 +312,49 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   };
 
   auto t = Clock::now();
-  require_ok(run({"feature_extractor", "--database_path", database.string(), "--image_path",
-                  image_dir.string(), "--image_list_path", image_list.string(),
-                  "--ImageReader.single_camera", options.single_camera ? "1" : "0",
-                  "--ImageReader.camera_model", options.camera_model,
-                  "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads,
-                  "--SiftExtraction.max_image_size", std::to_string(options.max_image_size),
-                  "--SiftExtraction.max_num_features", std::to_string(options.max_num_features),
-                  "--SiftExtraction.peak_threshold", fmt::format("{}", options.sift_peak_threshold)},
+  require_ok(run({"feature_extractor",
+                  "--database_path",
+                  database.string(),
+                  "--image_path",
+                  image_dir.string(),
+                  "--image_list_path",
+                  image_list.string(),
+                  "--ImageReader.single_camera",
+                  options.single_camera ? "1" : "0",
+                  "--ImageReader.camera_model",
+                  options.camera_model,
+                  "--SiftExtraction.use_gpu",
+                  "0",
+                  "--SiftExtraction.num_threads",
+                  threads,
+                  "--SiftExtraction.max_image_size",
+                  std::to_string(options.max_image_size),
+                  "--SiftExtraction.max_num_features",
+                  std::to_string(options.max_num_features),
+                  "--SiftExtraction.peak_threshold",
+                  fmt::format("{}", options.sift_peak_threshold)},
                  "feature_extractor"),
              "feature_extractor");
   summary.extract_seconds = SecondsSince(t);
 
   std::vector<std::string> matchers = {options.matcher};
-  if (options.matcher == "sequential" && options.exhaustive_fallback) matchers.push_back("exhaustive");
+  if (options.matcher == "sequential" && options.exhaustive_fallback)
+    matchers.push_back("exhaustive");
   std::string last_problem;
   for (const std::string& matcher : matchers) {
     ++summary.attempts;
     t = Clock::now();
-    std::vector<std::string> match_args = {matcher + "_matcher", "--database_path",
-                                           database.string(), "--SiftMatching.use_gpu", "0",
-                                           "--SiftMatching.num_threads", threads};
+    std::vector<std::string> match_args = {matcher + "_matcher",
+                                           "--database_path",
+                                           database.string(),
+                                           "--SiftMatching.use_gpu",
+                                           "0",
+                                           "--SiftMatching.num_threads",
+                                           threads};
     if (matcher == "sequential") {
-      match_args.insert(match_args.end(), {"--SequentialMatching.overlap",
-                                           std::to_string(options.sequential_overlap),
-                                           "--SequentialMatching.loop_detection", "0"});
+      match_args.insert(match_args.end(),
+                        {"--SequentialMatching.overlap", std::to_string(options.sequential_overlap),
+                         "--SequentialMatching.loop_detection", "0"});
     }
     require_ok(run(match_args, matcher + "_matcher"), matcher + "_matcher");
     summary.match_seconds += SecondsSince(t);
@@ -373,7 +397,8 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
     }
     summary.map_seconds += SecondsSince(t);
     // Keep the best attempt's numbers (the last attempt wins ties).
-    if (models.empty() ? summary.num_registered == 0 : best.num_registered >= summary.num_registered) {
+    if (models.empty() ? summary.num_registered == 0
+                       : best.num_registered >= summary.num_registered) {
       summary.matcher = matcher;
       summary.num_models = static_cast<int>(models.size());
       summary.num_registered = best.num_registered;
@@ -389,9 +414,9 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
       last_problem = fmt::format("{} matching: only {} of {} frames registered (need {})", matcher,
                                  best.num_registered, names.size(), options.min_registered);
     } else if (best.mean_reprojection_error_px > options.max_mean_reprojection_error_px) {
-      last_problem = fmt::format("{} matching: mean reprojection error {:.2f} px > {:.2f} px",
-                                 matcher, best.mean_reprojection_error_px,
-                                 options.max_mean_reprojection_error_px);
+      last_problem =
+          fmt::format("{} matching: mean reprojection error {:.2f} px > {:.2f} px", matcher,
+                      best.mean_reprojection_error_px, options.max_mean_reprojection_error_px);
     } else {
       summary.matcher = matcher;
       summary.num_models = static_cast<int>(models.size());
@@ -454,7 +479,8 @@ std::pair<fs::path, std::vector<std::string>> FindProjectImages(const fs::path& 
                   "images in <project>/frames/ (plantnerf select) or <project>/images/");
 }
 
-PoseStageSummary EstimateProjectPoses(const fs::path& project_dir, const PoseStageOptions& options) {
+PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
+                                      const PoseStageOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw UserError("pose options", error);
   RequireDirectory(project_dir, "project folder");
@@ -502,8 +528,8 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir, const PoseSta
   const fs::path model_out = poses_dir / "sparse";
   fs::remove_all(model_out, ec);
   fs::create_directories(model_out, ec);
-  for (const char* file : {"cameras.txt", "images.txt", "points3D.txt", "cameras.bin",
-                           "images.bin", "points3D.bin"}) {
+  for (const char* file :
+       {"cameras.txt", "images.txt", "points3D.txt", "cameras.bin", "images.bin", "points3D.bin"}) {
     fs::copy_file(fs::path(run.model_dir) / file, model_out / file,
                   fs::copy_options::overwrite_existing, ec);
     if (ec) throw UserError((model_out / file).string(), "cannot write", ec.message());

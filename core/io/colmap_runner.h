@@ -15,8 +15,8 @@
 // images is used. COLMAP's output goes to a log file, never to the terminal.
 //
 // Project layout: <project>/frames/ (or images/) in; <project>/poses/transforms.json,
-// <project>/poses/sparse/ (the chosen model, binary + text), <project>/poses/colmap/ (database, every
-// model) and <project>/poses/colmap.log out.
+// <project>/poses/sparse/ (the chosen model, binary + text), <project>/poses/colmap/ (database,
+// every model) and <project>/poses/colmap.log out.
 #pragma once
 
 #include <filesystem>
@@ -36,7 +36,8 @@ struct ColmapRunnerOptions {
   std::string matcher = "sequential";
   // Retry with exhaustive matching when the first run fails the policy. Default true.
   bool exhaustive_fallback = true;
-  // Images matched to each image by the sequential matcher (SequentialMatching.overlap). Default 10.
+  // Images matched to each image by the sequential matcher (SequentialMatching.overlap).
+  // Default 10.
   int sequential_overlap = 10;
   // COLMAP camera model of the single shared camera. Default "OPENCV" (fx fy cx cy k1 k2 p1 p2).
   std::string camera_model = "OPENCV";
@@ -60,7 +61,8 @@ struct ColmapRunnerOptions {
   // Threads COLMAP may use (0 = all cores). Default 0.
   int num_threads = 0;
 
-  // True when every option is in range; otherwise false with the option, value and range in `error`.
+  // True when every option is in range; otherwise false with the option, value and range in
+  // `error`.
   bool IsValid(std::string* error) const;
   // The options as JSON.
   Json ToJson() const;
@@ -68,22 +70,22 @@ struct ColmapRunnerOptions {
 
 // What one COLMAP run achieved.
 struct ColmapRunSummary {
-  bool success = false;          // the policy passed
-  std::string matcher;           // matcher of the attempt whose model was kept
-  int attempts = 0;              // 1, or 2 when the exhaustive fallback ran
-  int num_images = 0;            // images given to COLMAP
-  int num_registered = 0;        // images in the chosen model
-  int num_points = 0;            // 3D points in the chosen model
-  int num_models = 0;            // models the mapper wrote in the kept attempt
+  bool success = false;                     // the policy passed
+  std::string matcher;                      // matcher of the attempt whose model was kept
+  int attempts = 0;                         // 1, or 2 when the exhaustive fallback ran
+  int num_images = 0;                       // images given to COLMAP
+  int num_registered = 0;                   // images in the chosen model
+  int num_points = 0;                       // 3D points in the chosen model
+  int num_models = 0;                       // models the mapper wrote in the kept attempt
   double mean_reprojection_error_px = 0.0;  // over all observations of the chosen model
   double mean_track_length = 0.0;           // observations per 3D point
-  double extract_seconds = 0.0;  // feature extraction
-  double match_seconds = 0.0;    // matching, all attempts
-  double map_seconds = 0.0;      // mapping and conversion, all attempts
-  double total_seconds = 0.0;    // wall time
-  std::string model_dir;         // the chosen model as text (empty when no model)
-  std::string log_path;          // COLMAP's own output
-  std::string message;           // what happened; on failure, what to do
+  double extract_seconds = 0.0;             // feature extraction
+  double match_seconds = 0.0;               // matching, all attempts
+  double map_seconds = 0.0;                 // mapping and conversion, all attempts
+  double total_seconds = 0.0;               // wall time
+  std::string model_dir;                    // the chosen model as text (empty when no model)
+  std::string log_path;                     // COLMAP's own output
+  std::string message;                      // what happened; on failure, what to do
 
   // The summary as JSON.
   Json ToJson() const;
@@ -121,11 +123,11 @@ struct PoseStageOptions {
 
 // What the pose stage did.
 struct PoseStageSummary {
-  std::string method;            // "colmap" or "import"
-  std::string imported_from;     // the dataset imported ("" for colmap)
-  std::string imported_format;   // "transforms.json", "colmap" or "romi" ("" for colmap)
-  std::string transforms_path;   // <project>/poses/transforms.json
-  int num_frames = 0;            // posed frames written
+  std::string method;                      // "colmap" or "import"
+  std::string imported_from;               // the dataset imported ("" for colmap)
+  std::string imported_format;             // "transforms.json", "colmap" or "romi" ("" for colmap)
+  std::string transforms_path;             // <project>/poses/transforms.json
+  int num_frames = 0;                      // posed frames written
   std::optional<ColmapRunSummary> colmap;  // set when COLMAP ran
 
   // The summary as JSON.

@@ -3,11 +3,11 @@
 // UserError naming the input and what was expected) or a documented result — and never leave
 // partial output.
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
-#include <fstream>
 
 #include "core/frames/frame_source.h"
 #include "core/frames/select_frames.h"

@@ -5,10 +5,10 @@
 // model at all from every third frame (18° apart) of this dark, low-texture scan, at 720×540 or
 // full size, sequential or exhaustive (tried while building this test).
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/geometry/rigid3.h"
 #include "core/io/colmap_runner.h"
@@ -79,9 +79,10 @@ TEST(ColmapRomi, TwentyRealFramesRegisterAndMatchTheShippedPoses) {
     max_error = std::max(max_error, e);
     sum_sq += e * e;
   }
-  std::printf("camera centres after Sim3 alignment: rms %.2f mm, max %.2f mm (orbit radius %.1f "
-              "mm, 2%% = %.2f mm), scale %.3f\n",
-              std::sqrt(sum_sq / src.size()), max_error, radius, 0.02 * radius, sim->scale);
+  std::printf(
+      "camera centres after Sim3 alignment: rms %.2f mm, max %.2f mm (orbit radius %.1f "
+      "mm, 2%% = %.2f mm), scale %.3f\n",
+      std::sqrt(sum_sq / src.size()), max_error, radius, 0.02 * radius, sim->scale);
   EXPECT_LT(max_error, 0.02 * radius);
 }
 

@@ -54,9 +54,18 @@ TEST(FrameSelectionOptions, RejectsEachBadValueWithItsName) {
   };
   const std::vector<Case> cases = {
       {[](auto* o) { o->num_frames = 2; }, "num_frames"},
-      {[](auto* o) { o->weights = {-0.1, 0.5, 0.6}; }, "weights"},
-      {[](auto* o) { o->weights = {0, 0, 0}; }, "weights"},
-      {[](auto* o) { o->weights = {NAN, 0.5, 0.5}; }, "weights"},
+      {[](auto* o) {
+         o->weights = {-0.1, 0.5, 0.6};
+       },
+       "weights"},
+      {[](auto* o) {
+         o->weights = {0, 0, 0};
+       },
+       "weights"},
+      {[](auto* o) {
+         o->weights = {NAN, 0.5, 0.5};
+       },
+       "weights"},
       {[](auto* o) { o->nms_window = 0; }, "nms_window"},
       {[](auto* o) { o->flow_max_side = 8; }, "flow_max_side"},
       {[](auto* o) { o->sharpness_max_side = 10; }, "sharpness_max_side"},
@@ -176,8 +185,10 @@ TEST(SelectFromScores, DropsDuplicatesAndBlurredFramesEvenWithHighOtherScores) {
   FrameSelectionOptions options;
   options.num_frames = 15;
   const auto result = SelectFromScores(scores, options);
-  EXPECT_EQ(KeptWithVerdict(result, FrameVerdict::kDuplicate), (std::vector<int64_t>{30, 31, 32, 77}));
-  EXPECT_EQ(KeptWithVerdict(result, FrameVerdict::kBlurred), (std::vector<int64_t>{10, 50, 51, 90}));
+  EXPECT_EQ(KeptWithVerdict(result, FrameVerdict::kDuplicate),
+            (std::vector<int64_t>{30, 31, 32, 77}));
+  EXPECT_EQ(KeptWithVerdict(result, FrameVerdict::kBlurred),
+            (std::vector<int64_t>{10, 50, 51, 90}));
   EXPECT_EQ(result.num_duplicates, 4);
   EXPECT_EQ(result.num_blurred, 4);
   ASSERT_EQ(result.kept.size(), 15u);

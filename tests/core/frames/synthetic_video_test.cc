@@ -2,10 +2,10 @@
 // injected blurred frames and duplicated (static) frames. At N = 15 no blurred and no duplicate
 // frame is selected, kept frames are at least ω apart, and the scores are reproducible.
 #include <gtest/gtest.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
 #include <set>
 
 #include "core/frames/frame_scores.h"
@@ -67,7 +67,8 @@ std::vector<cv::Mat> MakeFrames() {
     const double angle = 0.15 * std::sin(s * 0.015);
     const double zoom = 1.0 + 0.1 * std::sin(s * 0.011);
     const double c = std::cos(angle) / zoom, sn = std::sin(angle) / zoom;
-    // frame pixel (u, v) -> texture (cx + c·(u − w/2) − sn·(v − h/2), cy + sn·(u − w/2) + c·(v − h/2))
+    // frame pixel (u, v) -> texture point
+    // (cx + c·(u − w/2) − sn·(v − h/2), cy + sn·(u − w/2) + c·(v − h/2)).
     cv::Matx33d texture_from_frame(c, -sn, cx - c * kWidth / 2 + sn * kHeight / 2,  //
                                    sn, c, cy - sn * kWidth / 2 - c * kHeight / 2,   //
                                    0, 0, 1);
@@ -148,7 +149,8 @@ TEST_F(SyntheticVideo, ImageFolderSelectsNoBlurredAndNoDuplicateFrame) {
   // Exactly the N frames and selection.json were written.
   EXPECT_EQ(testing::ListFiles(dir / "frames").size(), 16u);
   // The written frame is the source frame, losslessly.
-  const cv::Mat written = cv::imread((dir / "frames" / FrameFileName(summary.selected[3], "png")).string());
+  const cv::Mat written =
+      cv::imread((dir / "frames" / FrameFileName(summary.selected[3], "png")).string());
   EXPECT_EQ(cv::norm(written, (*frames_)[summary.selected[3]], cv::NORM_INF), 0.0);
 }
 
@@ -162,7 +164,8 @@ TEST_F(SyntheticVideo, ScoresAreReproducibleAcrossRunsAndThreadCounts) {
   options.num_threads = 1;
   options.batch_size = 7;
   SelectFrames(images(), dir / "c", options);
-  const Json a = ReadSelection(dir / "a"), b = ReadSelection(dir / "b"), c = ReadSelection(dir / "c");
+  const Json a = ReadSelection(dir / "a"), b = ReadSelection(dir / "b"),
+             c = ReadSelection(dir / "c");
   EXPECT_EQ(a.at("frames"), b.at("frames"));
   EXPECT_EQ(a.at("frames"), c.at("frames"));
   EXPECT_EQ(a.at("selected"), c.at("selected"));

@@ -1,11 +1,13 @@
 // The COLMAP runner and the pose stage without the slow real-data run: options, a missing
 // binary, the failure policy's message, the timeout, importing known poses.
 // The slow real-data run (20 ROMI frames) is tests/core/frames/colmap_romi_test.cc (label slow).
+#include "core/io/colmap_runner.h"
+
 #include <gtest/gtest.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/colmap_runner.h"
 #include "core/io/dataset.h"
 #include "core/io/transforms_json.h"
 #include "core/util/check.h"
