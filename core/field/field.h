@@ -133,7 +133,7 @@ class Field {
 };
 
 // Builds a field from a JSON config with "otype": "HashGridField" or "NerfMlpField". Missing
-// keys take their defaults (see hash_grid_field.h / nerf_mlp_field.h); a bad value throws
+// keys take their defaults (see dual_head_field.h); a bad value throws
 // UserError naming the key. `seed` initialises the parameters.
 std::unique_ptr<Field> MakeField(const Json& config, uint64_t seed = 0x5eedULL);
 
