@@ -149,6 +149,43 @@ std::string ThreadsArg(int num_threads) {
   return std::to_string(num_threads > 0 ? num_threads : -1);
 }
 
+// Keeps the frames of `dataset` that <project>/frames/selection.json selected, when the dataset
+// has one frame per decoded source frame; points their images at the written frames. Returns
+// whether it did.
+bool MatchSelectedFrames(const fs::path& project_dir, Dataset* dataset) {
+  const fs::path selection_path = project_dir / "frames" / "selection.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(selection_path, ec)) return false;
+  const Json selection = ReadJsonFile(selection_path);
+  const std::string where = selection_path.string();
+  const Json summary = JsonGet<Json>(selection, "summary", where, "an object");
+  const auto decoded = JsonGet<int64_t>(summary, "num_decoded", where + ": summary", "a count");
+  if (decoded != static_cast<int64_t>(dataset->frames.size())) {
+    LogWarning("pose: {} has {} frames but the selection was made from {}; importing all frames",
+               dataset->root.string(), dataset->frames.size(), decoded);
+    return false;
+  }
+  const Json frames = JsonGet<Json>(selection, "frames", where, "an array");
+  std::vector<DatasetFrame> kept;
+  for (const int64_t index :
+       JsonGet<std::vector<int64_t>>(selection, "selected", where, "indices")) {
+    if (index < 0 || index >= decoded || index >= static_cast<int64_t>(frames.size())) {
+      throw UserError(where, "selected frame index out of range", std::to_string(index),
+                      fmt::format("0 … {}", decoded - 1));
+    }
+    const auto file = JsonGet<std::string>(frames[static_cast<size_t>(index)], "file",
+                                           fmt::format("{}: frames[{}]", where, index),
+                                           "the written frame's file name");
+    DatasetFrame frame = dataset->frames[static_cast<size_t>(index)];
+    frame.image_path = fs::absolute(project_dir / "frames" / file);
+    frame.name = fs::path(file).stem().string();
+    kept.push_back(std::move(frame));
+  }
+  LogInfo("pose: kept the {} selected of {} known frames", kept.size(), dataset->frames.size());
+  dataset->frames = std::move(kept);
+  return true;
+}
+
 }  // namespace
 
 bool ColmapRunnerOptions::IsValid(std::string* error) const {
@@ -452,7 +489,8 @@ Json PoseStageSummary::ToJson() const {
          {"imported_from", imported_from},
          {"imported_format", imported_format},
          {"transforms_path", transforms_path},
-         {"num_frames", num_frames}};
+         {"num_frames", num_frames},
+         {"matched_selection", matched_selection}};
   j["colmap"] = colmap ? colmap->ToJson() : Json(nullptr);
   return j;
 }
@@ -460,8 +498,9 @@ Json PoseStageSummary::ToJson() const {
 std::string PoseStageSummary::BriefReport() const {
   std::string text;
   if (method == "import") {
-    text = fmt::format("imported {} posed frames ({}) from {}", num_frames, imported_format,
-                       imported_from);
+    text = fmt::format("imported {} posed frames ({}) from {}{}", num_frames, imported_format,
+                       imported_from,
+                       matched_selection ? " (the frames of frames/selection.json)" : "");
   } else {
     text = fmt::format("posed {} frames with COLMAP", num_frames);
     if (colmap) text += "\n  " + colmap->BriefReport();
@@ -500,7 +539,9 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
       throw UserError(known.string(), "no known poses found", "",
                       "a transforms.json, a COLMAP model (sparse/0) or a ROMI scan folder");
     }
-    const Dataset dataset = LoadDataset(known);
+    Dataset dataset = LoadDataset(known);
+    summary.matched_selection =
+        options.match_selected_frames && MatchSelectedFrames(project_dir, &dataset);
     WriteTransformsJson(dataset, transforms);
     summary.method = "import";
     summary.imported_from = known.string();

@@ -114,6 +114,11 @@ struct PoseStageOptions {
   // A dataset with known poses to import instead of running COLMAP (transforms.json, a COLMAP
   // model or a ROMI scan). Empty (default): look for one in the project folder itself.
   std::filesystem::path known_poses;
+  // When importing and the project has frames/selection.json from a video of as many frames as
+  // the known dataset (e.g. a synth plant's video.mp4 + transforms.json), keep only the selected
+  // frames: frame k of the dataset (in its order) is source frame k, and its image becomes
+  // <project>/frames/<file>. Default true.
+  bool match_selected_frames = true;
   // Run COLMAP even when the project holds known poses. Default false.
   bool force_colmap = false;
 
@@ -128,6 +133,7 @@ struct PoseStageSummary {
   std::string imported_format;             // "transforms.json", "colmap" or "romi" ("" for colmap)
   std::string transforms_path;             // <project>/poses/transforms.json
   int num_frames = 0;                      // posed frames written
+  bool matched_selection = false;          // the import kept only frames/selection.json's frames
   std::optional<ColmapRunSummary> colmap;  // set when COLMAP ran
 
   // The summary as JSON.

@@ -157,6 +157,54 @@ TEST(PoseStage, ImportsKnownPosesFromTheProject) {
   EXPECT_TRUE(fs::exists(project / "poses" / "pose_summary.json"));
 }
 
+// A synth-like plant: a video of 5 frames with exact cameras; frame selection kept frames 1 and
+// 3. The import keeps only those two, with their own poses and the written frame images.
+TEST(PoseStage, ImportKeepsOnlyTheSelectedFramesOfAVideo) {
+  testing::TempDir dir;
+  const fs::path plant = dir / "plant";
+  const fs::path project = dir / "project";
+  WriteNoiseFrames(plant / "images", 5);
+  WriteNoiseFrames(project / "frames", 0);
+  Dataset dataset;
+  dataset.cameras.push_back(Camera::Pinhole(320, 240, 300, 300, 160, 120));
+  for (int i = 0; i < 5; ++i) {
+    DatasetFrame frame;
+    frame.name = fmt::format("{:05d}", i);
+    frame.image_path = plant / "images" / fmt::format("{:06d}.png", i);
+    frame.cam_from_world = Rigid3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1 * i, 0, 2));
+    dataset.frames.push_back(frame);
+  }
+  WriteTransformsJson(dataset, plant / "transforms.json");
+  Json selection{{"summary", {{"num_decoded", 5}}}, {"selected", {1, 3}}};
+  selection["frames"] = Json::array();
+  for (int i = 0; i < 5; ++i) {
+    Json f{{"index", i}, {"kept", i == 1 || i == 3}};
+    if (i == 1 || i == 3) {
+      f["file"] = fmt::format("{:06d}.png", i);
+      fs::copy_file(plant / "images" / fmt::format("{:06d}.png", i),
+                    project / "frames" / fmt::format("{:06d}.png", i));
+    }
+    selection["frames"].push_back(f);
+  }
+  WriteJsonFile(project / "frames" / "selection.json", selection);
+
+  PoseStageOptions options;
+  options.known_poses = plant;
+  const PoseStageSummary summary = EstimateProjectPoses(project, options);
+  EXPECT_TRUE(summary.matched_selection);
+  EXPECT_EQ(summary.num_frames, 2);
+  const Dataset back = LoadDataset(project / "poses" / "transforms.json");
+  ASSERT_EQ(back.frames.size(), 2u);
+  EXPECT_NEAR(back.frames[0].cam_from_world.translation.x(), 0.1, 1e-9);
+  EXPECT_NEAR(back.frames[1].cam_from_world.translation.x(), 0.3, 1e-9);
+  EXPECT_EQ(fs::absolute(back.frames[1].image_path).lexically_normal(),
+            fs::absolute(project / "frames" / "000003.png").lexically_normal());
+
+  // Without matching, every known frame is imported.
+  options.match_selected_frames = false;
+  EXPECT_EQ(EstimateProjectPoses(project, options).num_frames, 5);
+}
+
 TEST(PoseStage, ImportsARomiScan) {
   PLANTNERF_SHARED_DATA_OR_SKIP(romi, "romi-arabidopsis-real");
   testing::TempDir project;
