@@ -6,14 +6,14 @@
 # `plantnerf calibrate` / `plantnerf coverage`, a K sweep and a p sweep.
 #
 #   bench/calibration_benchmark.sh <work dir> [stage…]
-#   stages (default all but maps): synth train residuals maps cal sweepk sweepp timing
+#   stages (default all but maps): synth train residuals maps cal sweepk sweepp splits timing tables
 #
 # Environment: PLANTNERF (the CLI, default build/bin/plantnerf), BENCH (bench_uncertainty,
 # default build/bin/bench_uncertainty), ITERS (100), BATCH (1024), BUDGET (s, 200), RAYS (2048 held-out rays per plant), JOBS (2
 # plants trained at once, 1 thread each).
 set -euo pipefail
 W=${1:?work dir}; shift
-STAGES=${*:-synth train residuals cal sweepk sweepp timing}
+STAGES=${*:-synth train residuals cal sweepk sweepp splits timing tables}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PLANTNERF=${PLANTNERF:-$ROOT/build/bin/plantnerf}
 BENCH=${BENCH:-$ROOT/build/bin/bench_uncertainty}
@@ -49,15 +49,26 @@ for stage in $STAGES; do
       "$BENCH" evaluate --cal $CAL --test $TEST --maps-dir maps_K$k > evaluate_K$k.json
     done ;;
   sweepp)
-    # p needs retraining: 2 calibration + 2 test plants per p.
+    # p needs retraining: one calibration plant (p1) and one test plant (p4) per p (time).
     for p in 0.05 0.2; do
-      d=model_p$p; log "train p=$p"; train_all $d $p p1 p2 p4 p5
-      for q in p1 p2 p4 p5; do "$BENCH" residuals $q --K 20 --rays $RAYS --model-dir $d --maps-dir maps_p$p --threads 2; done
-      "$BENCH" evaluate --cal p1 p2 --test p4 p5 --maps-dir maps_p$p > evaluate_p$p.json
+      d=model_p$p; log "train p=$p"; train_all $d $p p1 p4
+      for q in p1 p4; do "$BENCH" residuals $q --K 20 --rays $RAYS --model-dir $d --maps-dir maps_p$p --threads 2; done
+      "$BENCH" evaluate --cal p1 --test p4 --maps-dir maps_p$p > evaluate_p$p.json
     done
-    "$BENCH" evaluate --cal p1 p2 --test p4 p5 > evaluate_p0.1_4plants.json ;;
-  timing)
-    "$BENCH" timing p4 --size 400 --K 20 --repeats 3 --threads 2 > timing_400.json; cat timing_400.json ;;
+    "$BENCH" evaluate --cal p1 --test p4 > evaluate_p0.1.json ;;
+  splits)  # every split of the 6 plants into 3 calibration + 3 test plants
+    mkdir -p splits
+    for cal in "p1 p2 p3" "p1 p2 p4" "p1 p2 p5" "p1 p2 p6" "p1 p3 p4" "p1 p3 p5" "p1 p3 p6" "p1 p4 p5" \
+               "p1 p4 p6" "p1 p5 p6" "p2 p3 p4" "p2 p3 p5" "p2 p3 p6" "p2 p4 p5" "p2 p4 p6" "p2 p5 p6" \
+               "p3 p4 p5" "p3 p4 p6" "p3 p5 p6" "p4 p5 p6"; do
+      test=$(for p in $ALL; do [[ " $cal " == *" $p "* ]] || echo -n "$p "; done)
+      "$BENCH" evaluate --cal $cal --test $test > "splits/evaluate_${cal// /_}.json"
+    done ;;
+  timing)  # K = 20 render of a 400×400 view (one repeat: minutes on the loaded machine) and the
+           # shared-encoding vs generic comparison on a 64×64 view
+    "$BENCH" timing p4 --size 400 --K 20 --repeats 1 --threads 2 > timing_400.json; cat timing_400.json
+    "$BENCH" timing p4 --size 64 --K 20 --repeats 3 --threads 2 --generic > timing_64.json; cat timing_64.json ;;
+  tables) python3 "$ROOT/bench/calibration_tables.py" . ;;
   esac
 done
 log done

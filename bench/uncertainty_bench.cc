@@ -10,15 +10,17 @@
 //   bench_uncertainty residuals <plant> [--K 20] [--rays 2048] [--model-dir model] [--maps-dir maps]
 //       the residual file from a fixed random subset of held-out rays (the benchmark's default:
 //       full-view maps cost too much on the loaded machine) + residuals.json (PSNR, mean U's).
-//   bench_uncertainty timing <plant> [--size 400] [--K 20] [--repeats 3] [--model-dir model]
-//       times the K-pass render of one size×size view (shared-encoding and generic paths, and the
-//       deterministic single pass), median of the repeats, as JSON.
+//   bench_uncertainty timing <plant> [--size 400] [--K 20] [--repeats 3] [--model-dir model] [--generic]
+//       times the K-pass render of one size×size view (shared-encoding path, with --generic also the
+//       K × RenderRays path) and the deterministic single pass: median wall and process-CPU
+//       seconds of the repeats, as JSON.
 //   bench_uncertainty evaluate --cal <plants…> --test <plants…> [--maps-dir maps] [--alpha …]
 //       every calibration method of core/conformal on those residual files, as JSON on stdout.
 // The whole benchmark is bench/calibration_benchmark.sh.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -58,6 +60,7 @@ struct Args {
   bool images = true;
   bool quick = false;
   int64_t rays = 2048;
+  bool generic = false;
 };
 
 Args Parse(int argc, char** argv) {
@@ -84,6 +87,7 @@ Args Parse(int argc, char** argv) {
     else if (s == "--no-images") a.images = false;
     else if (s == "--quick") a.quick = true;
     else if (s == "--rays") a.rays = std::stoll(next());
+    else if (s == "--generic") a.generic = true;
     else if (s == "--cal") list = &a.cal;
     else if (s == "--test") list = &a.test;
     else if (s == "--alpha") {
@@ -201,6 +205,13 @@ int Residuals(const Args& a) {
   return 0;
 }
 
+// CPU time of the process (all threads), seconds: robust against other load on the machine.
+double ProcessCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -228,30 +239,38 @@ int Timing(const Args& a) {
   const train::ModelView mv = l.model.View();
   Json out = {{"size", a.size}, {"K", a.passes}, {"threads", a.threads}, {"repeats", a.repeats},
               {"dropout_p", l.model.field->DropoutProbability()}};
-  for (bool share : {true, false}) {
-    std::vector<double> t;
+  std::vector<bool> paths = {true};
+  if (a.generic) paths.push_back(false);
+  for (bool share : paths) {
+    std::vector<double> t, cpu;
     double spr = 0;
     for (int r = 0; r < a.repeats; ++r) {
       uncertainty::McDropoutOptions options;
       options.passes = a.passes;
       options.share_encoding = share;
       uncertainty::UncertaintyRays u;
+      const double c0 = ProcessCpuSeconds();
       const auto s = uncertainty::RenderUncertainty(mv, o.data(), d.data(), n, options, &u, &pool);
+      cpu.push_back(ProcessCpuSeconds() - c0);
       t.push_back(s.seconds);
       spr = double(s.samples) / n;
     }
     out[share ? "shared_s" : "generic_s"] = Median(t);
     out[share ? "shared_all_s" : "generic_all_s"] = t;
+    out[share ? "shared_cpu_s" : "generic_cpu_s"] = Median(cpu);
     out["samples_per_ray"] = spr;
   }
-  std::vector<double> t1;
+  std::vector<double> t1, c1;
   for (int r = 0; r < a.repeats; ++r) {
     train::RenderResult res;
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = ProcessCpuSeconds();
     train::RenderRays(mv, o.data(), d.data(), n, DropoutMode::Off(), &res, &pool);
+    c1.push_back(ProcessCpuSeconds() - c0);
     t1.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   out["single_pass_s"] = Median(t1);
+  out["single_pass_cpu_s"] = Median(c1);
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
