@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_set>
+#include <unordered_map>
 
 namespace plantnerf::mesh {
 namespace {
@@ -68,9 +68,16 @@ TriangleMesh ConvexHull(const std::vector<Eigen::Vector3f>& points_in) {
   int64_t alive = 4;
   std::vector<char> on_hull(n, 0);
   for (int i : {i0, i1, i2, i3}) on_hull[i] = 1;
-  std::unordered_set<uint64_t> visible_edges;
-  std::vector<int> visible;
   auto edge_key = [](int a, int b) { return (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b); };
+  // Directed edge (a → b) → the live face that owns it; the twin (b → a) is its neighbour.
+  std::unordered_map<uint64_t, int> edge_face;
+  auto link = [&](int f) {
+    const HullFace& h = faces[f];
+    edge_face[edge_key(h.a, h.b)] = f;
+    edge_face[edge_key(h.b, h.c)] = f;
+    edge_face[edge_key(h.c, h.a)] = f;
+  };
+  for (int f = 0; f < 4; ++f) link(f);
   // Insert the extreme points of 26 directions first; their hull then pre-filters the rest
   // (a point inside it can never be on the final hull), which skips most plant vertices.
   std::vector<int> order;
@@ -90,6 +97,9 @@ TriangleMesh ConvexHull(const std::vector<Eigen::Vector3f>& points_in) {
   const size_t num_extremes = order.size();
   for (int i = 0; i < n; ++i) order.push_back(i);
   std::vector<HullFace> filter;
+  std::vector<int> visible, stack;
+  std::vector<int> visit_mark;
+  int stamp = 0;
   for (size_t oi = 0; oi < order.size(); ++oi) {
     const int q = order[oi];
     if (oi == num_extremes) {
@@ -108,34 +118,65 @@ TriangleMesh ConvexHull(const std::vector<Eigen::Vector3f>& points_in) {
       }
       if (inside) continue;
     }
-    visible.clear();
+    // The face that sees q the most; then grow the visible region through neighbours, so it is
+    // always connected (near-coplanar points cannot tear the hull).
+    int seed = -1;
+    double best_distance = eps;
     for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
-      if (faces[f].alive && faces[f].normal.dot(p[q]) - faces[f].offset > eps) visible.push_back(f);
+      if (!faces[f].alive) continue;
+      const double d = faces[f].normal.dot(p[q]) - faces[f].offset;
+      if (d > best_distance) best_distance = d, seed = f;
     }
-    if (visible.empty()) continue;
-    visible_edges.clear();
-    for (int f : visible) {
-      const HullFace& h = faces[f];
-      visible_edges.insert(edge_key(h.a, h.b));
-      visible_edges.insert(edge_key(h.b, h.c));
-      visible_edges.insert(edge_key(h.c, h.a));
+    if (seed < 0) continue;
+    ++stamp;
+    visit_mark.resize(faces.size(), 0);
+    visible.clear();
+    stack.assign(1, seed);
+    visit_mark[seed] = stamp;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      visible.push_back(f);
+      const int v[3] = {faces[f].a, faces[f].b, faces[f].c};
+      for (int k = 0; k < 3; ++k) {
+        auto it = edge_face.find(edge_key(v[(k + 1) % 3], v[k]));
+        if (it == edge_face.end()) continue;
+        const int g = it->second;
+        if (visit_mark[g] == stamp || !faces[g].alive) continue;
+        visit_mark[g] = stamp;
+        if (faces[g].normal.dot(p[q]) - faces[g].offset > eps) stack.push_back(g);
+      }
     }
+    for (int f : visible) faces[f].alive = false;
+    std::vector<std::pair<int, int>> horizon;
     for (int f : visible) {
-      faces[f].alive = false;
-      --alive;
       const int v[3] = {faces[f].a, faces[f].b, faces[f].c};
       for (int k = 0; k < 3; ++k) {
         const int a = v[k], b = v[(k + 1) % 3];
-        if (!visible_edges.count(edge_key(b, a))) {
-          faces.push_back(MakeFace(p, a, b, q));
-          ++alive;
-        }
+        auto it = edge_face.find(edge_key(b, a));
+        if (it != edge_face.end() && faces[it->second].alive) horizon.emplace_back(a, b);
       }
     }
+    for (int f : visible) {
+      const int v[3] = {faces[f].a, faces[f].b, faces[f].c};
+      for (int k = 0; k < 3; ++k) {
+        auto it = edge_face.find(edge_key(v[k], v[(k + 1) % 3]));
+        if (it != edge_face.end() && it->second == f) edge_face.erase(it);
+      }
+    }
+    alive -= static_cast<int64_t>(visible.size());
+    for (const auto& [a, b] : horizon) {
+      faces.push_back(MakeFace(p, a, b, q));
+      link(static_cast<int>(faces.size()) - 1);
+      ++alive;
+    }
     on_hull[q] = 1;
-    if (static_cast<int64_t>(faces.size()) > 2 * alive + 1024) {
+    if (static_cast<int64_t>(faces.size()) > 2 * alive + 1024) {  // drop dead faces, relink
       faces.erase(std::remove_if(faces.begin(), faces.end(), [](const HullFace& f) { return !f.alive; }),
                   faces.end());
+      edge_face.clear();
+      for (int f = 0; f < static_cast<int>(faces.size()); ++f) link(f);
+      visit_mark.assign(faces.size(), 0);
     }
   }
   std::vector<int> remap(n, -1);
