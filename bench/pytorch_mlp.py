@@ -73,9 +73,10 @@ def measure(batch, steps, threads):
     d = nn.functional.normalize(torch.randn(batch, 3), dim=-1)
     target = torch.rand(batch, 3)
     x_enc, d_enc = encode(x, 10), encode(d, 4)
-    times = []
+    times, cpu = [], []
     for step in range(steps + 2):
         t0 = time.perf_counter()
+        c0 = time.process_time()
         opt.zero_grad()
         sigma, beta, rgb = model(x_enc, d_enc)
         loss = ((rgb - target) ** 2).mean() + (sigma * beta).mean()
@@ -83,10 +84,14 @@ def measure(batch, steps, threads):
         opt.step()
         if step >= 2:  # the first steps warm up allocators
             times.append(time.perf_counter() - t0)
+            cpu.append((time.process_time() - c0) / threads)
     times.sort()
+    cpu.sort()
     median = times[len(times) // 2]
     return {"threads": threads, "batch": batch, "median_step_s": median,
-            "samples_per_second": batch / median}
+            "samples_per_second": batch / median,
+            # process CPU time / threads: what the cores deliver on an idle machine
+            "cpu_samples_per_second": batch / cpu[len(cpu) // 2]}
 
 
 def main():
@@ -104,7 +109,7 @@ def main():
         for r in results:
             print(f"pytorch {torch.__version__} paper MLP fwd+bwd+Adam batch {r['batch']} "
                   f"threads {r['threads']}: {r['samples_per_second']:.0f} samples/s "
-                  f"({r['median_step_s'] * 1e3:.1f} ms/step)")
+                  f"({r['median_step_s'] * 1e3:.1f} ms/step), {r['cpu_samples_per_second']:.0f} at CPU/threads")
 
 
 if __name__ == "__main__":

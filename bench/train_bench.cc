@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstring>
 #include <iostream>
 #include <vector>
@@ -32,6 +33,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// Process CPU time (all threads) in seconds: on a shared machine wall time overstates the cost,
+// CPU time / threads is what the cores deliver when they are ours.
+double CpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -53,8 +62,9 @@ double GemmGflops(int m, int k, int n, int threads, int reps) {
 }
 
 struct FieldStepResult {
-  double samples_per_second = 0;
-  double ms_per_step = 0;
+  double samples_per_second = 0;      // wall
+  double ms_per_step = 0;             // wall
+  double cpu_samples_per_second = 0;  // n / (CPU time / threads)
 };
 
 // Forward (per-sample dropout) + backward (random upstream gradients) + Adam + ZeroGrad.
@@ -76,29 +86,36 @@ FieldStepResult FieldStep(const Json& field_config, int64_t n, int threads, int 
   for (auto& v : g_beta) v = 1e-3f * static_cast<float>(rng.Normal());
   train::Adam adam({});
   FieldOutput out;
-  std::vector<double> times;
+  std::vector<double> times, cpu_times;
   for (int r = 0; r < reps + 1; ++r) {
     const auto t0 = Clock::now();
+    const double c0 = CpuSeconds();
     field->Forward(x.data(), d.data(), n, DropoutMode::PerSample(r), &out, ws.get());
     field->Backward(g_sigma.data(), g_rgb.data(), g_beta.data(), ws.get());
     adam.Step(train::MakeParamViews(field->Parameters()), 1e-3, &pool);
     field->ZeroGrad();
-    if (r > 0) times.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    if (r > 0) {
+      times.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+      cpu_times.push_back((CpuSeconds() - c0) / threads);
+    }
   }
   const double t = Median(times);
-  return {n / t, 1e3 * t};
+  return {n / t, 1e3 * t, n / Median(cpu_times)};
 }
 
 // Whole training steps of a preset on the analytic sphere scene.
 train::TrainSummary TrainerSteps(const std::string& preset_name, int iterations, int batch,
-                                 int threads, int image_size) {
+                                 int threads, int image_size, double* cpu_seconds) {
   const train::TrainingData data = train::TrainingData::FromImages(
       train::scene::MakeSphereViews(16, image_size), train::scene::SphereBounds(), {});
   Json preset = train::LoadPreset(preset_name);
   const Json overrides = {{"iterations", iterations}, {"batch_rays", batch}, {"threads", threads},
                           {"eval_interval", 0}, {"early_stop", false}};
   train::Trainer trainer(train::ResolveRunConfig(preset, overrides, data), &data);
-  return trainer.Run();
+  const double c0 = CpuSeconds();
+  train::TrainSummary s = trainer.Run();
+  *cpu_seconds = CpuSeconds() - c0;
+  return s;
 }
 
 }  // namespace
@@ -124,15 +141,25 @@ int main(int argc, char** argv) {
     const auto fast = FieldStep(fast_field, 1 << 16, threads, reps);
     report["fast_field_step_samples_per_s_t" + t] = fast.samples_per_second;
     report["fast_field_step_ms_t" + t] = fast.ms_per_step;
+    report["fast_field_step_cpu_samples_per_s_t" + t] = fast.cpu_samples_per_second;
     const auto paper = FieldStep(train::LoadPreset("paper")["field"], 4096, threads, reps);
     report["paper_field_step_samples_per_s_t" + t] = paper.samples_per_second;
     report["paper_field_step_ms_t" + t] = paper.ms_per_step;
+    report["paper_field_step_cpu_samples_per_s_t" + t] = paper.cpu_samples_per_second;
   }
-  const auto fast_run = TrainerSteps("fast", quick ? 100 : 400, 4096, 2, 128);
+  double fast_cpu = 0, paper_cpu = 0;
+  const auto fast_run = TrainerSteps("fast", quick ? 100 : 400, 4096, 2, 128, &fast_cpu);
   report["fast_trainer_samples_per_s_t2"] = fast_run.samples_per_second;
+  // Includes the final evaluation renders, so a slight underestimate.
+  report["fast_trainer_cpu_samples_per_s_t2"] =
+      fast_run.samples_per_second * fast_run.seconds / (fast_cpu / 2.0);
+  report["fast_trainer_samples_per_ray"] =
+      fast_run.samples_per_second / (fast_run.iterations_per_second * 4096);
   report["fast_trainer_it_per_s_t2"] = fast_run.iterations_per_second;
-  const auto paper_run = TrainerSteps("paper", quick ? 2 : 4, 1024, 2, 64);
+  const auto paper_run = TrainerSteps("paper", quick ? 2 : 4, 1024, 2, 64, &paper_cpu);
   report["paper_trainer_samples_per_s_t2"] = paper_run.samples_per_second;
+  report["paper_trainer_cpu_samples_per_s_t2"] =
+      paper_run.samples_per_second * paper_run.seconds / (paper_cpu / 2.0);
   report["paper_trainer_it_per_s_t2"] = paper_run.iterations_per_second;
   if (json) {
     std::cout << report.dump(2) << std::endl;
