@@ -6,7 +6,9 @@
 #include <chrono>
 #include <csignal>
 #include <cmath>
+#include <algorithm>
 #include <iostream>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -43,6 +45,7 @@ struct TrainArgs {
   bool resume = false;
   bool print_config = false;
   bool no_early_stop = false;
+  std::string background;
 };
 
 // The CLI's overrides of the preset's training section.
@@ -56,6 +59,24 @@ Json Overrides(const TrainArgs& a, const GlobalFlags& flags) {
   if (a.seed >= 0) o["seed"] = static_cast<uint64_t>(a.seed);
   if (!a.loss.empty()) o["loss"] = a.loss;
   if (a.no_early_stop) o["early_stop"] = false;
+  if (!a.background.empty()) {
+    std::vector<double> rgb;
+    size_t start = 0;
+    while (start <= a.background.size()) {
+      const size_t comma = std::min(a.background.find(',', start), a.background.size());
+      try {
+        rgb.push_back(std::stod(a.background.substr(start, comma - start)));
+      } catch (const std::exception&) {
+        rgb.clear();
+        break;
+      }
+      start = comma + 1;
+    }
+    if (rgb.size() != 3) {
+      throw UserError("--background", "not a colour", a.background, "r,g,b in [0, 1], e.g. 1,1,1");
+    }
+    o["background"] = rgb;
+  }
   o["threads"] = flags.threads;
   return o;
 }
@@ -167,6 +188,8 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("--batch", args->batch_rays, "Rays per step (default: the preset's)");
   app->add_option("--seed", args->seed, "Random seed (default: the preset's)");
   app->add_option("--loss", args->loss, "nll, beta_nll or mse (default: the preset's)");
+  app->add_option("--background", args->background,
+                  "Colour behind the scene, r,g,b in [0, 1] (default: the preset's, black)");
   app->add_flag("--resume", args->resume, "Continue from model/checkpoint.bin");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
   app->add_flag("--print-config", args->print_config,
