@@ -15,6 +15,7 @@
 #include "core/train/project.h"
 #include "core/train/ray_renderer.h"
 #include "core/train/training_data.h"
+#include "core/uncertainty/maps.h"
 #include "core/util/logging.h"
 #include "core/util/threads.h"
 
@@ -36,6 +37,8 @@ struct RenderArgs {
   std::string output;
   int view = -1;
   bool all_test = false;
+  bool uncertainty = false;                     // --uncertainty: K-pass MC-Dropout maps
+  int passes = uncertainty::kDefaultPasses;     // --K
 };
 
 int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
@@ -70,6 +73,14 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
                       fmt::format("0 … {}", data.views().size() - 1));
     }
     views.push_back(args.view);
+  }
+  if (args.uncertainty) {  // MC-Dropout maps + residual file (core/uncertainty/maps.h)
+    uncertainty::MapsOptions options;
+    options.mc.passes = args.passes;
+    const uncertainty::MapsSummary summary =
+        uncertainty::WriteUncertaintyMaps(model, data, views, maps_dir, options, &pool);
+    PrintSummary(flags, summary.ToJson(), summary.message);
+    return kExitOk;
   }
   const train::ModelView view_model = model.View();
   Json report = Json::array();
@@ -118,6 +129,10 @@ CommandRunner SetupRender(CLI::App* app, const GlobalFlags& flags) {
   app->add_flag("--all-test", args->all_test, "Render every held-out view");
   app->add_option("--checkpoint", args->checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
   app->add_option("-o,--output", args->output, "Folder for the maps (default: <project>/maps)");
+  app->add_flag("--uncertainty", args->uncertainty,
+                "K-pass MC-Dropout maps (rgb, U_al, U_ep, U_total, depth, opacity as float TIFFs, "
+                "heatmap PNGs) and, from held-out views, maps/residuals.bin");
+  app->add_option("--K", args->passes, "MC-Dropout passes with --uncertainty (≥ 2)")->capture_default_str();
   return [args, &flags]() { return RunRender(*args, flags); };
 }
 

@@ -2,8 +2,9 @@
 // K-pass MC-Dropout maps of a trained model (core/uncertainty/maps.h): float TIFFs of ĉ, U_al,
 // U_ep, U_total, depth and opacity, heatmap PNGs with colour bars and units, uncertainty.json, and
 // from the held-out views the plant's residual file maps/residuals.bin that `plantnerf calibrate`
-// and `plantnerf coverage` read. Default: every held-out view. (This is the `render --uncertainty`
-// path of issue 6 as its own command, so that cmd_render.cc stays with its owner.)
+// and `plantnerf coverage` read. Default: every held-out view. `plantnerf render --uncertainty
+// [--K 20]` writes the same maps; this command adds the seed, view lists, colormap and
+// --no-heatmaps.
 #include <filesystem>
 
 #include <fmt/format.h>
