@@ -1,0 +1,6 @@
+if(NOT TARGET plantnerf_ui)
+  return()
+endif()
+add_executable(plantnerf-viewer main.cc)
+target_link_libraries(plantnerf-viewer PRIVATE plantnerf_ui CLI11::CLI11)
+set_target_properties(plantnerf-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLANTNERF_BIN_DIR})

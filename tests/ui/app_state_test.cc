@@ -1,0 +1,121 @@
+// AppState logic without a GL context: stages, views, α → q̂ / interval / coverage, infinite q̂.
+#include "ui/app_state.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tests/testing.h"
+#include "tests/ui/fake_project.h"
+#include "ui/panels.h"
+#include "ui/view_image.h"
+
+namespace plantnerf::ui {
+namespace {
+
+TEST(AppState, OpensFakeProjectAndPrefersHeldOutViewWithGroundTruth) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 99);
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  EXPECT_TRUE(state.stages.maps);
+  EXPECT_TRUE(state.stages.calibration);
+  EXPECT_FALSE(state.stages.model);
+  EXPECT_FALSE(state.stages.mesh);
+  ASSERT_EQ(state.views.size(), 2u);
+  EXPECT_EQ(state.current_view, 1);
+  EXPECT_TRUE(state.views[1].heldout);
+  EXPECT_TRUE(state.views[1].has_gt);
+  EXPECT_EQ(state.maps.width, ui::testing::kFakeWidth);
+  EXPECT_EQ(state.quantile.n(), 99);
+  EXPECT_GE(state.coverage, 0.0);
+}
+
+TEST(AppState, AlphaMovesQuantileIntervalAndCoverage) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 99);
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  SetAlpha(0.1, &state);
+  ASSERT_FALSE(state.q_hat_infinite);
+  // n = 99, α = 0.1: k = ⌈100·0.9⌉ = 90 → score 9.0.
+  EXPECT_NEAR(state.q_hat, 9.0, 1e-5);
+  const std::vector<float> hw_01 = state.half_width;
+  const double cov_01 = state.coverage;
+  SetAlpha(0.5, &state);
+  EXPECT_NEAR(state.q_hat, 5.0, 1e-5);
+  ASSERT_EQ(hw_01.size(), state.half_width.size());
+  EXPECT_GT(hw_01[10], state.half_width[10]);
+  EXPECT_GE(cov_01, state.coverage);
+}
+
+TEST(AppState, TooFewScoresGivesInfiniteQuantileWithMessage) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 9);
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  SetAlpha(0.05, &state);  // needs α ≥ 1/10
+  EXPECT_TRUE(state.q_hat_infinite);
+  EXPECT_NE(state.q_hat_text.find("too few calibration scores"), std::string::npos);
+  EXPECT_TRUE(std::isinf(state.half_width[0]));
+  EXPECT_EQ(state.coverage, 1.0);
+  state.mode = DisplayMode::kHalfWidth;
+  const ViewImage view = ComposeViewImage(state);
+  EXPECT_FALSE(view.has_colorbar);
+  EXPECT_FALSE(view.notice.empty());
+  SetAlpha(0.2, &state);
+  EXPECT_FALSE(state.q_hat_infinite);
+}
+
+TEST(AppState, MissingProjectAndStagesAreListedNotFatal) {
+  plantnerf::testing::TempDir dir;
+  AppState state;
+  EXPECT_FALSE(OpenProject(dir / "nope", &state));
+  EXPECT_FALSE(state.missing.empty());
+  ASSERT_TRUE(OpenProject(dir.path(), &state));  // empty folder: every stage missing
+  EXPECT_EQ(state.missing.size(), 6u);
+  EXPECT_TRUE(state.views.empty());
+  EXPECT_TRUE(state.q_hat_infinite);
+  for (int i = 0; i < kNumDisplayModes; ++i) {
+    state.mode = static_cast<DisplayMode>(i);
+    const ViewImage view = ComposeViewImage(state);
+    EXPECT_FALSE(view.notice.empty()) << DisplayModeName(state.mode);
+  }
+}
+
+TEST(AppState, CorruptMapIsAStatusNotACrash) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 0);
+  WriteFileAtomic(dir / "maps/000_a_u_al.tiff", "not a tiff");
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  EXPECT_FALSE(SelectView(0, &state));
+  EXPECT_FALSE(state.status.empty());
+}
+
+TEST(AppState, DisplayModeNamesRoundTrip) {
+  for (int i = 0; i < kNumDisplayModes; ++i) {
+    const auto mode = static_cast<DisplayMode>(i);
+    EXPECT_EQ(DisplayModeFromName(DisplayModeName(mode)), mode);
+  }
+  EXPECT_FALSE(DisplayModeFromName("nonsense"));
+}
+
+TEST(UiOptions, DefaultsAreValid) {
+  std::string error;
+  EXPECT_TRUE(UiOptions().IsValid(&error)) << error;
+  UiOptions bad;
+  bad.side_panel_width = 10;
+  EXPECT_FALSE(bad.IsValid(&error));
+}
+
+TEST(LogBuffer, KeepsTheLastLines) {
+  LogBuffer log(3);
+  for (int i = 0; i < 5; ++i) log.Add(LogLevel::kInfo, fmt::format("line {}", i));
+  const auto lines = log.Lines();
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines.back(), "[info] line 4");
+}
+
+}  // namespace
+}  // namespace plantnerf::ui

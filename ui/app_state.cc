@@ -1,0 +1,283 @@
+#include "ui/app_state.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+
+#include "core/conformal/calibration_store.h"
+#include "core/conformal/interval.h"
+#include "core/conformal/metrics.h"
+#include "core/io/image.h"
+#include "core/util/json.h"
+
+namespace plantnerf::ui {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kModeNames[kNumDisplayModes] = {
+    "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split"};
+constexpr const char* kModeLabels[kNumDisplayModes] = {
+    "RGB (mean colour)",      "Depth",
+    "U_al (aleatoric)",       "U_ep (epistemic)",
+    "U_total",                "Interval half-width",
+    "Error vs ground truth",  "Miss mask (GT outside interval)",
+    "Split U_al | U_ep"};
+
+bool Exists(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+// UserError unless `image` is width × height.
+void RequireSize(const fs::path& path, const Image& image, int width, int height) {
+  if (image.width != width || image.height != height) {
+    throw UserError(path.string(), "map size differs from the view's other maps",
+                    fmt::format("{}x{}", image.width, image.height),
+                    fmt::format("{}x{}", width, height));
+  }
+}
+
+// Loads a single-channel float map of the expected size; empty when the file is missing.
+std::vector<float> LoadScalarMap(const fs::path& path, int* width, int* height) {
+  if (!Exists(path)) return {};
+  const Image image = LoadImage(path);
+  if (*width == 0) {
+    *width = image.width;
+    *height = image.height;
+  }
+  RequireSize(path, image, *width, *height);
+  std::vector<float> out(static_cast<size_t>(image.width) * image.height);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = image.pixels[i * image.channels];
+  return out;
+}
+
+std::vector<float> LoadRgbMap(const fs::path& path, int* width, int* height) {
+  if (!Exists(path)) return {};
+  const Image image = LoadImage(path);
+  if (*width == 0) {
+    *width = image.width;
+    *height = image.height;
+  }
+  RequireSize(path, image, *width, *height);
+  std::vector<float> out(static_cast<size_t>(image.width) * image.height * 3);
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const auto c = image.rgb(x, y);
+      const size_t i = (static_cast<size_t>(y) * image.width + x) * 3;
+      out[i] = c[0];
+      out[i + 1] = c[1];
+      out[i + 2] = c[2];
+    }
+  }
+  return out;
+}
+
+fs::path GtPath(const fs::path& maps_dir, const std::string& stem) {
+  for (const char* ext : {"_gt.tiff", "_gt.tif", "_gt.png"}) {
+    const fs::path p = maps_dir / (stem + ext);
+    if (Exists(p)) return p;
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string DisplayModeName(DisplayMode mode) { return kModeNames[static_cast<int>(mode)]; }
+std::string DisplayModeLabel(DisplayMode mode) { return kModeLabels[static_cast<int>(mode)]; }
+
+std::optional<DisplayMode> DisplayModeFromName(const std::string& name) {
+  for (int i = 0; i < kNumDisplayModes; ++i) {
+    if (name == kModeNames[i]) return static_cast<DisplayMode>(i);
+  }
+  return std::nullopt;
+}
+
+void LogBuffer::Add(LogLevel level, const std::string& message) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  lines_.push_back(fmt::format("[{}] {}", LogLevelName(level), message));
+  while (lines_.size() > capacity_) lines_.pop_front();
+}
+
+std::vector<std::string> LogBuffer::Lines() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {lines_.begin(), lines_.end()};
+}
+
+LogSink LogBuffer::Sink() {
+  return [this](LogLevel level, const std::string& message) { Add(level, message); };
+}
+
+bool OpenProject(const fs::path& project, AppState* state, const fs::path& calibration_dir) {
+  AppState& s = *state;
+  s.project = project;
+  s.stages = {};
+  s.missing.clear();
+  s.views.clear();
+  s.current_view = -1;
+  s.maps = {};
+  s.quantile = {};
+  s.status.clear();
+  std::error_code ec;
+  if (!fs::is_directory(project, ec)) {
+    s.status = fmt::format("{}: not a project folder", project.string());
+    s.missing.push_back("project folder does not exist");
+    UpdateInterval(state);
+    return false;
+  }
+  s.stages.poses = Exists(project / "poses" / "transforms.json") ||
+                   Exists(project / "poses" / "cameras.txt") ||
+                   Exists(project / "poses" / "cameras.bin");
+  s.stages.model = Exists(project / "model" / "checkpoint.bin");
+  s.stages.mesh = Exists(project / "mesh" / "plant.ply") || Exists(project / "mesh" / "plant.glb");
+  s.stages.guidance = Exists(project / "guidance.json");
+
+  // Views: every <stem>_u_total.tiff in maps/.
+  const fs::path maps_dir = project / "maps";
+  if (fs::is_directory(maps_dir, ec)) {
+    const std::string suffix = "_u_total.tiff";
+    for (const auto& entry : fs::directory_iterator(maps_dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() > suffix.size() &&
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        ViewEntry v;
+        v.stem = name.substr(0, name.size() - suffix.size());
+        v.has_gt = !GtPath(maps_dir, v.stem).empty();
+        s.views.push_back(v);
+      }
+    }
+    std::sort(s.views.begin(), s.views.end(),
+              [](const ViewEntry& a, const ViewEntry& b) { return a.stem < b.stem; });
+    const fs::path report = maps_dir / "uncertainty.json";
+    if (Exists(report)) {
+      try {
+        const Json json = ReadJsonFile(report);
+        if (json.contains("views")) {
+          for (const auto& v : json["views"]) {
+            const std::string stem = v.value("stem", std::string());
+            for (auto& e : s.views) {
+              if (e.stem == stem) e.heldout = v.value("heldout", false);
+            }
+          }
+        }
+      } catch (const std::exception& e) {
+        s.status = e.what();
+      }
+    }
+  }
+  s.stages.maps = !s.views.empty();
+
+  // Calibration: the project's own store, else the one given.
+  fs::path cal = project / "calibration";
+  if (!Exists(cal / "scores.bin") && !calibration_dir.empty()) cal = calibration_dir;
+  if (Exists(cal / "scores.bin")) {
+    try {
+      const conformal::CalibrationStore store = conformal::LoadCalibrationStore(cal);
+      s.quantile = store.Quantile();
+      s.epsilon = store.metadata.epsilon;
+      s.source = store.metadata.source;
+      s.stages.calibration = true;
+      LogInfo("viewer: calibration {} ({} scores)", cal.string(), s.quantile.n());
+    } catch (const std::exception& e) {
+      s.status = e.what();
+    }
+  }
+
+  if (!s.stages.poses) s.missing.push_back("poses: run `plantnerf pose` (or synth)");
+  if (!s.stages.model) s.missing.push_back("model: run `plantnerf train`");
+  if (!s.stages.maps) s.missing.push_back("maps: run `plantnerf uncertainty`");
+  if (!s.stages.calibration) s.missing.push_back("calibration: run `plantnerf calibrate`");
+  if (!s.stages.mesh) s.missing.push_back("mesh: run `plantnerf mesh`");
+  if (!s.stages.guidance) s.missing.push_back("guidance: run `plantnerf guide`");
+
+  // First view: a held-out one with ground truth, else the first.
+  int first = s.views.empty() ? -1 : 0;
+  for (size_t i = 0; i < s.views.size(); ++i) {
+    if (s.views[i].has_gt) {
+      first = static_cast<int>(i);
+      break;
+    }
+  }
+  if (first >= 0) {
+    SelectView(first, state);
+  } else {
+    UpdateInterval(state);
+  }
+  return true;
+}
+
+bool SelectView(int index, AppState* state) {
+  AppState& s = *state;
+  if (index < 0 || index >= static_cast<int>(s.views.size())) return false;
+  const fs::path maps_dir = s.project / "maps";
+  const std::string& stem = s.views[index].stem;
+  try {
+    ViewMaps m;
+    m.u_total = LoadScalarMap(maps_dir / (stem + "_u_total.tiff"), &m.width, &m.height);
+    m.u_al = LoadScalarMap(maps_dir / (stem + "_u_al.tiff"), &m.width, &m.height);
+    m.u_ep = LoadScalarMap(maps_dir / (stem + "_u_ep.tiff"), &m.width, &m.height);
+    m.depth = LoadScalarMap(maps_dir / (stem + "_depth.tiff"), &m.width, &m.height);
+    m.rgb = LoadRgbMap(maps_dir / (stem + "_rgb.tiff"), &m.width, &m.height);
+    const fs::path gt = GtPath(maps_dir, stem);
+    if (!gt.empty()) m.gt = LoadRgbMap(gt, &m.width, &m.height);
+    const size_t n = static_cast<size_t>(m.width) * m.height;
+    if (m.u_al.empty()) m.u_al.assign(n, 0.0f);
+    if (m.u_ep.empty()) m.u_ep.assign(n, 0.0f);
+    if (m.rgb.empty()) m.rgb.assign(n * 3, 0.0f);
+    s.maps = std::move(m);
+    s.current_view = index;
+    s.camera = {};
+  } catch (const std::exception& e) {
+    s.status = fmt::format("view {}: {}", stem, e.what());
+    LogWarning("viewer: {}", s.status);
+    return false;
+  }
+  UpdateInterval(state);
+  return true;
+}
+
+void SetAlpha(double alpha, AppState* state) {
+  state->alpha = std::clamp(alpha, 0.001, 0.999);
+  UpdateInterval(state);
+}
+
+const std::vector<float>& IntervalUncertainty(const AppState& state) {
+  switch (state.source) {
+    case conformal::UncertaintySource::kAleatoric: return state.maps.u_al;
+    case conformal::UncertaintySource::kEpistemic: return state.maps.u_ep;
+    default: return state.maps.u_total;
+  }
+}
+
+void UpdateInterval(AppState* state) {
+  AppState& s = *state;
+  const int64_t n = s.quantile.n();
+  s.q_hat = s.quantile.Quantile(s.alpha);
+  s.q_hat_infinite = !std::isfinite(s.q_hat);
+  if (n == 0) {
+    s.q_hat_text = "q̂ = ∞ (no calibration loaded: run `plantnerf calibrate`)";
+  } else if (s.q_hat_infinite) {
+    s.q_hat_text = fmt::format(
+        "q̂ = ∞ (too few calibration scores for this α: n = {}, needs α ≥ {:.3g})", n,
+        s.quantile.SmallestAlphaWithFiniteQuantile());
+  } else {
+    s.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", s.q_hat, n,
+                               100.0 * s.quantile.ExpectedCoverage(s.alpha));
+  }
+  s.half_width.clear();
+  s.view_scores.clear();
+  s.coverage = -1.0;
+  if (s.maps.empty()) return;
+  const std::vector<float>& u = IntervalUncertainty(s);
+  s.half_width.resize(u.size());
+  conformal::FillHalfWidthMap(u, s.q_hat, s.epsilon, s.half_width);
+  if (!s.maps.gt.empty()) {
+    s.view_scores = conformal::ComputeScores(s.maps.rgb, s.maps.gt, u, s.epsilon, "view");
+    const conformal::CoverageCurve curve(s.view_scores, "view scores");
+    s.coverage = curve.At(s.q_hat);
+  }
+}
+
+}  // namespace plantnerf::ui

@@ -1,0 +1,155 @@
+// The viewer's state (after polyscope / Dear ImGui: panels are pure functions of this state).
+// Everything the panels show lives here: the project and which stages exist, the current view's
+// maps (rgb, U_al, U_ep, U_total, depth, optional ground truth), the display mode, α and the
+// conformal quantities derived from it (q̂, interval half-width map, empirical coverage), the
+// log lines of the core's log sink, and the image-view camera (zoom / pan).
+//
+// Nothing here includes GL or ImGui, so the state logic is tested without a context.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/conformal/quantile.h"
+#include "core/conformal/scores.h"
+#include "core/util/logging.h"
+
+namespace plantnerf::ui {
+
+// What the view region shows.
+enum class DisplayMode {
+  kRgb = 0,        // mean colour ĉ
+  kDepth,          // Σ w_i t_i, world units
+  kUAl,            // aleatoric U_al
+  kUEp,            // epistemic U_ep
+  kUTotal,         // U_total = U_al + U_ep
+  kHalfWidth,      // conformal interval half-width q̂·sqrt(U + ε)
+  kError,          // ‖ĉ − c‖ against the ground truth (held-out views)
+  kMissMask,       // pixels whose ground truth lies outside the interval
+  kSplitAlEp,      // U_al | U_ep side by side, one shared colour range
+};
+// Number of display modes.
+inline constexpr int kNumDisplayModes = 9;
+
+// "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split".
+std::string DisplayModeName(DisplayMode mode);
+// Human-readable label for the UI ("U_ep (epistemic)", …).
+std::string DisplayModeLabel(DisplayMode mode);
+// Inverse of DisplayModeName; nullopt for anything else.
+std::optional<DisplayMode> DisplayModeFromName(const std::string& name);
+
+// Which stages of a project exist on disk (DESIGN.md §1).
+struct ProjectStages {
+  bool poses = false;        // poses/transforms.json (or a COLMAP model in poses/)
+  bool model = false;        // model/checkpoint.bin
+  bool maps = false;         // maps/ with at least one view's *_u_total.tiff
+  bool calibration = false;  // calibration/scores.bin (or the project's own store)
+  bool mesh = false;         // mesh/plant.ply or mesh/plant.glb
+  bool guidance = false;     // guidance.json
+};
+
+// One view found in the maps folder.
+struct ViewEntry {
+  std::string stem;      // file stem, e.g. "003_frame_0003"
+  bool heldout = false;  // from maps/uncertainty.json (false when unknown)
+  bool has_gt = false;   // <stem>_gt.tiff or <stem>_gt.png exists
+};
+
+// The maps of the current view, as float arrays of width·height (rgb/gt: ·3).
+struct ViewMaps {
+  int width = 0, height = 0;   // pixels
+  std::vector<float> rgb;      // mean colour, interleaved RGB, linear [0, 1]
+  std::vector<float> u_al;     // U_al, colour units²
+  std::vector<float> u_ep;     // U_ep, colour units²
+  std::vector<float> u_total;  // U_total, colour units²
+  std::vector<float> depth;    // world units (empty when the file is missing)
+  std::vector<float> gt;       // ground-truth colour (empty when none)
+  bool empty() const { return width == 0; }
+};
+
+// Thread-safe ring of log lines fed by the core log sink (core/util/logging.h).
+class LogBuffer {
+ public:
+  // Keeps at most `capacity` lines (oldest dropped).
+  explicit LogBuffer(size_t capacity = 500) : capacity_(capacity) {}
+  // Appends "[level] message". Thread-safe.
+  void Add(LogLevel level, const std::string& message);
+  // A copy of the lines, oldest first. Thread-safe.
+  std::vector<std::string> Lines() const;
+  // A LogSink that appends to this buffer (the buffer must outlive the sink's installation).
+  LogSink Sink();
+
+ private:
+  size_t capacity_;
+  mutable std::mutex mutex_;
+  std::deque<std::string> lines_;
+};
+
+// Zoom / pan of the view image (the image-space camera of the 2D view).
+struct ViewCamera {
+  float zoom = 1.0f;                // 1: the image fits the view region
+  float pan_x = 0.0f, pan_y = 0.0f; // offset of the image centre in view-region pixels
+};
+
+// A rectangle in framebuffer pixels (y down, origin top-left).
+struct ScreenRect {
+  float min_x = 0, min_y = 0, max_x = 0, max_y = 0;  // corners
+  bool empty() const { return max_x <= min_x || max_y <= min_y; }
+};
+
+// All of the viewer's state.
+struct AppState {
+  std::filesystem::path project;           // the project folder (empty: none open)
+  ProjectStages stages;                    // which stages exist
+  std::vector<std::string> missing;        // human-readable lines for missing stages
+  std::vector<ViewEntry> views;            // views in the maps folder
+  int current_view = -1;                   // index into `views` (-1: none)
+  ViewMaps maps;                           // the current view's maps
+  DisplayMode mode = DisplayMode::kUTotal; // what the view shows
+  double alpha = 0.1;                      // miscoverage level of the α slider, (0, 1)
+  conformal::ConformalQuantile quantile;   // calibration scores (n = 0: none loaded)
+  double epsilon = conformal::kDefaultEpsilon;  // ε of the calibration
+  conformal::UncertaintySource source = conformal::UncertaintySource::kTotal;  // U of the scores
+  double q_hat = 0.0;                      // q̂(α) (+∞ when too few scores)
+  bool q_hat_infinite = true;              // q̂(α) = +∞ (or no calibration at all)
+  std::string q_hat_text;                  // what the α panel shows about q̂
+  std::vector<float> half_width;           // interval half-width map of the current view
+  std::vector<float> view_scores;          // current view's scores ‖ĉ−c‖/sqrt(U+ε) (needs GT)
+  double coverage = -1.0;                  // empirical coverage of the current view (-1: no GT)
+  ViewCamera camera;                       // zoom / pan of the view image
+  ScreenRect view_rect;                    // where the view image was drawn in the last frame
+  std::string status;                      // last error or notice (shown in the project panel)
+  LogBuffer log;                           // log panel lines
+  bool show_help = true;                   // help panel visible
+  int64_t frame = 0;                       // frames drawn
+  double last_frame_ms = 0.0;              // CPU time of the last UI frame
+};
+
+// Looks at `project` and fills stages, missing, views; loads the calibration store when one
+// exists (calibration/ in the project, else `calibration_dir` when not empty) and the first view
+// (a held-out one with ground truth first). Never throws for missing stages: what is missing is
+// listed in state->missing and errors go to state->status. Returns false when `project` is not a
+// folder.
+bool OpenProject(const std::filesystem::path& project, AppState* state,
+                 const std::filesystem::path& calibration_dir = {});
+
+// Loads view `index` of state->views into state->maps and recomputes the interval state.
+// Errors (a corrupt file) go to state->status; returns false then.
+bool SelectView(int index, AppState* state);
+
+// Sets α (clamped to [0.001, 0.999]) and recomputes q̂, the half-width map and the coverage.
+void SetAlpha(double alpha, AppState* state);
+
+// Recomputes q̂(α), q_hat_infinite, q_hat_text, the half-width map and the coverage from the
+// current maps and α. Called by SetAlpha and SelectView.
+void UpdateInterval(AppState* state);
+
+// The uncertainty map the scores and intervals use (per state->source): U_total, U_al or U_ep.
+const std::vector<float>& IntervalUncertainty(const AppState& state);
+
+}  // namespace plantnerf::ui

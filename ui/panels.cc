@@ -1,0 +1,273 @@
+#include "ui/panels.h"
+
+#include <fmt/format.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace plantnerf::ui {
+namespace {
+
+constexpr ImGuiWindowFlags kFixedWindow =
+    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+    ImGuiWindowFlags_NoSavedSettings;
+
+// Width of the strip right of the view that holds the colour bar.
+constexpr float kColorBarStrip = 110.0f;
+
+ImU32 ToImU32(Rgb8 c) { return IM_COL32(c[0], c[1], c[2], 255); }
+
+void StageLine(const char* name, bool present) {
+  ImGui::TextColored(present ? ImVec4(0.4f, 0.9f, 0.4f, 1) : ImVec4(0.95f, 0.45f, 0.35f, 1),
+                     "%s %s", present ? "[x]" : "[ ]", name);
+}
+
+}  // namespace
+
+bool UiOptions::IsValid(std::string* error) const {
+  if (!(side_panel_width > 100.0f)) {
+    if (error) *error = fmt::format("side_panel_width must be > 100, got {}", side_panel_width);
+    return false;
+  }
+  if (!(log_panel_height > 40.0f)) {
+    if (error) *error = fmt::format("log_panel_height must be > 40, got {}", log_panel_height);
+    return false;
+  }
+  return true;
+}
+
+bool ProjectPanel(AppState& state, UiOptions& /*options*/) {
+  bool changed = false;
+  if (!ImGui::CollapsingHeader("Project", ImGuiTreeNodeFlags_DefaultOpen)) return false;
+  ImGui::TextWrapped("%s", state.project.empty() ? "(no project)" : state.project.c_str());
+  StageLine("poses", state.stages.poses);
+  ImGui::SameLine(120);
+  StageLine("model", state.stages.model);
+  ImGui::SameLine(240);
+  StageLine("maps", state.stages.maps);
+  StageLine("calibration", state.stages.calibration);
+  ImGui::SameLine(120);
+  StageLine("mesh", state.stages.mesh);
+  ImGui::SameLine(240);
+  StageLine("guidance", state.stages.guidance);
+  for (const std::string& line : state.missing) ImGui::BulletText("%s", line.c_str());
+  if (!state.status.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.6f, 0.3f, 1.0f));
+    ImGui::TextWrapped("%s", state.status.c_str());
+    ImGui::PopStyleColor();
+  }
+  if (!state.views.empty()) {
+    const ViewEntry* cur =
+        state.current_view >= 0 ? &state.views[state.current_view] : nullptr;
+    const std::string preview = cur ? cur->stem : std::string("(none)");
+    if (ImGui::BeginCombo("camera", preview.c_str())) {
+      for (size_t i = 0; i < state.views.size(); ++i) {
+        const ViewEntry& v = state.views[i];
+        const std::string label =
+            fmt::format("{}{}{}", v.stem, v.heldout ? "  [held-out]" : "", v.has_gt ? " [GT]" : "");
+        if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == state.current_view)) {
+          changed |= SelectView(static_cast<int>(i), &state);
+        }
+      }
+      ImGui::EndCombo();
+    }
+    ImGui::Text("view %d of %zu (%d x %d px)", state.current_view + 1, state.views.size(),
+                state.maps.width, state.maps.height);
+  }
+  return changed;
+}
+
+bool DisplayPanel(AppState& state, UiOptions& options) {
+  bool changed = false;
+  if (!ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) return false;
+  int mode = static_cast<int>(state.mode);
+  for (int i = 0; i < kNumDisplayModes; ++i) {
+    const std::string label = fmt::format("{}  ({})", DisplayModeLabel(static_cast<DisplayMode>(i)),
+                                          i + 1);
+    changed |= ImGui::RadioButton(label.c_str(), &mode, i);
+  }
+  state.mode = static_cast<DisplayMode>(mode);
+  int cmap = static_cast<int>(options.colormap);
+  const char* names[] = {"viridis", "turbo", "magma"};
+  if (ImGui::Combo("colormap", &cmap, names, 3)) {
+    options.colormap = static_cast<Colormap>(cmap);
+    changed = true;
+  }
+  return changed;
+}
+
+bool AlphaPanel(AppState& state, UiOptions& /*options*/) {
+  if (!ImGui::CollapsingHeader("Conformal interval", ImGuiTreeNodeFlags_DefaultOpen)) return false;
+  float alpha = static_cast<float>(state.alpha);
+  bool changed = ImGui::SliderFloat("alpha", &alpha, 0.001f, 0.5f, "%.3f",
+                                    ImGuiSliderFlags_Logarithmic);
+  if (changed) SetAlpha(alpha, &state);
+  ImGui::Text("target coverage 1 - alpha = %.1f %%", 100.0 * (1.0 - state.alpha));
+  if (state.q_hat_infinite) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.8f, 1.0f));
+    ImGui::TextWrapped("%s", state.q_hat_text.c_str());
+    ImGui::PopStyleColor();
+  } else {
+    ImGui::TextWrapped("%s", state.q_hat_text.c_str());
+  }
+  if (state.coverage >= 0.0) {
+    ImGui::Text("empirical coverage of this view: %.1f %%", 100.0 * state.coverage);
+  } else {
+    ImGui::TextDisabled("empirical coverage: needs a held-out view with ground truth");
+  }
+  return changed;
+}
+
+bool ColorBarPanel(const ViewImage& view, AppState& state, UiOptions& options) {
+  if (!view.has_colorbar || state.view_rect.empty()) return false;
+  const ImVec2 size(90, 240);
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x - kColorBarStrip + 10, 12),
+                          ImGuiCond_Always);
+  ImGui::SetNextWindowSize(size, ImGuiCond_Always);
+  ImGui::SetNextWindowBgAlpha(0.8f);
+  ImGui::Begin("Colour bar", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
+  ImGui::TextUnformatted(view.label.c_str());
+  ImGui::Text("[%s]", view.units.c_str());
+  ImGui::Text("%.3g", view.max_value);
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  const float bar_h = 140.0f, bar_w = 22.0f;
+  const auto& table = ColormapTable(view.colormap);
+  for (int i = 0; i < 64; ++i) {
+    const float y0 = p.y + bar_h * i / 64.0f, y1 = p.y + bar_h * (i + 1) / 64.0f;
+    const Rgb8 c = table[255 - i * 4];
+    draw->AddRectFilled(ImVec2(p.x, y0), ImVec2(p.x + bar_w, y1 + 0.5f), ToImU32(c));
+  }
+  ImGui::Dummy(ImVec2(bar_w, bar_h));
+  ImGui::Text("%.3g", view.min_value);
+  ImGui::End();
+  (void)options;
+  return false;
+}
+
+bool LogPanel(AppState& state, UiOptions& options) {
+  if (!options.show_log) return false;
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(options.side_panel_width, display.y - options.log_panel_height),
+                          ImGuiCond_Always);
+  ImGui::SetNextWindowSize(
+      ImVec2(display.x - options.side_panel_width, options.log_panel_height), ImGuiCond_Always);
+  ImGui::Begin("Log", nullptr, kFixedWindow);
+  for (const std::string& line : state.log.Lines()) ImGui::TextUnformatted(line.c_str());
+  if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
+  ImGui::End();
+  return false;
+}
+
+bool HelpPanel(AppState& state, UiOptions& /*options*/) {
+  if (!ImGui::CollapsingHeader("Help", state.show_help ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
+    return false;
+  }
+  ImGui::BulletText("1-9: display mode;  Left/Right: previous/next camera");
+  ImGui::BulletText("[ / ]: alpha -/+ 0.01;  H: help;  R: reset zoom/pan");
+  ImGui::BulletText("wheel over the view: zoom;  left drag: pan");
+  ImGui::Text("frame %lld, %.1f ms", static_cast<long long>(state.frame), state.last_frame_ms);
+  return false;
+}
+
+bool ViewRegion(const ViewImage& view, const ViewTexture& texture, AppState& state,
+                UiOptions& options) {
+  ImGuiIO& io = ImGui::GetIO();
+  const float x0 = options.side_panel_width, y0 = 0.0f;
+  const float x1 = io.DisplaySize.x - kColorBarStrip;  // the colour bar lives right of the view
+  const float y1 = io.DisplaySize.y - (options.show_log ? options.log_panel_height : 0.0f);
+  ImDrawList* draw = ImGui::GetBackgroundDrawList();
+  draw->AddRectFilled(ImVec2(x0, y0), ImVec2(x1, y1), IM_COL32(30, 30, 34, 255));
+  bool changed = false;
+  // Zoom / pan only when the mouse is over the view, not over a panel.
+  if (!io.WantCaptureMouse && io.MousePos.x >= x0 && io.MousePos.x < x1 && io.MousePos.y >= y0 &&
+      io.MousePos.y < y1) {
+    if (io.MouseWheel != 0.0f) {
+      state.camera.zoom = std::clamp(state.camera.zoom * std::pow(1.1f, io.MouseWheel), 0.1f, 40.0f);
+      changed = true;
+    }
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+      state.camera.pan_x += io.MouseDelta.x;
+      state.camera.pan_y += io.MouseDelta.y;
+    }
+  }
+  if (texture.texture == 0 || texture.width == 0) {
+    state.view_rect = {};
+    return changed;
+  }
+  const float margin = 12.0f;
+  const float avail_w = x1 - x0 - 2 * margin, avail_h = y1 - y0 - 2 * margin;
+  const float fit = std::min(avail_w / texture.width, avail_h / texture.height) * state.camera.zoom;
+  const float w = texture.width * fit, h = texture.height * fit;
+  const float cx = 0.5f * (x0 + x1) + state.camera.pan_x;
+  const float cy = 0.5f * (y0 + y1) + state.camera.pan_y;
+  state.view_rect = {cx - 0.5f * w, cy - 0.5f * h, cx + 0.5f * w, cy + 0.5f * h};
+  draw->PushClipRect(ImVec2(x0, y0), ImVec2(x1, y1), true);
+  draw->AddImage(reinterpret_cast<ImTextureID>(texture.texture),
+                 ImVec2(state.view_rect.min_x, state.view_rect.min_y),
+                 ImVec2(state.view_rect.max_x, state.view_rect.max_y));
+  draw->PopClipRect();
+  if (!view.notice.empty()) {
+    const ImVec2 pos(x0 + margin, y0 + margin);
+    const ImVec2 text = ImGui::CalcTextSize(view.notice.c_str());
+    draw->AddRectFilled(pos, ImVec2(pos.x + text.x + 12, pos.y + text.y + 8),
+                        IM_COL32(0, 0, 0, 200), 4.0f);
+    draw->AddText(ImVec2(pos.x + 6, pos.y + 4), IM_COL32(255, 220, 120, 255), view.notice.c_str());
+  }
+  return changed;
+}
+
+bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureKeyboard) return false;
+  bool changed = false;
+  for (int i = 0; i < kNumDisplayModes; ++i) {
+    if (ImGui::IsKeyPressed('1' + i, false)) {
+      state.mode = static_cast<DisplayMode>(i);
+      changed = true;
+    }
+  }
+  const int n = static_cast<int>(state.views.size());
+  if (n > 0 && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) {
+    changed |= SelectView((state.current_view + 1) % n, &state);
+  }
+  if (n > 0 && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) {
+    changed |= SelectView((state.current_view + n - 1) % n, &state);
+  }
+  if (ImGui::IsKeyPressed('[')) {
+    SetAlpha(state.alpha - 0.01, &state);
+    changed = true;
+  }
+  if (ImGui::IsKeyPressed(']')) {
+    SetAlpha(state.alpha + 0.01, &state);
+    changed = true;
+  }
+  if (ImGui::IsKeyPressed('H', false)) state.show_help = !state.show_help;
+  if (ImGui::IsKeyPressed('R', false)) {
+    state.camera = {};
+    changed = true;
+  }
+  return changed;
+}
+
+bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state,
+            UiOptions& options) {
+  bool changed = HandleShortcuts(state, options);
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(options.side_panel_width, display.y), ImGuiCond_Always);
+  ImGui::Begin("UA-PlantNeRF viewer", nullptr, kFixedWindow);
+  changed |= ProjectPanel(state, options);
+  changed |= DisplayPanel(state, options);
+  changed |= AlphaPanel(state, options);
+  changed |= HelpPanel(state, options);
+  ImGui::End();
+  changed |= ViewRegion(view, texture, state, options);
+  changed |= ColorBarPanel(view, state, options);
+  changed |= LogPanel(state, options);
+  ++state.frame;
+  return changed;
+}
+
+}  // namespace plantnerf::ui

@@ -1,0 +1,62 @@
+// Dear ImGui panels of the viewer, each a pure function of (AppState&, UiOptions&) that returns
+// whether it changed something (after polyscope / Dear ImGui habits; STYLE.md). No widget state
+// is copied into core; the view picture itself is drawn on the background draw list, so
+// io.WantCaptureMouse tells whether the mouse is over a panel or over the view (zoom / pan).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/io/heatmap.h"
+#include "ui/app_state.h"
+#include "ui/view_image.h"
+
+namespace plantnerf::ui {
+
+// Layout and look of the UI.
+struct UiOptions {
+  float side_panel_width = 380.0f;  // left panel, framebuffer pixels (> 100)
+  float log_panel_height = 150.0f;  // bottom log panel, framebuffer pixels (> 40)
+  Colormap colormap = Colormap::kViridis;  // colormap of the uncertainty modes
+  bool show_log = true;              // draw the log panel
+
+  // True when the sizes are in range; otherwise writes why to `error` (if not null).
+  bool IsValid(std::string* error) const;
+};
+
+// The uploaded view picture the view region draws.
+struct ViewTexture {
+  uintptr_t texture = 0;  // GL texture name (0: none)
+  int width = 0;          // texture pixels
+  int height = 0;
+};
+
+// Project panel: path, which stages exist, what is missing, the view list (snap to a held-out or
+// training camera). Returns true when the view changed.
+bool ProjectPanel(AppState& state, UiOptions& options);
+// Display panel: the display modes and the colormap. Returns true when one changed.
+bool DisplayPanel(AppState& state, UiOptions& options);
+// α panel: the slider, q̂ (or "q̂ = ∞ …"), empirical coverage of the view. Returns true when α
+// changed.
+bool AlphaPanel(AppState& state, UiOptions& options);
+// Colour bar with range and units of `view` (nothing when the view has no colormap).
+bool ColorBarPanel(const ViewImage& view, AppState& state, UiOptions& options);
+// Log panel: the lines of state.log.
+bool LogPanel(AppState& state, UiOptions& options);
+// Help panel: mouse and keyboard shortcuts.
+bool HelpPanel(AppState& state, UiOptions& options);
+// The view region (right of the side panel, above the log): the picture fitted, zoomed and
+// panned by state.camera, its rectangle written to state.view_rect; the notice of `view` on
+// top. Mouse wheel zooms and drag pans only when !io.WantCaptureMouse.
+bool ViewRegion(const ViewImage& view, const ViewTexture& texture, AppState& state,
+                UiOptions& options);
+// Keyboard shortcuts (when !io.WantCaptureKeyboard): 1–9 display modes, ←/→ previous/next view,
+// [ / ] α −/+ 0.01, H help, R reset the view camera. Returns true when something changed.
+bool HandleShortcuts(AppState& state, UiOptions& options);
+
+// The whole UI of one frame (between ImGui::NewFrame and ImGui::Render): every panel above.
+// Returns true when something changed that needs a new view picture.
+bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state,
+            UiOptions& options);
+
+}  // namespace plantnerf::ui

@@ -1,0 +1,184 @@
+#include "ui/ui_renderer.h"
+
+#include "render/gl_api.h"  // before GLFW: its GL/gl.h would hide glcorearb's typedefs
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <fmt/format.h>
+#include <imgui.h>
+
+#include <chrono>
+#include <cmath>
+#include <system_error>
+
+#include "core/io/image.h"
+#include "core/util/check.h"
+
+namespace plantnerf::ui {
+namespace {
+
+constexpr const char* kFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+double NowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+UiRenderer::UiRenderer(render::Context* context) : context_(context) {
+  context_->MakeCurrent();
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // no imgui.ini next to the user's files
+  std::error_code ec;
+  if (std::filesystem::exists(kFontPath, ec)) {
+    static const ImWchar kRanges[] = {0x0020, 0x00FF,   // Basic Latin + Latin-1 (², ±)
+                                      0x0300, 0x03FF,   // combining marks (q̂), Greek (α)
+                                      0x2200, 0x22FF,   // maths (∞, ≤)
+                                      0};
+    io.Fonts->AddFontFromFileTTF(kFontPath, 15.0f, nullptr, kRanges);
+  }
+  ImGui::StyleColorsDark();
+  glfw_ = context_->glfw_window() != nullptr;
+  if (glfw_) ImGui_ImplGlfw_InitForOpenGL(context_->glfw_window(), true);
+  if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
+    throw UserError("viewer", "Dear ImGui's OpenGL3 backend failed to initialise",
+                    context_->Description(), "an OpenGL ≥ 3.3 core context");
+  }
+  last_time_ = NowSeconds();
+}
+
+UiRenderer::~UiRenderer() {
+  context_->MakeCurrent();
+  if (texture_.texture != 0) {
+    const GLuint t = static_cast<GLuint>(texture_.texture);
+    glDeleteTextures(1, &t);
+  }
+  if (fbo_ != 0) glDeleteFramebuffers(1, &fbo_);
+  if (color_rb_ != 0) glDeleteRenderbuffers(1, &color_rb_);
+  ImGui_ImplOpenGL3_Shutdown();
+  if (glfw_) ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+}
+
+void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& options) {
+  const std::string key =
+      fmt::format("{}|{}|{}|{}|{}|{}", state.project.string(), state.current_view,
+                  static_cast<int>(state.mode), state.alpha, static_cast<int>(options.colormap),
+                  state.q_hat);
+  if (key == view_key_ && texture_.texture != 0) return;
+  view_key_ = key;
+  view_ = ComposeViewImage(state, options.colormap);
+  GLuint tex = static_cast<GLuint>(texture_.texture);
+  if (tex == 0) {
+    glGenTextures(1, &tex);
+    texture_.texture = tex;
+  }
+  glBindTexture(GL_TEXTURE_2D, tex);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, view_.image.width, view_.image.height, 0, GL_RGB,
+               GL_UNSIGNED_BYTE, view_.image.rgb.data());
+  texture_.width = view_.image.width;
+  texture_.height = view_.image.height;
+}
+
+void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int height,
+                       float delta_s) {
+  const double t0 = NowSeconds();
+  UpdateViewTexture(state, options);
+  ImGui_ImplOpenGL3_NewFrame();
+  if (glfw_) ImGui_ImplGlfw_NewFrame();
+  ImGuiIO& io = ImGui::GetIO();
+  if (!glfw_) {
+    io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
+    io.DisplayFramebufferScale = ImVec2(1, 1);
+    io.DeltaTime = delta_s > 0 ? delta_s : 1.0f / 60.0f;
+  }
+  ImGui::NewFrame();
+  DrawUi(view_, texture_, state, options);
+  ImGui::Render();
+  // A change made by a panel shows in this frame: recolour before drawing.
+  UpdateViewTexture(state, options);
+  glViewport(0, 0, width, height);
+  glClearColor(0.12f, 0.12f, 0.14f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  state.last_frame_ms = 1000.0 * (NowSeconds() - t0);
+}
+
+void UiRenderer::RenderWindowFrame(AppState& state, UiOptions& options) {
+  THROW_CHECK(glfw_);
+  glfwPollEvents();
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(context_->glfw_window(), &w, &h);
+  const double now = NowSeconds();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  Frame(state, options, w, h, static_cast<float>(now - last_time_));
+  last_time_ = now;
+  context_->SwapBuffers();
+}
+
+void UiRenderer::EnsureFramebuffer(int width, int height) {
+  if (fbo_ != 0 && width == fbo_width_ && height == fbo_height_) return;
+  if (fbo_ == 0) glGenFramebuffers(1, &fbo_);
+  if (color_rb_ == 0) glGenRenderbuffers(1, &color_rb_);
+  glBindRenderbuffer(GL_RENDERBUFFER, color_rb_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb_);
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE) {
+    throw UserError("viewer", "offscreen framebuffer incomplete", fmt::format("0x{:x}", status),
+                    "GL_FRAMEBUFFER_COMPLETE");
+  }
+  fbo_width_ = width;
+  fbo_height_ = height;
+}
+
+Rgb8Image UiRenderer::RenderOffscreen(AppState& state, UiOptions& options, int width,
+                                      int height) {
+  if (width <= 0 || height <= 0) {
+    throw UserError("--width/--height", "screenshot size must be positive",
+                    fmt::format("{}x{}", width, height), "> 0");
+  }
+  context_->MakeCurrent();
+  EnsureFramebuffer(width, height);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  Frame(state, options, width, height, 1.0f / 60.0f);
+  glFinish();
+  std::vector<uint8_t> rgba(static_cast<size_t>(width) * height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  Rgb8Image out;
+  out.width = width;
+  out.height = height;
+  out.rgb.resize(static_cast<size_t>(width) * height * 3);
+  for (int y = 0; y < height; ++y) {
+    const uint8_t* src = rgba.data() + static_cast<size_t>(height - 1 - y) * width * 4;
+    uint8_t* dst = out.rgb.data() + static_cast<size_t>(y) * width * 3;
+    for (int x = 0; x < width; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
+  }
+  return out;
+}
+
+void SaveRgb8Png(const std::filesystem::path& path, const Rgb8Image& image) {
+  Image out(image.width, image.height, 3);
+  for (size_t i = 0; i < image.rgb.size(); ++i) out.pixels[i] = image.rgb[i] / 255.0f;
+  SaveImage(path, out);
+}
+
+}  // namespace plantnerf::ui

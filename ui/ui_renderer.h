@@ -1,0 +1,55 @@
+// Draws whole UI frames (ImGui panels + the view picture as a texture) into a GL context: into
+// the GLFW window's default framebuffer, or offscreen into a framebuffer object that is read back
+// (headless screenshots and the pixel tests, through OSMesa or EGL). Uses Dear ImGui's OpenGL3
+// backend compiled in ui/ with IMGUI_IMPL_OPENGL_LOADER_CUSTOM on render/gl_api.h.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "core/io/heatmap.h"
+#include "render/context.h"
+#include "ui/app_state.h"
+#include "ui/panels.h"
+#include "ui/view_image.h"
+
+namespace plantnerf::ui {
+
+// Owns the ImGui context, the OpenGL3 backend objects (and the GLFW backend for a window), the
+// view texture and an offscreen framebuffer. One per GL context; not thread-safe.
+class UiRenderer {
+ public:
+  // Creates the ImGui context in `context` (which must outlive this and be current). For a GLFW
+  // context the GLFW backend is installed (input callbacks). Loads DejaVu Sans when present
+  // (for α, q̂, ∞, ²), else ImGui's default font.
+  explicit UiRenderer(render::Context* context);
+  ~UiRenderer();
+  UiRenderer(const UiRenderer&) = delete;
+  UiRenderer& operator=(const UiRenderer&) = delete;
+
+  // One frame into the window (GLFW) at its framebuffer size; polls events first.
+  void RenderWindowFrame(AppState& state, UiOptions& options);
+  // One frame offscreen at width × height, read back as RGB (row 0 at the top).
+  Rgb8Image RenderOffscreen(AppState& state, UiOptions& options, int width, int height);
+  // The view picture of the last frame (what the view texture holds).
+  const ViewImage& view() const { return view_; }
+
+ private:
+  void Frame(AppState& state, UiOptions& options, int width, int height, float delta_s);
+  void UpdateViewTexture(const AppState& state, const UiOptions& options);
+  void EnsureFramebuffer(int width, int height);
+
+  render::Context* context_;
+  bool glfw_ = false;
+  ViewImage view_;
+  ViewTexture texture_;
+  std::string view_key_;  // what the view texture shows (mode, view, α, colormap)
+  unsigned fbo_ = 0, color_rb_ = 0;
+  int fbo_width_ = 0, fbo_height_ = 0;
+  double last_time_ = 0.0;
+};
+
+// Writes an RGB picture as PNG, atomically (UserError naming the path on failure).
+void SaveRgb8Png(const std::filesystem::path& path, const Rgb8Image& image);
+
+}  // namespace plantnerf::ui

@@ -1,0 +1,37 @@
+// The picture in the view region for the current display mode, coloured on the CPU (the maps are
+// small: a held-out view is at most ~800×800) and uploaded as one texture per change.
+#pragma once
+
+#include <string>
+
+#include "core/io/heatmap.h"
+#include "ui/app_state.h"
+
+namespace plantnerf::ui {
+
+// The two colours of the "no finite interval" stripes (q̂ = ∞): drawn instead of a heatmap so
+// an infinite interval never looks like a very wide finite one.
+inline constexpr Rgb8 kInfiniteStripeA = {255, 255, 255};
+inline constexpr Rgb8 kInfiniteStripeB = {200, 40, 160};
+// Miss-mask colours: covered pixel, missed pixel (GT outside the interval).
+inline constexpr Rgb8 kCoveredColor = {40, 40, 48};
+inline constexpr Rgb8 kMissedColor = {255, 64, 32};
+
+// The coloured view and what its colour bar says.
+struct ViewImage {
+  Rgb8Image image;            // the view (split mode: two maps side by side with a 4 px gap)
+  bool has_colorbar = false;  // a colormap was used (RGB, miss mask and ∞ stripes have none)
+  Colormap colormap = Colormap::kViridis;  // the colormap used
+  double min_value = 0.0;     // colour bar low end
+  double max_value = 1.0;     // colour bar high end
+  std::string label;          // what the bar shows ("U_ep")
+  std::string units;          // units of the bar ("colour units²")
+  std::string notice;         // why the view is empty or striped ("" when fine)
+};
+
+// Colours the current view of `state` in `state.mode` with `colormap`. A mode whose data is
+// missing (no maps, no GT for error/miss, q̂ = ∞ for half-width/miss) gives a grey or striped
+// picture of the view's size (64×48 without maps) and a notice.
+ViewImage ComposeViewImage(const AppState& state, Colormap colormap = Colormap::kViridis);
+
+}  // namespace plantnerf::ui
