@@ -105,6 +105,7 @@ MeshRasterizer::~MeshRasterizer() {
   const unsigned rbs[] = {msaa_color_rb_, msaa_depth_rb_, resolve_color_rb_, aux_color_rb_, aux_depth_rb_};
   glDeleteRenderbuffers(5, rbs);
   glDeleteBuffers(1, &vbo_);
+  glDeleteBuffers(1, &ebo_);
   glDeleteVertexArrays(1, &vao_);
   if (texture_) glDeleteTextures(1, &texture_);
   glDeleteProgram(color_program_);
@@ -117,8 +118,10 @@ void MeshRasterizer::Setup() {
   aux_program_ = LinkProgram(shaders::kMeshVert, shaders::kMeshAuxFrag, "mesh_aux");
   glGenVertexArrays(1, &vao_);
   glGenBuffers(1, &vbo_);
+  glGenBuffers(1, &ebo_);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
   const GLsizei stride = sizeof(SoupVertex);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(SoupVertex, position)));
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(SoupVertex, normal)));
@@ -170,34 +173,67 @@ void MeshRasterizer::Setup() {
 void MeshRasterizer::SetMesh(const TriangleMesh& mesh) {
   std::string why;
   if (!mesh.IsConsistent(&why)) throw UserError("mesh", "inconsistent mesh", why, "matching attribute sizes");
-  std::vector<SoupVertex> soup(mesh.NumFaces() * 3);
   bounds_.setEmpty();
-  for (size_t f = 0; f < mesh.NumFaces(); ++f) {
-    const auto& tri = mesh.faces[f];
-    const Eigen::Vector3f face_normal =
-        (mesh.vertices[tri[1]] - mesh.vertices[tri[0]]).cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]).normalized();
+  for (const auto& p : mesh.vertices) bounds_.extend(p);
+  auto fill = [&](SoupVertex* s, int v, const Eigen::Vector3f& n, float label) {
+    const Eigen::Vector3f& p = mesh.vertices[v];
+    const Eigen::Vector3f c = mesh.vertex_colors.empty() ? Eigen::Vector3f::Constant(0.7f) : mesh.vertex_colors[v];
+    const Eigen::Vector2f uv = mesh.vertex_uvs.empty() ? Eigen::Vector2f::Zero() : mesh.vertex_uvs[v];
+    for (int a = 0; a < 3; ++a) {
+      s->position[a] = p[a];
+      s->normal[a] = std::isfinite(n[a]) ? n[a] : 0.0f;
+      s->color[a] = c[a];
+    }
+    s->uv[0] = uv.x();
+    s->uv[1] = uv.y();
+    s->label = label;
+  };
+  // Indexed drawing (each vertex shaded once) when the mesh has vertex normals and every
+  // vertex's faces share one label — true for synth plants, whose organs share no vertices.
+  std::vector<int> vertex_label(mesh.NumVertices(), -1);
+  bool indexed = !mesh.vertex_normals.empty();
+  for (size_t f = 0; f < mesh.NumFaces() && indexed; ++f) {
+    const int label = mesh.face_labels.empty() ? 0 : mesh.face_labels[f];
     for (int k = 0; k < 3; ++k) {
-      const int v = tri[k];
-      SoupVertex& s = soup[3 * f + k];
-      const Eigen::Vector3f& p = mesh.vertices[v];
-      bounds_.extend(p);
-      const Eigen::Vector3f n = mesh.vertex_normals.empty() ? face_normal : mesh.vertex_normals[v];
-      const Eigen::Vector3f c = mesh.vertex_colors.empty() ? Eigen::Vector3f::Constant(0.7f) : mesh.vertex_colors[v];
-      const Eigen::Vector2f uv = mesh.vertex_uvs.empty() ? Eigen::Vector2f::Zero() : mesh.vertex_uvs[v];
-      for (int a = 0; a < 3; ++a) {
-        s.position[a] = p[a];
-        s.normal[a] = std::isfinite(n[a]) ? n[a] : 0.0f;
-        s.color[a] = c[a];
+      int& l = vertex_label[mesh.faces[f][k]];
+      if (l >= 0 && l != label) indexed = false;
+      l = label;
+    }
+  }
+  std::vector<SoupVertex> vertices;
+  std::vector<uint32_t> indices;
+  if (indexed) {
+    vertices.resize(mesh.NumVertices());
+    for (size_t v = 0; v < mesh.NumVertices(); ++v) {
+      fill(&vertices[v], static_cast<int>(v), mesh.vertex_normals[v], static_cast<float>(std::max(vertex_label[v], 0)));
+    }
+    indices.reserve(mesh.NumFaces() * 3);
+    for (const auto& f : mesh.faces) {
+      for (int k = 0; k < 3; ++k) indices.push_back(static_cast<uint32_t>(f[k]));
+    }
+  } else {
+    vertices.resize(mesh.NumFaces() * 3);
+    for (size_t f = 0; f < mesh.NumFaces(); ++f) {
+      const auto& tri = mesh.faces[f];
+      const Eigen::Vector3f face_normal =
+          (mesh.vertices[tri[1]] - mesh.vertices[tri[0]]).cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]).normalized();
+      const float label = mesh.face_labels.empty() ? 0.0f : static_cast<float>(mesh.face_labels[f]);
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3f n = mesh.vertex_normals.empty() ? face_normal : mesh.vertex_normals[tri[k]];
+        fill(&vertices[3 * f + k], tri[k], n, label);
       }
-      s.uv[0] = uv.x();
-      s.uv[1] = uv.y();
-      s.label = mesh.face_labels.empty() ? 0.0f : static_cast<float>(mesh.face_labels[f]);
     }
   }
   context_->MakeCurrent();
+  glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(soup.size() * sizeof(SoupVertex)), soup.data(), GL_STATIC_DRAW);
-  num_vertices_ = static_cast<int>(soup.size());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SoupVertex)), vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+               indices.empty() ? nullptr : indices.data(), GL_STATIC_DRAW);
+  glBindVertexArray(0);
+  indexed_ = indexed;
+  num_vertices_ = static_cast<int>(indexed ? indices.size() : vertices.size());
 }
 
 void MeshRasterizer::SetTexture(int width, int height, const uint8_t* rgb) {
@@ -272,7 +308,11 @@ void MeshRasterizer::Draw(unsigned program, const Camera& camera, const Rigid3& 
   glDisable(GL_CULL_FACE);
   glDisable(GL_BLEND);
   glBindVertexArray(vao_);
-  glDrawArrays(GL_TRIANGLES, 0, num_vertices_);
+  if (indexed_) {
+    glDrawElements(GL_TRIANGLES, num_vertices_, GL_UNSIGNED_INT, nullptr);
+  } else {
+    glDrawArrays(GL_TRIANGLES, 0, num_vertices_);
+  }
   glBindVertexArray(0);
 }
 

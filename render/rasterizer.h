@@ -44,8 +44,10 @@ class MeshRasterizer {
   MeshRasterizer(const MeshRasterizer&) = delete;
   MeshRasterizer& operator=(const MeshRasterizer&) = delete;
 
-  // Uploads a mesh (as a triangle soup so per-face labels are exact). Missing normals → face
-  // normals; missing colours → 0.7 grey; missing uvs → (0, 0); missing labels → 0.
+  // Uploads a mesh. Indexed when it has vertex normals and no vertex is shared by faces of
+  // different labels (synth plants); otherwise as a triangle soup so per-face labels stay exact.
+  // Missing normals → face normals; missing colours → 0.7 grey; missing uvs → (0, 0); missing
+  // labels → 0.
   void SetMesh(const TriangleMesh& mesh);
   // Sets an RGB8 texture (row 0 at v = 0) sampled with the mesh's uvs (bilinear, mipmapped).
   void SetTexture(int width, int height, const uint8_t* rgb);
@@ -75,7 +77,8 @@ class MeshRasterizer {
   int width_, height_;
   RasterOptions options_;
   unsigned color_program_ = 0, aux_program_ = 0;
-  unsigned vao_ = 0, vbo_ = 0;
+  unsigned vao_ = 0, vbo_ = 0, ebo_ = 0;
+  bool indexed_ = false;
   unsigned texture_ = 0;
   bool has_texture_ = false;
   unsigned msaa_fbo_ = 0, msaa_color_rb_ = 0, msaa_depth_rb_ = 0;

@@ -54,6 +54,10 @@ SynthRenderer::SynthRenderer(Context* context, const synth::SynthPlant& plant,
   }
   Rng rng(DeriveSeed(options.seed, 0xe7905e));
   for (double& p : exposure_phase_) p = rng.Uniform(0, 2 * kPi);
+  if (options.noise_std > 0 || options.shot_noise > 0) {
+    noise_table_.resize(kNoiseMask + 1);
+    for (float& z : noise_table_) z = static_cast<float>(rng.Normal());
+  }
 }
 
 double SynthRenderer::ExposureAt(int index) const {
@@ -90,23 +94,31 @@ SynthFrame SynthRenderer::RenderFrame(int index, bool with_labels_depth) {
     for (size_t i = 0; i < n; ++i) accumulator_[i] = static_cast<uint16_t>(accumulator_[i] + sub_frame_[i]);
   }
   frame.exposure = ExposureAt(index);
-  // Exposure and noise, in 1/255 units. Noise: Irwin–Hall(4) of one 32-bit draw per value,
-  // scaled to the requested standard deviation (fast and deterministic).
-  Rng rng(DeriveSeed(options_.seed, static_cast<uint64_t>(index) + 1));
+  // Exposure and noise, in 1/255 units. Noise: a per-frame random window (sequential, cache
+  // friendly) into a fixed table of 4M standard normals made once from the seed, scaled by a
+  // per-intensity sigma table (read noise + shot noise). Fast and deterministic.
   const double gain = frame.exposure / k;
-  const double read_var = std::pow(options_.noise_std * 255.0, 2);
-  const double shot = options_.shot_noise * 255.0;
-  constexpr double kIrwinHallStd = 147.8; // std of the sum of four uniform bytes
   frame.rgb.resize(n);
   const bool noisy = options_.noise_std > 0 || options_.shot_noise > 0;
-  for (size_t i = 0; i < n; ++i) {
-    double v = accumulator_[i] * gain;
-    if (noisy) {
-      const uint32_t r = rng.NextU32();
-      const double z = (static_cast<double>((r & 0xff) + ((r >> 8) & 0xff) + ((r >> 16) & 0xff) + (r >> 24)) - 510.0) / kIrwinHallStd;
-      v += z * std::sqrt(read_var + shot * std::max(v, 0.0));
+  if (!noisy) {
+    for (size_t i = 0; i < n; ++i) {
+      frame.rgb[i] = static_cast<uint8_t>(std::clamp(std::lround(accumulator_[i] * gain), 0L, 255L));
     }
-    frame.rgb[i] = static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+  } else {
+    Rng rng(DeriveSeed(options_.seed, static_cast<uint64_t>(index) + 1));
+    const uint32_t offset = rng.NextU32() & kNoiseMask;
+    const double read_var = std::pow(options_.noise_std * 255.0, 2);
+    const double shot = options_.shot_noise * 255.0;
+    float sigma[256];
+    for (int v = 0; v < 256; ++v) sigma[v] = static_cast<float>(std::sqrt(read_var + shot * v));
+    uint32_t j = offset;
+    for (size_t i = 0; i < n; ++i) {
+      const float v = static_cast<float>(accumulator_[i] * gain);
+      const int level = std::clamp(static_cast<int>(v), 0, 255);
+      const float noisy_v = v + sigma[level] * noise_table_[j];
+      j = (j + 1) & kNoiseMask;
+      frame.rgb[i] = static_cast<uint8_t>(std::clamp(static_cast<int>(std::lround(noisy_v)), 0, 255));
+    }
   }
   if (with_labels_depth) {
     rasterizer_->RenderLabelsDepth(camera, trajectory_.CamFromWorld(index), &frame.labels, &frame.depth);

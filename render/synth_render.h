@@ -74,6 +74,8 @@ class SynthRenderer {
   const synth::HandheldTrajectory& trajectory_;
   SynthRenderOptions options_;
   std::unique_ptr<MeshRasterizer> rasterizer_;
+  static constexpr uint32_t kNoiseMask = (1u << 22) - 1;  // noise table size − 1
+  std::vector<float> noise_table_;                        // standard normals
   std::vector<uint16_t> accumulator_;
   std::vector<uint8_t> sub_frame_;
   double exposure_phase_[3] = {0, 0, 0};
