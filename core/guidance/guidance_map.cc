@@ -74,7 +74,9 @@ void DrawPanel(cv::Mat& img, int x0, int size, const Guidance& g, const Guidance
     cv::putText(img, fmt::format("{}", a), p + cv::Point(-10, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::putText(img, title, cv::Point(x0 + 8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, fmt::format("range {:.3g} .. {:.3g}; centre = elev {:.0f} deg, rim = {:.0f} deg", lo, hi,
+  cv::putText(img, fmt::format("range {:.3g} .. {:.3g}", lo, hi), cv::Point(x0 + 8, size - 24),
+              cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, fmt::format("centre: elevation {:.0f} deg, rim: {:.0f} deg; dots: cameras",
                                o.max_elevation_deg, o.min_elevation_deg),
               cv::Point(x0 + 8, size - 8), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 }
