@@ -83,6 +83,63 @@ fs::path GtPath(const fs::path& maps_dir, const std::string& stem) {
   return {};
 }
 
+// The transforms.json of the dataset the model was trained on (config "data.dataset"), else of the
+// project (poses/transforms.json, transforms.json); empty when none.
+fs::path TransformsPath(const fs::path& project, int* downscale) {
+  *downscale = 1;
+  std::vector<fs::path> candidates;
+  const fs::path config = project / "model" / "config.json";
+  if (Exists(config)) {
+    try {
+      const Json json = ReadJsonFile(config);
+      if (json.contains("data")) {
+        const Json& data = json["data"];
+        *downscale = std::max(1, data.value("downscale", 1));
+        const fs::path dataset = data.value("dataset", std::string());
+        if (!dataset.empty()) {
+          candidates.push_back(dataset.extension() == ".json" ? dataset : dataset / "transforms.json");
+        }
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  candidates.push_back(project / "poses" / "transforms.json");
+  candidates.push_back(project / "transforms.json");
+  for (const fs::path& p : candidates) {
+    if (Exists(p)) return p;
+  }
+  return {};
+}
+
+// Fills gt_image of held-out views from the frames of transforms.json (matched by file stem).
+void FindDatasetGroundTruth(const fs::path& project, std::vector<ViewEntry>* views) {
+  int downscale = 1;
+  const fs::path transforms = TransformsPath(project, &downscale);
+  if (transforms.empty()) return;
+  try {
+    const Json json = ReadJsonFile(transforms);
+    if (!json.contains("frames")) return;
+    for (ViewEntry& v : *views) {
+      if (!v.heldout || v.has_gt || v.name.empty()) continue;
+      const std::string want = fs::path(v.name).stem().string();
+      for (const Json& frame : json["frames"]) {
+        const fs::path file = frame.value("file_path", std::string());
+        if (file.stem().string() != want) continue;
+        fs::path image = transforms.parent_path() / file;
+        if (!Exists(image) && !image.has_extension()) image += ".png";
+        if (Exists(image)) {
+          v.gt_image = image;
+          v.gt_downscale = downscale;
+          v.has_gt = true;
+        }
+        break;
+      }
+    }
+  } catch (const std::exception& e) {
+    LogWarning("viewer: ground truth from {}: {}", transforms.string(), e.what());
+  }
+}
+
 }  // namespace
 
 std::string DisplayModeName(DisplayMode mode) { return kModeNames[static_cast<int>(mode)]; }
@@ -129,7 +186,8 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   }
   s.stages.poses = Exists(project / "poses" / "transforms.json") ||
                    Exists(project / "poses" / "cameras.txt") ||
-                   Exists(project / "poses" / "cameras.bin");
+                   Exists(project / "poses" / "cameras.bin") ||
+                   Exists(project / "transforms.json");
   s.stages.model = Exists(project / "model" / "checkpoint.bin");
   s.stages.mesh = Exists(project / "mesh" / "plant.ply") || Exists(project / "mesh" / "plant.glb");
   s.stages.guidance = Exists(project / "guidance.json");
@@ -158,7 +216,10 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
           for (const auto& v : json["views"]) {
             const std::string stem = v.value("stem", std::string());
             for (auto& e : s.views) {
-              if (e.stem == stem) e.heldout = v.value("heldout", false);
+              if (e.stem == stem) {
+                e.heldout = v.value("heldout", false);
+                e.name = v.value("name", std::string());
+              }
             }
           }
         }
@@ -168,6 +229,7 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
     }
   }
   s.stages.maps = !s.views.empty();
+  FindDatasetGroundTruth(project, &s.views);
 
   // Calibration: the project's own store, else the one given.
   fs::path cal = project / "calibration";
@@ -221,7 +283,19 @@ bool SelectView(int index, AppState* state) {
     m.depth = LoadScalarMap(maps_dir / (stem + "_depth.tiff"), &m.width, &m.height);
     m.rgb = LoadRgbMap(maps_dir / (stem + "_rgb.tiff"), &m.width, &m.height);
     const fs::path gt = GtPath(maps_dir, stem);
-    if (!gt.empty()) m.gt = LoadRgbMap(gt, &m.width, &m.height);
+    if (!gt.empty()) {
+      m.gt = LoadRgbMap(gt, &m.width, &m.height);
+    } else if (!s.views[index].gt_image.empty()) {
+      const Image image = LoadImage(s.views[index].gt_image, s.views[index].gt_downscale);
+      RequireSize(s.views[index].gt_image, image, m.width, m.height);
+      m.gt.resize(static_cast<size_t>(m.width) * m.height * 3);
+      for (int y = 0; y < m.height; ++y) {
+        for (int x = 0; x < m.width; ++x) {
+          const auto c = image.rgb(x, y);
+          for (int k = 0; k < 3; ++k) m.gt[(static_cast<size_t>(y) * m.width + x) * 3 + k] = c[k];
+        }
+      }
+    }
     const size_t n = static_cast<size_t>(m.width) * m.height;
     if (m.u_al.empty()) m.u_al.assign(n, 0.0f);
     if (m.u_ep.empty()) m.u_ep.assign(n, 0.0f);

@@ -57,7 +57,11 @@ struct ProjectStages {
 struct ViewEntry {
   std::string stem;      // file stem, e.g. "003_frame_0003"
   bool heldout = false;  // from maps/uncertainty.json (false when unknown)
-  bool has_gt = false;   // <stem>_gt.tiff or <stem>_gt.png exists
+  std::string name;      // frame name from uncertainty.json ("" when unknown)
+  bool has_gt = false;   // ground truth known: <stem>_gt.{tiff,png} in maps/, or (held-out
+                         // views) the dataset image of the frame
+  std::filesystem::path gt_image;  // the dataset image used as ground truth (may be empty)
+  int gt_downscale = 1;            // downscale of the dataset image (model/config.json "data")
 };
 
 // The maps of the current view, as float arrays of width·height (rgb/gt: ·3).

@@ -14,7 +14,7 @@ constexpr ImGuiWindowFlags kFixedWindow =
     ImGuiWindowFlags_NoSavedSettings;
 
 // Width of the strip right of the view that holds the colour bar.
-constexpr float kColorBarStrip = 110.0f;
+constexpr float kColorBarStrip = 150.0f;
 
 ImU32 ToImU32(Rgb8 c) { return IM_COL32(c[0], c[1], c[2], 255); }
 
@@ -121,7 +121,7 @@ bool AlphaPanel(AppState& state, UiOptions& /*options*/) {
 
 bool ColorBarPanel(const ViewImage& view, AppState& state, UiOptions& options) {
   if (!view.has_colorbar || state.view_rect.empty()) return false;
-  const ImVec2 size(90, 240);
+  const ImVec2 size(kColorBarStrip - 16, view.has_second_range ? 280 : 240);
   ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x - kColorBarStrip + 10, 12),
                           ImGuiCond_Always);
   ImGui::SetNextWindowSize(size, ImGuiCond_Always);
@@ -129,7 +129,11 @@ bool ColorBarPanel(const ViewImage& view, AppState& state, UiOptions& options) {
   ImGui::Begin("Colour bar", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
   ImGui::TextUnformatted(view.label.c_str());
   ImGui::Text("[%s]", view.units.c_str());
-  ImGui::Text("%.3g", view.max_value);
+  if (view.has_second_range) {
+    ImGui::Text("%.3g | %.3g", view.max_value, view.second_max_value);
+  } else {
+    ImGui::Text("%.3g", view.max_value);
+  }
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const ImVec2 p = ImGui::GetCursorScreenPos();
   const float bar_h = 140.0f, bar_w = 22.0f;
@@ -140,7 +144,12 @@ bool ColorBarPanel(const ViewImage& view, AppState& state, UiOptions& options) {
     draw->AddRectFilled(ImVec2(p.x, y0), ImVec2(p.x + bar_w, y1 + 0.5f), ToImU32(c));
   }
   ImGui::Dummy(ImVec2(bar_w, bar_h));
-  ImGui::Text("%.3g", view.min_value);
+  if (view.has_second_range) {
+    ImGui::Text("%.3g | %.3g", view.min_value, view.second_min_value);
+    ImGui::TextDisabled("own range per half");
+  } else {
+    ImGui::Text("%.3g", view.min_value);
+  }
   ImGui::End();
   (void)options;
   return false;

@@ -134,16 +134,16 @@ ViewImage ComposeViewImage(const AppState& state, Colormap colormap) {
       }
       break;
     case DisplayMode::kSplitAlEp: {
-      // One shared range so the two halves compare.
-      std::vector<float> both(m.u_al);
-      both.insert(both.end(), m.u_ep.begin(), m.u_ep.end());
       HeatmapOptions o;
       o.colormap = colormap;
-      const HeatmapRange range = ResolveHeatmapRange(both, o);
+      const HeatmapRange range_al = ResolveHeatmapRange(m.u_al, o);
+      const HeatmapRange range_ep = ResolveHeatmapRange(m.u_ep, o);
       o.auto_range = false;
-      o.min_value = range.min_value;
-      o.max_value = range.max_value;
+      o.min_value = range_al.min_value;
+      o.max_value = range_al.max_value;
       const Rgb8Image al = ColorizeMap(m.u_al, m.width, m.height, o);
+      o.min_value = range_ep.min_value;
+      o.max_value = range_ep.max_value;
       const Rgb8Image ep = ColorizeMap(m.u_ep, m.width, m.height, o);
       constexpr int kGap = 4;
       out.image = Filled(2 * m.width + kGap, m.height, {255, 255, 255});
@@ -156,8 +156,11 @@ ViewImage ComposeViewImage(const AppState& state, Colormap colormap) {
       }
       out.has_colorbar = true;
       out.colormap = colormap;
-      out.min_value = range.min_value;
-      out.max_value = range.max_value;
+      out.min_value = range_al.min_value;
+      out.max_value = range_al.max_value;
+      out.has_second_range = true;
+      out.second_min_value = range_ep.min_value;
+      out.second_max_value = range_ep.max_value;
       out.label = "U_al | U_ep";
       out.units = "colour units²";
       break;

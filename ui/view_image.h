@@ -26,9 +26,16 @@ struct ViewImage {
   double max_value = 1.0;     // colour bar high end
   std::string label;          // what the bar shows ("U_ep")
   std::string units;          // units of the bar ("colour units²")
+  bool has_second_range = false;  // split view: the right half has its own range
+  double second_min_value = 0.0;  // split view: right half (U_ep) low end
+  double second_max_value = 1.0;  // split view: right half (U_ep) high end
   std::string notice;         // why the view is empty or striped ("" when fine)
 };
 
+// Split view: U_al (left) and U_ep (right) each get their own colour range (one shared range
+// hides the smaller of the two when their magnitudes differ by orders, as after short training);
+// the colour bar lists both ranges.
+//
 // Colours the current view of `state` in `state.mode` with `colormap`. A mode whose data is
 // missing (no maps, no GT for error/miss, q̂ = ∞ for half-width/miss) gives a grey or striped
 // picture of the view's size (64×48 without maps) and a notice.

@@ -31,6 +31,22 @@ TEST(AppState, OpensFakeProjectAndPrefersHeldOutViewWithGroundTruth) {
   EXPECT_GE(state.coverage, 0.0);
 }
 
+TEST(AppState, HeldOutGroundTruthComesFromTheDatasetImage) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 99, /*gt_in_maps=*/false);
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  EXPECT_TRUE(state.stages.poses);  // transforms.json in the project folder
+  ASSERT_EQ(state.current_view, 1);
+  EXPECT_TRUE(state.views[1].has_gt);
+  EXPECT_FALSE(state.views[0].has_gt);  // a training view: no error / miss modes
+  ASSERT_EQ(state.maps.gt.size(), state.maps.rgb.size());
+  // 8-bit PNG: within half a level of the float ground truth.
+  const float want = state.maps.rgb[0] + 0.05f * std::sin(0.0f);
+  EXPECT_NEAR(state.maps.gt[0], want, 1.0f / 255.0f);
+  EXPECT_GE(state.coverage, 0.0);
+}
+
 TEST(AppState, AlphaMovesQuantileIntervalAndCoverage) {
   plantnerf::testing::TempDir dir;
   ui::testing::WriteFakeProject(dir.path(), 99);
@@ -91,6 +107,29 @@ TEST(AppState, CorruptMapIsAStatusNotACrash) {
   ASSERT_TRUE(OpenProject(dir.path(), &state));
   EXPECT_FALSE(SelectView(0, &state));
   EXPECT_FALSE(state.status.empty());
+}
+
+TEST(ViewImage, SplitViewIsUAlBesideUEp) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 0);
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  state.mode = DisplayMode::kUAl;
+  const ViewImage al = ComposeViewImage(state);
+  state.mode = DisplayMode::kUEp;
+  const ViewImage ep = ComposeViewImage(state);
+  state.mode = DisplayMode::kSplitAlEp;
+  const ViewImage split = ComposeViewImage(state);
+  const int w = state.maps.width;
+  ASSERT_EQ(split.image.width, 2 * w + 4);
+  ASSERT_TRUE(split.has_second_range);
+  for (int y = 0; y < state.maps.height; y += 5) {
+    for (int x = 0; x < w; x += 5) {
+      EXPECT_EQ(split.image.at(x, y), al.image.at(x, y));
+      EXPECT_EQ(split.image.at(w + 4 + x, y), ep.image.at(x, y));
+    }
+  }
+  EXPECT_NE(al.image.rgb, ep.image.rgb);
 }
 
 TEST(AppState, DisplayModeNamesRoundTrip) {

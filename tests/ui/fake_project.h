@@ -18,8 +18,11 @@ inline constexpr int kFakeWidth = 40;
 inline constexpr int kFakeHeight = 30;
 
 // Writes <project>/maps/{000_a,001_b}_{rgb,u_al,u_ep,u_total,depth}.tiff (+ 001_b_gt.tiff) and,
-// when n_scores > 0, <project>/calibration with scores 0.1, 0.2, … (n_scores of them).
-inline void WriteFakeProject(const std::filesystem::path& project, int n_scores) {
+// when n_scores > 0, <project>/calibration with scores 0.1, 0.2, … (n_scores of them). With
+// !gt_in_maps the ground truth of the held-out view is instead the dataset image images/b.png of
+// <project>/transforms.json (frame name "b.png" in uncertainty.json), as in a real project.
+inline void WriteFakeProject(const std::filesystem::path& project, int n_scores,
+                             bool gt_in_maps = true) {
   namespace fs = std::filesystem;
   const fs::path maps = project / "maps";
   fs::create_directories(maps);
@@ -48,11 +51,17 @@ inline void WriteFakeProject(const std::filesystem::path& project, int n_scores)
     SaveImage(maps / (stem + "_u_ep.tiff"), u_ep);
     SaveImage(maps / (stem + "_u_total.tiff"), u_total);
     SaveImage(maps / (stem + "_depth.tiff"), depth);
-    if (v == 1) SaveImage(maps / (stem + "_gt.tiff"), gt);
+    if (v == 1 && gt_in_maps) SaveImage(maps / (stem + "_gt.tiff"), gt);
+    if (v == 1 && !gt_in_maps) {
+      fs::create_directories(project / "images");
+      SaveImage(project / "images" / "b.png", gt);
+      WriteJsonFile(project / "transforms.json",
+                    Json{{"frames", Json::array({Json{{"file_path", "images/b.png"}}})}});
+    }
   }
   WriteJsonFile(maps / "uncertainty.json",
                 Json{{"views", Json::array({Json{{"stem", "000_a"}, {"heldout", false}},
-                                            Json{{"stem", "001_b"}, {"heldout", true}}})}});
+                                            Json{{"stem", "001_b"}, {"heldout", true}, {"name", "b.png"}}})}});
   if (n_scores > 0) {
     conformal::CalibrationStore store;
     for (int i = 0; i < n_scores; ++i) {
