@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -68,8 +70,25 @@ int Run(const Args& args) {
     auto context = render::CreateContext(co);
     ui::UiRenderer renderer(context.get());
     Rgb8Image image;
-    // A few frames so ImGui's auto-sized items settle (first frame lays out).
-    for (int i = 0; i < 3; ++i) image = renderer.RenderOffscreen(state, options, args.width, args.height);
+    // At least 3 frames so ImGui's auto-sized items settle (the first frame lays out); with
+    // --frames N, N frames with their times (α nudged every frame so the view is recoloured).
+    const int frames = std::max(3, args.frames);
+    double sum_ms = 0.0, max_ms = 0.0;
+    for (int i = 0; i < frames; ++i) {
+      if (args.frames > 0) ui::SetAlpha(args.alpha + 0.001 * (i % 2), &state);
+      const auto t0 = std::chrono::steady_clock::now();
+      image = renderer.RenderOffscreen(state, options, args.width, args.height);
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (i > 0) {
+        sum_ms += ms;
+        max_ms = std::max(max_ms, ms);
+      }
+    }
+    if (args.frames > 0) {
+      std::printf("viewer: %d frames %dx%d, frame time (incl. read-back) mean %.1f ms, max %.1f ms\n",
+                  frames, args.width, args.height, sum_ms / (frames - 1), max_ms);
+    }
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
       std::printf("wrote %s (%dx%d, mode %s, alpha %.3g, %s)\n", args.screenshot.c_str(),
@@ -110,7 +129,7 @@ int main(int argc, char** argv) {
   app.add_option("--backend", args.backend, "Headless backend: osmesa, egl or auto");
   app.add_option("--width", args.width, "Frame width in pixels");
   app.add_option("--height", args.height, "Frame height in pixels");
-  app.add_option("--frames", args.frames, "Window: frames to draw before --exit");
+  app.add_option("--frames", args.frames, "Window: frames to draw before --exit; headless: frames to time");
   app.add_flag("--exit", args.exit_after, "Window: exit after --frames frames (smoke test)");
   CLI11_PARSE(app, argc, argv);
   try {
