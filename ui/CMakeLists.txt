@@ -29,5 +29,5 @@ set_source_files_properties(${PLANTNERF_IMGUI_BACKENDS}/imgui_impl_glfw.cpp PROP
 target_link_libraries(plantnerf_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW3)
 
 plantnerf_add_library(NAME plantnerf_ui
-  SRCS app_state.cc panels.cc ui_renderer.cc view_image.cc
+  SRCS app_state.cc panels.cc stage_runner.cc ui_renderer.cc view_image.cc
   DEPS plantnerf_render plantnerf_conformal plantnerf_io plantnerf_util plantnerf_imgui_backends)

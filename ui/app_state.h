@@ -21,6 +21,8 @@
 
 namespace plantnerf::ui {
 
+class StageRunner;
+
 // What the view region shows.
 enum class DisplayMode {
   kRgb = 0,        // mean colour ĉ
@@ -130,6 +132,10 @@ struct AppState {
   std::string status;                      // last error or notice (shown in the project panel)
   LogBuffer log;                           // log panel lines
   bool show_help = true;                   // help panel visible
+  StageRunner* runner = nullptr;           // runs stages as child processes (null: no buttons)
+  std::filesystem::path plantnerf_binary;  // the `plantnerf` CLI the run buttons call
+  std::vector<float> curve_step, curve_loss, curve_psnr;  // model/train_log.csv (live)
+  bool runner_was_running = false;         // to reload the project when a stage ends
   int64_t frame = 0;                       // frames drawn
   double last_frame_ms = 0.0;              // CPU time of the last UI frame
 };

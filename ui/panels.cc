@@ -4,7 +4,10 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
+
+#include "ui/stage_runner.h"
 
 namespace plantnerf::ui {
 namespace {
@@ -74,6 +77,68 @@ bool ProjectPanel(AppState& state, UiOptions& /*options*/) {
     }
     ImGui::Text("view %d of %zu (%d x %d px)", state.current_view + 1, state.views.size(),
                 state.maps.width, state.maps.height);
+  }
+  return changed;
+}
+
+bool StagesPanel(AppState& state, UiOptions& /*options*/) {
+  if (!ImGui::CollapsingHeader("Stages and training", ImGuiTreeNodeFlags_DefaultOpen)) return false;
+  bool changed = false;
+  StageRunner* runner = state.runner;
+  const bool running = runner && runner->running();
+  if (runner && !state.project.empty()) {
+    const std::string bin = state.plantnerf_binary.empty() ? std::string("plantnerf")
+                                                           : state.plantnerf_binary.string();
+    const std::string p = "'" + state.project.string() + "'";
+    struct Button {
+      const char* label;
+      std::string args;
+    };
+    const Button buttons[] = {{"Train (fast, 60 s)", "train " + p + " --preset fast --time-budget 60s"},
+                              {"Uncertainty", "uncertainty " + p},
+                              {"Mesh", "mesh " + p},
+                              {"Guidance", "guide " + p}};
+    ImGui::BeginDisabled(running);
+    for (size_t i = 0; i < 4; ++i) {
+      if (i % 2 == 1) ImGui::SameLine();
+      if (ImGui::Button(buttons[i].label)) {
+        runner->Start(buttons[i].label, "'" + bin + "' " + buttons[i].args);
+      }
+    }
+    ImGui::EndDisabled();
+    if (running) {
+      ImGui::Text("running: %s", runner->label().c_str());
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel")) runner->Cancel();
+    }
+  }
+  // Live curve: re-read the log while a stage runs (every 30 frames) and once after it ends.
+  const bool ended = state.runner_was_running && !running;
+  if (!state.project.empty() && ((running && state.frame % 30 == 0) || ended ||
+                                 (state.frame == 0))) {
+    const TrainingCurve curve = ReadTrainingCurve(state.project / "model" / "train_log.csv");
+    state.curve_step = curve.step;
+    state.curve_loss = curve.loss;
+    state.curve_psnr = curve.train_psnr;
+  }
+  if (ended) {
+    const int view = state.current_view;
+    OpenProject(state.project, &state);
+    if (view >= 0) SelectView(view, &state);
+    changed = true;
+  }
+  state.runner_was_running = running;
+  if (!state.curve_loss.empty()) {
+    const float width = ImGui::GetContentRegionAvail().x;
+    ImGui::PlotLines("##loss", state.curve_loss.data(), static_cast<int>(state.curve_loss.size()),
+                     0, fmt::format("loss {:.4g}", state.curve_loss.back()).c_str(), 0.0f,
+                     FLT_MAX, ImVec2(width, 50));
+    ImGui::PlotLines("##psnr", state.curve_psnr.data(), static_cast<int>(state.curve_psnr.size()),
+                     0, fmt::format("train PSNR {:.2f} dB", state.curve_psnr.back()).c_str(),
+                     FLT_MAX, FLT_MAX, ImVec2(width, 50));
+    ImGui::Text("step %.0f", state.curve_step.back());
+  } else {
+    ImGui::TextDisabled("no training log yet");
   }
   return changed;
 }
@@ -268,6 +333,7 @@ bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state,
   ImGui::SetNextWindowSize(ImVec2(options.side_panel_width, display.y), ImGuiCond_Always);
   ImGui::Begin("UA-PlantNeRF viewer", nullptr, kFixedWindow);
   changed |= ProjectPanel(state, options);
+  changed |= StagesPanel(state, options);
   changed |= DisplayPanel(state, options);
   changed |= AlphaPanel(state, options);
   changed |= HelpPanel(state, options);

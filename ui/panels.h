@@ -34,6 +34,10 @@ struct ViewTexture {
 // Project panel: path, which stages exist, what is missing, the view list (snap to a held-out or
 // training camera). Returns true when the view changed.
 bool ProjectPanel(AppState& state, UiOptions& options);
+// Stages panel: run buttons (train, uncertainty, mesh, guide) through state.runner with cancel,
+// the live training curve (loss and PSNR plots from model/train_log.csv, re-read while a stage
+// runs) and a project reload when a stage ends. Returns true when the project was reloaded.
+bool StagesPanel(AppState& state, UiOptions& options);
 // Display panel: the display modes and the colormap. Returns true when one changed.
 bool DisplayPanel(AppState& state, UiOptions& options);
 // α panel: the slider, q̂ (or "q̂ = ∞ …"), empirical coverage of the view. Returns true when α

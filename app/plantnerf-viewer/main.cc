@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #define GLFW_INCLUDE_NONE
@@ -20,6 +21,7 @@
 #include "core/util/logging.h"
 #include "render/context.h"
 #include "ui/app_state.h"
+#include "ui/stage_runner.h"
 #include "ui/ui_renderer.h"
 
 namespace {
@@ -44,6 +46,11 @@ struct Args {
 int Run(const Args& args) {
   ui::AppState state;
   ScopedLogSink sink(state.log.Sink());
+  ui::StageRunner runner(&state.log);
+  state.runner = &runner;
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) state.plantnerf_binary = self.parent_path() / "plantnerf";
   const auto mode = ui::DisplayModeFromName(args.mode);
   if (!mode) {
     throw UserError("--mode", "unknown display mode", args.mode,
