@@ -19,12 +19,15 @@ namespace {
 
 constexpr const char* kModeNames[kNumDisplayModes] = {
     "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split"};
-constexpr const char* kModeLabels[kNumDisplayModes] = {
-    "RGB (mean colour)",      "Depth",
-    "U_al (aleatoric)",       "U_ep (epistemic)",
-    "U_total",                "Interval half-width",
-    "Error vs ground truth",  "Miss mask (GT outside interval)",
-    "Split U_al | U_ep"};
+constexpr const char* kModeLabels[kNumDisplayModes] = {"RGB (mean colour)",
+                                                       "Depth",
+                                                       "U_al (aleatoric)",
+                                                       "U_ep (epistemic)",
+                                                       "U_total",
+                                                       "Interval half-width",
+                                                       "Error vs ground truth",
+                                                       "Miss mask (GT outside interval)",
+                                                       "Split U_al | U_ep"};
 
 bool Exists(const fs::path& p) {
   std::error_code ec;
@@ -97,7 +100,8 @@ fs::path TransformsPath(const fs::path& project, int* downscale) {
         *downscale = std::max(1, data.value("downscale", 1));
         const fs::path dataset = data.value("dataset", std::string());
         if (!dataset.empty()) {
-          candidates.push_back(dataset.extension() == ".json" ? dataset : dataset / "transforms.json");
+          candidates.push_back(dataset.extension() == ".json" ? dataset
+                                                              : dataset / "transforms.json");
         }
       }
     } catch (const std::exception&) {
@@ -186,8 +190,7 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   }
   s.stages.poses = Exists(project / "poses" / "transforms.json") ||
                    Exists(project / "poses" / "cameras.txt") ||
-                   Exists(project / "poses" / "cameras.bin") ||
-                   Exists(project / "transforms.json");
+                   Exists(project / "poses" / "cameras.bin") || Exists(project / "transforms.json");
   s.stages.model = Exists(project / "model" / "checkpoint.bin");
   s.stages.mesh = Exists(project / "mesh" / "plant.ply") || Exists(project / "mesh" / "plant.glb");
   s.stages.guidance = Exists(project / "guidance.json");
@@ -319,9 +322,12 @@ void SetAlpha(double alpha, AppState* state) {
 
 const std::vector<float>& IntervalUncertainty(const AppState& state) {
   switch (state.source) {
-    case conformal::UncertaintySource::kAleatoric: return state.maps.u_al;
-    case conformal::UncertaintySource::kEpistemic: return state.maps.u_ep;
-    default: return state.maps.u_total;
+    case conformal::UncertaintySource::kAleatoric:
+      return state.maps.u_al;
+    case conformal::UncertaintySource::kEpistemic:
+      return state.maps.u_ep;
+    default:
+      return state.maps.u_total;
   }
 }
 
@@ -333,9 +339,9 @@ void UpdateInterval(AppState* state) {
   if (n == 0) {
     s.q_hat_text = "q̂ = ∞ (no calibration loaded: run `plantnerf calibrate`)";
   } else if (s.q_hat_infinite) {
-    s.q_hat_text = fmt::format(
-        "q̂ = ∞ (too few calibration scores for this α: n = {}, needs α ≥ {:.3g})", n,
-        s.quantile.SmallestAlphaWithFiniteQuantile());
+    s.q_hat_text =
+        fmt::format("q̂ = ∞ (too few calibration scores for this α: n = {}, needs α ≥ {:.3g})", n,
+                    s.quantile.SmallestAlphaWithFiniteQuantile());
   } else {
     s.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", s.q_hat, n,
                                100.0 * s.quantile.ExpectedCoverage(s.alpha));

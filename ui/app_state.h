@@ -25,15 +25,15 @@ class StageRunner;
 
 // What the view region shows.
 enum class DisplayMode {
-  kRgb = 0,        // mean colour ĉ
-  kDepth,          // Σ w_i t_i, world units
-  kUAl,            // aleatoric U_al
-  kUEp,            // epistemic U_ep
-  kUTotal,         // U_total = U_al + U_ep
-  kHalfWidth,      // conformal interval half-width q̂·sqrt(U + ε)
-  kError,          // ‖ĉ − c‖ against the ground truth (held-out views)
-  kMissMask,       // pixels whose ground truth lies outside the interval
-  kSplitAlEp,      // U_al | U_ep side by side, one shared colour range
+  kRgb = 0,    // mean colour ĉ
+  kDepth,      // Σ w_i t_i, world units
+  kUAl,        // aleatoric U_al
+  kUEp,        // epistemic U_ep
+  kUTotal,     // U_total = U_al + U_ep
+  kHalfWidth,  // conformal interval half-width q̂·sqrt(U + ε)
+  kError,      // ‖ĉ − c‖ against the ground truth (held-out views)
+  kMissMask,   // pixels whose ground truth lies outside the interval
+  kSplitAlEp,  // U_al | U_ep side by side, one shared colour range
 };
 // Number of display modes.
 inline constexpr int kNumDisplayModes = 9;
@@ -98,8 +98,8 @@ class LogBuffer {
 
 // Zoom / pan of the view image (the image-space camera of the 2D view).
 struct ViewCamera {
-  float zoom = 1.0f;                // 1: the image fits the view region
-  float pan_x = 0.0f, pan_y = 0.0f; // offset of the image centre in view-region pixels
+  float zoom = 1.0f;                 // 1: the image fits the view region
+  float pan_x = 0.0f, pan_y = 0.0f;  // offset of the image centre in view-region pixels
 };
 
 // A rectangle in framebuffer pixels (y down, origin top-left).
@@ -110,34 +110,34 @@ struct ScreenRect {
 
 // All of the viewer's state.
 struct AppState {
-  std::filesystem::path project;           // the project folder (empty: none open)
-  ProjectStages stages;                    // which stages exist
-  std::vector<std::string> missing;        // human-readable lines for missing stages
-  std::vector<ViewEntry> views;            // views in the maps folder
-  int current_view = -1;                   // index into `views` (-1: none)
-  ViewMaps maps;                           // the current view's maps
-  DisplayMode mode = DisplayMode::kUTotal; // what the view shows
-  double alpha = 0.1;                      // miscoverage level of the α slider, (0, 1)
-  conformal::ConformalQuantile quantile;   // calibration scores (n = 0: none loaded)
+  std::filesystem::path project;                // the project folder (empty: none open)
+  ProjectStages stages;                         // which stages exist
+  std::vector<std::string> missing;             // human-readable lines for missing stages
+  std::vector<ViewEntry> views;                 // views in the maps folder
+  int current_view = -1;                        // index into `views` (-1: none)
+  ViewMaps maps;                                // the current view's maps
+  DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
+  double alpha = 0.1;                           // miscoverage level of the α slider, (0, 1)
+  conformal::ConformalQuantile quantile;        // calibration scores (n = 0: none loaded)
   double epsilon = conformal::kDefaultEpsilon;  // ε of the calibration
   conformal::UncertaintySource source = conformal::UncertaintySource::kTotal;  // U of the scores
-  double q_hat = 0.0;                      // q̂(α) (+∞ when too few scores)
-  bool q_hat_infinite = true;              // q̂(α) = +∞ (or no calibration at all)
-  std::string q_hat_text;                  // what the α panel shows about q̂
-  std::vector<float> half_width;           // interval half-width map of the current view
-  std::vector<float> view_scores;          // current view's scores ‖ĉ−c‖/sqrt(U+ε) (needs GT)
-  double coverage = -1.0;                  // empirical coverage of the current view (-1: no GT)
-  ViewCamera camera;                       // zoom / pan of the view image
-  ScreenRect view_rect;                    // where the view image was drawn in the last frame
-  std::string status;                      // last error or notice (shown in the project panel)
-  LogBuffer log;                           // log panel lines
-  bool show_help = true;                   // help panel visible
-  StageRunner* runner = nullptr;           // runs stages as child processes (null: no buttons)
+  double q_hat = 0.0;              // q̂(α) (+∞ when too few scores)
+  bool q_hat_infinite = true;      // q̂(α) = +∞ (or no calibration at all)
+  std::string q_hat_text;          // what the α panel shows about q̂
+  std::vector<float> half_width;   // interval half-width map of the current view
+  std::vector<float> view_scores;  // current view's scores ‖ĉ−c‖/sqrt(U+ε) (needs GT)
+  double coverage = -1.0;          // empirical coverage of the current view (-1: no GT)
+  ViewCamera camera;               // zoom / pan of the view image
+  ScreenRect view_rect;            // where the view image was drawn in the last frame
+  std::string status;              // last error or notice (shown in the project panel)
+  LogBuffer log;                   // log panel lines
+  bool show_help = true;           // help panel visible
+  StageRunner* runner = nullptr;   // runs stages as child processes (null: no buttons)
   std::filesystem::path plantnerf_binary;  // the `plantnerf` CLI the run buttons call
   std::vector<float> curve_step, curve_loss, curve_psnr;  // model/train_log.csv (live)
-  bool runner_was_running = false;         // to reload the project when a stage ends
-  int64_t frame = 0;                       // frames drawn
-  double last_frame_ms = 0.0;              // CPU time of the last UI frame
+  bool runner_was_running = false;                        // to reload the project when a stage ends
+  int64_t frame = 0;                                      // frames drawn
+  double last_frame_ms = 0.0;                             // CPU time of the last UI frame
 };
 
 // Looks at `project` and fills stages, missing, views; loads the calibration store when one

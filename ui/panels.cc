@@ -12,9 +12,9 @@
 namespace plantnerf::ui {
 namespace {
 
-constexpr ImGuiWindowFlags kFixedWindow =
-    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-    ImGuiWindowFlags_NoSavedSettings;
+constexpr ImGuiWindowFlags kFixedWindow = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                          ImGuiWindowFlags_NoCollapse |
+                                          ImGuiWindowFlags_NoSavedSettings;
 
 // Width of the strip right of the view that holds the colour bar.
 constexpr float kColorBarStrip = 150.0f;
@@ -61,8 +61,7 @@ bool ProjectPanel(AppState& state, UiOptions& /*options*/) {
     ImGui::PopStyleColor();
   }
   if (!state.views.empty()) {
-    const ViewEntry* cur =
-        state.current_view >= 0 ? &state.views[state.current_view] : nullptr;
+    const ViewEntry* cur = state.current_view >= 0 ? &state.views[state.current_view] : nullptr;
     const std::string preview = cur ? cur->stem : std::string("(none)");
     if (ImGui::BeginCombo("camera", preview.c_str())) {
       for (size_t i = 0; i < state.views.size(); ++i) {
@@ -87,17 +86,18 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   StageRunner* runner = state.runner;
   const bool running = runner && runner->running();
   if (runner && !state.project.empty()) {
-    const std::string bin = state.plantnerf_binary.empty() ? std::string("plantnerf")
-                                                           : state.plantnerf_binary.string();
+    const std::string bin =
+        state.plantnerf_binary.empty() ? std::string("plantnerf") : state.plantnerf_binary.string();
     const std::string p = "'" + state.project.string() + "'";
     struct Button {
       const char* label;
       std::string args;
     };
-    const Button buttons[] = {{"Train (fast, 60 s)", "train " + p + " --preset fast --time-budget 60s"},
-                              {"Uncertainty", "uncertainty " + p},
-                              {"Mesh", "mesh " + p},
-                              {"Guidance", "guide " + p}};
+    const Button buttons[] = {
+        {"Train (fast, 60 s)", "train " + p + " --preset fast --time-budget 60s"},
+        {"Uncertainty", "uncertainty " + p},
+        {"Mesh", "mesh " + p},
+        {"Guidance", "guide " + p}};
     ImGui::BeginDisabled(running);
     for (size_t i = 0; i < 4; ++i) {
       if (i % 2 == 1) ImGui::SameLine();
@@ -114,8 +114,8 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   }
   // Live curve: re-read the log while a stage runs (every 30 frames) and once after it ends.
   const bool ended = state.runner_was_running && !running;
-  if (!state.project.empty() && ((running && state.frame % 30 == 0) || ended ||
-                                 (state.frame == 0))) {
+  if (!state.project.empty() &&
+      ((running && state.frame % 30 == 0) || ended || (state.frame == 0))) {
     const TrainingCurve curve = ReadTrainingCurve(state.project / "model" / "train_log.csv");
     state.curve_step = curve.step;
     state.curve_loss = curve.loss;
@@ -131,8 +131,8 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   if (!state.curve_loss.empty()) {
     const float width = ImGui::GetContentRegionAvail().x;
     ImGui::PlotLines("##loss", state.curve_loss.data(), static_cast<int>(state.curve_loss.size()),
-                     0, fmt::format("loss {:.4g}", state.curve_loss.back()).c_str(), 0.0f,
-                     FLT_MAX, ImVec2(width, 50));
+                     0, fmt::format("loss {:.4g}", state.curve_loss.back()).c_str(), 0.0f, FLT_MAX,
+                     ImVec2(width, 50));
     ImGui::PlotLines("##psnr", state.curve_psnr.data(), static_cast<int>(state.curve_psnr.size()),
                      0, fmt::format("train PSNR {:.2f} dB", state.curve_psnr.back()).c_str(),
                      FLT_MAX, FLT_MAX, ImVec2(width, 50));
@@ -148,8 +148,8 @@ bool DisplayPanel(AppState& state, UiOptions& options) {
   if (!ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) return false;
   int mode = static_cast<int>(state.mode);
   for (int i = 0; i < kNumDisplayModes; ++i) {
-    const std::string label = fmt::format("{}  ({})", DisplayModeLabel(static_cast<DisplayMode>(i)),
-                                          i + 1);
+    const std::string label =
+        fmt::format("{}  ({})", DisplayModeLabel(static_cast<DisplayMode>(i)), i + 1);
     changed |= ImGui::RadioButton(label.c_str(), &mode, i);
   }
   state.mode = static_cast<DisplayMode>(mode);
@@ -165,8 +165,8 @@ bool DisplayPanel(AppState& state, UiOptions& options) {
 bool AlphaPanel(AppState& state, UiOptions& /*options*/) {
   if (!ImGui::CollapsingHeader("Conformal interval", ImGuiTreeNodeFlags_DefaultOpen)) return false;
   float alpha = static_cast<float>(state.alpha);
-  bool changed = ImGui::SliderFloat("alpha", &alpha, 0.001f, 0.5f, "%.3f",
-                                    ImGuiSliderFlags_Logarithmic);
+  bool changed =
+      ImGui::SliderFloat("alpha", &alpha, 0.001f, 0.5f, "%.3f", ImGuiSliderFlags_Logarithmic);
   if (changed) SetAlpha(alpha, &state);
   ImGui::Text("target coverage 1 - alpha = %.1f %%", 100.0 * (1.0 - state.alpha));
   if (state.q_hat_infinite) {
@@ -225,8 +225,8 @@ bool LogPanel(AppState& state, UiOptions& options) {
   const ImVec2 display = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(options.side_panel_width, display.y - options.log_panel_height),
                           ImGuiCond_Always);
-  ImGui::SetNextWindowSize(
-      ImVec2(display.x - options.side_panel_width, options.log_panel_height), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(display.x - options.side_panel_width, options.log_panel_height),
+                           ImGuiCond_Always);
   ImGui::Begin("Log", nullptr, kFixedWindow);
   for (const std::string& line : state.log.Lines()) ImGui::TextUnformatted(line.c_str());
   if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
@@ -258,7 +258,8 @@ bool ViewRegion(const ViewImage& view, const ViewTexture& texture, AppState& sta
   if (!io.WantCaptureMouse && io.MousePos.x >= x0 && io.MousePos.x < x1 && io.MousePos.y >= y0 &&
       io.MousePos.y < y1) {
     if (io.MouseWheel != 0.0f) {
-      state.camera.zoom = std::clamp(state.camera.zoom * std::pow(1.1f, io.MouseWheel), 0.1f, 40.0f);
+      state.camera.zoom =
+          std::clamp(state.camera.zoom * std::pow(1.1f, io.MouseWheel), 0.1f, 40.0f);
       changed = true;
     }
     if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {

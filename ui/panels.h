@@ -15,10 +15,10 @@ namespace plantnerf::ui {
 
 // Layout and look of the UI.
 struct UiOptions {
-  float side_panel_width = 380.0f;  // left panel, framebuffer pixels (> 100)
-  float log_panel_height = 150.0f;  // bottom log panel, framebuffer pixels (> 40)
+  float side_panel_width = 380.0f;         // left panel, framebuffer pixels (> 100)
+  float log_panel_height = 150.0f;         // bottom log panel, framebuffer pixels (> 40)
   Colormap colormap = Colormap::kViridis;  // colormap of the uncertainty modes
-  bool show_log = true;              // draw the log panel
+  bool show_log = true;                    // draw the log panel
 
   // True when the sizes are in range; otherwise writes why to `error` (if not null).
   bool IsValid(std::string* error) const;
@@ -60,7 +60,6 @@ bool HandleShortcuts(AppState& state, UiOptions& options);
 
 // The whole UI of one frame (between ImGui::NewFrame and ImGui::Render): every panel above.
 // Returns true when something changed that needs a new view picture.
-bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state,
-            UiOptions& options);
+bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state, UiOptions& options);
 
 }  // namespace plantnerf::ui

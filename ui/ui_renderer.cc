@@ -22,8 +22,7 @@ namespace {
 constexpr const char* kFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 double NowSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
@@ -36,9 +35,9 @@ UiRenderer::UiRenderer(render::Context* context) : context_(context) {
   io.IniFilename = nullptr;  // no imgui.ini next to the user's files
   std::error_code ec;
   if (std::filesystem::exists(kFontPath, ec)) {
-    static const ImWchar kRanges[] = {0x0020, 0x00FF,   // Basic Latin + Latin-1 (², ±)
-                                      0x0300, 0x03FF,   // combining marks (q̂), Greek (α)
-                                      0x2200, 0x22FF,   // maths (∞, ≤)
+    static const ImWchar kRanges[] = {0x0020, 0x00FF,  // Basic Latin + Latin-1 (², ±)
+                                      0x0300, 0x03FF,  // combining marks (q̂), Greek (α)
+                                      0x2200, 0x22FF,  // maths (∞, ≤)
                                       0};
     io.Fonts->AddFontFromFileTTF(kFontPath, 15.0f, nullptr, kRanges);
   }
@@ -66,10 +65,9 @@ UiRenderer::~UiRenderer() {
 }
 
 void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& options) {
-  const std::string key =
-      fmt::format("{}|{}|{}|{}|{}|{}", state.project.string(), state.current_view,
-                  static_cast<int>(state.mode), state.alpha, static_cast<int>(options.colormap),
-                  state.q_hat);
+  const std::string key = fmt::format("{}|{}|{}|{}|{}|{}", state.project.string(),
+                                      state.current_view, static_cast<int>(state.mode), state.alpha,
+                                      static_cast<int>(options.colormap), state.q_hat);
   if (key == view_key_ && texture_.texture != 0) return;
   view_key_ = key;
   view_ = ComposeViewImage(state, options.colormap);
@@ -90,8 +88,7 @@ void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& optio
   texture_.height = view_.image.height;
 }
 
-void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int height,
-                       float delta_s) {
+void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int height, float delta_s) {
   const double t0 = NowSeconds();
   UpdateViewTexture(state, options);
   ImGui_ImplOpenGL3_NewFrame();
@@ -143,8 +140,7 @@ void UiRenderer::EnsureFramebuffer(int width, int height) {
   fbo_height_ = height;
 }
 
-Rgb8Image UiRenderer::RenderOffscreen(AppState& state, UiOptions& options, int width,
-                                      int height) {
+Rgb8Image UiRenderer::RenderOffscreen(AppState& state, UiOptions& options, int width, int height) {
   if (width <= 0 || height <= 0) {
     throw UserError("--width/--height", "screenshot size must be positive",
                     fmt::format("{}x{}", width, height), "> 0");

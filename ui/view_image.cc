@@ -85,8 +85,12 @@ ViewImage ComposeViewImage(const AppState& state, Colormap colormap) {
         Heat(m.depth, state, Colormap::kMagma, "depth", "world units", &out);
       }
       break;
-    case DisplayMode::kUAl: Heat(m.u_al, state, colormap, "U_al", "colour units²", &out); break;
-    case DisplayMode::kUEp: Heat(m.u_ep, state, colormap, "U_ep", "colour units²", &out); break;
+    case DisplayMode::kUAl:
+      Heat(m.u_al, state, colormap, "U_al", "colour units²", &out);
+      break;
+    case DisplayMode::kUEp:
+      Heat(m.u_ep, state, colormap, "U_ep", "colour units²", &out);
+      break;
     case DisplayMode::kUTotal:
       Heat(m.u_total, state, colormap, "U_total", "colour units²", &out);
       break;

@@ -22,14 +22,14 @@ struct ViewImage {
   Rgb8Image image;            // the view (split mode: two maps side by side with a 4 px gap)
   bool has_colorbar = false;  // a colormap was used (RGB, miss mask and ∞ stripes have none)
   Colormap colormap = Colormap::kViridis;  // the colormap used
-  double min_value = 0.0;     // colour bar low end
-  double max_value = 1.0;     // colour bar high end
-  std::string label;          // what the bar shows ("U_ep")
-  std::string units;          // units of the bar ("colour units²")
-  bool has_second_range = false;  // split view: the right half has its own range
-  double second_min_value = 0.0;  // split view: right half (U_ep) low end
-  double second_max_value = 1.0;  // split view: right half (U_ep) high end
-  std::string notice;         // why the view is empty or striped ("" when fine)
+  double min_value = 0.0;                  // colour bar low end
+  double max_value = 1.0;                  // colour bar high end
+  std::string label;                       // what the bar shows ("U_ep")
+  std::string units;                       // units of the bar ("colour units²")
+  bool has_second_range = false;           // split view: the right half has its own range
+  double second_min_value = 0.0;           // split view: right half (U_ep) low end
+  double second_max_value = 1.0;           // split view: right half (U_ep) high end
+  std::string notice;                      // why the view is empty or striped ("" when fine)
 };
 
 // Split view: U_al (left) and U_ep (right) each get their own colour range (one shared range

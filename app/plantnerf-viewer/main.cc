@@ -4,9 +4,9 @@
 //   plantnerf-viewer --headless --project P --mode u_ep --alpha 0.1 --screenshot out.png
 //                    [--backend osmesa|egl] [--width 1280 --height 800]
 //   plantnerf-viewer --project P --frames 3 --exit        (window smoke test, e.g. xvfb-run)
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -93,8 +93,9 @@ int Run(const Args& args) {
       }
     }
     if (args.frames > 0) {
-      std::printf("viewer: %d frames %dx%d, frame time (incl. read-back) mean %.1f ms, max %.1f ms\n",
-                  frames, args.width, args.height, sum_ms / (frames - 1), max_ms);
+      std::printf(
+          "viewer: %d frames %dx%d, frame time (incl. read-back) mean %.1f ms, max %.1f ms\n",
+          frames, args.width, args.height, sum_ms / (frames - 1), max_ms);
     }
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
@@ -136,7 +137,8 @@ int main(int argc, char** argv) {
   app.add_option("--backend", args.backend, "Headless backend: osmesa, egl or auto");
   app.add_option("--width", args.width, "Frame width in pixels");
   app.add_option("--height", args.height, "Frame height in pixels");
-  app.add_option("--frames", args.frames, "Window: frames to draw before --exit; headless: frames to time");
+  app.add_option("--frames", args.frames,
+                 "Window: frames to draw before --exit; headless: frames to time");
   app.add_flag("--exit", args.exit_after, "Window: exit after --frames frames (smoke test)");
   CLI11_PARSE(app, argc, argv);
   try {

@@ -40,8 +40,8 @@ inline void WriteFakeProject(const std::filesystem::path& project, int n_scores,
         for (int c = 0; c < 3; ++c) {
           gt.at(x, y, c) = rgb.at(x, y, c) + 0.05f * std::sin(0.7f * x + 1.3f * y + c);
         }
-        u_al.at(x, y, 0) = 0.01f * fx;               // left → right
-        u_ep.at(x, y, 0) = 0.01f * (1.0f - fy);      // top → bottom, reversed
+        u_al.at(x, y, 0) = 0.01f * fx;           // left → right
+        u_ep.at(x, y, 0) = 0.01f * (1.0f - fy);  // top → bottom, reversed
         u_total.at(x, y, 0) = u_al.at(x, y, 0) + u_ep.at(x, y, 0);
         depth.at(x, y, 0) = 1.0f + fx * fy;
       }
@@ -59,9 +59,11 @@ inline void WriteFakeProject(const std::filesystem::path& project, int n_scores,
                     Json{{"frames", Json::array({Json{{"file_path", "images/b.png"}}})}});
     }
   }
-  WriteJsonFile(maps / "uncertainty.json",
-                Json{{"views", Json::array({Json{{"stem", "000_a"}, {"heldout", false}},
-                                            Json{{"stem", "001_b"}, {"heldout", true}, {"name", "b.png"}}})}});
+  WriteJsonFile(
+      maps / "uncertainty.json",
+      Json{
+          {"views", Json::array({Json{{"stem", "000_a"}, {"heldout", false}},
+                                 Json{{"stem", "001_b"}, {"heldout", true}, {"name", "b.png"}}})}});
   if (n_scores > 0) {
     conformal::CalibrationStore store;
     for (int i = 0; i < n_scores; ++i) {
