@@ -65,7 +65,7 @@ struct Args {
 
 Args Parse(int argc, char** argv) {
   Args a;
-  if (argc < 2) throw UserError("bench_uncertainty", "no subcommand", "", "train, maps, timing or evaluate");
+  if (argc < 2) throw UserError("bench_uncertainty", "no subcommand", "", "train, maps, residuals, timing or evaluate");
   a.command = argv[1];
   std::vector<std::string>* list = &a.positional;
   for (int i = 2; i < argc; ++i) {
@@ -304,7 +304,7 @@ int main(int argc, char** argv) {
     if (a.command == "timing") return plantnerf::Timing(a);
     if (a.command == "evaluate") return plantnerf::Evaluate(a);
     throw plantnerf::UserError("bench_uncertainty", "unknown subcommand", a.command,
-                               "train, maps, timing or evaluate");
+                               "train, maps, residuals, timing or evaluate");
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << std::endl;
     return 2;
