@@ -50,16 +50,10 @@ int RunGuide(const GuideArgs& args, const GlobalFlags& flags) {
   std::string error;
   if (!args.options.IsValid(&error)) throw UserError("guide", error);
   if (!args.view.IsValid(&error)) throw UserError("guide", error);
-  const train::Checkpoint checkpoint = train::ReadCheckpoint(checkpoint_path);
-  train::LoadedModel model = train::ModelFromCheckpoint(checkpoint);
   ThreadPool pool(flags.threads);
-  model.field->SetThreadPool(&pool);
-  if (model.coarse_field) model.coarse_field->SetThreadPool(&pool);
-  if (!model.config.contains("data")) {
-    throw UserError(checkpoint_path.string(), "the checkpoint does not say which dataset it was trained on");
-  }
-  fs::path dataset_path;
-  train::DataOptionsFromJson(model.config["data"], &dataset_path);
+  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
+  train::LoadedModel& model = trained.model;
+  const fs::path& dataset_path = trained.dataset;
   LoadDatasetOptions load;
   load.check_images_exist = false;
   load.check_image_size = false;

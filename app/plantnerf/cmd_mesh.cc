@@ -45,17 +45,16 @@ int RunMesh(const MeshArgs& args, const GlobalFlags& flags) {
   if (!(args.alpha > 0 && args.alpha < 1)) {
     throw UserError("--alpha", "miscoverage level out of range", fmt::format("{}", args.alpha), "in (0, 1)");
   }
-  const train::Checkpoint checkpoint = train::ReadCheckpoint(checkpoint_path);
-  train::LoadedModel model = train::ModelFromCheckpoint(checkpoint);
   ThreadPool pool(flags.threads);
-  model.field->SetThreadPool(&pool);
+  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool,
+                                                        /*require_data=*/false);
+  train::LoadedModel& model = trained.model;
 
   // Cameras (up axis, view directions) from the dataset the model was trained on.
   std::vector<Eigen::Vector3d> centers, ups;
   std::string units = args.units;
-  if (model.config.contains("data")) {
-    fs::path dataset_path;
-    train::DataOptionsFromJson(model.config["data"], &dataset_path);
+  if (trained.has_data) {
+    const fs::path& dataset_path = trained.dataset;
     LoadDatasetOptions load;
     load.check_images_exist = false;
     load.check_image_size = false;

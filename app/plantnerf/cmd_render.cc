@@ -50,18 +50,11 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
   if (args.view < 0 && !args.all_test) {
     throw UserError("render", "say which views to render", "", "--view K or --all-test");
   }
-  const train::Checkpoint checkpoint = train::ReadCheckpoint(checkpoint_path);
-  train::LoadedModel model = train::ModelFromCheckpoint(checkpoint);
   ThreadPool pool(flags.threads);
-  model.field->SetThreadPool(&pool);
-  if (model.coarse_field) model.coarse_field->SetThreadPool(&pool);
-  if (!model.config.contains("data")) {
-    throw UserError(checkpoint_path.string(), "the checkpoint does not say which dataset it was trained on");
-  }
-  fs::path dataset_path;
-  train::TrainingDataOptions data_options = train::DataOptionsFromJson(model.config["data"], &dataset_path);
-  for (int c = 0; c < 3; ++c) data_options.background[c] = model.background[c];
-  const train::TrainingData data = train::TrainingData::FromDataset(LoadDataset(dataset_path), data_options);
+  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
+  train::LoadedModel& model = trained.model;
+  const train::TrainingData data =
+      train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
   std::vector<int> views;
   if (args.all_test) {
     views = data.heldout_views();

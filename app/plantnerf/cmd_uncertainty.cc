@@ -45,17 +45,11 @@ int RunUncertainty(const UncertaintyArgs& args, const GlobalFlags& flags) {
   options.colormap = ParseColormap(args.colormap, "--colormap");
   std::string error;
   if (!options.IsValid(&error)) throw UserError("--K", error, std::to_string(args.passes), "K ≥ 2");
-  train::LoadedModel model = train::ModelFromCheckpoint(train::ReadCheckpoint(checkpoint_path));
   ThreadPool pool(flags.threads);
-  model.field->SetThreadPool(&pool);
-  if (model.coarse_field) model.coarse_field->SetThreadPool(&pool);
-  if (!model.config.contains("data")) {
-    throw UserError(checkpoint_path.string(), "the checkpoint does not say which dataset it was trained on");
-  }
-  fs::path dataset_path;
-  train::TrainingDataOptions data_options = train::DataOptionsFromJson(model.config["data"], &dataset_path);
-  for (int c = 0; c < 3; ++c) data_options.background[c] = model.background[c];
-  const train::TrainingData data = train::TrainingData::FromDataset(LoadDataset(dataset_path), data_options);
+  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
+  train::LoadedModel& model = trained.model;
+  const train::TrainingData data =
+      train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
   std::vector<int> views = args.views;
   if (args.all_views) {
     views.clear();

@@ -80,4 +80,23 @@ TrainingDataOptions DataOptionsFromJson(const Json& data, fs::path* dataset) {
   return o;
 }
 
+TrainedModel LoadTrainedModel(const fs::path& checkpoint_path, ThreadPool* pool,
+                              bool require_data) {
+  TrainedModel trained;
+  trained.model = ModelFromCheckpoint(ReadCheckpoint(checkpoint_path));
+  trained.model.field->SetThreadPool(pool);
+  if (trained.model.coarse_field) trained.model.coarse_field->SetThreadPool(pool);
+  trained.has_data = trained.model.config.contains("data");
+  if (!trained.has_data) {
+    if (require_data) {
+      throw UserError(checkpoint_path.string(),
+                      "the checkpoint does not say which dataset it was trained on");
+    }
+    return trained;
+  }
+  trained.data_options = DataOptionsFromJson(trained.model.config["data"], &trained.dataset);
+  for (int c = 0; c < 3; ++c) trained.data_options.background[c] = trained.model.background[c];
+  return trained;
+}
+
 }  // namespace plantnerf::train

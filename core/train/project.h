@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/io/dataset.h"
+#include "core/train/checkpoint.h"
 #include "core/train/training_data.h"
 #include "core/util/json.h"
 
@@ -44,5 +45,19 @@ double ParseDuration(const std::string& text, const std::string& option);
 Json DataSectionJson(const std::filesystem::path& dataset, const TrainingDataOptions& options);
 // Reads it back (background from the training section is applied by the caller).
 TrainingDataOptions DataOptionsFromJson(const Json& data, std::filesystem::path* dataset);
+
+// A trained model and the dataset it was trained on: what every command that uses a model needs.
+struct TrainedModel {
+  LoadedModel model;                 // fields, occupancy grid, scene box, sampling
+  std::filesystem::path dataset;     // the dataset named in config["data"] (empty when absent)
+  TrainingDataOptions data_options;  // how the views were made, the training background included
+  bool has_data = false;             // config["data"] was present
+};
+
+// Reads `checkpoint_path`, rebuilds the model, attaches `pool` (may be null) to its fields, and
+// reads which dataset it was trained on. With `require_data`, a checkpoint that does not name its
+// dataset is a UserError naming the file.
+TrainedModel LoadTrainedModel(const std::filesystem::path& checkpoint_path, ThreadPool* pool,
+                              bool require_data = true);
 
 }  // namespace plantnerf::train
