@@ -1,0 +1,112 @@
+#include "core/pipeline/guide_stage.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "core/field/occupancy_grid.h"
+#include "core/guidance/guidance_map.h"
+#include "core/io/dataset.h"
+#include "core/mesh/traits.h"
+#include "core/train/checkpoint.h"
+#include "core/train/project.h"
+
+namespace plantnerf::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+// Centre of the occupied cells' bounding box, in world (the scene box centre when none).
+Eigen::Vector3d PlantCenter(const train::LoadedModel& model) {
+  const OccupancyGrid& grid = *model.grid;
+  const int r = grid.resolution();
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(1.0f), hi = Eigen::Vector3f::Zero();
+  for (int k = 0; k < r; ++k)
+    for (int j = 0; j < r; ++j)
+      for (int i = 0; i < r; ++i)
+        if (grid.IsCellOccupied(i, j, k)) {
+          const Eigen::Vector3f c = (Eigen::Vector3f(i, j, k) + Eigen::Vector3f::Constant(0.5f)) / r;
+          lo = lo.cwiseMin(c);
+          hi = hi.cwiseMax(c);
+        }
+  const Eigen::Vector3f centre = (lo.x() <= hi.x()) ? Eigen::Vector3f(0.5f * (lo + hi)) : Eigen::Vector3f::Constant(0.5f);
+  return model.box.ToWorld(centre).cast<double>();
+}
+}  // namespace
+
+bool GuideStageOptions::IsValid(std::string* error) const {
+  std::string e;
+  if (!guidance.IsValid(&e) || !view.IsValid(&e)) {
+    if (error) *error = e;
+    return false;
+  }
+  return true;
+}
+
+Json GuideStageOptions::ToJson() const {
+  const auto& g = guidance;
+  return {{"checkpoint", checkpoint},
+          {"azimuth_bins", g.azimuth_bins},
+          {"elevation_bins", g.elevation_bins},
+          {"min_elevation_deg", g.min_elevation_deg},
+          {"max_elevation_deg", g.max_elevation_deg},
+          {"image_size", g.image_size},
+          {"horizontal_fov_deg", g.horizontal_fov_deg},
+          {"distance_scale", g.distance_scale},
+          {"epistemic_factor", g.epistemic_factor},
+          {"aleatoric_factor", g.aleatoric_factor},
+          {"top_k", g.top_k},
+          {"mc_passes", view.mc_passes},
+          {"min_opacity", view.min_opacity}};
+}
+
+Json GuideStageSummary::ToJson() const { return report; }
+
+GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions& args, ThreadPool* pool) {
+  std::string error;
+  if (!args.IsValid(&error)) throw UserError("guide", error);
+  const fs::path checkpoint_path =
+      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
+  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, pool);
+  train::LoadedModel& model = trained.model;
+  const fs::path& dataset_path = trained.dataset;
+  LoadDatasetOptions load;
+  load.check_images_exist = false;
+  load.check_image_size = false;
+  const Dataset dataset = LoadDataset(dataset_path, load);
+  GuideStageSummary s;
+  guidance::GuidanceScene& scene = s.scene;
+  std::vector<Eigen::Vector3d> ups;
+  for (const auto& frame : dataset.frames) {
+    scene.training_centers_in_world.push_back(CameraCenterInWorld(frame.cam_from_world));
+    ups.push_back(frame.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, -1, 0));
+  }
+  const mesh::UpAxis up = mesh::EstimateUpAxis(scene.training_centers_in_world, ups);
+  scene.up_in_world = up.up_in_world;
+  scene.plant_center_in_world = PlantCenter(model);
+  scene.units = DetectDatasetFormat(dataset_path) == "romi" ? "mm" : "unknown";
+  const train::ModelView view = model.View();
+  s.guidance = guidance::ComputeGuidance(scene, args.guidance, guidance::FieldViewUncertainty(view, args.view, pool));
+  const guidance::Guidance& g = s.guidance;
+  Json json = g.ToJson(scene, args.guidance);
+  json["up_axis_source"] = up.source;
+  json["checkpoint"] = checkpoint_path.string();
+  json["mc_passes"] = args.view.mc_passes;
+  json["image_size"] = args.guidance.image_size;
+  s.json_path = project / "guidance.json";
+  s.map_path = project / "guidance.png";
+  WriteJsonFile(s.json_path, json);
+  guidance::WriteGuidanceMap(s.map_path, g, scene, args.guidance);
+  s.report = std::move(json);
+  std::string text = g.message + "\n";
+  for (int r = 0; r < std::min<int>(args.guidance.top_k, g.ranking.size()); ++r) {
+    const auto& b = g.bins[g.ranking[r]];
+    text += fmt::format("  {}. azimuth {:5.1f}°, elevation {:5.1f}°: U_ep {:.4g}, U_al {:.4g}, {} training cameras — {}\n",
+                        r + 1, b.azimuth_deg, b.elevation_deg, b.uncertainty.mean_u_ep,
+                        b.uncertainty.mean_u_al, b.training_cameras, b.advice);
+  }
+  text += fmt::format("wrote {} and {}\n", s.json_path.string(), s.map_path.string());
+  s.message = std::move(text);
+  return s;
+}
+
+}  // namespace plantnerf::pipeline

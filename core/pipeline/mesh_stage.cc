@@ -1,0 +1,137 @@
+#include "core/pipeline/mesh_stage.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/conformal/calibration_store.h"
+#include "core/io/dataset.h"
+#include "core/mesh/mesh_export.h"
+#include "core/train/checkpoint.h"
+#include "core/train/project.h"
+#include "core/util/logging.h"
+
+namespace plantnerf::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+bool Fail(std::string* error, std::string message) {
+  if (error) *error = std::move(message);
+  return false;
+}
+Json FiniteOrInf(double v) { return std::isfinite(v) ? Json(v) : Json("inf"); }
+}  // namespace
+
+bool MeshStageOptions::IsValid(std::string* error) const {
+  if (!(alpha > 0 && alpha < 1)) return Fail(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
+  if (!(factor > 0) || !std::isfinite(factor)) return Fail(error, fmt::format("--factor {} must be a finite number > 0", factor));
+  if (filter_rule != "paper" && filter_rule != "halfwidth" && filter_rule != "quantile") {
+    return Fail(error, fmt::format("--filter-rule \"{}\" unknown, expected paper, halfwidth or quantile", filter_rule));
+  }
+  if (!(color_tolerance > 0) || !std::isfinite(color_tolerance)) {
+    return Fail(error, fmt::format("--tau {} must be a finite number > 0", color_tolerance));
+  }
+  if (resolution < 16 || resolution > 1024) return Fail(error, fmt::format("--resolution {} out of range, expected 16…1024", resolution));
+  if (!(iso >= 0) || !std::isfinite(iso)) return Fail(error, fmt::format("--iso {} must be ≥ 0", iso));
+  if (passes < 2) return Fail(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
+  return true;
+}
+
+Json MeshStageOptions::ToJson() const {
+  return {{"checkpoint", checkpoint}, {"cal", cal},       {"units", units},
+          {"alpha", alpha},           {"factor", factor}, {"filter_rule", filter_rule},
+          {"color_tolerance", color_tolerance}, {"filter", filter}, {"resolution", resolution},
+          {"iso", iso},               {"passes", passes}};
+}
+
+Json MeshStageSummary::ToJson() const { return report; }
+
+MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& args, ThreadPool* pool) {
+  std::string error;
+  if (!args.IsValid(&error)) throw UserError("mesh", error);
+  const fs::path checkpoint_path =
+      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
+  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, pool, /*require_data=*/false);
+  train::LoadedModel& model = trained.model;
+
+  // Cameras (up axis, view directions) from the dataset the model was trained on.
+  std::vector<Eigen::Vector3d> centers, ups;
+  std::string units = args.units;
+  if (trained.has_data) {
+    const fs::path& dataset_path = trained.dataset;
+    LoadDatasetOptions load;
+    load.check_images_exist = false;
+    load.check_image_size = false;
+    const Dataset dataset = LoadDataset(dataset_path, load);
+    for (const auto& frame : dataset.frames) {
+      centers.push_back(CameraCenterInWorld(frame.cam_from_world));
+      ups.push_back(frame.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, -1, 0));
+    }
+    if (units.empty() && DetectDatasetFormat(dataset_path) == "romi") units = "mm";
+  }
+  if (units.empty()) units = "unknown";
+  const mesh::UpAxis up = mesh::EstimateUpAxis(centers, ups);
+
+  mesh::MeshOptions options;
+  options.resolution = args.resolution;
+  options.iso = args.iso;
+  options.mc_passes = args.passes;
+  options.filter_factor = args.factor;
+  options.filter = args.filter;
+  // Colour and uncertainty averaged over up to four training viewing directions.
+  const Eigen::Vector3f centre = model.box.ToWorld(Eigen::Vector3f::Constant(0.5f));
+  for (size_t i = 0; i < centers.size() && options.view_directions.size() < 4;
+       i += std::max<size_t>(1, centers.size() / 4)) {
+    options.view_directions.push_back((centre - centers[i].cast<float>()).normalized());
+  }
+  std::string q_source = "none";
+  if (options.filter) {
+    const fs::path cal = args.cal.empty() ? project / "calibration" : fs::path(args.cal);
+    if (fs::exists(cal / "calibration.json") || !args.cal.empty()) {
+      const conformal::CalibrationStore store = conformal::LoadCalibrationStore(cal);
+      options.q_hat = store.Quantile().Quantile(args.alpha);
+      q_source = cal.string();
+      if (!std::isfinite(options.q_hat)) {
+        LogWarning("q̂(α={}) is infinite ({} calibration scores are too few): nothing is filtered", args.alpha, store.metadata.n);
+      }
+    } else {
+      LogWarning("no calibration store at {} (run plantnerf calibrate, or pass --cal): the mesh is not filtered", cal.string());
+    }
+  }
+  const mesh::MeshResult result = mesh::ExtractMesh(*model.field, model.grid.get(), model.box, options);
+
+  MeshStageSummary s;
+  s.mesh = result.summary;
+  s.filtered = mesh::ComputeTraits(result.filtered, up);
+  s.unfiltered = mesh::ComputeTraits(result.unfiltered, up);
+  s.units = units;
+  s.q_hat = options.q_hat;
+  s.q_hat_source = q_source;
+  s.out_dir = project / "mesh";
+  mesh::MeshExportOptions exp;
+  exp.units = units;
+  exp.up_axis = fmt::format("[{:.4f}, {:.4f}, {:.4f}] ({})", up.up_in_world.x(), up.up_in_world.y(),
+                            up.up_in_world.z(), up.source);
+  exp.extras = {{"alpha", args.alpha}, {"q_hat", FiniteOrInf(options.q_hat)},
+                {"filter_factor", args.factor}, {"filtered", true}};
+  mesh::WriteMeshFiles(s.out_dir, "plant", result.filtered, exp);
+  exp.extras["filtered"] = false;
+  mesh::WriteMeshFiles(s.out_dir, "plant_unfiltered", result.unfiltered, exp);
+  Json traits = mesh::TraitsReport(s.filtered, s.unfiltered, up, units);
+  traits["alpha"] = args.alpha;
+  traits["q_hat"] = FiniteOrInf(options.q_hat);
+  traits["q_hat_source"] = q_source;
+  traits["options"] = options.ToJson();
+  traits["summary"] = result.summary.ToJson();
+  traits["checkpoint"] = checkpoint_path.string();
+  WriteJsonFile(s.out_dir / "traits.json", traits);
+  s.report = std::move(traits);
+  s.message = fmt::format(
+      "{}\nheight {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"
+      "wrote {}/plant.glb, plant.ply, plant_unfiltered.*, traits.json\n",
+      result.summary.message, s.filtered.height, units, s.unfiltered.height, s.filtered.hull_volume, units,
+      s.filtered.surface_area, units, s.out_dir.string());
+  return s;
+}
+
+}  // namespace plantnerf::pipeline

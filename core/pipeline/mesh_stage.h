@@ -1,0 +1,63 @@
+// The mesh stage (DESIGN.md §3.5, issue 7): uncertainty-filtered marching cubes of a trained
+// project's model, exports and traits. Writes
+//   <project>/mesh/plant.glb, plant.ply                       (filtered, see MeshOptions)
+//   <project>/mesh/plant_unfiltered.glb, plant_unfiltered.ply
+//   <project>/mesh/traits.json                                (traits, ranges, options, summary)
+// q̂(α) comes from `cal` or <project>/calibration/ (plantnerf calibrate); without a store nothing
+// is filtered and the summary says so. `plantnerf mesh` is a thin wrapper around RunMeshStage.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "core/mesh/extract.h"
+#include "core/mesh/traits.h"
+#include "core/util/json.h"
+
+namespace plantnerf {
+class ThreadPool;
+}
+
+namespace plantnerf::pipeline {
+
+// Options of the mesh stage (the flags of `plantnerf mesh`).
+struct MeshStageOptions {
+  std::string checkpoint;  // checkpoint file; empty: <project>/model/checkpoint.bin
+  std::string cal;         // calibration store folder; empty: <project>/calibration (if present)
+  std::string units;       // length unit of the world; empty: "mm" for ROMI datasets, else "unknown"
+  double alpha = 0.1;      // miscoverage level α of q̂(α), in (0, 1)
+  double factor = 1.5;     // filter factor (MeshOptions::filter_factor), > 0
+  // Filter rule (MeshOptions::filter_rule): "paper" (default), "halfwidth" or "quantile".
+  std::string filter_rule = "paper";
+  double color_tolerance = 0.1;  // τ of the "halfwidth" rule (MeshOptions::color_tolerance), > 0
+  bool filter = true;      // false: plant.* equals plant_unfiltered.*
+  int resolution = 192;    // grid points along the longest side (16…1024)
+  float iso = 0.0f;        // density iso-level (unit-box units); 0: ln 2 / grid spacing
+  int passes = 8;          // MC-dropout passes per point (≥ 2)
+  // Validates the options; writes what is wrong to `error` (may be null).
+  bool IsValid(std::string* error = nullptr) const;
+  // The options as JSON.
+  Json ToJson() const;
+};
+
+// What the mesh stage did.
+struct MeshStageSummary {
+  mesh::MeshSummary mesh;          // the extraction summary
+  mesh::PlantTraits filtered;      // traits of plant.*
+  mesh::PlantTraits unfiltered;    // traits of plant_unfiltered.*
+  std::string units = "unknown";   // length unit of the traits
+  double q_hat = 0.0;              // q̂(α) used (+∞ when none)
+  std::string q_hat_source = "none";  // calibration folder, or "none"
+  std::filesystem::path out_dir;   // <project>/mesh
+  Json report;                     // traits.json content
+  std::string message;             // lines for the CLI / GUI
+  // traits.json content (the report).
+  Json ToJson() const;
+};
+
+// Runs the stage on `project` (needs model/checkpoint.bin or options.checkpoint). `pool` may be
+// null (one thread). Throws UserError for invalid options or inputs.
+MeshStageSummary RunMeshStage(const std::filesystem::path& project, const MeshStageOptions& options,
+                              ThreadPool* pool);
+
+}  // namespace plantnerf::pipeline
