@@ -1,0 +1,586 @@
+#include "core/eval/protocol.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "core/conformal/baselines.h"
+#include "core/conformal/evaluate.h"
+#include "core/conformal/residual_file.h"
+#include "core/util/check.h"
+#include "core/util/file.h"
+#include "core/util/rng.h"
+
+namespace plantnerf::eval {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Json Num(double v) {
+  if (std::isnan(v)) return nullptr;
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+
+Json OverPlantsJson(const OverPlants& o) {
+  return {{"mean", Num(o.mean.estimate)}, {"lower", Num(o.mean.lower)},
+          {"upper", Num(o.mean.upper)},   {"min", Num(o.min)},
+          {"max", Num(o.max)},            {"n", o.n}};
+}
+
+Json CurveJson(const conformal::SparsificationCurve& c) {
+  return {{"fraction_removed", c.fraction_removed},
+          {"by_uncertainty", c.by_uncertainty},
+          {"oracle", c.oracle},
+          {"ause", Num(c.ause)}};
+}
+
+std::string FieldText(const Json& j) {
+  if (j.is_string()) return j.get<std::string>();
+  if (j.is_number_integer()) return std::to_string(j.get<int64_t>());
+  if (j.is_number()) return fmt::format("{:g}", j.get<double>());
+  if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
+  return j.dump();
+}
+
+// Mean of curves of equal length (empty input: empty curve).
+conformal::SparsificationCurve MeanCurve(
+    const std::vector<const conformal::SparsificationCurve*>& curves) {
+  conformal::SparsificationCurve mean;
+  if (curves.empty()) return mean;
+  const size_t n = curves.front()->fraction_removed.size();
+  mean.fraction_removed = curves.front()->fraction_removed;
+  mean.by_uncertainty.assign(n, 0.0);
+  mean.oracle.assign(n, 0.0);
+  for (const auto* c : curves) {
+    THROW_CHECK_EQ(c->by_uncertainty.size(), n);
+    for (size_t i = 0; i < n; ++i) {
+      mean.by_uncertainty[i] += c->by_uncertainty[i] / curves.size();
+      mean.oracle[i] += c->oracle[i] / curves.size();
+    }
+    mean.ause += c->ause / curves.size();
+  }
+  return mean;
+}
+
+PlantQuality ReadQuality(const fs::path& dir, bool compute_ssim) {
+  PlantQuality q;
+  q.psnr = q.ssim = q.train_seconds = kNaN;
+  const fs::path summary = dir / "model" / "train_summary.json";
+  std::error_code ec;
+  if (fs::is_regular_file(summary, ec)) {
+    try {
+      const Json j = ReadJsonFile(summary);
+      const std::string where = summary.string();
+      if (j.contains("heldout_psnr") && j["heldout_psnr"].is_number()) {
+        q.psnr = j["heldout_psnr"].get<double>();
+      }
+      if (j.contains("seconds") && j["seconds"].is_number()) q.train_seconds = j["seconds"].get<double>();
+      q.iterations = JsonGetOr<int64_t>(j, "iterations", 0, where, "an integer");
+      q.preset = JsonGetOr<std::string>(j, "preset", "", where, "a string");
+    } catch (const std::exception& e) {
+      q.note = e.what();
+    }
+  } else {
+    q.note = "no model/train_summary.json";
+  }
+  if (compute_ssim || !std::isfinite(q.psnr)) {
+    const HeldoutImageMetrics m = ComputeHeldoutImageMetrics(dir);
+    if (compute_ssim) {
+      q.ssim = m.ssim;
+      q.ssim_views = m.views;
+    }
+    if (!std::isfinite(q.psnr)) q.psnr = m.psnr;
+    if (!m.note.empty()) q.note += (q.note.empty() ? "" : "; ") + m.note;
+  }
+  return q;
+}
+
+PlantMethodMetrics MetricsOf(const conformal::MethodEvaluation& ev) {
+  PlantMethodMetrics m;
+  m.method = ev.method.name;
+  for (const auto& a : ev.at_alpha) {
+    m.coverage.push_back(a.coverage.pooled);
+    m.width.push_back(a.mean_width);
+    m.scale.push_back(a.scale);
+  }
+  m.reliability = ev.reliability.empirical;
+  m.ece = ev.reliability.ece;
+  m.ause = ev.ause;
+  m.nll = ev.nll;
+  return m;
+}
+
+}  // namespace
+
+bool IsPlantProject(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_directory(dir / "model", ec) || fs::is_directory(dir / "maps", ec) ||
+         fs::is_regular_file(dir / "project.json", ec);
+}
+
+Benchmark LoadBenchmark(const fs::path& dir) {
+  RequireDirectory(dir, "benchmark folder");
+  Benchmark bench;
+  bench.dir = dir;
+  bench.name = fs::weakly_canonical(dir).filename().string();
+  const fs::path manifest = dir / "manifest.json";
+  std::error_code ec;
+  if (fs::is_regular_file(manifest, ec)) {
+    bench.has_manifest = true;
+    const Json j = ReadJsonFile(manifest);
+    const std::string where = manifest.string();
+    bench.name = JsonGetOr<std::string>(j, "name", bench.name, where, "a string");
+    const Json defaults = j.contains("defaults") ? j["defaults"] : Json::object();
+    if (!defaults.is_object()) {
+      throw UserError(where, "key \"defaults\" has the wrong type", DescribeJson(defaults),
+                      "an object of default plant options");
+    }
+    const Json plants = JsonGet<Json>(j, "plants", where, "an array of {\"name\", \"role\", …}");
+    if (!plants.is_array()) {
+      throw UserError(where, "key \"plants\" has the wrong type", DescribeJson(plants),
+                      "an array of {\"name\", \"role\", …}");
+    }
+    std::set<std::string> seen;
+    for (size_t i = 0; i < plants.size(); ++i) {
+      const std::string ctx = fmt::format("{}: plants[{}]", where, i);
+      BenchmarkPlant p;
+      p.name = JsonGet<std::string>(plants[i], "name", ctx, "a plant name (its folder)");
+      if (p.name.empty() || p.name.find('/') != std::string::npos || p.name == "." || p.name == "..") {
+        throw UserError(ctx, "bad plant name", "\"" + p.name + "\"", "a folder name inside the benchmark");
+      }
+      if (!seen.insert(p.name).second) {
+        throw UserError(ctx, "duplicate plant name", "\"" + p.name + "\"", "unique names");
+      }
+      p.role = JsonGetOr<std::string>(plants[i], "role", "", ctx, "\"train\", \"calibration\" or \"test\"");
+      p.fields = defaults;
+      for (const auto& [k, v] : plants[i].items()) p.fields[k] = v;
+      p.dir = dir / p.name;
+      p.has_residuals = fs::is_regular_file(conformal::ResidualFilePath(p.dir), ec);
+      bench.plants.push_back(std::move(p));
+    }
+    if (bench.plants.empty()) {
+      throw UserError(where, "the manifest lists no plants", "\"plants\": []", "at least one plant");
+    }
+  } else {
+    std::vector<fs::path> dirs;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      if (entry.is_directory() && IsPlantProject(entry.path())) dirs.push_back(entry.path());
+    }
+    std::sort(dirs.begin(), dirs.end());
+    for (const fs::path& d : dirs) {
+      BenchmarkPlant p;
+      p.name = d.filename().string();
+      p.dir = d;
+      p.fields = Json::object();
+      p.has_residuals = fs::is_regular_file(conformal::ResidualFilePath(d), ec);
+      bench.plants.push_back(std::move(p));
+    }
+    if (bench.plants.empty()) {
+      throw UserError(dir.string(), "empty benchmark: no manifest.json and no plant projects", "",
+                      "a batch folder with manifest.json, or subfolders with model/, maps/ or "
+                      "project.json");
+    }
+  }
+  return bench;
+}
+
+bool ProtocolOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (folds < 2) return fail(fmt::format("folds must be at least 2 (got {})", folds));
+  if (alphas.empty()) return fail("no alpha levels");
+  for (double a : alphas) {
+    if (!(a > 0.0 && a < 1.0)) return fail(fmt::format("alpha {} is not in (0, 1)", a));
+  }
+  if (!(epsilon > 0.0 && epsilon <= 1.0)) return fail(fmt::format("epsilon {} is not in (0, 1]", epsilon));
+  std::string why;
+  if (!bootstrap.IsValid(&why)) return fail("bootstrap: " + why);
+  if (sparsification_steps < 2) {
+    return fail(fmt::format("sparsification_steps must be ≥ 2 (got {})", sparsification_steps));
+  }
+  return true;
+}
+
+Json ProtocolOptions::ToJson() const {
+  return {{"folds", folds},
+          {"alphas", alphas},
+          {"epsilon", epsilon},
+          {"seed", seed},
+          {"bootstrap", {{"resamples", bootstrap.resamples},
+                         {"confidence", bootstrap.confidence},
+                         {"seed", bootstrap.seed}}},
+          {"group_fields", group_fields},
+          {"compute_ssim", compute_ssim},
+          {"sparsification_steps", sparsification_steps}};
+}
+
+std::vector<int> AssignFolds(int n, int k, uint64_t seed) {
+  THROW_CHECK_GE(n, 0);
+  THROW_CHECK_GE(k, 1);
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  Rng rng(seed);
+  for (int i = n - 1; i > 0; --i) {
+    std::swap(order[i], order[rng.UniformInt(static_cast<uint32_t>(i + 1))]);
+  }
+  const int folds = std::min(k, std::max(n, 1));
+  std::vector<int> fold(n, 0);
+  for (int i = 0; i < n; ++i) fold[order[i]] = i % folds;
+  return fold;
+}
+
+OverPlants SummarizeOverPlants(const std::vector<double>& values, const BootstrapOptions& options) {
+  std::vector<double> finite;
+  for (double v : values) {
+    if (std::isfinite(v)) finite.push_back(v);
+  }
+  OverPlants o;
+  o.n = static_cast<int>(finite.size());
+  if (finite.empty()) {
+    o.mean.estimate = o.mean.lower = o.mean.upper = o.min = o.max = kNaN;
+    return o;
+  }
+  o.mean = BootstrapMeanCi(finite, options);
+  o.min = *std::min_element(finite.begin(), finite.end());
+  o.max = *std::max_element(finite.begin(), finite.end());
+  return o;
+}
+
+int ProtocolResult::MethodIndex(const std::string& name) const {
+  for (size_t i = 0; i < methods.size(); ++i) {
+    if (methods[i].method == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int ProtocolResult::AlphaIndex(double alpha) const {
+  int best = 0;
+  for (size_t i = 0; i < options.alphas.size(); ++i) {
+    if (std::abs(options.alphas[i] - alpha) < std::abs(options.alphas[best] - alpha)) best = static_cast<int>(i);
+  }
+  return best;
+}
+
+ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& options,
+                           const ProtocolProgress& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("evaluation protocol options", error);
+  const auto start = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  ProtocolResult result;
+  result.benchmark = benchmark.name;
+  result.benchmark_dir = benchmark.dir;
+  result.options = options;
+
+  // Per plant: quality, residuals.
+  std::vector<conformal::PlantResiduals> residuals;
+  std::vector<int> residual_plant;  // index into result.plants
+  for (const BenchmarkPlant& bp : benchmark.plants) {
+    PlantResult pr;
+    pr.name = bp.name;
+    pr.role = bp.role;
+    pr.fields = bp.fields;
+    std::error_code ec;
+    if (!fs::is_directory(bp.dir, ec)) {
+      pr.quality.psnr = pr.quality.ssim = pr.quality.train_seconds = kNaN;
+      pr.quality.note = "plant folder missing";
+      result.notes.push_back(fmt::format("{}: folder {} is missing (not run yet?)", bp.name, bp.dir.string()));
+      result.plants.push_back(std::move(pr));
+      continue;
+    }
+    say(fmt::format("plant {}: reading", bp.name));
+    pr.quality = ReadQuality(bp.dir, options.compute_ssim);
+    if (bp.has_residuals) {
+      conformal::PlantResiduals r = conformal::ReadPlantResiduals(bp.dir);
+      r.plant = bp.name;
+      if (r.size() == 0) {
+        result.notes.push_back(fmt::format("{}: maps/residuals.bin has no rays", bp.name));
+      } else {
+        pr.rays = static_cast<int64_t>(r.size());
+        residual_plant.push_back(static_cast<int>(result.plants.size()));
+        residuals.push_back(std::move(r));
+      }
+    } else {
+      result.notes.push_back(fmt::format("{}: no maps/residuals.bin (image metrics only)", bp.name));
+    }
+    result.plants.push_back(std::move(pr));
+  }
+
+  const int n_res = static_cast<int>(residuals.size());
+  std::vector<std::string> method_names;
+  if (n_res >= 2) {
+    result.folds_used = std::min(options.folds, n_res);
+    if (result.folds_used < options.folds) {
+      result.notes.push_back(fmt::format("only {} plants have residuals: {} folds instead of {}",
+                                         n_res, result.folds_used, options.folds));
+    }
+    const std::vector<int> fold = AssignFolds(n_res, result.folds_used, options.seed);
+    conformal::CoverageOptions cov;
+    cov.alphas = options.alphas;
+    cov.epsilon = options.epsilon;
+    for (int k = 0; k < result.folds_used; ++k) {
+      std::vector<conformal::PlantResiduals> calibration;
+      std::vector<int> test;
+      for (int i = 0; i < n_res; ++i) {
+        if (fold[i] == k) {
+          test.push_back(i);
+        } else {
+          calibration.push_back(residuals[i]);
+        }
+      }
+      say(fmt::format("fold {}/{}: {} test plants, {} calibration plants", k + 1,
+                      result.folds_used, test.size(), calibration.size()));
+      for (int i : test) {
+        PlantResult& pr = result.plants[residual_plant[i]];
+        pr.fold = k;
+        const auto evs = conformal::EvaluateMethods(calibration, {residuals[i]}, cov);
+        for (const auto& ev : evs) pr.methods.push_back(MetricsOf(ev));
+        if (method_names.empty()) {
+          for (const auto& ev : evs) method_names.push_back(ev.method.name);
+        }
+        const auto& r = residuals[i];
+        using conformal::UncertaintySource;
+        pr.sparsification_total = conformal::ComputeSparsification(
+            r.error, r.Uncertainty(UncertaintySource::kTotal), options.sparsification_steps);
+        pr.sparsification_aleatoric = conformal::ComputeSparsification(
+            r.error, r.Uncertainty(UncertaintySource::kAleatoric), options.sparsification_steps);
+        pr.sparsification_epistemic = conformal::ComputeSparsification(
+            r.error, r.Uncertainty(UncertaintySource::kEpistemic), options.sparsification_steps);
+      }
+    }
+  } else {
+    result.notes.push_back(fmt::format(
+        "{} plant(s) with residuals: the calibration protocol needs at least 2 (one to calibrate, "
+        "one to test)",
+        n_res));
+  }
+
+  // Method summaries over the test plants.
+  std::vector<const PlantResult*> tested;
+  for (const PlantResult& pr : result.plants) {
+    if (!pr.methods.empty()) tested.push_back(&pr);
+  }
+  const int mc_index = [&] {
+    for (size_t m = 0; m < method_names.size(); ++m) {
+      if (method_names[m] == "mc_dropout") return static_cast<int>(m);
+    }
+    return -1;
+  }();
+  for (size_t m = 0; m < method_names.size(); ++m) {
+    MethodSummary ms;
+    ms.method = method_names[m];
+    for (size_t a = 0; a < options.alphas.size(); ++a) {
+      MethodAlphaSummary s;
+      s.alpha = options.alphas[a];
+      std::vector<double> cov, width, dev, dev_mc;
+      double covered = 0.0, rays = 0.0;
+      int within = 0;
+      for (const PlantResult* pr : tested) {
+        const PlantMethodMetrics& pm = pr->methods[m];
+        cov.push_back(pm.coverage[a]);
+        covered += pm.coverage[a] * pr->rays;
+        rays += pr->rays;
+        if (std::isfinite(pm.width[a])) {
+          width.push_back(pm.width[a]);
+        } else {
+          ++s.infinite_width_plants;
+        }
+        if (pm.coverage[a] >= 1.0 - s.alpha - 0.05) ++within;
+        dev.push_back(std::abs(pm.coverage[a] - (1.0 - s.alpha)));
+        if (mc_index >= 0) dev_mc.push_back(std::abs(pr->methods[mc_index].coverage[a] - (1.0 - s.alpha)));
+      }
+      s.pooled_coverage = rays > 0 ? covered / rays : kNaN;
+      s.coverage = SummarizeOverPlants(cov, options.bootstrap);
+      s.width = SummarizeOverPlants(width, options.bootstrap);
+      s.plants_within_5_points = tested.empty() ? kNaN : double(within) / tested.size();
+      if (mc_index >= 0 && static_cast<int>(m) != mc_index) {
+        s.vs_uncalibrated = WilcoxonSignedRank(dev, dev_mc);
+      }
+      ms.at_alpha.push_back(s);
+    }
+    std::vector<double> ece, ause, nll;
+    const size_t levels = tested.empty() ? 0 : tested.front()->methods[m].reliability.size();
+    ms.mean_reliability.assign(levels, 0.0);
+    for (const PlantResult* pr : tested) {
+      const PlantMethodMetrics& pm = pr->methods[m];
+      ece.push_back(pm.ece);
+      ause.push_back(pm.ause);
+      nll.push_back(pm.nll);
+      for (size_t l = 0; l < levels; ++l) ms.mean_reliability[l] += pm.reliability[l] / tested.size();
+    }
+    ms.ece = SummarizeOverPlants(ece, options.bootstrap);
+    ms.ause = SummarizeOverPlants(ause, options.bootstrap);
+    ms.nll = SummarizeOverPlants(nll, options.bootstrap);
+    result.methods.push_back(std::move(ms));
+  }
+  {
+    std::vector<const conformal::SparsificationCurve*> t, al, ep;
+    for (const PlantResult* pr : tested) {
+      t.push_back(&pr->sparsification_total);
+      al.push_back(&pr->sparsification_aleatoric);
+      ep.push_back(&pr->sparsification_epistemic);
+    }
+    result.mean_sparsification_total = MeanCurve(t);
+    result.mean_sparsification_aleatoric = MeanCurve(al);
+    result.mean_sparsification_epistemic = MeanCurve(ep);
+  }
+
+  // Image quality over all plants and groupings.
+  std::vector<double> psnr, ssim;
+  for (const PlantResult& pr : result.plants) {
+    psnr.push_back(pr.quality.psnr);
+    ssim.push_back(pr.quality.ssim);
+  }
+  result.psnr = SummarizeOverPlants(psnr, options.bootstrap);
+  result.ssim = SummarizeOverPlants(ssim, options.bootstrap);
+  const int a10 = result.AlphaIndex(0.10);
+  const int conf_index = result.MethodIndex("conformal");
+  const int mc_sum_index = result.MethodIndex("mc_dropout");
+  for (const std::string& field : options.group_fields) {
+    std::map<std::string, std::vector<const PlantResult*>> by_value;
+    bool numeric = true;
+    for (const PlantResult& pr : result.plants) {
+      if (!pr.fields.is_object() || !pr.fields.contains(field)) continue;
+      numeric = numeric && pr.fields[field].is_number();
+      by_value[FieldText(pr.fields[field])].push_back(&pr);
+    }
+    if (by_value.size() < 2) continue;
+    Grouping g;
+    g.field = field;
+    for (const auto& [value, plants] : by_value) {
+      GroupRow row;
+      row.value = value;
+      row.plants = static_cast<int>(plants.size());
+      std::vector<double> p, s, t, cc, mc;
+      for (const PlantResult* pr : plants) {
+        p.push_back(pr->quality.psnr);
+        s.push_back(pr->quality.ssim);
+        t.push_back(pr->quality.train_seconds);
+        if (!pr->methods.empty() && conf_index >= 0) cc.push_back(pr->methods[conf_index].coverage[a10]);
+        if (!pr->methods.empty() && mc_sum_index >= 0) mc.push_back(pr->methods[mc_sum_index].coverage[a10]);
+      }
+      row.psnr = SummarizeOverPlants(p, options.bootstrap);
+      row.ssim = SummarizeOverPlants(s, options.bootstrap);
+      row.train_seconds = SummarizeOverPlants(t, options.bootstrap);
+      row.conformal_coverage = SummarizeOverPlants(cc, options.bootstrap);
+      row.mc_dropout_coverage = SummarizeOverPlants(mc, options.bootstrap);
+      g.rows.push_back(std::move(row));
+    }
+    if (numeric) {
+      std::sort(g.rows.begin(), g.rows.end(), [](const GroupRow& a, const GroupRow& b) {
+        return std::stod(a.value) < std::stod(b.value);
+      });
+    }
+    result.groupings.push_back(std::move(g));
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+Json ProtocolResult::ToJson() const {
+  Json j;
+  j["benchmark"] = benchmark;
+  j["benchmark_dir"] = benchmark_dir.string();
+  j["options"] = options.ToJson();
+  j["folds_used"] = folds_used;
+  j["seconds"] = seconds;
+  j["notes"] = notes;
+  j["psnr"] = OverPlantsJson(psnr);
+  j["ssim"] = OverPlantsJson(ssim);
+  Json plants_json = Json::array();
+  for (const PlantResult& p : plants) {
+    Json pj = {{"name", p.name},
+               {"role", p.role},
+               {"fields", p.fields},
+               {"fold", p.fold},
+               {"rays", p.rays},
+               {"psnr", Num(p.quality.psnr)},
+               {"ssim", Num(p.quality.ssim)},
+               {"ssim_views", p.quality.ssim_views},
+               {"train_seconds", Num(p.quality.train_seconds)},
+               {"iterations", p.quality.iterations},
+               {"preset", p.quality.preset},
+               {"note", p.quality.note}};
+    Json mj = Json::object();
+    for (const PlantMethodMetrics& m : p.methods) {
+      Json cov = Json::array(), width = Json::array(), scale = Json::array();
+      for (size_t a = 0; a < m.coverage.size(); ++a) {
+        cov.push_back(Num(m.coverage[a]));
+        width.push_back(Num(m.width[a]));
+        scale.push_back(Num(m.scale[a]));
+      }
+      mj[m.method] = {{"coverage", cov}, {"width", width}, {"scale", scale},
+                      {"ece", Num(m.ece)},  {"ause", Num(m.ause)}, {"nll", Num(m.nll)}};
+    }
+    pj["methods"] = mj;
+    if (!p.methods.empty()) {
+      pj["ause_total"] = Num(p.sparsification_total.ause);
+      pj["ause_aleatoric"] = Num(p.sparsification_aleatoric.ause);
+      pj["ause_epistemic"] = Num(p.sparsification_epistemic.ause);
+    }
+    plants_json.push_back(pj);
+  }
+  j["plants"] = plants_json;
+  Json methods_json = Json::array();
+  for (const MethodSummary& m : methods) {
+    Json at = Json::array();
+    for (const MethodAlphaSummary& s : m.at_alpha) {
+      Json sj = {{"alpha", s.alpha},
+                 {"pooled_coverage", Num(s.pooled_coverage)},
+                 {"coverage", OverPlantsJson(s.coverage)},
+                 {"width", OverPlantsJson(s.width)},
+                 {"infinite_width_plants", s.infinite_width_plants},
+                 {"plants_within_5_points", Num(s.plants_within_5_points)}};
+      if (s.vs_uncalibrated.n > 0 || s.vs_uncalibrated.num_zeros > 0) {
+        sj["wilcoxon_abs_coverage_error_vs_mc_dropout"] = {
+            {"n", s.vs_uncalibrated.n},
+            {"w_plus", s.vs_uncalibrated.w_plus},
+            {"w_minus", s.vs_uncalibrated.w_minus},
+            {"p_value", Num(s.vs_uncalibrated.p_value)},
+            {"exact", s.vs_uncalibrated.exact}};
+      }
+      at.push_back(sj);
+    }
+    methods_json.push_back({{"method", m.method},
+                            {"at_alpha", at},
+                            {"ece", OverPlantsJson(m.ece)},
+                            {"ause", OverPlantsJson(m.ause)},
+                            {"nll", OverPlantsJson(m.nll)},
+                            {"mean_reliability", m.mean_reliability}});
+  }
+  j["methods"] = methods_json;
+  j["confidence_levels"] = conformal::ConfidenceLevels();
+  j["sparsification"] = {{"total", CurveJson(mean_sparsification_total)},
+                         {"aleatoric", CurveJson(mean_sparsification_aleatoric)},
+                         {"epistemic", CurveJson(mean_sparsification_epistemic)}};
+  Json groups = Json::array();
+  for (const Grouping& g : groupings) {
+    Json rows = Json::array();
+    for (const GroupRow& r : g.rows) {
+      rows.push_back({{"value", r.value},
+                      {"plants", r.plants},
+                      {"psnr", OverPlantsJson(r.psnr)},
+                      {"ssim", OverPlantsJson(r.ssim)},
+                      {"train_seconds", OverPlantsJson(r.train_seconds)},
+                      {"conformal_coverage", OverPlantsJson(r.conformal_coverage)},
+                      {"mc_dropout_coverage", OverPlantsJson(r.mc_dropout_coverage)}});
+    }
+    groups.push_back({{"field", g.field}, {"rows", rows}});
+  }
+  j["groupings"] = groups;
+  return j;
+}
+
+}  // namespace plantnerf::eval
