@@ -1,13 +1,17 @@
 // `plantnerf render <project> --view K | --all-test`: renders views of a trained model into
 // maps/: <view>_rgb.png (8-bit), <view>_depth.tiff (world units, Σ w·t, 32-bit float),
 // <view>_beta.tiff (composited aleatoric variance U_al, 32-bit float), and render.json with the
-// PSNR of each view against its image. Deterministic (no dropout).
+// PSNR and SSIM (core/eval, 11×11 Gaussian window) of each view against its image, and their
+// means over the held-out views. Deterministic (no dropout).
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "app/plantnerf/command.h"
+#include "core/eval/image_metrics.h"
 #include "core/io/dataset.h"
 #include "core/io/image.h"
 #include "core/train/checkpoint.h"
@@ -78,6 +82,7 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
   const train::ModelView view_model = model.View();
   Json report = Json::array();
   std::string text;
+  std::vector<double> heldout_psnr, heldout_ssim;
   for (int v : views) {
     const train::TrainingView& view = data.views()[v];
     train::RayBatch rays;
@@ -98,19 +103,46 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
       beta.pixels[p] = r.u_al[p];
     }
     const double psnr = train::PsnrFromMse(sq / (3.0 * rays.size()));
+    // SSIM needs an 11×11 window inside the image; smaller views report null.
+    double ssim = std::numeric_limits<double>::quiet_NaN();
+    if (w >= 11 && h >= 11) {
+      const size_t n = static_cast<size_t>(w) * h * 3;
+      ssim = eval::Ssim({{r.rgb.data(), n}, w, h, 3}, {{rays.rgb.data(), n}, w, h, 3});
+    }
+    if (view.heldout) heldout_psnr.push_back(psnr), heldout_ssim.push_back(ssim);
     const std::string stem = fmt::format("{:03d}_{}", v, SafeName(view.name));
     SaveImage(maps_dir / (stem + "_rgb.png"), rgb);
     SaveImage(maps_dir / (stem + "_depth.tiff"), depth);
     SaveImage(maps_dir / (stem + "_beta.tiff"), beta);
     report.push_back({{"view", v}, {"name", view.name}, {"heldout", view.heldout}, {"psnr", psnr},
+                      {"ssim", std::isfinite(ssim) ? Json(ssim) : Json(nullptr)},
                       {"rgb", (maps_dir / (stem + "_rgb.png")).string()},
                       {"depth", (maps_dir / (stem + "_depth.tiff")).string()},
                       {"beta", (maps_dir / (stem + "_beta.tiff")).string()}});
-    text += fmt::format("view {:3d} {:<30} {} PSNR {:.2f} dB → {}/{}_*\n", v, view.name,
-                        view.heldout ? "held-out" : "train   ", psnr, maps_dir.string(), stem);
+    text += fmt::format("view {:3d} {:<30} {} PSNR {:.2f} dB SSIM {:.4f} → {}/{}_*\n", v,
+                        view.name, view.heldout ? "held-out" : "train   ", psnr, ssim,
+                        maps_dir.string(), stem);
   }
-  WriteJsonFile(maps_dir / "render.json", Json{{"checkpoint", checkpoint_path.string()},
-                                               {"step", model.step}, {"views", report}});
+  auto mean_or_null = [](const std::vector<double>& xs) {
+    double sum = 0;
+    int count = 0;
+    for (double x : xs) {
+      if (std::isfinite(x)) sum += x, ++count;
+    }
+    return count > 0 ? Json(sum / count) : Json(nullptr);
+  };
+  const Json heldout_mean = {{"views", heldout_psnr.size()}, {"psnr", mean_or_null(heldout_psnr)},
+                             {"ssim", mean_or_null(heldout_ssim)}};
+  if (!heldout_psnr.empty()) {
+    text += fmt::format("held-out mean over {} view(s): PSNR {:.2f} dB, SSIM {}\n",
+                        heldout_psnr.size(), heldout_mean["psnr"].get<double>(),
+                        heldout_mean["ssim"].is_null()
+                            ? std::string("-")
+                            : fmt::format("{:.4f}", heldout_mean["ssim"].get<double>()));
+  }
+  WriteJsonFile(maps_dir / "render.json",
+                Json{{"checkpoint", checkpoint_path.string()}, {"step", model.step},
+                     {"views", report}, {"heldout_mean", heldout_mean}});
   PrintSummary(flags, report, text);
   return kExitOk;
 }

@@ -1,33 +1,17 @@
 // `plantnerf train <project> --preset fast [--iters N] [--time-budget 10m] [--downscale 2]`:
 // trains the dual-head field on a project's posed frames and writes model/checkpoint.bin,
 // model/config.json, model/train_log.csv and model/train_summary.json. Ctrl-C stops cleanly
-// with a final checkpoint (resume with --resume).
-#include <atomic>
-#include <chrono>
-#include <csignal>
-#include <cmath>
-#include <algorithm>
+// with a final checkpoint (resume with --resume). The work is pipeline::RunTrainStage, as in
+// `plantnerf run`.
 #include <iostream>
-#include <vector>
-
-#include <fmt/format.h>
 
 #include "app/plantnerf/command.h"
-#include "core/io/dataset.h"
-#include "core/train/presets.h"
+#include "core/pipeline/interrupt.h"
+#include "core/pipeline/train_stage.h"
 #include "core/train/project.h"
-#include "core/train/trainer.h"
-#include "core/util/file.h"
-#include "core/util/logging.h"
 
 namespace plantnerf::cli {
 namespace {
-
-std::atomic<train::Trainer*> g_trainer{nullptr};
-
-extern "C" void OnInterrupt(int) {
-  if (train::Trainer* t = g_trainer.load()) t->RequestStop();
-}
 
 struct TrainArgs {
   std::string input;
@@ -48,123 +32,47 @@ struct TrainArgs {
   std::string background;
 };
 
-// The CLI's overrides of the preset's training section.
-Json Overrides(const TrainArgs& a, const GlobalFlags& flags) {
-  Json o = Json::object();
-  o["preset"] = a.preset;
-  if (a.iterations > 0) o["iterations"] = a.iterations;
-  if (!a.time_budget.empty()) o["time_budget_s"] = train::ParseDuration(a.time_budget, "--time-budget");
-  if (a.learning_rate > 0) o["learning_rate"] = a.learning_rate;
-  if (a.batch_rays > 0) o["batch_rays"] = a.batch_rays;
-  if (a.seed >= 0) o["seed"] = static_cast<uint64_t>(a.seed);
-  if (!a.loss.empty()) o["loss"] = a.loss;
-  if (a.no_early_stop) o["early_stop"] = false;
-  if (!a.background.empty()) {
-    std::vector<double> rgb;
-    size_t start = 0;
-    while (start <= a.background.size()) {
-      const size_t comma = std::min(a.background.find(',', start), a.background.size());
-      try {
-        rgb.push_back(std::stod(a.background.substr(start, comma - start)));
-      } catch (const std::exception&) {
-        rgb.clear();
-        break;
-      }
-      start = comma + 1;
-    }
-    if (rgb.size() != 3) {
-      throw UserError("--background", "not a colour", a.background, "r,g,b in [0, 1], e.g. 1,1,1");
-    }
-    o["background"] = rgb;
-  }
-  o["threads"] = flags.threads;
+// The stage options the flags ask for.
+pipeline::TrainStageOptions StageOptions(const TrainArgs& a) {
+  pipeline::TrainStageOptions o;
+  o.input = a.input;
+  o.preset = a.preset;
+  o.iterations = a.iterations;
+  if (!a.time_budget.empty()) o.time_budget_s = train::ParseDuration(a.time_budget, "--time-budget");
+  o.learning_rate = a.learning_rate;
+  o.batch_rays = a.batch_rays;
+  o.seed = a.seed;
+  o.loss = a.loss;
+  o.early_stop = !a.no_early_stop;
+  if (!a.background.empty()) o.background = pipeline::ParseBackground(a.background, "--background");
+  o.downscale = a.downscale;
+  o.holdout_every = a.holdout_every;
+  o.max_frames = a.max_frames;
+  o.resume = a.resume ? pipeline::TrainResume::kRequired : pipeline::TrainResume::kNever;
   return o;
 }
 
 int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
-  const Json preset = train::LoadPreset(args.preset);
-  const Json overrides = Overrides(args, flags);
+  const pipeline::TrainStageOptions options = StageOptions(args);
   if (args.print_config && args.input.empty()) {
-    Json config = preset;
-    train::TrainOptions options;
-    options.UpdateFromJson(preset.value("training", Json::object()), args.preset + ": training");
-    options.UpdateFromJson(overrides, "command line");
-    config["training"] = options.ToJson();
-    std::cout << config.dump(2) << std::endl;
+    std::cout << pipeline::PresetConfig(options, flags.threads).dump(2) << std::endl;
     return kExitOk;
   }
   if (args.input.empty()) throw UserError("train", "no project or dataset given", "", "plantnerf train <project>");
-  const train::ProjectPaths paths = train::ResolveProject(args.input, args.output);
-  // Options that shape the data come from the preset and the CLI too.
-  train::TrainOptions options;
-  options.UpdateFromJson(preset.value("training", Json::object()), args.preset + ": training");
-  options.UpdateFromJson(overrides, "command line");
-  train::TrainingDataOptions data_options;
-  data_options.downscale = args.downscale;
-  data_options.holdout_every = args.holdout_every;
-  data_options.max_frames = args.max_frames;
-  data_options.bounds_margin = options.bounds_margin;
-  for (int c = 0; c < 3; ++c) data_options.background[c] = options.background[c];
-  const Dataset dataset = LoadDataset(paths.dataset);
-  LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(), paths.dataset.string(),
-          args.downscale);
-  const train::TrainingData data = train::TrainingData::FromDataset(dataset, data_options);
-  Json config = train::ResolveRunConfig(preset, overrides, data);
-  config["data"] = train::DataSectionJson(paths.dataset, data_options);
   if (args.print_config) {
-    std::cout << config.dump(2) << std::endl;
+    std::cout << pipeline::PrepareTraining(args.output, options, flags.threads).config.dump(2) << std::endl;
     return kExitOk;
   }
-  train::Trainer trainer(config, &data);
-  trainer.SetCheckpointPath(paths.checkpoint);
-  trainer.SetLogPath(paths.log);
-  if (args.resume) {
-    if (!std::filesystem::exists(paths.checkpoint)) {
-      throw UserError(paths.checkpoint.string(), "--resume: no checkpoint to resume from");
-    }
-    trainer.LoadCheckpoint(paths.checkpoint);
-    LogInfo("resuming from step {}", trainer.step());
-  }
-  WriteJsonFile(paths.config, trainer.config());
-  LogInfo("training {} ({}): {} train / {} held-out views at {}x{}, {} parameters, {} iterations",
-          args.preset, trainer.field().Type(), data.train_views().size(), data.heldout_views().size(),
-          data.views()[0].camera.width, data.views()[0].camera.height, trainer.field().NumParameters(),
-          trainer.options().iterations);
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  if (!flags.json && !flags.quiet) {
-    trainer.SetIterationCallback([&](const train::IterationInfo& info) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_print < std::chrono::seconds(2) && info.step != info.total_steps) return;
-      last_print = now;
-      std::string heldout = std::isfinite(info.heldout_psnr) ? fmt::format("{:.2f} dB", info.heldout_psnr) : "-";
-      std::cerr << fmt::format(
-          "step {:>6}/{}  {:6.1f} it/s  {:6.3f} M samples/s  {:5.1f} samples/ray  loss {:8.4f}  "
-          "train {:5.2f} dB  held-out {}  occupancy {:4.1f} %  {:5.0f} s\n",
-          info.step, info.total_steps, info.iterations_per_second, info.samples_per_second * 1e-6,
-          info.samples_per_ray, info.loss, info.train_psnr, heldout, 100.0 * info.occupied_fraction,
-          info.elapsed_s);
-    });
-  }
-  g_trainer = &trainer;
-  auto previous = std::signal(SIGINT, OnInterrupt);
-  train::TrainSummary summary;
-  try {
-    summary = trainer.Run();
-  } catch (...) {
-    g_trainer = nullptr;
-    std::signal(SIGINT, previous);
-    throw;
-  }
-  g_trainer = nullptr;
-  std::signal(SIGINT, previous);
-  Json summary_json = summary.ToJson();
-  summary_json["checkpoint"] = paths.checkpoint.string();
-  summary_json["preset"] = args.preset;
-  WriteJsonFile(paths.summary, summary_json);
-  PrintSummary(flags, summary_json,
-               summary.BriefReport() + "\nModel written to " + paths.checkpoint.string());
-  if (summary.termination == train::Termination::kUserStop) return kExitInterrupted;
-  if (summary.termination == train::Termination::kDiverged) return kExitUserError;
+  pipeline::StopToken stop;
+  pipeline::StageContext context;
+  context.num_threads = flags.threads;
+  context.stop = &stop;
+  context.print_progress = !flags.json && !flags.quiet;
+  pipeline::SigintStopsRun sigint(&stop);
+  const pipeline::TrainStageSummary summary = pipeline::RunTrainStage(args.output, options, context);
+  PrintSummary(flags, summary.ToJson(), summary.BriefReport());
+  if (summary.Interrupted()) return kExitInterrupted;
+  if (summary.train.termination == train::Termination::kDiverged) return kExitUserError;
   return kExitOk;
 }
 

@@ -142,6 +142,15 @@ void RenderRays(const ModelView& model, const float* origins_in_world,
   }
 }
 
+void TrainStep::SetMarchStepScale(float scale) {
+  THROW_CHECK_MSG(scale >= 1.0f, "march step scale {}", scale);
+  if (base_march_.step_size <= 0.0f) base_march_ = model_.sampling.march;
+  MarchOptions m = base_march_;
+  m.step_size = base_march_.step_size * scale;
+  m.max_step_size = std::max(base_march_.max_step_size, m.step_size);
+  model_.sampling.march = m;
+}
+
 TrainStep::TrainStep(const ModelView& model) : model_(model) {
   THROW_CHECK(model_.field != nullptr);
   ws_ = model_.field->MakeWorkspace();

@@ -93,6 +93,10 @@ class TrainStep {
   // Mean samples per ray of the last step.
   double SamplesPerRay() const { return samples_per_ray_; }
 
+  // March step of the next steps = the model's step_size × scale (≥ 1; max_step_size grows with
+  // it when smaller). 1 restores the model's sampling. March mode only.
+  void SetMarchStepScale(float scale);
+
  private:
   double RunStage(Field* field, const RaySamples& samples, const float* target_rgb, int64_t n,
                   const LossOptions& loss, double lambda_distortion, double weight,
@@ -107,6 +111,7 @@ class TrainStep {
   SampleGrad sample_grad_;
   std::vector<float> d_rgb_, d_u_al_, d_weights_, coarse_weights_;
   double samples_per_ray_ = 0;
+  MarchOptions base_march_{.step_size = 0.0f};  // the model's march options (SetMarchStepScale)
 };
 
 }  // namespace plantnerf::train

@@ -58,6 +58,14 @@ bool TrainOptions::IsValid(std::string* error) const {
     return Fail(error, "occupancy_update_interval", "must be > 0",
                 std::to_string(occupancy_update_interval));
   }
+  if (occupancy_warmup_interval < 0) {
+    return Fail(error, "occupancy_warmup_interval", "must be ≥ 0 (0: occupancy_update_interval)",
+                std::to_string(occupancy_warmup_interval));
+  }
+  if (!(warmup_march_step_factor >= 1 && warmup_march_step_factor <= 64)) {
+    return Fail(error, "warmup_march_step_factor", "must lie in [1, 64]",
+                fmt::format("{}", warmup_march_step_factor));
+  }
   if (!(bounds_margin >= 0 && bounds_margin <= 2)) {
     return Fail(error, "bounds_margin", "must lie in [0, 2]", fmt::format("{}", bounds_margin));
   }
@@ -124,6 +132,8 @@ Json TrainOptions::ToJson() const {
   j["frequency_annealing"] = frequency_annealing;
   j["annealing_fraction"] = annealing_fraction;
   j["occupancy_update_interval"] = occupancy_update_interval;
+  j["occupancy_warmup_interval"] = occupancy_warmup_interval;
+  j["warmup_march_step_factor"] = warmup_march_step_factor;
   j["bounds_margin"] = bounds_margin;
   j["auto_capacity"] = auto_capacity;
   j["background"] = {background[0], background[1], background[2]};
@@ -132,6 +142,7 @@ Json TrainOptions::ToJson() const {
   j["early_stop"] = early_stop;
   j["early_stop_patience"] = early_stop_patience;
   j["early_stop_min_delta_db"] = early_stop_min_delta_db;
+  j["heldout_image_eval"] = heldout_image_eval;
   j["snapshot_interval"] = snapshot_interval;
   j["max_rollbacks"] = max_rollbacks;
   j["checkpoint_interval"] = checkpoint_interval;
@@ -180,6 +191,8 @@ void TrainOptions::UpdateFromJson(const Json& j, const std::string& context) {
       {"frequency_annealing", [&](const std::string& k) { frequency_annealing = boolean(k); }},
       {"annealing_fraction", [&](const std::string& k) { annealing_fraction = num(k); }},
       {"occupancy_update_interval", [&](const std::string& k) { occupancy_update_interval = static_cast<int>(integer(k)); }},
+      {"occupancy_warmup_interval", [&](const std::string& k) { occupancy_warmup_interval = static_cast<int>(integer(k)); }},
+      {"warmup_march_step_factor", [&](const std::string& k) { warmup_march_step_factor = num(k); }},
       {"bounds_margin", [&](const std::string& k) { bounds_margin = num(k); }},
       {"auto_capacity", [&](const std::string& k) { auto_capacity = boolean(k); }},
       {"background", [&](const std::string& k) {
@@ -194,6 +207,7 @@ void TrainOptions::UpdateFromJson(const Json& j, const std::string& context) {
       {"early_stop", [&](const std::string& k) { early_stop = boolean(k); }},
       {"early_stop_patience", [&](const std::string& k) { early_stop_patience = static_cast<int>(integer(k)); }},
       {"early_stop_min_delta_db", [&](const std::string& k) { early_stop_min_delta_db = num(k); }},
+      {"heldout_image_eval", [&](const std::string& k) { heldout_image_eval = boolean(k); }},
       {"snapshot_interval", [&](const std::string& k) { snapshot_interval = integer(k); }},
       {"max_rollbacks", [&](const std::string& k) { max_rollbacks = static_cast<int>(integer(k)); }},
       {"checkpoint_interval", [&](const std::string& k) { checkpoint_interval = integer(k); }},
@@ -231,6 +245,11 @@ std::string TrainSummary::BriefReport() const {
   } else {
     out += ", no held-out views";
   }
+  if (std::isfinite(heldout_image_psnr)) {
+    out += fmt::format(". Held-out views in full ({}): PSNR {:.2f} dB", heldout_views.size(),
+                       heldout_image_psnr);
+    out += std::isfinite(heldout_ssim) ? fmt::format(", SSIM {:.4f}", heldout_ssim) : ", SSIM -";
+  }
   out += fmt::format(". Occupancy {:.1f} %.", 100.0 * occupied_fraction);
   if (rollbacks > 0) out += fmt::format(" {} NaN/Inf rollback(s).", rollbacks);
   if (!message.empty()) out += " " + message;
@@ -251,6 +270,14 @@ Json TrainSummary::ToJson() const {
   j["iterations_per_second"] = iterations_per_second;
   j["rollbacks"] = rollbacks;
   j["occupied_fraction"] = occupied_fraction;
+  j["heldout_image_psnr"] = finite_or_null(heldout_image_psnr);
+  j["heldout_ssim"] = finite_or_null(heldout_ssim);
+  Json views = Json::array();
+  for (const ViewMetrics& v : heldout_views) {
+    views.push_back({{"view", v.view}, {"name", v.name}, {"psnr", finite_or_null(v.psnr)},
+                     {"ssim", finite_or_null(v.ssim)}});
+  }
+  j["heldout_views"] = views;
   j["message"] = message;
   return j;
 }

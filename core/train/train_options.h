@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "core/train/adam.h"
 #include "core/train/losses.h"
@@ -41,6 +43,13 @@ struct TrainOptions {
 
   // Occupancy grid.
   int occupancy_update_interval = 16;      // steps between grid updates (> 0)
+  int occupancy_warmup_interval = 0;       // steps between grid updates while the grid is in its
+                                           // warm-up (every cell occupied); 0: the same as
+                                           // occupancy_update_interval. Shorter ends the
+                                           // expensive all-cells phase in fewer steps.
+  double warmup_march_step_factor = 1.0;   // march step × this while the grid is in its warm-up
+                                           // (≥ 1; fewer samples per ray while nothing is pruned;
+                                           // the coarse annealed levels train first anyway)
 
   // Scene and capacity.
   double bounds_margin = 0.1;              // the scene box is grown by this fraction of its size
@@ -54,6 +63,9 @@ struct TrainOptions {
   bool early_stop = true;                  // stop when held-out PSNR plateaus
   int early_stop_patience = 4;             // evaluations without improvement before stopping
   double early_stop_min_delta_db = 0.05;   // improvement smaller than this does not count
+  bool heldout_image_eval = true;          // at the end of Run(), render every held-out view in
+                                           // full for the summary's image PSNR and SSIM (SSIM
+                                           // needs Trainer::SetSsimFunction)
 
   // Robustness.
   int64_t snapshot_interval = 100;         // steps between in-memory good states (rollback)
@@ -73,6 +85,15 @@ struct TrainOptions {
   void UpdateFromJson(const Json& j, const std::string& context);
   // The schedule these options describe.
   LrSchedule Schedule() const;
+};
+
+// Whole-image scores of one rendered view (core/train/view_metrics.h computes them).
+struct ViewMetrics {
+  int view = -1;           // index into TrainingData::views()
+  std::string name;        // frame name
+  bool heldout = false;    // a held-out view
+  double psnr = 0.0;       // PSNR of the full render against the image (dB)
+  double ssim = std::numeric_limits<double>::quiet_NaN();  // mean SSIM (NaN when no SSIM function was given or the view is tiny)
 };
 
 // Why a run ended.
@@ -100,6 +121,11 @@ struct TrainSummary {
   double iterations_per_second = 0.0;  // steps per second
   int rollbacks = 0;               // NaN/Inf rollbacks
   double occupied_fraction = 1.0;  // occupancy grid fill at the end
+  // Mean PSNR and mean SSIM of the full renders of the held-out views at the end of the run
+  // (TrainOptions::heldout_image_eval); NaN when not evaluated (SSIM: no SSIM function given).
+  double heldout_image_psnr = std::numeric_limits<double>::quiet_NaN();
+  double heldout_ssim = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ViewMetrics> heldout_views;  // per held-out view (empty: not evaluated)
   std::string message;             // human-readable notes: warnings, rollbacks, why it stopped
 
   // One paragraph for the CLI.

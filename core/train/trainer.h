@@ -29,6 +29,7 @@
 #include "core/train/ray_renderer.h"
 #include "core/train/train_options.h"
 #include "core/train/training_data.h"
+#include "core/train/view_metrics.h"
 #include "core/util/json.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
@@ -91,6 +92,10 @@ class Trainer {
   void SetCheckpointCallback(std::function<void(const CheckpointInfo&)> callback) {
     checkpoint_callback_ = std::move(callback);
   }
+
+  // The SSIM used for the held-out views at the end of Run() (core/eval's Ssim; the CLI sets it).
+  // Without one the summary's SSIM is NaN (PSNR of the full views is still computed).
+  void SetSsimFunction(SsimFunction ssim) { ssim_ = std::move(ssim); }
 
   // Trains until `iterations`, the time budget, a plateau, divergence or RequestStop(). May be
   // called again after it returned (e.g. with more iterations after SetIterations()).
@@ -166,6 +171,7 @@ class Trainer {
   std::filesystem::path log_path_;
   std::function<void(const IterationInfo&)> iteration_callback_;
   std::function<void(const CheckpointInfo&)> checkpoint_callback_;
+  SsimFunction ssim_;
   std::atomic<bool> stop_requested_{false};
   mutable std::mutex pause_mutex_;
   std::condition_variable pause_cv_;

@@ -94,6 +94,13 @@ TrainSummary Trainer::Run() {
     field_->SetFrequencyAnnealing(progress);
     if (coarse_field_) coarse_field_->SetFrequencyAnnealing(progress);
 
+    // While the occupancy grid is in its warm-up nothing is pruned: optionally a coarser march.
+    const bool grid_warmup =
+        !sampling_.Hierarchical() && grid_->NumUpdates() <= grid_->options().warmup_updates;
+    if (options_.warmup_march_step_factor > 1.0 && !sampling_.Hierarchical()) {
+      step_runner_->SetMarchStepScale(
+          grid_warmup ? static_cast<float>(options_.warmup_march_step_factor) : 1.0f);
+    }
     data_->SampleTrainBatch(options_.batch_rays, &rng_, &batch);
     StepLoss loss;
     loss.photometric = options_.loss;
@@ -122,7 +129,10 @@ TrainSummary Trainer::Run() {
     window.samples += result.num_samples;
     ++window.steps;
 
-    if (!sampling_.Hierarchical() && step_ % options_.occupancy_update_interval == 0) {
+    const int update_interval = grid_warmup && options_.occupancy_warmup_interval > 0
+                                    ? options_.occupancy_warmup_interval
+                                    : options_.occupancy_update_interval;
+    if (!sampling_.Hierarchical() && step_ % update_interval == 0) {
       grid_->Update(*field_, DeriveSeed(options_.seed ^ 0x0CCULL, static_cast<uint64_t>(step_)),
                     pool_.get());
     }
@@ -202,6 +212,15 @@ TrainSummary Trainer::Run() {
   summary.best_heldout_psnr = best_heldout_psnr_;
   summary.rollbacks = rollbacks_;
   summary.occupied_fraction = sampling_.Hierarchical() ? 1.0 : grid_->OccupiedFraction();
+  if (has_heldout && options_.heldout_image_eval && termination != Termination::kDiverged) {
+    const Clock::time_point e0 = Clock::now();
+    summary.heldout_views = EvaluateViews(View(), *data_, data_->heldout_views(), ssim_, pool_.get());
+    summary.heldout_image_psnr = MeanPsnr(summary.heldout_views);
+    summary.heldout_ssim = MeanSsim(summary.heldout_views);
+    LogInfo("held-out views in full ({}): PSNR {:.2f} dB, SSIM {:.4f} ({:.1f} s to render)",
+            summary.heldout_views.size(), summary.heldout_image_psnr, summary.heldout_ssim,
+            Seconds(Clock::now() - e0));
+  }
   for (const auto& note : notes) {
     summary.message += (summary.message.empty() ? "" : " ") + note + (note.back() == '.' ? "" : ".");
   }

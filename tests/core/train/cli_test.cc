@@ -64,10 +64,25 @@ TEST(TrainCli, TrainResumeAndRenderAProject) {
   const Json summary = ReadJsonFile(dir / "model/train_summary.json");
   EXPECT_EQ(summary["start_iteration"], 20);
   EXPECT_EQ(summary["iterations"], 30);
+  // Held-out SSIM of the full views (core/eval) in the training summary.
+  ASSERT_TRUE(summary["heldout_ssim"].is_number()) << summary.dump();
+  EXPECT_GE(summary["heldout_ssim"].get<double>(), 0.0);
+  EXPECT_LE(summary["heldout_ssim"].get<double>(), 1.0);
   // Render the held-out view (view 0).
   r = testing::RunPlantnerf("render " + dir.path().string() + " --all-test --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("PSNR"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("SSIM"), std::string::npos) << r.output;
+  // render.json: PSNR and SSIM per view and their held-out means.
+  const Json render = ReadJsonFile(dir / "maps/render.json");
+  ASSERT_EQ(render["views"].size(), 1u);
+  const double ssim = render["views"][0]["ssim"].get<double>();
+  EXPECT_GE(ssim, 0.0);
+  EXPECT_LE(ssim, 1.0);
+  EXPECT_DOUBLE_EQ(render["heldout_mean"]["ssim"].get<double>(), ssim);
+  EXPECT_NEAR(ssim, summary["heldout_ssim"].get<double>(), 1e-6);  // same model, same view
+  EXPECT_DOUBLE_EQ(render["heldout_mean"]["psnr"].get<double>(),
+                   render["views"][0]["psnr"].get<double>());
   const auto files = testing::ListFiles(dir / "maps");
   EXPECT_EQ(files, (std::vector<std::string>{"000_images_view0_beta.tiff", "000_images_view0_depth.tiff",
                                              "000_images_view0_rgb.png", "render.json"}));

@@ -1,0 +1,62 @@
+#include "core/train/view_metrics.h"
+
+#include <cmath>
+#include <limits>
+
+#include "core/train/losses.h"
+#include "core/util/check.h"
+
+namespace plantnerf::train {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double MeanOf(const std::vector<ViewMetrics>& metrics, double ViewMetrics::*member) {
+  double sum = 0;
+  int count = 0;
+  for (const ViewMetrics& m : metrics) {
+    if (std::isfinite(m.*member)) sum += m.*member, ++count;
+  }
+  return count > 0 ? sum / count : kNaN;
+}
+
+}  // namespace
+
+std::vector<ViewMetrics> EvaluateViews(const ModelView& model, const TrainingData& data,
+                                       const std::vector<int>& views, const SsimFunction& ssim,
+                                       ThreadPool* pool, std::vector<RenderResult>* renders) {
+  std::vector<ViewMetrics> out;
+  if (renders) renders->clear();
+  RayBatch rays;
+  for (int v : views) {
+    THROW_CHECK_MSG(v >= 0 && v < static_cast<int>(data.views().size()), "view {}", v);
+    const TrainingView& view = data.views()[v];
+    data.ViewRays(v, &rays);
+    RenderResult r;
+    RenderRays(model, rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
+               &r, pool);
+    ViewMetrics m;
+    m.view = v;
+    m.name = view.name;
+    m.heldout = view.heldout;
+    double sq = 0;
+    for (size_t i = 0; i < rays.rgb.size(); ++i) {
+      const double d = static_cast<double>(r.rgb[i]) - rays.rgb[i];
+      sq += d * d;
+    }
+    m.psnr = PsnrFromMse(sq / static_cast<double>(std::max<size_t>(1, rays.rgb.size())));
+    const int w = view.camera.width, h = view.camera.height;
+    constexpr int kSsimWindow = 11;  // eval::SsimOptions' default window
+    if (ssim && w >= kSsimWindow && h >= kSsimWindow) {
+      m.ssim = ssim(r.rgb.data(), rays.rgb.data(), w, h);
+    }
+    out.push_back(m);
+    if (renders) renders->push_back(std::move(r));
+  }
+  return out;
+}
+
+double MeanPsnr(const std::vector<ViewMetrics>& metrics) { return MeanOf(metrics, &ViewMetrics::psnr); }
+double MeanSsim(const std::vector<ViewMetrics>& metrics) { return MeanOf(metrics, &ViewMetrics::ssim); }
+
+}  // namespace plantnerf::train
