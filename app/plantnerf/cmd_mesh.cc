@@ -39,10 +39,9 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
   pipeline::MeshStageOptions& o = args->options;
   app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
   app->add_option("--alpha", o.alpha, "Miscoverage level α of q̂(α)")->capture_default_str();
-  app->add_option("--factor", o.factor, "Filter factor (see --filter-rule)")->capture_default_str();
+  app->add_option("--factor", o.factor, "Factor on q̂ in the filter rule (the paper's 1.5)")->capture_default_str();
   app->add_option("--filter-rule", o.filter_rule,
-                  "paper: U_total > factor·q̂; halfwidth: q̂·sqrt(U_total) > factor·τ; "
-                  "quantile: U_total > factor·(1−α) quantile of calibration U")
+                  "halfwidth: remove where factor·q̂·sqrt(U_total+ε) > τ; paper: where U_total > factor·q̂")
       ->capture_default_str();
   app->add_option("--tau", o.color_tolerance, "Colour tolerance τ of the halfwidth rule (RGB in [0, 1])")->capture_default_str();
   app->add_flag("--no-filter", args->no_filter, "Do not filter (plant.* equals plant_unfiltered.*)");

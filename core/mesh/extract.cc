@@ -42,7 +42,36 @@ void FinishMesh(Field& field, const SceneBox& box, const MeshOptions& options, T
   mesh->ComputeVertexNormals();
 }
 
+double Quantile(std::vector<float> v, double p) {
+  if (v.empty()) return 0.0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
 }  // namespace
+
+std::string FilterRuleName(FilterRule rule) { return rule == FilterRule::kPaper ? "paper" : "halfwidth"; }
+
+bool ParseFilterRule(const std::string& name, FilterRule* rule) {
+  if (name == "halfwidth") {
+    *rule = FilterRule::kHalfWidth;
+  } else if (name == "paper") {
+    *rule = FilterRule::kPaper;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+double FilterThreshold(const MeshOptions& options) {
+  if (options.threshold_override > 0) return options.threshold_override;
+  if (!std::isfinite(options.q_hat)) return std::numeric_limits<double>::infinity();
+  if (options.filter_rule == FilterRule::kPaper) return options.filter_factor * options.q_hat;
+  if (options.q_hat <= 0) return std::numeric_limits<double>::infinity();  // zero-width intervals
+  const double r = options.color_tolerance / (options.filter_factor * options.q_hat);
+  return std::max(0.0, r * r - options.epsilon);
+}
 
 bool MeshOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
@@ -52,6 +81,8 @@ bool MeshOptions::IsValid(std::string* error) const {
   if (resolution < 16 || resolution > 1024) return fail(fmt::format("resolution must be in [16, 1024] (got {})", resolution));
   if (!std::isfinite(iso) || iso < 0.0f) return fail(fmt::format("iso must be a density >= 0 (0: automatic; got {})", iso));
   if (!(filter_factor > 0.0) || !std::isfinite(filter_factor)) return fail(fmt::format("filter_factor must be > 0 (got {})", filter_factor));
+  if (!(color_tolerance > 0.0) || !std::isfinite(color_tolerance)) return fail(fmt::format("color_tolerance must be > 0 (got {})", color_tolerance));
+  if (!(epsilon > 0.0 && epsilon <= 1.0)) return fail(fmt::format("epsilon must be in (0, 1] (got {})", epsilon));
   if (std::isnan(q_hat) || q_hat < 0.0) return fail(fmt::format("q_hat must be >= 0 or +inf (got {})", q_hat));
   if (!(threshold_override >= 0.0) || !std::isfinite(threshold_override)) return fail(fmt::format("threshold_override must be >= 0 (got {})", threshold_override));
   if (mc_passes < 2) return fail(fmt::format("mc_passes must be >= 2 (got {})", mc_passes));
@@ -67,7 +98,8 @@ Json MeshOptions::ToJson() const {
   Json dirs = Json::array();
   for (const auto& d : view_directions) dirs.push_back({d.x(), d.y(), d.z()});
   return {{"resolution", resolution}, {"iso", iso}, {"filter", filter},
-          {"filter_factor", filter_factor},
+          {"filter_rule", FilterRuleName(filter_rule)}, {"filter_factor", filter_factor},
+          {"color_tolerance", color_tolerance}, {"epsilon", epsilon},
           {"q_hat", std::isfinite(q_hat) ? Json(q_hat) : Json("inf")},
           {"threshold_override", threshold_override}, {"mc_passes", mc_passes},
           {"view_directions", dirs}, {"seed", seed}, {"block_size", block_size},
@@ -79,7 +111,9 @@ Json MeshSummary::ToJson() const {
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
           {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")}, {"iso", iso},
-          {"mean_u_total_inside", mean_u_total_inside}, {"faces_unfiltered", faces_unfiltered},
+          {"mean_u_total_inside", mean_u_total_inside},
+          {"u_total_quantiles", {{"p50", u_total_p50}, {"p90", u_total_p90}, {"p99", u_total_p99}}},
+          {"filter_rule", filter_rule}, {"faces_unfiltered", faces_unfiltered},
           {"faces_filtered", faces_filtered}, {"components_removed", components_removed},
           {"seconds", seconds}, {"message", message}};
 }
@@ -233,8 +267,8 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
 
   // 2–3. Uncertainty at the inside points, filter.
   ScalarGrid filtered = grid;
-  summary.threshold = options.threshold_override > 0 ? options.threshold_override
-                                                     : options.filter_factor * options.q_hat;
+  summary.threshold = FilterThreshold(options);
+  summary.filter_rule = options.threshold_override > 0 ? "override" : FilterRuleName(options.filter_rule);
   std::vector<float> inside_xyz;
   std::vector<int64_t> inside_ids;
   for (size_t p = 0; p < point_ids.size(); ++p) {
@@ -248,8 +282,10 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
     std::vector<float> rgb, u_al, u_ep;
     PointUncertainty(field, inside_xyz.data(), summary.points_inside, options, &rgb, &u_al, &u_ep);
     double total = 0.0;
+    std::vector<float> u_total(inside_ids.size());
     for (size_t q = 0; q < inside_ids.size(); ++q) {
       const double u = static_cast<double>(u_al[q]) + u_ep[q];
+      u_total[q] = static_cast<float>(u);
       total += u;
       if (u > summary.threshold) {
         filtered.values[inside_ids[q]] = 0.0f;
@@ -257,6 +293,9 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
       }
     }
     summary.mean_u_total_inside = total / inside_ids.size();
+    summary.u_total_p50 = Quantile(u_total, 0.5);
+    summary.u_total_p90 = Quantile(u_total, 0.9);
+    summary.u_total_p99 = Quantile(u_total, 0.99);
   }
 
   // 4–5. Marching cubes, components, attributes.
@@ -280,10 +319,10 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.components_removed = filtered_cs.components_before - filtered_cs.components_kept;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.message = fmt::format(
-      "mesh: grid {}x{}x{}, iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g}; "
+      "mesh: grid {}x{}x{}, iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
       "{} faces filtered / {} unfiltered, {} tiny components dropped, {:.1f} s",
       dims.x(), dims.y(), dims.z(), iso, summary.points_sampled, summary.points_inside,
-      summary.points_filtered, summary.threshold, summary.faces_filtered, summary.faces_unfiltered,
+      summary.points_filtered, summary.threshold, summary.filter_rule, summary.faces_filtered, summary.faces_unfiltered,
       summary.components_removed, summary.seconds);
   LogInfo("{}", summary.message);
   return result;

@@ -6,7 +6,11 @@
 //  2. at every grid point with σ > iso, K MC-dropout passes (one mask per pass,
 //     DropoutMode::FixedPass) for D view directions give the point's colour mean,
 //     U_ep(x) = 1/(K−1) Σ_k ‖c_k − c̄‖² (averaged over the directions) and U_al(x) = mean β(x);
-//  3. filter: σ := 0 where U_total = U_al + U_ep > filter_factor · q̂ (paper rule, factor 1.5);
+//  3. filter (FilterRule): by default σ := 0 where the point's conformal colour half-width,
+//     filter_factor · q̂ · sqrt(U_total + ε), exceeds a colour tolerance τ (U_total = U_al + U_ep),
+//     i.e. where U_total > (τ / (filter_factor · q̂))² − ε. The paper's literal rule, U_total >
+//     filter_factor · q̂, compares a colour variance with the dimensionless score quantile q̂ and
+//     removes almost nothing on real fields (docs/results.md); it stays available as kPaper;
 //  4. marching cubes at `iso` on the filtered and on the unfiltered grid, tiny components
 //     removed, vertices moved to world coordinates;
 //  5. per vertex: colour (mean over passes and directions), U_al and U_ep (same estimator),
@@ -38,6 +42,20 @@ inline constexpr const char* kUncertaintyAl = "uncertainty_al";
 // Name of the per-vertex epistemic scalar ("uncertainty_ep" / "_UNCERTAINTY_EP").
 inline constexpr const char* kUncertaintyEp = "uncertainty_ep";
 
+// How the uncertainty filter turns q̂ into a U_total threshold (step 3 above).
+enum class FilterRule {
+  // Remove where filter_factor · q̂ · sqrt(U_total + ε) > color_tolerance: the conformal interval
+  // of the point's colour (a colour distance, like τ) is wider than τ. Default.
+  kHalfWidth,
+  // Remove where U_total > filter_factor · q̂ (the paper's rule as written; a variance against a
+  // dimensionless quantile).
+  kPaper,
+};
+// "halfwidth" or "paper".
+std::string FilterRuleName(FilterRule rule);
+// Parses "halfwidth" / "paper"; false (and `rule` unchanged) for anything else.
+bool ParseFilterRule(const std::string& name, FilterRule* rule);
+
 // Options of ExtractMesh.
 struct MeshOptions {
   int resolution = 192;        // grid points along the longest side of the occupied region (16…1024)
@@ -45,9 +63,14 @@ struct MeshOptions {
   // ln 2 / grid spacing — the density at which a ray crossing one grid cell is 50 % opaque.
   float iso = 0.0f;
   bool filter = true;          // build the uncertainty-filtered mesh (else it equals the unfiltered one)
-  double filter_factor = 1.5;  // remove density where U_total > filter_factor · q̂ (> 0)
+  FilterRule filter_rule = FilterRule::kHalfWidth;  // how q̂ becomes a U_total threshold
+  double filter_factor = 1.5;  // the paper's 1.5: multiplies q̂ in either rule (> 0)
+  // τ of FilterRule::kHalfWidth: the widest conformal colour half-width (Euclidean RGB distance,
+  // colours in [0, 1]) a point may have and stay (> 0).
+  double color_tolerance = 0.5;
+  double epsilon = 1e-6;       // ε of the conformal score (the calibration store's), in (0, 1]
   double q_hat = std::numeric_limits<double>::infinity();  // conformal q̂(α); +∞: nothing is removed
-  double threshold_override = 0.0;  // > 0: use this U_total threshold instead of factor · q̂
+  double threshold_override = 0.0;  // > 0: use this U_total threshold instead of the rule's
   int mc_passes = 8;           // K dropout passes per point (≥ 2)
   // View directions (world axes, normalised on use) that colour and uncertainty are averaged
   // over; empty: ±x, ±y, ±z.
@@ -71,6 +94,9 @@ struct MeshSummary {
   double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
   double iso = 0.0;               // density iso-level used (resolved when MeshOptions::iso is 0)
   double mean_u_total_inside = 0; // mean U_total over the inside points
+  // U_total quantiles (50 %, 90 %, 99 %) over the inside points (0 when not filtering).
+  double u_total_p50 = 0, u_total_p90 = 0, u_total_p99 = 0;
+  std::string filter_rule;        // FilterRuleName of the rule used
   int64_t faces_unfiltered = 0;   // faces of the unfiltered mesh (after component removal)
   int64_t faces_filtered = 0;     // faces of the filtered mesh (after component removal)
   int components_removed = 0;     // tiny components dropped (filtered mesh)
@@ -93,6 +119,10 @@ struct MeshResult {
 void PointUncertainty(Field& field, const float* positions_in_unit_box, int64_t n,
                       const MeshOptions& options, std::vector<float>* rgb,
                       std::vector<float>* u_al, std::vector<float>* u_ep);
+
+// The U_total threshold of `options` (step 3): +∞ when q̂ is not finite (nothing is removed),
+// threshold_override when set, else the rule's value (≥ 0).
+double FilterThreshold(const MeshOptions& options);
 
 // Runs the extraction. `grid` may be null (the whole unit box is sampled). Throws UserError for
 // invalid options.

@@ -6,6 +6,7 @@
 
 #include "core/field/occupancy_grid.h"
 #include "core/guidance/guidance_map.h"
+#include "core/guidance/plant_region.h"
 #include "core/io/dataset.h"
 #include "core/mesh/traits.h"
 #include "core/train/checkpoint.h"
@@ -84,7 +85,11 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   scene.up_in_world = up.up_in_world;
   scene.plant_center_in_world = PlantCenter(model);
   scene.units = DetectDatasetFormat(dataset_path) == "romi" ? "mm" : "unknown";
-  const train::ModelView view = model.View();
+  // Guidance renders integrate the plant only (the largest occupied component), not floaters or
+  // background fog elsewhere in the scene box (guidance/plant_region.h).
+  const OccupancyGrid plant_grid = guidance::PlantOnlyGrid(*model.grid);
+  train::ModelView view = model.View();
+  view.grid = &plant_grid;
   s.guidance = guidance::ComputeGuidance(scene, args.guidance, guidance::FieldViewUncertainty(view, args.view, pool));
   const guidance::Guidance& g = s.guidance;
   Json json = g.ToJson(scene, args.guidance);

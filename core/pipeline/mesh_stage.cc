@@ -25,8 +25,9 @@ Json FiniteOrInf(double v) { return std::isfinite(v) ? Json(v) : Json("inf"); }
 bool MeshStageOptions::IsValid(std::string* error) const {
   if (!(alpha > 0 && alpha < 1)) return Fail(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
   if (!(factor > 0) || !std::isfinite(factor)) return Fail(error, fmt::format("--factor {} must be a finite number > 0", factor));
-  if (filter_rule != "paper" && filter_rule != "halfwidth" && filter_rule != "quantile") {
-    return Fail(error, fmt::format("--filter-rule \"{}\" unknown, expected paper, halfwidth or quantile", filter_rule));
+  mesh::FilterRule rule;
+  if (!mesh::ParseFilterRule(filter_rule, &rule)) {
+    return Fail(error, fmt::format("--filter-rule \"{}\" unknown, expected halfwidth or paper", filter_rule));
   }
   if (!(color_tolerance > 0) || !std::isfinite(color_tolerance)) {
     return Fail(error, fmt::format("--tau {} must be a finite number > 0", color_tolerance));
@@ -78,6 +79,8 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   options.mc_passes = args.passes;
   options.filter_factor = args.factor;
   options.filter = args.filter;
+  mesh::ParseFilterRule(args.filter_rule, &options.filter_rule);
+  options.color_tolerance = args.color_tolerance;
   // Colour and uncertainty averaged over up to four training viewing directions.
   const Eigen::Vector3f centre = model.box.ToWorld(Eigen::Vector3f::Constant(0.5f));
   for (size_t i = 0; i < centers.size() && options.view_directions.size() < 4;
@@ -90,6 +93,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
     if (fs::exists(cal / "calibration.json") || !args.cal.empty()) {
       const conformal::CalibrationStore store = conformal::LoadCalibrationStore(cal);
       options.q_hat = store.Quantile().Quantile(args.alpha);
+      options.epsilon = store.metadata.epsilon;
       q_source = cal.string();
       if (!std::isfinite(options.q_hat)) {
         LogWarning("q̂(α={}) is infinite ({} calibration scores are too few): nothing is filtered", args.alpha, store.metadata.n);
@@ -113,7 +117,8 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   exp.up_axis = fmt::format("[{:.4f}, {:.4f}, {:.4f}] ({})", up.up_in_world.x(), up.up_in_world.y(),
                             up.up_in_world.z(), up.source);
   exp.extras = {{"alpha", args.alpha}, {"q_hat", FiniteOrInf(options.q_hat)},
-                {"filter_factor", args.factor}, {"filtered", true}};
+                {"filter_factor", args.factor}, {"filter_rule", args.filter_rule},
+                {"color_tolerance", args.color_tolerance}, {"filtered", true}};
   mesh::WriteMeshFiles(s.out_dir, "plant", result.filtered, exp);
   exp.extras["filtered"] = false;
   mesh::WriteMeshFiles(s.out_dir, "plant_unfiltered", result.unfiltered, exp);

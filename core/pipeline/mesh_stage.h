@@ -27,9 +27,10 @@ struct MeshStageOptions {
   std::string units;       // length unit of the world; empty: "mm" for ROMI datasets, else "unknown"
   double alpha = 0.1;      // miscoverage level α of q̂(α), in (0, 1)
   double factor = 1.5;     // filter factor (MeshOptions::filter_factor), > 0
-  // Filter rule (MeshOptions::filter_rule): "paper" (default), "halfwidth" or "quantile".
-  std::string filter_rule = "paper";
-  double color_tolerance = 0.1;  // τ of the "halfwidth" rule (MeshOptions::color_tolerance), > 0
+  // Filter rule (mesh::FilterRule): "halfwidth" (default: remove where factor·q̂·sqrt(U_total + ε)
+  // > τ) or "paper" (remove where U_total > factor·q̂).
+  std::string filter_rule = "halfwidth";
+  double color_tolerance = 0.5;  // τ of the "halfwidth" rule (MeshOptions::color_tolerance), > 0
   bool filter = true;      // false: plant.* equals plant_unfiltered.*
   int resolution = 192;    // grid points along the longest side (16…1024)
   float iso = 0.0f;        // density iso-level (unit-box units); 0: ln 2 / grid spacing

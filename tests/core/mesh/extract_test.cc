@@ -51,6 +51,7 @@ MeshOptions Options() {
   options.iso = 25.0f;
   options.mc_passes = 6;
   options.view_directions = {Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitZ()};
+  options.filter_rule = FilterRule::kPaper;
   options.q_hat = 0.05;  // threshold 0.075: plant U_total = 0.01, floater ≈ 0.01 + 0.25
   return options;
 }
@@ -120,6 +121,59 @@ TEST(ExtractMesh, FilterRemovesFloaterKeepsPlant) {
   }
   const auto& u_ep_all = result.unfiltered.vertex_scalars.at(kUncertaintyEp);
   EXPECT_GT(*std::max_element(u_ep_all.begin(), u_ep_all.end()), 0.05f);
+}
+
+TEST(ExtractMesh, HalfWidthRuleThresholdIsAColourTolerance) {
+  MeshOptions options;
+  options.filter_rule = FilterRule::kHalfWidth;
+  options.q_hat = 2.0;
+  options.filter_factor = 1.5;
+  options.color_tolerance = 0.45;
+  options.epsilon = 1e-6;
+  // factor·q̂·sqrt(U + ε) = τ  ⇔  U = (τ / (factor·q̂))² − ε = 0.15² − 1e-6.
+  EXPECT_NEAR(FilterThreshold(options), 0.0225 - 1e-6, 1e-12);
+  options.color_tolerance = 0.9;  // twice the tolerance: four times the variance
+  EXPECT_NEAR(FilterThreshold(options), 0.09 - 1e-6, 1e-12);
+  options.q_hat = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isinf(FilterThreshold(options)));
+  options.q_hat = 2.0;
+  options.threshold_override = 0.3;
+  EXPECT_EQ(FilterThreshold(options), 0.3);
+  options.threshold_override = 0.0;
+  options.filter_rule = FilterRule::kPaper;
+  EXPECT_NEAR(FilterThreshold(options), 3.0, 1e-12);
+  FilterRule rule = FilterRule::kPaper;
+  EXPECT_TRUE(ParseFilterRule("halfwidth", &rule));
+  EXPECT_EQ(rule, FilterRule::kHalfWidth);
+  EXPECT_FALSE(ParseFilterRule("quantile", &rule));
+  std::string error;
+  options.color_tolerance = 0.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("color_tolerance"), std::string::npos) << error;
+}
+
+TEST(ExtractMesh, HalfWidthRuleRemovesFloaterKeepsPlant) {
+  testing::AnalyticField field;
+  const OccupancyGrid grid = GridFor(field);
+  MeshOptions options = Options();
+  options.filter_rule = FilterRule::kHalfWidth;
+  options.q_hat = 2.0;            // a typical q̂(0.1) of real calibrations
+  options.color_tolerance = 0.45; // threshold 0.0225: plant U_total 0.01 stays, floater ≈ 0.26 goes
+  const MeshResult result = ExtractMesh(field, &grid, Box(), options);
+  EXPECT_NEAR(result.summary.threshold, 0.0225 - 1e-6, 1e-9);
+  EXPECT_EQ(result.summary.filter_rule, "halfwidth");
+  EXPECT_GT(result.summary.points_filtered, 0);
+  EXPECT_GT(result.summary.u_total_p99, result.summary.u_total_p50);
+  int n_unfiltered = 0, n_filtered = 0;
+  FaceComponents(result.unfiltered, &n_unfiltered);
+  FaceComponents(result.filtered, &n_filtered);
+  EXPECT_EQ(n_unfiltered, 2);
+  EXPECT_EQ(n_filtered, 1);
+  const double plant_volume = 4.0 / 3.0 * M_PI * 0.315 * 0.315 * 0.315;
+  EXPECT_NEAR(result.filtered.Volume() / plant_volume, 1.0, 0.03);
+  // Looser τ: (1.8 / 3)² = 0.36 > the floater's ≈ 0.26, so nothing is removed.
+  options.color_tolerance = 1.8;
+  EXPECT_EQ(ExtractMesh(field, &grid, Box(), options).summary.points_filtered, 0);
 }
 
 TEST(ExtractMesh, InfiniteQHatKeepsEverything) {
