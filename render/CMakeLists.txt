@@ -33,7 +33,8 @@ set(PLANTNERF_RENDER_SRCS
   egl_context.cc
   gl_api.cc
   osmesa_context.cc
-  rasterizer.cc)
+  rasterizer.cc
+  scene_renderer.cc)
 set(PLANTNERF_RENDER_DEPS plantnerf_util plantnerf_geometry ${CMAKE_DL_LIBS})
 if(GLFW3_FOUND)
   list(APPEND PLANTNERF_RENDER_SRCS glfw_context.cc)

@@ -181,6 +181,8 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.maps = {};
   s.quantile = {};
   s.status.clear();
+  s.scene = SceneData();
+  ++s.scene_revision;
   std::error_code ec;
   if (!fs::is_directory(project, ec)) {
     s.status = fmt::format("{}: not a project folder", project.string());
@@ -256,6 +258,13 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   if (!s.stages.calibration) s.missing.push_back("calibration: run `plantnerf calibrate`");
   if (!s.stages.mesh) s.missing.push_back("mesh: run `plantnerf mesh`");
   if (!s.stages.guidance) s.missing.push_back("guidance: run `plantnerf guide`");
+
+  // 3D scene: mesh, cameras, guidance (whatever exists).
+  s.scene = LoadSceneData(project);
+  for (const std::string& e : s.scene.errors) LogWarning("viewer: {}", e);
+  s.orbit.Frame(s.scene);
+  ++s.scene_revision;
+  s.export_dir = (project / "export").string();
 
   // First view: a held-out one with ground truth, else the first.
   int first = s.views.empty() ? -1 : 0;
@@ -358,6 +367,33 @@ void UpdateInterval(AppState* state) {
     const conformal::CoverageCurve curve(s.view_scores, "view scores");
     s.coverage = curve.At(s.q_hat);
   }
+}
+
+std::string ViewKindName(ViewKind kind) {
+  switch (kind) {
+    case ViewKind::kMaps: return "maps";
+    case ViewKind::kScene: return "scene";
+    case ViewKind::kPreview: return "preview";
+  }
+  return "?";
+}
+
+std::optional<ViewKind> ViewKindFromName(const std::string& name) {
+  for (ViewKind k : {ViewKind::kMaps, ViewKind::kScene, ViewKind::kPreview}) {
+    if (ViewKindName(k) == name) return k;
+  }
+  return std::nullopt;
+}
+
+bool SnapToSceneCamera(int index, AppState* state) {
+  if (index < 0 || index >= static_cast<int>(state->scene.cameras.size())) return false;
+  const SceneCamera& c = state->scene.cameras[index];
+  state->orbit.SnapTo(c.camera, c.cam_from_world, state->scene.center_in_world);
+  state->orbit.snapped_camera = index;
+  state->scene_options.highlight_camera = index;
+  ++state->scene_revision;
+  if (state->view_kind == ViewKind::kMaps) state->view_kind = ViewKind::kScene;
+  return true;
 }
 
 }  // namespace plantnerf::ui

@@ -18,6 +18,9 @@
 #include "core/conformal/quantile.h"
 #include "core/conformal/scores.h"
 #include "core/util/logging.h"
+#include "ui/live_training.h"
+#include "ui/preview.h"
+#include "ui/scene_data.h"
 
 namespace plantnerf::ui {
 
@@ -44,6 +47,14 @@ std::string DisplayModeName(DisplayMode mode);
 std::string DisplayModeLabel(DisplayMode mode);
 // Inverse of DisplayModeName; nullopt for anything else.
 std::optional<DisplayMode> DisplayModeFromName(const std::string& name);
+
+// What the view region shows: the 2D maps of a view, the 3D scene (mesh, cameras, guidance),
+// or the live preview of the field being trained (from the same orbit camera as the 3D scene).
+enum class ViewKind { kMaps = 0, kScene, kPreview };
+// "maps", "scene", "preview".
+std::string ViewKindName(ViewKind kind);
+// Inverse of ViewKindName; nullopt for anything else.
+std::optional<ViewKind> ViewKindFromName(const std::string& name);
 
 // Which stages of a project exist on disk (DESIGN.md §1).
 struct ProjectStages {
@@ -138,7 +149,31 @@ struct AppState {
   bool runner_was_running = false;                        // to reload the project when a stage ends
   int64_t frame = 0;                                      // frames drawn
   double last_frame_ms = 0.0;                             // CPU time of the last UI frame
+
+  // 3D view and live training.
+  ViewKind view_kind = ViewKind::kMaps;  // what the view region shows
+  SceneData scene;                       // mesh, cameras, guidance of the project
+  OrbitCamera orbit;                     // the 3D / preview camera
+  SceneGeometryOptions scene_options;    // colouring and what is shown
+  int64_t scene_revision = 0;            // bumped when the GPU geometry must be rebuilt
+  ScreenRect scene_rect;                 // where the 3D / preview picture was drawn
+  bool scene_has_colorbar = false;       // mesh colour bar (set by the renderer)
+  double scene_min_value = 0.0, scene_max_value = 1.0;  // its range
+  double guidance_min_u_ep = 0.0, guidance_max_u_ep = 0.0;  // guidance arrow colour range
+  LiveTraining* live = nullptr;          // in-process training (null: no controls)
+  LiveTrainingOptions live_options;      // options of the next in-process run
+  PreviewOptions preview_options;        // progressive preview budget and size
+  bool preview_enabled = true;           // render the preview while training
+  int preview_level = -1;                // level shown (-1: none)
+  bool preview_complete = false;         // the pass reached full resolution
+  int64_t preview_step = 0;              // training step of the shown preview
+  double preview_ms = 0.0;               // preview work in the last frame
+  std::string export_dir;                // export folder (default <project>/export)
 };
+
+// Snaps the orbit camera to scene camera `index` (training or held-out) and shows the 3D view;
+// false when out of range.
+bool SnapToSceneCamera(int index, AppState* state);
 
 // Looks at `project` and fills stages, missing, views; loads the calibration store when one
 // exists (calibration/ in the project, else `calibration_dir` when not empty) and the first view

@@ -241,6 +241,10 @@ bool HelpPanel(AppState& state, UiOptions& /*options*/) {
   ImGui::BulletText("1-9: display mode;  Left/Right: previous/next camera");
   ImGui::BulletText("[ / ]: alpha -/+ 0.01;  H: help;  R: reset zoom/pan");
   ImGui::BulletText("wheel over the view: zoom;  left drag: pan");
+  ImGui::BulletText("V: maps / 3D scene / live preview;  C: mesh colouring");
+  ImGui::BulletText("3D: left drag orbit, right/middle or shift+left drag pan, wheel zoom");
+  ImGui::BulletText("F: frame the plant;  PageUp/PageDown: snap to prev/next camera");
+  ImGui::BulletText("T: start / pause / resume in-process training;  Esc: stop it");
   ImGui::Text("frame %lld, %.1f ms", static_cast<long long>(state.frame), state.last_frame_ms);
   return false;
 }
@@ -293,6 +297,9 @@ bool ViewRegion(const ViewImage& view, const ViewTexture& texture, AppState& sta
   return changed;
 }
 
+// V, C, F, PageUp/PageDown, T, Esc (ui/scene_panels.cc).
+bool HandleSceneShortcuts(AppState& state);
+
 bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
   ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureKeyboard) return false;
@@ -319,6 +326,7 @@ bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
     changed = true;
   }
   if (ImGui::IsKeyPressed('H', false)) state.show_help = !state.show_help;
+  changed |= HandleSceneShortcuts(state);
   if (ImGui::IsKeyPressed('R', false)) {
     state.camera = {};
     changed = true;
@@ -328,19 +336,40 @@ bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
 
 bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state,
             UiOptions& options) {
+  return DrawUi(view, texture, ViewTexture(), state, options);
+}
+
+bool DrawUi(const ViewImage& view, const ViewTexture& texture, const ViewTexture& scene_texture,
+            AppState& state, UiOptions& options) {
   bool changed = HandleShortcuts(state, options);
   const ImVec2 display = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(options.side_panel_width, display.y), ImGuiCond_Always);
   ImGui::Begin("UA-PlantNeRF viewer", nullptr, kFixedWindow);
+  const bool maps = state.view_kind == ViewKind::kMaps;
+  // Sections open at start for what the view shows (the user opens the others).
   changed |= ProjectPanel(state, options);
-  changed |= StagesPanel(state, options);
+  ImGui::SetNextItemOpen(!maps, ImGuiCond_Once);
+  changed |= SceneViewPanel(state, options);
+  ImGui::SetNextItemOpen(state.view_kind == ViewKind::kPreview, ImGuiCond_Once);
+  changed |= LiveTrainingPanel(state, options);
+  ImGui::SetNextItemOpen(maps, ImGuiCond_Once);
   changed |= DisplayPanel(state, options);
+  ImGui::SetNextItemOpen(maps, ImGuiCond_Once);
   changed |= AlphaPanel(state, options);
+  ImGui::SetNextItemOpen(false, ImGuiCond_Once);
+  changed |= StagesPanel(state, options);
+  ImGui::SetNextItemOpen(false, ImGuiCond_Once);
+  changed |= ExportPanel(state, options, view);
   changed |= HelpPanel(state, options);
   ImGui::End();
-  changed |= ViewRegion(view, texture, state, options);
-  changed |= ColorBarPanel(view, state, options);
+  if (maps) {
+    changed |= ViewRegion(view, texture, state, options);
+    changed |= ColorBarPanel(view, state, options);
+  } else {
+    changed |= SceneRegion(scene_texture, state, options);
+    changed |= SceneColorBarPanel(state, options);
+  }
   changed |= LogPanel(state, options);
   ++state.frame;
   return changed;

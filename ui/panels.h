@@ -58,6 +58,31 @@ bool ViewRegion(const ViewImage& view, const ViewTexture& texture, AppState& sta
 // [ / ] α −/+ 0.01, H help, R reset the view camera. Returns true when something changed.
 bool HandleShortcuts(AppState& state, UiOptions& options);
 
+// Where the view region lies for a display of width × height framebuffer pixels (right of the
+// side panel, above the log, left of the colour-bar strip).
+ScreenRect ViewRegionRect(const UiOptions& options, float width, float height);
+// 3D view panel: what the region shows (maps / 3D scene / live preview), the mesh colouring
+// (U_al, U_ep, U_total, colour), mesh / frusta / guidance toggles, snap to any training or
+// held-out camera, frame all, the top guidance bins. Returns true when something changed.
+bool SceneViewPanel(AppState& state, UiOptions& options);
+// In-process training panel (state.live): preset, time budget, start / pause / resume / stop,
+// loss and PSNR plots, iterations/s, preview on/off and its budget. Returns true when a run
+// started or stopped.
+bool LiveTrainingPanel(AppState& state, UiOptions& options);
+// Export panel: a folder field and buttons for the mesh (glb, PLY), guidance and the current
+// view's maps; the result goes to the log. Returns true when something was written.
+bool ExportPanel(AppState& state, UiOptions& options, const ViewImage& view);
+// The view region in the 3D / preview kinds: `texture` fitted into the region (aspect kept).
+// Left drag orbits, right / middle drag (or shift + left) pans, the wheel zooms, only when
+// !io.WantCaptureMouse. A notice says what is missing (no mesh, no model, …).
+bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options);
+// Colour bar of the mesh colouring and of the guidance arrows (3D view only).
+bool SceneColorBarPanel(AppState& state, UiOptions& options);
+
+// DrawUi with the 3D scene / preview texture drawn when state.view_kind is not kMaps.
+bool DrawUi(const ViewImage& view, const ViewTexture& texture, const ViewTexture& scene_texture,
+            AppState& state, UiOptions& options);
+
 // The whole UI of one frame (between ImGui::NewFrame and ImGui::Render): every panel above.
 // Returns true when something changed that needs a new view picture.
 bool DrawUi(const ViewImage& view, const ViewTexture& texture, AppState& state, UiOptions& options);

@@ -9,7 +9,9 @@
 #include <fmt/format.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <system_error>
 
@@ -57,6 +59,8 @@ UiRenderer::~UiRenderer() {
     const GLuint t = static_cast<GLuint>(texture_.texture);
     glDeleteTextures(1, &t);
   }
+  scene_.reset();
+  if (preview_texture_ != 0) glDeleteTextures(1, &preview_texture_);
   if (fbo_ != 0) glDeleteFramebuffers(1, &fbo_);
   if (color_rb_ != 0) glDeleteRenderbuffers(1, &color_rb_);
   ImGui_ImplOpenGL3_Shutdown();
@@ -88,9 +92,80 @@ void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& optio
   texture_.height = view_.image.height;
 }
 
+void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, int width,
+                                    int height) {
+  const ScreenRect region = ViewRegionRect(options, static_cast<float>(width), static_cast<float>(height));
+  const int rw = std::max(16, static_cast<int>(region.max_x - region.min_x));
+  const int rh = std::max(16, static_cast<int>(region.max_y - region.min_y));
+  const Camera camera = state.orbit.Intrinsics(rw, rh);
+  const Rigid3 cam_from_world = state.orbit.CamFromWorld();
+  if (state.view_kind == ViewKind::kScene) {
+    if (!scene_) scene_ = std::make_unique<render::SceneRenderer>(context_);
+    if (uploaded_revision_ != state.scene_revision) {
+      const SceneGeometry g = BuildSceneGeometry(state.scene, state.scene_options);
+      scene_->Upload(render::SceneSlot::kLitTriangles, {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
+      scene_->Upload(render::SceneSlot::kUnlitTriangles, {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
+      scene_->Upload(render::SceneSlot::kLines, {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
+      state.scene_has_colorbar = g.has_colorbar;
+      state.scene_min_value = g.min_value;
+      state.scene_max_value = g.max_value;
+      state.guidance_min_u_ep = g.guidance_min_u_ep;
+      state.guidance_max_u_ep = g.guidance_max_u_ep;
+      uploaded_revision_ = state.scene_revision;
+    }
+    // Near / far planes must hold the cameras too, not only the plant.
+    const double radius = 1.5 * state.scene.scale + (state.orbit.Eye() - state.scene.center_in_world).norm();
+    scene_texture_.texture = scene_->Render(camera, cam_from_world, Eigen::Vector3f(0.1f, 0.1f, 0.12f),
+                                            state.scene.center_in_world, radius);
+    scene_texture_.width = rw;
+    scene_texture_.height = rh;
+    return;
+  }
+  if (state.view_kind != ViewKind::kPreview) return;
+  // The snapshot: the live run's, else the project's trained model (loaded once).
+  std::shared_ptr<const ModelSnapshot> snapshot = state.live ? state.live->Snapshot() : nullptr;
+  if (!snapshot && state.stages.model) {
+    if (model_snapshot_project_ != state.project.string()) {
+      model_snapshot_project_ = state.project.string();
+      model_snapshot_.reset();
+      try {
+        model_snapshot_ = LoadModelSnapshot(state.project / "model" / "checkpoint.bin");
+      } catch (const std::exception& e) {
+        state.status = e.what();
+      }
+    }
+    snapshot = model_snapshot_;
+  }
+  state.preview_ms = 0.0;
+  if (snapshot && state.preview_enabled) {
+    const bool changed = preview_.Step(camera, cam_from_world, snapshot, state.preview_options);
+    state.preview_ms = preview_.last_ms();
+    if (changed) {
+      const Rgb8Image& img = preview_.image();
+      if (preview_texture_ == 0) glGenTextures(1, &preview_texture_);
+      glBindTexture(GL_TEXTURE_2D, preview_texture_);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, img.width, img.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
+                   img.rgb.data());
+    }
+  }
+  state.preview_level = preview_.shown_level();
+  state.preview_complete = preview_.complete();
+  state.preview_step = preview_.image_step();
+  scene_texture_.texture = preview_texture_;
+  // Drawn at the view's aspect (the preview levels are smaller copies of it).
+  scene_texture_.width = rw;
+  scene_texture_.height = rh;
+}
+
 void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int height, float delta_s) {
   const double t0 = NowSeconds();
   UpdateViewTexture(state, options);
+  UpdateSceneTexture(state, options, width, height);
   ImGui_ImplOpenGL3_NewFrame();
   if (glfw_) ImGui_ImplGlfw_NewFrame();
   ImGuiIO& io = ImGui::GetIO();
@@ -100,7 +175,7 @@ void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int heigh
     io.DeltaTime = delta_s > 0 ? delta_s : 1.0f / 60.0f;
   }
   ImGui::NewFrame();
-  DrawUi(view_, texture_, state, options);
+  DrawUi(view_, texture_, scene_texture_, state, options);
   ImGui::Render();
   // A change made by a panel shows in this frame: recolour before drawing.
   UpdateViewTexture(state, options);

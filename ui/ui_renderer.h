@@ -5,10 +5,12 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "core/io/heatmap.h"
 #include "render/context.h"
+#include "render/scene_renderer.h"
 #include "ui/app_state.h"
 #include "ui/panels.h"
 #include "ui/view_image.h"
@@ -38,6 +40,8 @@ class UiRenderer {
   void Frame(AppState& state, UiOptions& options, int width, int height, float delta_s);
   void UpdateViewTexture(const AppState& state, const UiOptions& options);
   void EnsureFramebuffer(int width, int height);
+  // The 3D scene or the live preview into scene_texture_ for a display of width × height.
+  void UpdateSceneTexture(AppState& state, const UiOptions& options, int width, int height);
 
   render::Context* context_;
   bool glfw_ = false;
@@ -47,6 +51,13 @@ class UiRenderer {
   unsigned fbo_ = 0, color_rb_ = 0;
   int fbo_width_ = 0, fbo_height_ = 0;
   double last_time_ = 0.0;
+  std::unique_ptr<render::SceneRenderer> scene_;  // 3D view (made on first use)
+  int64_t uploaded_revision_ = -1;                // scene_revision of the uploaded geometry
+  ProgressivePreview preview_;                    // the live preview
+  unsigned preview_texture_ = 0;                  // its texture
+  ViewTexture scene_texture_;                     // what the 3D / preview region draws
+  std::shared_ptr<const ModelSnapshot> model_snapshot_;  // the project's trained model
+  std::string model_snapshot_project_;                   // which project it belongs to
 };
 
 // Writes an RGB picture as PNG, atomically (UserError naming the path on failure).

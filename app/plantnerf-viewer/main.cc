@@ -4,6 +4,11 @@
 //   plantnerf-viewer --headless --project P --mode u_ep --alpha 0.1 --screenshot out.png
 //                    [--backend osmesa|egl] [--width 1280 --height 800]
 //   plantnerf-viewer --project P --frames 3 --exit        (window smoke test, e.g. xvfb-run)
+//   plantnerf-viewer --headless --project P --show scene --color ep --screenshot mesh.png
+//   plantnerf-viewer --headless --project P --show preview --train --train-budget 60
+//                    --frames 100000 --fps 30 --screenshot training.png
+//   plantnerf-viewer --headless --project P --bench-train 60   (acceptance 2: frame times with
+//                    training in the background vs training alone, one command)
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +18,8 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <thread>
+#include <vector>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -41,7 +48,78 @@ struct Args {
   int frames = 0;
   bool exit_after = false;
   int view = -1;
+  std::string view_kind = "maps";
+  std::string color = "ep";
+  int snap = -1;
+  bool train = false;
+  std::string train_preset = "fast";
+  double train_budget = 0.0;
+  int64_t train_iters = 0;
+  int train_threads = 0;
+  int train_nice = 5;
+  bool train_write = true;
+  bool train_final_eval = true;
+  double preview_budget_ms = 8.0;
+  double fps = 0.0;
+  double bench_train = 0.0;
+  double zoom = 1.0;
 };
+
+// Frame-time statistics of a headless run.
+struct FrameStats {
+  std::vector<double> ms;
+  void Print(const char* what) const {
+    if (ms.empty()) {
+      std::printf("%s: no frames\n", what);
+      return;
+    }
+    std::vector<double> sorted = ms;
+    std::sort(sorted.begin(), sorted.end());
+    double sum = 0.0;
+    for (double v : sorted) sum += v;
+    const auto pct = [&](double p) {
+      return sorted[std::min(sorted.size() - 1, static_cast<size_t>(p * (sorted.size() - 1) + 0.5))];
+    };
+    std::printf("%s: %zu frames, frame time (incl. read-back) mean %.1f ms, median %.1f ms, p95 %.1f "
+                "ms, max %.1f ms\n",
+                what, sorted.size(), sum / sorted.size(), pct(0.5), pct(0.95), sorted.back());
+  }
+};
+
+// Sleeps so that frames start at most `fps` times a second (0: no pacing).
+void Pace(std::chrono::steady_clock::time_point frame_start, double fps) {
+  if (fps <= 0) return;
+  const auto period = std::chrono::duration<double>(1.0 / fps);
+  const auto next = frame_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+  std::this_thread::sleep_until(next);
+}
+
+ui::LiveTrainingOptions TrainOptionsFromArgs(const Args& args) {
+  ui::LiveTrainingOptions o;
+  o.preset = args.train_preset;
+  o.time_budget_s = args.train_budget;
+  o.iterations = args.train_iters;
+  o.threads = args.train_threads;
+  o.nice = args.train_nice;
+  o.write_outputs = args.train_write;
+  o.final_image_eval = args.train_final_eval;
+  std::string error;
+  if (!o.IsValid(&error)) throw UserError("--train-*", error);
+  return o;
+}
+
+// Waits until the run has left the loading phase (or ended).
+void WaitForTrainingStart(const ui::LiveTraining& live) {
+  while (live.running() && live.Stats().loading) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+double StepsPerSecond(const ui::LiveTrainingStats& st) {
+  return st.run_iterations_per_second > 0 ? st.run_iterations_per_second
+         : st.elapsed_s > 0             ? st.step / st.elapsed_s
+                                        : 0.0;
+}
 
 int Run(const Args& args) {
   ui::AppState state;
@@ -64,6 +142,29 @@ int Run(const Args& args) {
   state.mode = *mode;
   ui::SetAlpha(args.alpha, &state);
   ui::UiOptions options;
+  const auto kind = ui::ViewKindFromName(args.view_kind);
+  if (!kind) throw UserError("--show", "unknown view", args.view_kind, "maps, scene or preview");
+  state.view_kind = *kind;
+  if (!ui::MeshColoringFromName(args.color, &state.scene_options.coloring)) {
+    throw UserError("--color", "unknown mesh colouring", args.color, "al, ep, total or color");
+  }
+  if (args.snap >= 0 && !ui::SnapToSceneCamera(args.snap, &state)) {
+    throw UserError("--snap", "no such camera", std::to_string(args.snap),
+                    fmt::format("0 … {}", static_cast<int>(state.scene.cameras.size()) - 1));
+  }
+  state.view_kind = *kind;  // snapping switches maps to the scene; --show wins
+  if (!(args.zoom > 0)) throw UserError("--zoom", "must be positive", std::to_string(args.zoom), "> 0");
+  state.orbit.distance /= args.zoom;
+  if (!(args.preview_budget_ms > 0)) {
+    throw UserError("--preview-budget-ms", "must be positive", std::to_string(args.preview_budget_ms), "> 0");
+  }
+  state.preview_options.budget_ms = args.preview_budget_ms;
+  ui::LiveTraining live(&state.log);
+  state.live = &live;
+  state.live_options = TrainOptionsFromArgs(args);
+  if ((args.train || args.bench_train > 0) && args.project.empty()) {
+    throw UserError("--train", "needs a project", "", "--project P");
+  }
 
   render::ContextOptions co;
   co.width = args.width;
@@ -79,23 +180,77 @@ int Run(const Args& args) {
     Rgb8Image image;
     // At least 3 frames so ImGui's auto-sized items settle (the first frame lays out); with
     // --frames N, N frames with their times (α nudged every frame so the view is recoloured).
-    const int frames = std::max(3, args.frames);
-    double sum_ms = 0.0, max_ms = 0.0;
-    for (int i = 0; i < frames; ++i) {
-      if (args.frames > 0) ui::SetAlpha(args.alpha + 0.001 * (i % 2), &state);
-      const auto t0 = std::chrono::steady_clock::now();
-      image = renderer.RenderOffscreen(state, options, args.width, args.height);
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      if (i > 0) {
-        sum_ms += ms;
-        max_ms = std::max(max_ms, ms);
+    if (args.bench_train > 0) {
+      // Acceptance 2 in one command: the same in-process run (same options, same budget) once
+      // without UI frames and once with the viewer drawing frames (preview on, paced at --fps).
+      ui::LiveTrainingOptions o = state.live_options;
+      o.time_budget_s = args.bench_train;
+      o.write_outputs = false;
+      o.final_image_eval = false;
+      std::string error;
+      if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
+      live.Wait();
+      const ui::LiveTrainingStats alone = live.Stats();
+      const ui::ViewKind bench_kind = state.view_kind == ui::ViewKind::kMaps ? ui::ViewKind::kPreview
+                                                                             : state.view_kind;
+      state.view_kind = bench_kind;
+      if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
+      WaitForTrainingStart(live);
+      FrameStats stats;
+      for (int i = 0; live.running(); ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        image = renderer.RenderOffscreen(state, options, args.width, args.height);
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (i > 0) stats.ms.push_back(ms);
+        Pace(t0, args.fps);
       }
-    }
-    if (args.frames > 0) {
-      std::printf(
-          "viewer: %d frames %dx%d, frame time (incl. read-back) mean %.1f ms, max %.1f ms\n",
-          frames, args.width, args.height, sum_ms / (frames - 1), max_ms);
+      const ui::LiveTrainingStats with_ui = live.Stats();
+      stats.Print(fmt::format("viewer ({} view, preview {} ms/frame, {} fps cap) with training",
+                              ui::ViewKindName(bench_kind), args.preview_budget_ms, args.fps).c_str());
+      std::printf("training alone: %lld steps in %.1f s = %.2f it/s\n",
+                  static_cast<long long>(alone.step), alone.elapsed_s, StepsPerSecond(alone));
+      std::printf("training with the viewer: %lld steps in %.1f s = %.2f it/s (%.0f %% of alone)\n",
+                  static_cast<long long>(with_ui.step), with_ui.elapsed_s, StepsPerSecond(with_ui),
+                  StepsPerSecond(alone) > 0 ? 100.0 * StepsPerSecond(with_ui) / StepsPerSecond(alone) : 0.0);
+    } else {
+      if (args.train) {
+        std::string error;
+        if (!live.Start(state.project, state.live_options, &error)) throw UserError("--train", error);
+        WaitForTrainingStart(live);
+      }
+      // At least 3 frames so ImGui's auto-sized items settle (the first frame lays out); with
+      // --frames N, N frames with their times (α nudged every frame so the maps view is
+      // recoloured). With --train, the frames stop early when the run ends (and the last one is
+      // drawn after it ended, so the screenshot shows the final curves).
+      const int frames = std::max(3, args.frames);
+      FrameStats stats;
+      for (int i = 0; i < frames; ++i) {
+        if (args.frames > 0 && state.view_kind == ui::ViewKind::kMaps) {
+          ui::SetAlpha(args.alpha + 0.001 * (i % 2), &state);
+        }
+        const bool training = args.train && live.running();
+        const auto t0 = std::chrono::steady_clock::now();
+        image = renderer.RenderOffscreen(state, options, args.width, args.height);
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (i > 0) stats.ms.push_back(ms);
+        Pace(t0, args.fps);
+        if (args.train && !training) break;
+      }
+      if (args.train) {
+        live.Stop();
+        live.Wait();
+        // Let the preview catch up with the final snapshot before the screenshot.
+        for (int i = 0; i < 400 && !(state.preview_complete && state.preview_step == live.Stats().step); ++i) {
+          image = renderer.RenderOffscreen(state, options, args.width, args.height);
+        }
+        image = renderer.RenderOffscreen(state, options, args.width, args.height);
+        const ui::LiveTrainingStats st = live.Stats();
+        std::printf("training: %lld steps in %.1f s = %.2f it/s\n", static_cast<long long>(st.step),
+                    st.elapsed_s, StepsPerSecond(st));
+      }
+      if (args.frames > 0) stats.Print(fmt::format("viewer {}x{}", args.width, args.height).c_str());
     }
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
@@ -140,6 +295,25 @@ int main(int argc, char** argv) {
   app.add_option("--frames", args.frames,
                  "Window: frames to draw before --exit; headless: frames to time");
   app.add_flag("--exit", args.exit_after, "Window: exit after --frames frames (smoke test)");
+  app.add_option("--show", args.view_kind, "What the view region shows: maps, scene (3D) or preview");
+  app.add_option("--color", args.color, "3D mesh colouring: al, ep, total or color");
+  app.add_option("--zoom", args.zoom, "3D / preview: move the orbit camera this many times closer");
+  app.add_option("--snap", args.snap, "Snap the 3D / preview camera to camera K of poses/transforms.json");
+  app.add_flag("--train", args.train, "Start in-process training at once (live preview and curves)");
+  app.add_option("--train-preset", args.train_preset, "In-process training preset");
+  app.add_option("--train-budget", args.train_budget, "In-process training time budget, seconds (0: none)");
+  app.add_option("--train-iters", args.train_iters, "In-process training iterations (0: the preset's)");
+  app.add_option("--train-threads", args.train_threads, "Trainer threads (0: all cores)");
+  app.add_option("--train-nice", args.train_nice, "Niceness added to the training threads (0-19)");
+  app.add_flag("!--no-train-write", args.train_write,
+               "Do not write model/ at the end of in-process training");
+  app.add_flag("!--no-final-eval", args.train_final_eval,
+               "In-process training: skip the full render of the held-out views at the end");
+  app.add_option("--preview-budget-ms", args.preview_budget_ms, "Preview rendering time per frame, ms");
+  app.add_option("--fps", args.fps, "Headless: start frames at most this often (0: back to back)");
+  app.add_option("--bench-train", args.bench_train,
+                 "Headless: train S seconds alone, then S seconds with the viewer drawing; print "
+                 "frame times and both throughputs");
   CLI11_PARSE(app, argc, argv);
   try {
     return Run(args);

@@ -2,6 +2,8 @@ if(TARGET plantnerf_ui)
   plantnerf_add_test(MODULE ui NAME app_state SRCS app_state_test.cc DEPS plantnerf_ui)
   plantnerf_add_test(MODULE ui NAME frame SRCS frame_test.cc DEPS plantnerf_ui TIMEOUT 120)
   plantnerf_add_test(MODULE ui NAME stage_runner SRCS stage_runner_test.cc DEPS plantnerf_ui TIMEOUT 60)
+  plantnerf_add_test(MODULE ui NAME scene SRCS scene_test.cc DEPS plantnerf_ui TIMEOUT 120)
+  plantnerf_add_test(MODULE ui NAME live_training SRCS live_training_test.cc DEPS plantnerf_ui TIMEOUT 240)
   if(TARGET plantnerf-viewer)
     # The real binary: headless screenshot, a bad mode is a clear error, a GLFW window under xvfb.
     add_test(NAME ui/viewer_headless COMMAND ${CMAKE_COMMAND}

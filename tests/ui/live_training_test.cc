@@ -1,0 +1,129 @@
+// In-process training for the viewer: iterations advance on the worker thread while UI frames
+// (live preview on) are rendered, pause holds the step, stop ends the run, and bad starts are
+// reported instead of thrown.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "core/train/presets.h"
+#include "core/train/trainer.h"
+#include "render/context.h"
+#include "tests/core/train/synthetic_scene.h"
+#include "ui/app_state.h"
+#include "ui/live_training.h"
+#include "ui/ui_renderer.h"
+
+namespace plantnerf::ui {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::shared_ptr<const train::TrainingData> Scene() {
+  static const auto data = std::make_shared<const train::TrainingData>(train::TrainingData::FromImages(
+      train::scene::MakeSphereViews(8, 24), train::scene::SphereBounds(), {}));
+  return data;
+}
+
+Json Config() {
+  Json preset = train::LoadPreset("fast");
+  preset["occupancy"]["warmup_updates"] = 2;
+  preset["sampling"]["step_size"] = 0.02;
+  preset["training"]["occupancy_update_interval"] = 8;
+  return train::ResolveRunConfig(preset,
+                                 Json{{"iterations", 1000000}, {"threads", 1}, {"eval_interval", 0},
+                                      {"batch_rays", 256}},
+                                 *Scene());
+}
+
+LiveTrainingOptions Options() {
+  LiveTrainingOptions o;
+  o.log_interval = 2;
+  o.nice = 0;
+  o.final_image_eval = false;
+  return o;
+}
+
+int64_t WaitForStep(const LiveTraining& live, int64_t step, double timeout_s) {
+  const Clock::time_point t0 = Clock::now();
+  while (live.Stats().step < step && live.running() &&
+         std::chrono::duration<double>(Clock::now() - t0).count() < timeout_s) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return live.Stats().step;
+}
+
+TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
+  render::ContextOptions co;
+  co.backend = render::Backend::kOsMesa;
+  auto context = render::CreateContext(co);
+  UiRenderer renderer(context.get());
+  UiOptions options;
+  AppState state;
+  LiveTraining live;
+  state.live = &live;
+  state.view_kind = ViewKind::kPreview;
+  state.scene.center_in_world = Eigen::Vector3d::Zero();
+  state.scene.scale = 1.5;
+  state.orbit.Frame(state.scene);
+  std::string error;
+  ASSERT_TRUE(live.StartWithData(Scene(), Config(), Options(), &error)) << error;
+  ASSERT_GT(WaitForStep(live, 2, 60.0), 0) << live.Stats().message;
+  const int64_t first = live.Stats().step;
+  int frames = 0;
+  const Clock::time_point t0 = Clock::now();
+  while (frames < 200 && (frames < 10 || live.Stats().step < first + 10) &&
+         std::chrono::duration<double>(Clock::now() - t0).count() < 60.0) {
+    renderer.RenderOffscreen(state, options, 480, 320);
+    ++frames;
+  }
+  const LiveTrainingStats st = live.Stats();
+  EXPECT_GE(st.step, first + 10) << "training did not advance while " << frames << " frames were drawn";
+  EXPECT_GE(frames, 10);
+  EXPECT_GE(state.preview_level, 0) << "the preview never showed a level";
+  EXPECT_GT(st.snapshot_version, 1);
+  EXPECT_EQ(st.curve_loss.size(), st.curve_step.size());
+  EXPECT_FALSE(st.curve_loss.empty());
+  live.Stop();
+  live.Wait();
+  EXPECT_FALSE(live.running());
+  EXPECT_TRUE(live.Stats().finished);
+}
+
+TEST(LiveTraining, PauseHoldsTheStepAndResumeContinues) {
+  LiveTraining live;
+  std::string error;
+  ASSERT_TRUE(live.StartWithData(Scene(), Config(), Options(), &error)) << error;
+  ASSERT_GT(WaitForStep(live, 4, 60.0), 0);
+  EXPECT_FALSE(live.StartWithData(Scene(), Config(), Options(), &error));  // one run at a time
+  EXPECT_NE(error.find("still"), std::string::npos) << error;
+  live.Pause();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int64_t held = live.Stats().step;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(live.Stats().step, held);
+  EXPECT_TRUE(live.Stats().paused);
+  live.Resume();
+  EXPECT_GT(WaitForStep(live, held + 4, 60.0), held);
+  live.Stop();
+  live.Wait();
+  EXPECT_TRUE(live.Stats().finished);
+}
+
+TEST(LiveTraining, BadStartsAreReportedNotThrown) {
+  LiveTraining live;
+  LiveTrainingOptions bad = Options();
+  bad.nice = 40;
+  std::string error;
+  EXPECT_FALSE(live.Start("/nonexistent", bad, &error));
+  EXPECT_NE(error.find("nice"), std::string::npos) << error;
+  // A project without poses: the worker fails and says so.
+  EXPECT_TRUE(live.Start(std::filesystem::temp_directory_path() / "plantnerf_no_such_project",
+                         Options(), &error));
+  live.Wait();
+  EXPECT_NE(live.Stats().message.find("failed"), std::string::npos) << live.Stats().message;
+  EXPECT_FALSE(live.running());
+}
+
+}  // namespace
+}  // namespace plantnerf::ui
