@@ -130,9 +130,14 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
     step = m * mag;
     if (step >= raw) break;
   }
-  const double first = std::ceil(lo / step - 1e-9) * step;
-  for (double t = first; t <= hi + step * 1e-9; t += step) {
-    ticks.push_back(std::abs(t) < step * 1e-9 ? 0.0 : t);
+  // Tick i is k·m·10^e; computing it as an integer over 10^-e (for e < 0) keeps 0.6 exactly 0.6.
+  const double m = std::round(step / mag);
+  const double e = std::round(std::log10(mag));
+  const auto value = [&](double k) {
+    return e < 0 ? k * m / std::pow(10.0, -e) : k * m * std::pow(10.0, e);
+  };
+  for (double k = std::ceil(lo / step - 1e-9); value(k) <= hi + step * 1e-9; k += 1.0) {
+    ticks.push_back(k == 0.0 ? 0.0 : value(k));
     if (ticks.size() > 100) break;
   }
   return ticks;

@@ -1,0 +1,22 @@
+// report.html of a benchmark evaluation (`plantnerf eval`): self-contained HTML with the
+// protocol's tables, coverage vs α with bootstrap intervals, the reliability diagram, AUSE
+// sparsification curves and PSNR per plant / vs N, as inline SVG (core/eval/html_writer.h).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/eval/protocol.h"
+#include "core/eval/protocol_tables.h"
+
+namespace plantnerf::eval {
+
+// Adds `table` to `doc` (title as a heading, rows, notes); a table without rows shows its notes.
+class HtmlDocument;
+void AddTable(HtmlDocument& doc, const TextTable& table);
+
+// The benchmark report as one HTML document. `command` is shown at the top.
+std::string BenchmarkReportHtml(const ProtocolResult& result, const std::vector<TextTable>& tables,
+                                const std::string& command);
+
+}  // namespace plantnerf::eval

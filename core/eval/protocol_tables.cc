@@ -1,0 +1,337 @@
+#include "core/eval/protocol_tables.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/eval/statistics.h"
+
+namespace plantnerf::eval {
+namespace {
+
+std::string F(double v, int decimals) {
+  if (std::isnan(v)) return "n/a";
+  if (std::isinf(v)) return v > 0 ? "∞" : "−∞";
+  return fmt::format("{:.{}f}", v, decimals);
+}
+
+std::string P(double p) {
+  if (std::isnan(p)) return "n/a";
+  return p < 0.001 ? fmt::format("{:.1e}", p) : fmt::format("{:.3f}", p);
+}
+
+const char* kCi = "mean [95 % bootstrap CI over plants]";
+
+// Values of `field` over the plants (as text), to explain a missing grouping.
+std::set<std::string> FieldValues(const ProtocolResult& r, const std::string& field) {
+  std::set<std::string> values;
+  for (const PlantResult& p : r.plants) {
+    if (p.fields.is_object() && p.fields.contains(field)) {
+      const Json& v = p.fields[field];
+      values.insert(v.is_string() ? v.get<std::string>() : v.dump());
+    }
+  }
+  return values;
+}
+
+const Grouping* FindGrouping(const ProtocolResult& r, const std::string& field) {
+  for (const Grouping& g : r.groupings) {
+    if (g.field == field) return &g;
+  }
+  return nullptr;
+}
+
+std::string WhyNoGrouping(const ProtocolResult& r, const std::string& field) {
+  const auto values = FieldValues(r, field);
+  if (values.empty()) return fmt::format("No data: no plant's manifest entry has \"{}\".", field);
+  return fmt::format("No data: every plant has {} = {}; the benchmark has no other value to compare.",
+                     field, *values.begin());
+}
+
+std::string Wilcoxon(const WilcoxonResult& w) {
+  if (w.n == 0) return w.num_zeros > 0 ? "p = 1 (all ties)" : "—";
+  return fmt::format("p = {} (n = {}, W+ = {:g})", P(w.p_value), w.n, w.w_plus);
+}
+
+void GroupTable(const ProtocolResult& r, const std::string& field, bool with_time, TextTable& t) {
+  const Grouping* g = FindGrouping(r, field);
+  if (!g) {
+    t.notes.push_back(WhyNoGrouping(r, field));
+    return;
+  }
+  for (const GroupRow& row : g->rows) {
+    std::vector<std::string> cells = {row.value, std::to_string(row.plants),
+                                      FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3)};
+    if (with_time) cells.push_back(FormatOverPlants(row.train_seconds, 0));
+    cells.push_back(FormatOverPlants(row.conformal_coverage, 1, true));
+    cells.push_back(FormatOverPlants(row.mc_dropout_coverage, 1, true));
+    t.rows.push_back(cells);
+  }
+}
+
+}  // namespace
+
+std::string FormatOverPlants(const OverPlants& o, int decimals, bool percent) {
+  if (o.n == 0 || !std::isfinite(o.mean.estimate)) return "n/a";
+  const double s = percent ? 100.0 : 1.0;
+  if (o.n == 1) return F(s * o.mean.estimate, decimals) + " (1 plant)";
+  return fmt::format("{} [{}, {}]", F(s * o.mean.estimate, decimals), F(s * o.mean.lower, decimals),
+                     F(s * o.mean.upper, decimals));
+}
+
+std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
+  std::vector<TextTable> tables;
+  const int a10 = r.AlphaIndex(0.10);
+  const double alpha10 = r.options.alphas[a10];
+  const std::string cov_at = fmt::format("cov. α={:.2f} %", alpha10);
+
+  // Table 3: reconstruction quality.
+  {
+    TextTable t;
+    t.id = "table3";
+    t.title = "Table 3 — reconstruction quality on held-out views";
+    t.header = {"plants", "n", "PSNR dB", "SSIM"};
+    int n_ssim = 0;
+    for (const auto& p : r.plants) n_ssim += std::isfinite(p.quality.ssim) ? 1 : 0;
+    t.rows.push_back({"all", std::to_string(r.psnr.n), FormatOverPlants(r.psnr, 2),
+                      FormatOverPlants(r.ssim, 3)});
+    if (const Grouping* g = FindGrouping(r, "species")) {
+      for (const GroupRow& row : g->rows) {
+        t.rows.push_back({"species " + row.value, std::to_string(row.plants),
+                          FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3)});
+      }
+    }
+    t.notes.push_back(std::string("Cells: ") + kCi +
+                      ". PSNR: model/train_summary.json held-out PSNR; SSIM: maps/<view>_rgb.tiff "
+                      "(K-pass mean colour) against the held-out image, Wang et al. 2004, 11×11 "
+                      "Gaussian window.");
+    if (n_ssim == 0) t.notes.push_back("SSIM: no plant has held-out maps with their images.");
+    t.notes.push_back("Paper baselines (vanilla NeRF, Instant-NGP, …) are not re-run here; the rows "
+                      "are ours only.");
+    tables.push_back(std::move(t));
+  }
+
+  // Table 5 and 9 need the methods.
+  const bool have_methods = !r.methods.empty();
+  const std::string no_methods =
+      "No data: fewer than 2 plants have maps/residuals.bin, so there is nothing to calibrate on "
+      "and test on.";
+  {
+    TextTable t;
+    t.id = "table5";
+    t.title = fmt::format("Table 5 — interval methods at α = {:.2f} (target {:.0f} %), plant-wise "
+                          "{}-fold",
+                          alpha10, 100 * (1 - alpha10), r.folds_used);
+    t.header = {"method",    "pooled cov. %", "per-plant cov. %", "min–max %", "plants ≥ target−5",
+                "width",     "ECE",           "AUSE",             "NLL",       "Wilcoxon |cov−target| vs mc_dropout"};
+    for (const MethodSummary& m : r.methods) {
+      const MethodAlphaSummary& s = m.at_alpha[a10];
+      std::string width = FormatOverPlants(s.width, 4);
+      if (s.infinite_width_plants > 0) width += fmt::format(" ({} plants ∞)", s.infinite_width_plants);
+      t.rows.push_back({m.method, F(100 * s.pooled_coverage, 1),
+                        FormatOverPlants(s.coverage, 1, true),
+                        F(100 * s.coverage.min, 1) + "–" + F(100 * s.coverage.max, 1),
+                        F(100 * s.plants_within_5_points, 0) + " %", width,
+                        FormatOverPlants(m.ece, 4), FormatOverPlants(m.ause, 4),
+                        FormatOverPlants(m.nll, 3), Wilcoxon(s.vs_uncalibrated)});
+    }
+    if (!have_methods) t.notes.push_back(no_methods);
+    t.notes.push_back(std::string("Per-plant cells: ") + kCi +
+                      "; every plant is a test plant once (its fold), calibrated on the plants of "
+                      "the other folds. Pooled = covered rays / rays over all test plants. Width = "
+                      "mean ball diameter 2·q·sqrt(U+ε) (colour units). ECE over 1−α = 0.01…0.99; "
+                      "AUSE of the method's U (100 steps); Gaussian NLL (nats/ray). Wilcoxon: "
+                      "two-sided signed-rank test over plants of |coverage − (1−α)| against "
+                      "uncalibrated MC-Dropout.");
+    tables.push_back(std::move(t));
+  }
+
+  // Table 6: PSNR/SSIM vs N.
+  {
+    TextTable t;
+    t.id = "table6";
+    t.title = "Table 6 — quality and coverage vs number of frames N";
+    t.header = {"N", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
+                "mc_dropout " + cov_at};
+    GroupTable(r, "n_frames", true, t);
+    t.notes.push_back(std::string("Cells: ") + kCi + ".");
+    tables.push_back(std::move(t));
+  }
+
+  // Table 7: component ablation.
+  {
+    TextTable t;
+    t.id = "table7";
+    t.title = fmt::format("Table 7 — component ablation (α = {:.2f})", alpha10);
+    t.header = {"variant", "plants", "PSNR dB", "SSIM", "per-plant cov. %", "width", "AUSE",
+                "paired test vs full"};
+    const int full = r.MethodIndex("conformal");
+    auto per_plant = [&](int m, bool width) {
+      std::vector<double> v;
+      for (const PlantResult& p : r.plants) {
+        if (!p.methods.empty()) v.push_back(width ? p.methods[m].width[a10] : p.methods[m].coverage[a10]);
+      }
+      return v;
+    };
+    if (full >= 0) {
+      const std::vector<std::pair<std::string, std::string>> variants = {
+          {"conformal", "full: conformal on U_total = U_al + U_ep"},
+          {"conformal_aleatoric", "− epistemic (conformal on U_al only)"},
+          {"conformal_epistemic", "− aleatoric (conformal on U_ep only)"},
+          {"mc_dropout", "− calibration (uncalibrated MC-Dropout)"}};
+      const std::vector<double> full_width = per_plant(full, true);
+      for (const auto& [name, label] : variants) {
+        const int m = r.MethodIndex(name);
+        if (m < 0) continue;
+        const MethodSummary& ms = r.methods[m];
+        std::string test = "—";
+        if (m != full) {
+          const auto w = per_plant(m, true);
+          bool finite = true;
+          for (size_t i = 0; i < w.size(); ++i) finite = finite && std::isfinite(w[i]) && std::isfinite(full_width[i]);
+          if (finite && !w.empty()) {
+            const WilcoxonResult wr = WilcoxonSignedRank(w, full_width);
+            test = "width: " + Wilcoxon(wr);
+          }
+        }
+        t.rows.push_back({label, std::to_string(ms.at_alpha[a10].coverage.n),
+                          FormatOverPlants(r.psnr, 2), FormatOverPlants(r.ssim, 3),
+                          FormatOverPlants(ms.at_alpha[a10].coverage, 1, true),
+                          FormatOverPlants(ms.at_alpha[a10].width, 4), FormatOverPlants(ms.ause, 4),
+                          test});
+      }
+    } else {
+      t.notes.push_back(no_methods);
+    }
+    if (const Grouping* g = FindGrouping(r, "selection")) {
+      for (const GroupRow& row : g->rows) {
+        t.rows.push_back({"frames: " + row.value, std::to_string(row.plants),
+                          FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3),
+                          FormatOverPlants(row.conformal_coverage, 1, true), "", "",
+                          "(unpaired groups: compare the intervals)"});
+      }
+    } else {
+      t.notes.push_back("VISAR vs uniform frames: " + WhyNoGrouping(r, "selection"));
+    }
+    t.notes.push_back("PSNR/SSIM of the uncertainty rows are the same fields (the variants differ "
+                      "only in the interval). Paired test: two-sided Wilcoxon signed-rank over "
+                      "plants of the per-plant mean width against the full method. The CLIP "
+                      "semantic loss of the paper is not built (README), so it has no row.");
+    tables.push_back(std::move(t));
+  }
+
+  // Table 9: across α.
+  {
+    TextTable t;
+    t.id = "table9";
+    t.title = "Table 9 — coverage and interval width across α";
+    t.header = {"method", "α", "target %", "pooled cov. %", "per-plant cov. %", "width",
+                "Wilcoxon |cov−target| vs mc_dropout"};
+    for (const MethodSummary& m : r.methods) {
+      for (const MethodAlphaSummary& s : m.at_alpha) {
+        std::string width = FormatOverPlants(s.width, 4);
+        if (s.infinite_width_plants > 0) width += fmt::format(" ({} plants ∞)", s.infinite_width_plants);
+        t.rows.push_back({m.method, F(s.alpha, 2), F(100 * (1 - s.alpha), 0),
+                          F(100 * s.pooled_coverage, 1), FormatOverPlants(s.coverage, 1, true),
+                          width, Wilcoxon(s.vs_uncalibrated)});
+      }
+    }
+    if (!have_methods) t.notes.push_back(no_methods);
+    t.notes.push_back(std::string("Per-plant cells: ") + kCi + ".");
+    tables.push_back(std::move(t));
+  }
+
+  // Table 10: presets.
+  {
+    TextTable t;
+    t.id = "table10";
+    t.title = "Table 10 — presets: speed and accuracy";
+    t.header = {"preset", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
+                "mc_dropout " + cov_at};
+    GroupTable(r, "preset", true, t);
+    if (t.rows.empty()) {
+      // Fall back to the preset recorded by the trainer.
+      std::set<std::string> presets;
+      for (const auto& p : r.plants) {
+        if (!p.quality.preset.empty()) presets.insert(p.quality.preset);
+      }
+      if (presets.size() == 1) {
+        t.notes.push_back(fmt::format("(train_summary.json: every plant was trained with preset "
+                                      "\"{}\".) docs/performance.md has the three presets' "
+                                      "speed–accuracy curve on single plants.",
+                                      *presets.begin()));
+      }
+    }
+    t.notes.push_back(std::string("Cells: ") + kCi + "; train s on a loaded machine.");
+    tables.push_back(std::move(t));
+  }
+
+  // Table 11: per region.
+  {
+    TextTable t;
+    t.id = "table11";
+    t.title = "Table 11 — uncertainty per plant region";
+    t.header = {"region", "rays", "mean U_al", "mean U_ep", "coverage"};
+    t.notes.push_back("No data: maps/residuals.bin stores no region label per ray "
+                      "(core/conformal/residual_file.h), so the protocol cannot split rays by "
+                      "leaf surface / edge / stem / fruit / occluded. The synth labels exist; a "
+                      "labelled residual file is the missing piece.");
+    tables.push_back(std::move(t));
+  }
+
+  // Per-plant.
+  {
+    TextTable t;
+    t.id = "plants";
+    t.title = "Per plant";
+    t.header = {"plant", "role", "fold", "rays", "PSNR dB", "SSIM", "train s",
+                "conformal " + cov_at, "mc_dropout " + cov_at, "AUSE U_total"};
+    const int c = r.MethodIndex("conformal"), mc = r.MethodIndex("mc_dropout");
+    for (const PlantResult& p : r.plants) {
+      const bool m = !p.methods.empty();
+      t.rows.push_back({p.name, p.role.empty() ? "—" : p.role,
+                        p.fold >= 0 ? std::to_string(p.fold + 1) : "—", std::to_string(p.rays),
+                        F(p.quality.psnr, 2), F(p.quality.ssim, 3), F(p.quality.train_seconds, 0),
+                        m && c >= 0 ? F(100 * p.methods[c].coverage[a10], 1) : "—",
+                        m && mc >= 0 ? F(100 * p.methods[mc].coverage[a10], 1) : "—",
+                        m ? F(p.sparsification_total.ause, 4) : "—"});
+    }
+    tables.push_back(std::move(t));
+  }
+  return tables;
+}
+
+std::string TablesMarkdown(const ProtocolResult& r, const std::vector<TextTable>& tables,
+                           const std::string& command) {
+  int with_res = 0;
+  for (const auto& p : r.plants) with_res += p.methods.empty() ? 0 : 1;
+  std::string md = fmt::format("# Evaluation of benchmark \"{}\"\n\n", r.benchmark);
+  md += fmt::format("```\n{}\n```\n\n", command);
+  md += fmt::format("{} plants, {} with residuals, {} folds (seed {}), α = {}, bootstrap B = {}; "
+                    "{:.1f} s.\n\n",
+                    r.plants.size(), with_res, r.folds_used, r.options.seed,
+                    fmt::join(r.options.alphas, ", "), r.options.bootstrap.resamples, r.seconds);
+  for (const std::string& n : r.notes) md += "- " + n + "\n";
+  if (!r.notes.empty()) md += "\n";
+  for (const TextTable& t : tables) {
+    md += "## " + t.title + "\n\n";
+    if (!t.rows.empty()) {
+      md += "|";
+      for (const auto& h : t.header) md += " " + h + " |";
+      md += "\n|";
+      for (size_t i = 0; i < t.header.size(); ++i) md += "---|";
+      md += "\n";
+      for (const auto& row : t.rows) {
+        md += "|";
+        for (size_t i = 0; i < t.header.size(); ++i) md += " " + (i < row.size() ? row[i] : "") + " |";
+        md += "\n";
+      }
+      md += "\n";
+    }
+    for (const auto& n : t.notes) md += n + "\n\n";
+  }
+  return md;
+}
+
+}  // namespace plantnerf::eval
