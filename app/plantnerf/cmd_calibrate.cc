@@ -1,7 +1,8 @@
 // `plantnerf calibrate --plants <p1> <p2> … -o cal/ [--epsilon 1e-6] [--uncertainty total]
 //  [--preset fast] [--frames 30]`: split-conformal calibration on held-out calibration plants
 // (core/conformal). Reads each plant's `<plant>/maps/residuals.bin` (or a residuals.bin path
-// given directly), writes the calibration store cal/scores.bin + cal/calibration.json.
+// given directly), writes the calibration store cal/scores.bin + cal/calibration.json. The work is
+// pipeline::CalibrateFromPlants, as in `plantnerf batch`.
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -9,25 +10,11 @@
 
 #include "app/plantnerf/command.h"
 #include "core/conformal/calibration_store.h"
-#include "core/conformal/residual_file.h"
+#include "core/pipeline/calibration_stage.h"
 #include "core/util/check.h"
-#include "core/util/logging.h"
 
 namespace plantnerf {
 namespace {
-
-// Reads a plant folder (its maps/residuals.bin) or a residual file given directly.
-conformal::PlantResiduals ReadPlantArgument(const std::string& arg) {
-  const std::filesystem::path path(arg);
-  if (std::filesystem::is_regular_file(path)) {
-    // <plant>/maps/residuals.bin → plant name from the folder two levels up, else the stem.
-    const std::filesystem::path plant_dir = path.parent_path().parent_path();
-    const std::string name =
-        plant_dir.filename().empty() ? path.stem().string() : plant_dir.filename().string();
-    return conformal::ReadResidualFile(path, name);
-  }
-  return conformal::ReadPlantResiduals(path);
-}
 
 cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) {
   struct Args {
@@ -58,23 +45,10 @@ cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) 
     options.source = conformal::ParseUncertaintySource(args->uncertainty, "--uncertainty");
     options.preset = args->preset;
     options.frames_per_plant = args->frames;
-    std::string error;
-    if (!options.IsValid(&error)) throw UserError("calibrate", error);
-    std::vector<conformal::PlantScores> plants;
-    for (const std::string& p : args->plants) {
-      const conformal::PlantResiduals residuals = ReadPlantArgument(p);
-      LogInfo("calibration plant {}: {} rays", residuals.plant, residuals.size());
-      plants.push_back(residuals.Scores(options.source, options.epsilon, p));
-    }
-    const conformal::CalibrationStore store = conformal::BuildCalibrationStore(plants, options);
-    conformal::SaveCalibrationStore(store, args->output);
-    const conformal::CalibrationSummary summary = conformal::SummarizeCalibration(store);
-    std::string text = summary.message + "\n";
-    for (size_t i = 0; i < summary.alphas.size(); ++i) {
-      text += fmt::format("  alpha {:.2f}: q̂ = {:.4g}   plant-level λ̂ = {:.4g}\n",
-                          summary.alphas[i], summary.q_hat[i], summary.plant_threshold[i]);
-    }
-    text += fmt::format("store written to {}", args->output);
+    const std::vector<std::filesystem::path> plants(args->plants.begin(), args->plants.end());
+    const conformal::CalibrationSummary summary =
+        pipeline::CalibrateFromPlants(plants, options, args->output);
+    const std::string text = pipeline::CalibrationReport(summary, args->output);
     cli::PrintSummary(flags, summary.ToJson(), text);
     return static_cast<int>(kExitOk);
   };

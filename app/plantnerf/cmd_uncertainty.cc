@@ -4,18 +4,10 @@
 // from the held-out views the plant's residual file maps/residuals.bin that `plantnerf calibrate`
 // and `plantnerf coverage` read. Default: every held-out view. `plantnerf render --uncertainty
 // [--K 20]` writes the same maps; this command adds the seed, view lists, colormap and
-// --no-heatmaps.
-#include <filesystem>
-
-#include <fmt/format.h>
-
+// --no-heatmaps. The work is pipeline::RunUncertaintyStage, as in `plantnerf run`.
 #include "app/plantnerf/command.h"
-#include "core/io/dataset.h"
-#include "core/train/checkpoint.h"
-#include "core/train/project.h"
-#include "core/train/training_data.h"
+#include "core/pipeline/uncertainty_stage.h"
 #include "core/uncertainty/maps.h"
-#include "core/util/threads.h"
 
 namespace plantnerf::cli {
 namespace {
@@ -33,35 +25,19 @@ struct UncertaintyArgs {
 };
 
 int RunUncertainty(const UncertaintyArgs& args, const GlobalFlags& flags) {
-  namespace fs = std::filesystem;
-  const fs::path project(args.project);
-  const fs::path checkpoint_path =
-      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
-  const fs::path maps_dir = args.output.empty() ? project / "maps" : fs::path(args.output);
-  uncertainty::MapsOptions options;
-  options.mc.passes = args.passes;
-  options.mc.seed = args.seed;
-  options.write_heatmaps = !args.no_heatmaps;
-  options.colormap = ParseColormap(args.colormap, "--colormap");
-  std::string error;
-  if (!options.IsValid(&error)) throw UserError("--K", error, std::to_string(args.passes), "K ≥ 2");
-  ThreadPool pool(flags.threads);
-  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
-  train::LoadedModel& model = trained.model;
-  const train::TrainingData data =
-      train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
-  std::vector<int> views = args.views;
-  if (args.all_views) {
-    views.clear();
-    for (int v = 0; v < static_cast<int>(data.views().size()); ++v) views.push_back(v);
-  } else if (views.empty()) {
-    views = data.heldout_views();
-    if (views.empty()) {
-      throw UserError("uncertainty", "the model has no held-out views", "", "--view K or --all");
-    }
-  }
+  pipeline::UncertaintyStageOptions options;
+  options.checkpoint = args.checkpoint;
+  options.output = args.output;
+  options.views = args.views;
+  options.all_views = args.all_views;
+  options.maps.mc.passes = args.passes;
+  options.maps.mc.seed = args.seed;
+  options.maps.write_heatmaps = !args.no_heatmaps;
+  options.maps.colormap = ParseColormap(args.colormap, "--colormap");
+  pipeline::StageContext context;
+  context.num_threads = flags.threads;
   const uncertainty::MapsSummary summary =
-      uncertainty::WriteUncertaintyMaps(model, data, views, maps_dir, options, &pool);
+      pipeline::RunUncertaintyStage(args.project, options, context);
   PrintSummary(flags, summary.ToJson(), summary.message);
   return kExitOk;
 }

@@ -1,0 +1,91 @@
+// `plantnerf run <video|image folder|dataset> -o <project> [--preset fast] [--n 30]
+//  [--time-budget 3m] [--iters N] [--poses-from DATASET] [--calibration DIR] [--alpha 0.1]
+//  [--from STAGE] [--to STAGE] [--force]`: one plant end to end (core/pipeline/runner.h):
+// select → pose → train → uncertainty → calibration → mesh → guide → report, resumable through
+// <project>/project.json. Ctrl-C during training stops with a checkpoint (exit 130); the next run
+// skips what is done and continues training from the checkpoint.
+#include <filesystem>
+#include <iostream>
+
+#include "app/plantnerf/command.h"
+#include "core/pipeline/interrupt.h"
+#include "core/pipeline/runner.h"
+#include "core/pipeline/train_stage.h"
+#include "core/train/project.h"
+
+namespace plantnerf::cli {
+namespace {
+
+struct RunArgs {
+  std::string input;
+  std::string project;
+  std::string time_budget;
+  std::string background;
+  std::string poses_from;
+  std::string calibration;
+  pipeline::RunOptions options;
+};
+
+int RunRun(const RunArgs& args, const GlobalFlags& flags) {
+  namespace fs = std::filesystem;
+  pipeline::RunOptions options = args.options;
+  options.input = args.input;
+  options.poses_from = args.poses_from;
+  options.calibration = args.calibration;
+  if (!args.time_budget.empty()) options.time_budget_s = train::ParseDuration(args.time_budget, "--time-budget");
+  if (!args.background.empty()) options.background = pipeline::ParseBackground(args.background, "--background");
+  const fs::path project = fs::absolute(args.project).lexically_normal();
+  pipeline::StopToken stop;
+  pipeline::StageContext context;
+  context.num_threads = flags.threads;
+  context.stop = &stop;
+  context.print_progress = !flags.json && !flags.quiet;
+  pipeline::SigintStopsRun sigint(&stop);
+  const pipeline::PlantRunSummary summary =
+      pipeline::RunPlant(project, options, context, /*print=*/!flags.json && !flags.quiet);
+  std::string text = "== time per stage\n" + summary.stages.TimeTable() + "\nproject: " + project.string();
+  if (summary.stages.interrupted) {
+    text += "\ninterrupted: run the same command again to continue (done stages are skipped)";
+  }
+  PrintSummary(flags, summary.ToJson(), text);
+  return summary.stages.interrupted ? kExitInterrupted : kExitOk;
+}
+
+CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
+  auto args = std::make_shared<RunArgs>();
+  pipeline::RunOptions& o = args->options;
+  app->add_option("input", args->input, "Video file, folder of images, or a dataset with poses")->required();
+  app->add_option("-o,--output", args->project, "Project folder (created; project.json records each stage)")
+      ->required();
+  app->add_option("--preset", o.preset, "Field preset: fast, balanced, paper or a .json path")->capture_default_str();
+  app->add_option("-n,--n", o.num_frames, "Frames to select (video / image folder input)")->capture_default_str();
+  app->add_option("--time-budget", args->time_budget, "Training wall-clock budget: 600, 90s, 3m, 1h");
+  app->add_option("--iters", o.iterations, "Training iterations (default: the preset's)");
+  app->add_option("--poses-from", args->poses_from,
+                  "Import known poses from this dataset instead of running COLMAP");
+  app->add_option("--calibration", args->calibration,
+                  "Calibration store to apply (plantnerf calibrate output); default: none");
+  app->add_option("--alpha", o.alpha, "Miscoverage level α of the mesh filter")->capture_default_str();
+  app->add_option("--background", args->background, "Training background r,g,b in [0, 1] (default: the preset's)");
+  app->add_option("--downscale", o.downscale, "Downscale images for training by this factor")->capture_default_str();
+  app->add_option("--holdout-every", o.holdout_every, "Hold out frame i when i % N == 0")->capture_default_str();
+  app->add_option("--K", o.uncertainty_passes, "MC-Dropout passes of the uncertainty maps")->capture_default_str();
+  app->add_option("--mesh-resolution", o.mesh_resolution, "Marching-cubes grid points along the longest side")
+      ->capture_default_str();
+  app->add_option("--guide-passes", o.guide_passes, "MC-Dropout passes per guidance view")->capture_default_str();
+  app->add_option("--guide-size", o.guide_size, "Guidance virtual view size in pixels")->capture_default_str();
+  app->add_option("--from", o.from_stage, "Rerun this stage and every later one (select, pose, train, "
+                                          "uncertainty, calibration, mesh, guide, report)");
+  app->add_option("--to", o.to_stage, "Stop after this stage");
+  app->add_flag("--force", o.force, "Rerun every stage, even those that are up to date");
+  return [args, &flags]() { return RunRun(*args, flags); };
+}
+
+}  // namespace
+
+PLANTNERF_REGISTER_COMMAND(run, "run",
+                           "One plant end to end: select, pose, train, uncertainty, calibration, "
+                           "mesh, guidance, report (resumable)",
+                           SetupRun);
+
+}  // namespace plantnerf::cli

@@ -1,0 +1,96 @@
+#include "core/pipeline/calibration_stage.h"
+
+#include <fmt/format.h>
+
+#include "core/util/logging.h"
+
+namespace plantnerf::pipeline {
+namespace fs = std::filesystem;
+
+bool CalibrationStageOptions::IsValid(std::string*) const { return true; }
+
+Json CalibrationStageOptions::ToJson() const {
+  return {{"store", store.empty() ? std::string() : fs::absolute(store).lexically_normal().string()}};
+}
+
+Json CalibrationStageSummary::ToJson() const {
+  return {{"store", store.string()},
+          {"installed", installed.string()},
+          {"calibration", store.empty() ? Json() : calibration.ToJson()},
+          {"message", message}};
+}
+
+fs::path ProjectCalibrationDir(const fs::path& project) { return project / "calibration"; }
+
+CalibrationStageSummary RunCalibrationStage(const fs::path& project,
+                                            const CalibrationStageOptions& options) {
+  CalibrationStageSummary summary;
+  const fs::path installed = ProjectCalibrationDir(project);
+  if (options.store.empty()) {
+    std::error_code ec;
+    fs::remove_all(installed, ec);
+    summary.message = "no calibration store (--calibration DIR): intervals and the mesh filter are off";
+    return summary;
+  }
+  const conformal::CalibrationStore store = conformal::LoadCalibrationStore(options.store);
+  summary.store = options.store;
+  summary.installed = installed;
+  if (fs::absolute(options.store).lexically_normal() != fs::absolute(installed).lexically_normal()) {
+    conformal::SaveCalibrationStore(store, installed);
+  }
+  summary.calibration = conformal::SummarizeCalibration(store);
+  summary.message = fmt::format("calibration store {} ({} plants, n = {}) installed in {}",
+                                options.store.string(), store.metadata.plants.size(),
+                                store.metadata.n, installed.string());
+  return summary;
+}
+
+StageSpec MakeCalibrationStage(const fs::path& project, const CalibrationStageOptions& options) {
+  std::vector<fs::path> inputs;
+  std::vector<fs::path> outputs;
+  if (!options.store.empty()) {
+    inputs.push_back(options.store);
+    outputs.push_back(ProjectCalibrationDir(project) / "calibration.json");
+  }
+  return MakeStage("calibration", options, inputs, outputs, [project, options](const StageContext&) {
+    return RunCalibrationStage(project, options);
+  });
+}
+
+conformal::PlantResiduals ReadPlantResidualsArgument(const fs::path& path) {
+  if (fs::is_regular_file(path)) {
+    const fs::path plant_dir = path.parent_path().parent_path();
+    const std::string name =
+        plant_dir.filename().empty() ? path.stem().string() : plant_dir.filename().string();
+    return conformal::ReadResidualFile(path, name);
+  }
+  return conformal::ReadPlantResiduals(path);
+}
+
+conformal::CalibrationSummary CalibrateFromPlants(const std::vector<fs::path>& plants,
+                                                  const conformal::CalibrationOptions& options,
+                                                  const fs::path& output) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("calibrate", error);
+  std::vector<conformal::PlantScores> scores;
+  for (const fs::path& p : plants) {
+    const conformal::PlantResiduals residuals = ReadPlantResidualsArgument(p);
+    LogInfo("calibration plant {}: {} rays", residuals.plant, residuals.size());
+    scores.push_back(residuals.Scores(options.source, options.epsilon, p.string()));
+  }
+  const conformal::CalibrationStore store = conformal::BuildCalibrationStore(scores, options);
+  conformal::SaveCalibrationStore(store, output);
+  return conformal::SummarizeCalibration(store);
+}
+
+std::string CalibrationReport(const conformal::CalibrationSummary& summary, const fs::path& output) {
+  std::string text = summary.message + "\n";
+  for (size_t i = 0; i < summary.alphas.size(); ++i) {
+    text += fmt::format("  alpha {:.2f}: q̂ = {:.4g}   plant-level λ̂ = {:.4g}\n", summary.alphas[i],
+                        summary.q_hat[i], summary.plant_threshold[i]);
+  }
+  text += fmt::format("store written to {}", output.string());
+  return text;
+}
+
+}  // namespace plantnerf::pipeline

@@ -1,0 +1,301 @@
+#include "core/pipeline/runner.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "core/io/dataset.h"
+#include "core/pipeline/calibration_stage.h"
+#include "core/pipeline/guide_stage.h"
+#include "core/pipeline/mesh_stage.h"
+#include "core/pipeline/pose_stage.h"
+#include "core/pipeline/report_stage.h"
+#include "core/pipeline/select_stage.h"
+#include "core/pipeline/train_stage.h"
+#include "core/pipeline/uncertainty_stage.h"
+#include "core/train/project.h"
+#include "core/util/threads.h"
+
+namespace plantnerf::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+bool Fail(std::string* error, std::string message) {
+  if (error) *error = std::move(message);
+  return false;
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool HasExtension(const fs::path& path, std::initializer_list<const char*> extensions) {
+  const std::string ext = Lower(path.extension().string());
+  return std::any_of(extensions.begin(), extensions.end(), [&](const char* e) { return ext == e; });
+}
+
+bool IsImageFile(const fs::path& path) {
+  return HasExtension(path, {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp"});
+}
+
+fs::path Resolve(const fs::path& base_dir, const std::string& value) {
+  if (value.empty()) return {};
+  const fs::path p(value);
+  return p.is_absolute() || base_dir.empty() ? p : base_dir / p;
+}
+
+// Adapts an options struct whose run needs a thread pool (mesh, guide) to MakeStage.
+template <typename Options, typename Fn>
+StageSpec PoolStage(std::string name, const Options& options, std::vector<fs::path> inputs,
+                    std::vector<fs::path> outputs, Fn run) {
+  return MakeStage(std::move(name), options, std::move(inputs), std::move(outputs),
+                   [run](const StageContext& context) {
+                     ThreadPool pool(context.num_threads);
+                     return run(&pool);
+                   });
+}
+
+}  // namespace
+
+std::string InputKindName(InputKind kind) {
+  switch (kind) {
+    case InputKind::kVideo: return "video";
+    case InputKind::kImageFolder: return "image folder";
+    case InputKind::kDataset: return "dataset";
+  }
+  return "video";
+}
+
+InputKind DetectInputKind(const fs::path& input) {
+  std::error_code ec;
+  if (!fs::exists(input, ec)) {
+    throw UserError(input.string(), "input not found (no such file or folder)", "",
+                    "a video, a folder of images or a dataset with poses");
+  }
+  if (!DetectDatasetFormat(input).empty()) return InputKind::kDataset;
+  if (fs::is_regular_file(input, ec)) {
+    if (HasExtension(input, {".mp4", ".avi", ".mov", ".mkv", ".m4v", ".webm"})) return InputKind::kVideo;
+    throw UserError(input.string(), "not a video", input.extension().string(),
+                    "a video (.mp4, .avi, .mov, .mkv, .m4v, .webm), a folder of images or a dataset");
+  }
+  for (const auto& entry : fs::directory_iterator(input, ec)) {
+    if (entry.is_regular_file() && IsImageFile(entry.path())) return InputKind::kImageFolder;
+  }
+  throw UserError(input.string(), "folder holds no images and no dataset", "",
+                  "images (.png, .jpg, .tif), transforms.json, a COLMAP model or a ROMI scan");
+}
+
+bool RunOptions::IsValid(std::string* error) const {
+  if (input.empty()) return Fail(error, "no input (a video, a folder of images or a dataset)");
+  if (preset.empty()) return Fail(error, "--preset is empty");
+  if (num_frames < 3) return Fail(error, fmt::format("--n {} too small, expected ≥ 3", num_frames));
+  if (!(time_budget_s >= 0) || !std::isfinite(time_budget_s)) {
+    return Fail(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
+  }
+  if (iterations < 0) return Fail(error, fmt::format("--iters {} must be ≥ 0", iterations));
+  if (!(alpha > 0 && alpha < 1)) return Fail(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
+  if (downscale < 1) return Fail(error, fmt::format("--downscale {} must be ≥ 1", downscale));
+  if (holdout_every < 1) {
+    return Fail(error, fmt::format("--holdout-every {} must be ≥ 1 (the maps and calibration use held-out views)",
+                                   holdout_every));
+  }
+  if (uncertainty_passes < 2) return Fail(error, fmt::format("--K {} must be ≥ 2", uncertainty_passes));
+  if (guide_passes < 2) return Fail(error, fmt::format("--guide-passes {} must be ≥ 2", guide_passes));
+  if (guide_size < 4) return Fail(error, fmt::format("--guide-size {} must be ≥ 4", guide_size));
+  if (mesh_resolution < 16 || mesh_resolution > 1024) {
+    return Fail(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
+  }
+  if (!from_stage.empty()) PlantStageIndex(from_stage, "--from");  // throws for an unknown stage
+  if (!to_stage.empty()) PlantStageIndex(to_stage, "--to");
+  if (!from_stage.empty() && !to_stage.empty() &&
+      PlantStageIndex(from_stage, "--from") > PlantStageIndex(to_stage, "--to")) {
+    return Fail(error, fmt::format("--from {} comes after --to {}", from_stage, to_stage));
+  }
+  return true;
+}
+
+Json RunOptions::ToJson() const {
+  return {{"input", input.string()},
+          {"preset", preset},
+          {"n", num_frames},
+          {"time_budget_s", time_budget_s},
+          {"iters", iterations},
+          {"poses_from", poses_from.string()},
+          {"calibration", calibration.string()},
+          {"alpha", alpha},
+          {"background", background},
+          {"downscale", downscale},
+          {"holdout_every", holdout_every},
+          {"K", uncertainty_passes},
+          {"mesh_resolution", mesh_resolution},
+          {"guide_passes", guide_passes},
+          {"guide_size", guide_size},
+          {"from", from_stage},
+          {"to", to_stage},
+          {"force", force}};
+}
+
+void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const fs::path& base_dir) {
+  if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object of run options");
+  static const std::vector<std::string> kKeys = {
+      "input", "preset", "n", "time_budget", "iters", "poses_from", "calibration", "alpha",
+      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
+      throw UserError(context, "unknown option \"" + key + "\"", DescribeJson(value),
+                      fmt::format("one of {}", fmt::join(kKeys, ", ")));
+    }
+  }
+  const auto str = [&](const char* key, const std::string& fallback) {
+    return JsonGetOr<std::string>(j, key, fallback, context, "a string");
+  };
+  if (j.contains("input")) input = Resolve(base_dir, str("input", ""));
+  preset = str("preset", preset);
+  num_frames = JsonGetOr<int>(j, "n", num_frames, context, "an integer ≥ 3");
+  if (j.contains("time_budget")) {
+    const Json& t = j["time_budget"];
+    if (t.is_number()) {
+      time_budget_s = t.get<double>();
+    } else if (t.is_string()) {
+      time_budget_s = train::ParseDuration(t.get<std::string>(), context + ": time_budget");
+    } else {
+      throw UserError(context, "key \"time_budget\" has the wrong type", DescribeJson(t), "seconds or \"3m\"");
+    }
+  }
+  iterations = JsonGetOr<int64_t>(j, "iters", iterations, context, "an integer ≥ 0");
+  if (j.contains("poses_from")) poses_from = Resolve(base_dir, str("poses_from", ""));
+  if (j.contains("calibration")) calibration = Resolve(base_dir, str("calibration", ""));
+  alpha = JsonGetOr<double>(j, "alpha", alpha, context, "a number in (0, 1)");
+  if (j.contains("background")) {
+    const Json& b = j["background"];
+    background = b.is_string() ? ParseBackground(b.get<std::string>(), context + ": background")
+                               : JsonGet<std::vector<double>>(j, "background", context, "[r, g, b]");
+  }
+  downscale = JsonGetOr<int>(j, "downscale", downscale, context, "an integer ≥ 1");
+  holdout_every = JsonGetOr<int>(j, "holdout_every", holdout_every, context, "an integer ≥ 1");
+  uncertainty_passes = JsonGetOr<int>(j, "K", uncertainty_passes, context, "an integer ≥ 2");
+  mesh_resolution = JsonGetOr<int>(j, "mesh_resolution", mesh_resolution, context, "an integer");
+  guide_passes = JsonGetOr<int>(j, "guide_passes", guide_passes, context, "an integer ≥ 2");
+  guide_size = JsonGetOr<int>(j, "guide_size", guide_size, context, "an integer ≥ 4");
+}
+
+std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("run", error);
+  const InputKind kind = DetectInputKind(options.input);
+  if (kind == InputKind::kDataset && !options.poses_from.empty()) {
+    throw UserError("--poses-from", "the input is already a dataset with poses",
+                    options.input.string(), "a video or an image folder with --poses-from");
+  }
+  const int last = options.to_stage.empty() ? static_cast<int>(PlantStageNames().size()) - 1
+                                            : PlantStageIndex(options.to_stage, "--to");
+  const fs::path checkpoint = project / "model" / "checkpoint.bin";
+  const fs::path calibration_dir = ProjectCalibrationDir(project);
+  std::vector<StageSpec> stages;
+  const auto wanted = [&](const char* name) { return PlantStageIndex(name, "stage") <= last; };
+
+  if (kind != InputKind::kDataset) {
+    SelectStageOptions select;
+    select.input = options.input;
+    select.frames.num_frames = options.num_frames;
+    if (wanted("select")) {
+      stages.push_back(MakeStage("select", select, {options.input}, {FramesDir(project) / "selection.json"},
+                                 [project, select](const StageContext& context) {
+                                   return RunSelectStage(project, select, context);
+                                 }));
+    }
+    PoseStageOptions pose;
+    pose.known_poses = options.poses_from;
+    if (wanted("pose")) stages.push_back(MakePoseStage(project, pose));
+  }
+  TrainStageOptions train;
+  if (kind == InputKind::kDataset) train.input = options.input;
+  train.preset = options.preset;
+  train.iterations = options.iterations;
+  train.time_budget_s = options.time_budget_s;
+  train.background = options.background;
+  train.downscale = options.downscale;
+  train.holdout_every = options.holdout_every;
+  if (wanted("train")) stages.push_back(MakeTrainStage(project, train));
+
+  UncertaintyStageOptions maps;
+  maps.maps.mc.passes = options.uncertainty_passes;
+  if (wanted("uncertainty")) stages.push_back(MakeUncertaintyStage(project, maps));
+
+  CalibrationStageOptions calibration;
+  calibration.store = options.calibration;
+  if (wanted("calibration")) stages.push_back(MakeCalibrationStage(project, calibration));
+
+  MeshStageOptions mesh;
+  mesh.alpha = options.alpha;
+  mesh.resolution = options.mesh_resolution;
+  mesh.cal = options.calibration.empty() ? std::string() : calibration_dir.string();
+  if (wanted("mesh")) {
+    stages.push_back(PoolStage("mesh", mesh, {checkpoint, calibration_dir},
+                               {project / "mesh" / "traits.json", project / "mesh" / "plant.glb"},
+                               [project, mesh](ThreadPool* pool) { return RunMeshStage(project, mesh, pool); }));
+  }
+  GuideStageOptions guide;
+  guide.view.mc_passes = options.guide_passes;
+  guide.guidance.image_size = options.guide_size;
+  if (wanted("guide")) {
+    stages.push_back(PoolStage("guide", guide, {checkpoint},
+                               {project / "guidance.json", project / "guidance.png"},
+                               [project, guide](ThreadPool* pool) { return RunGuideStage(project, guide, pool); }));
+  }
+  ReportStageOptions report;
+  if (!options.calibration.empty()) report.calibration = calibration_dir;
+  if (wanted("report")) {
+    stages.push_back(MakeStage(
+        "report", report,
+        {project / "model" / "train_summary.json", project / "maps" / "uncertainty.json",
+         project / "mesh" / "traits.json", project / "guidance.json", calibration_dir},
+        {project / "report.html"},
+        [project, report](const StageContext&) { return RunReportStage(project, report); }));
+  }
+  return stages;
+}
+
+Json PlantRunSummary::ToJson() const {
+  Json j = stages.ToJson();
+  j["project"] = project.string();
+  j["input_kind"] = InputKindName(input_kind);
+  return j;
+}
+
+fs::path ProjectRecordPath(const fs::path& project) { return project / "project.json"; }
+
+PlantRunSummary RunPlant(const fs::path& project, const RunOptions& options,
+                         const StageContext& context, bool print, const std::string& label) {
+  const std::vector<StageSpec> stages = BuildPlantStages(project, options);
+  PlantRunSummary summary;
+  summary.project = project;
+  summary.input_kind = DetectInputKind(options.input);
+  fs::create_directories(project);
+  RecordFile record(ProjectRecordPath(project));
+  record.json()["format"] = "plantnerf project 1";
+  record.json()["input"] = fs::absolute(options.input).lexically_normal().string();
+  record.json()["input_kind"] = InputKindName(summary.input_kind);
+  record.json()["run_options"] = options.ToJson();
+  if (!record.json().contains("created")) record.json()["created"] = UtcNow();
+  StageRunOptions run;
+  run.force = options.force;
+  run.from = options.from_stage;
+  run.print = print;
+  run.label = label;
+  if (print && summary.input_kind == InputKind::kDataset) {
+    std::cerr << (label.empty() ? "" : "[" + label + "] ")
+              << "select, pose: not needed (the input is a dataset with poses)" << std::endl;
+  }
+  summary.stages = RunStages(&record, stages, run, context);
+  record.json()["status"] = summary.stages.interrupted ? "interrupted" : "done";
+  record.Save();
+  return summary;
+}
+
+}  // namespace plantnerf::pipeline

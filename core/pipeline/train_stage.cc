@@ -1,0 +1,244 @@
+#include "core/pipeline/train_stage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "core/eval/image_metrics.h"
+#include "core/io/dataset.h"
+#include "core/train/presets.h"
+#include "core/train/trainer.h"
+#include "core/util/file.h"
+#include "core/util/logging.h"
+
+namespace plantnerf::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+bool Fail(std::string* error, std::string message) {
+  if (error) *error = std::move(message);
+  return false;
+}
+
+// One progress line of the trainer.
+std::string IterationLine(const train::IterationInfo& info) {
+  const std::string heldout =
+      std::isfinite(info.heldout_psnr) ? fmt::format("{:.2f} dB", info.heldout_psnr) : "-";
+  return fmt::format(
+      "step {:>6}/{}  {:6.1f} it/s  {:6.3f} M samples/s  {:5.1f} samples/ray  loss {:8.4f}  "
+      "train {:5.2f} dB  held-out {}  occupancy {:4.1f} %  {:5.0f} s",
+      info.step, info.total_steps, info.iterations_per_second, info.samples_per_second * 1e-6,
+      info.samples_per_ray, info.loss, info.train_psnr, heldout, 100.0 * info.occupied_fraction,
+      info.elapsed_s);
+}
+
+train::TrainOptions ResolvedTrainOptions(const Json& preset, const TrainStageOptions& options,
+                                         int num_threads) {
+  train::TrainOptions resolved;
+  resolved.UpdateFromJson(preset.value("training", Json::object()), options.preset + ": training");
+  resolved.UpdateFromJson(options.Overrides(num_threads), "command line");
+  return resolved;
+}
+
+}  // namespace
+
+bool TrainStageOptions::IsValid(std::string* error) const {
+  if (preset.empty()) return Fail(error, "--preset is empty (expected fast, balanced, paper or a .json path)");
+  if (iterations < 0) return Fail(error, fmt::format("--iters {} must be ≥ 0", iterations));
+  if (!(time_budget_s >= 0) || !std::isfinite(time_budget_s)) {
+    return Fail(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
+  }
+  if (!background.empty() && background.size() != 3) {
+    return Fail(error, fmt::format("--background has {} values, expected r,g,b", background.size()));
+  }
+  for (double c : background) {
+    if (!(c >= 0 && c <= 1)) return Fail(error, fmt::format("--background value {} not in [0, 1]", c));
+  }
+  if (downscale < 1) return Fail(error, fmt::format("--downscale {} must be ≥ 1", downscale));
+  if (holdout_every < 0) return Fail(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
+  if (max_frames < 0) return Fail(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
+  return true;
+}
+
+Json TrainStageOptions::ToJson() const {
+  return {{"input", input.empty() ? std::string() : fs::absolute(input).lexically_normal().string()},
+          {"overrides", Overrides(0)},
+          {"downscale", downscale},
+          {"holdout_every", holdout_every},
+          {"max_frames", max_frames}};
+}
+
+Json TrainStageOptions::Overrides(int num_threads) const {
+  Json o = Json::object();
+  o["preset"] = preset;
+  if (iterations > 0) o["iterations"] = iterations;
+  if (time_budget_s > 0) o["time_budget_s"] = time_budget_s;
+  if (learning_rate > 0) o["learning_rate"] = learning_rate;
+  if (batch_rays > 0) o["batch_rays"] = batch_rays;
+  if (seed >= 0) o["seed"] = static_cast<uint64_t>(seed);
+  if (!loss.empty()) o["loss"] = loss;
+  if (!early_stop) o["early_stop"] = false;
+  if (!background.empty()) o["background"] = background;
+  o["threads"] = num_threads;
+  return o;
+}
+
+std::vector<double> ParseBackground(const std::string& text, const std::string& option) {
+  std::vector<double> rgb;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    try {
+      rgb.push_back(std::stod(text.substr(start, comma - start)));
+    } catch (const std::exception&) {
+      rgb.clear();
+      break;
+    }
+    start = comma + 1;
+  }
+  if (rgb.size() != 3) throw UserError(option, "not a colour", text, "r,g,b in [0, 1], e.g. 1,1,1");
+  return rgb;
+}
+
+Json PresetConfig(const TrainStageOptions& options, int num_threads) {
+  Json config = train::LoadPreset(options.preset);
+  config["training"] = ResolvedTrainOptions(config, options, num_threads).ToJson();
+  return config;
+}
+
+PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOptions& options,
+                                 int num_threads) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("train", error);
+  const fs::path input = options.input.empty() ? project : options.input;
+  if (input.empty()) throw UserError("train", "no project or dataset given", "", "plantnerf train <project>");
+  PreparedTraining prepared;
+  prepared.paths = train::ResolveProject(input, options.input.empty() ? fs::path() : project);
+  const Json preset = train::LoadPreset(options.preset);
+  // Options that shape the data come from the preset and the CLI too.
+  const train::TrainOptions resolved = ResolvedTrainOptions(preset, options, num_threads);
+  train::TrainingDataOptions data_options;
+  data_options.downscale = options.downscale;
+  data_options.holdout_every = options.holdout_every;
+  data_options.max_frames = options.max_frames;
+  data_options.bounds_margin = resolved.bounds_margin;
+  for (int c = 0; c < 3; ++c) data_options.background[c] = resolved.background[c];
+  const Dataset dataset = LoadDataset(prepared.paths.dataset);
+  LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
+          prepared.paths.dataset.string(), options.downscale);
+  prepared.data = std::make_unique<train::TrainingData>(train::TrainingData::FromDataset(dataset, data_options));
+  prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
+  prepared.config["data"] = train::DataSectionJson(prepared.paths.dataset, data_options);
+  return prepared;
+}
+
+Json TrainStageSummary::ToJson() const {
+  Json j = train.ToJson();
+  j["checkpoint"] = checkpoint.string();
+  j["preset"] = preset;
+  j["resumed"] = resumed;
+  return j;
+}
+
+std::string TrainStageSummary::BriefReport() const {
+  return train.BriefReport() + "\nModel written to " + checkpoint.string();
+}
+
+TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions& options,
+                                const StageContext& context) {
+  TrainStageOptions run_options = options;
+  // A resumed run gets what is left of the time budget (active seconds at the last checkpoint).
+  const double previous_active_s =
+      context.previous_progress.is_object() ? context.previous_progress.value("active_s", 0.0) : 0.0;
+  const bool may_resume = options.resume != TrainResume::kNever;
+  if (may_resume && options.time_budget_s > 0 && previous_active_s > 0) {
+    run_options.time_budget_s = std::max(1e-3, options.time_budget_s - previous_active_s);
+  }
+  PreparedTraining prepared = PrepareTraining(project, run_options, context.num_threads);
+  const train::ProjectPaths& paths = prepared.paths;
+  const train::TrainingData& data = *prepared.data;
+  train::Trainer trainer(prepared.config, &data);
+  // Held-out SSIM in the summary (core/eval's SSIM; core/train takes it as a function).
+  trainer.SetSsimFunction([](const float* a, const float* b, int w, int h) {
+    const size_t n = static_cast<size_t>(w) * h * 3;
+    return eval::Ssim({{a, n}, w, h, 3}, {{b, n}, w, h, 3});
+  });
+  trainer.SetCheckpointPath(paths.checkpoint);
+  trainer.SetLogPath(paths.log);
+  TrainStageSummary summary;
+  if (options.resume == TrainResume::kRequired && !fs::exists(paths.checkpoint)) {
+    throw UserError(paths.checkpoint.string(), "--resume: no checkpoint to resume from");
+  }
+  if (may_resume && fs::exists(paths.checkpoint)) {
+    trainer.LoadCheckpoint(paths.checkpoint);
+    summary.resumed = true;
+    LogInfo("resuming from step {} ({}; {:.0f} s of training before)", trainer.step(),
+            paths.checkpoint.string(), previous_active_s);
+  }
+  WriteJsonFile(paths.config, trainer.config());
+  LogInfo("training {} ({}): {} train / {} held-out views at {}x{}, {} parameters, {} iterations",
+          options.preset, trainer.field().Type(), data.train_views().size(),
+          data.heldout_views().size(), data.views()[0].camera.width, data.views()[0].camera.height,
+          trainer.field().NumParameters(), trainer.options().iterations);
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  double elapsed_s = 0.0;
+  trainer.SetIterationCallback([&](const train::IterationInfo& info) {
+    elapsed_s = info.elapsed_s;
+    if (!context.print_progress) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_print < std::chrono::seconds(2) && info.step != info.total_steps) return;
+    last_print = now;
+    std::cerr << IterationLine(info) << "\n";
+  });
+  if (context.record_progress) {
+    trainer.SetCheckpointCallback([&](const train::CheckpointInfo& info) {
+      context.record_progress({{"step", info.step},
+                               {"active_s", previous_active_s + elapsed_s},
+                               {"checkpoint", info.path.string()}});
+    });
+  }
+  struct ActiveTrainer {  // registers the trainer with the stop token for the duration of Run()
+    StopToken* token;
+    ActiveTrainer(StopToken* t, train::Trainer* trainer) : token(t) {
+      if (token) token->SetActiveTrainer(trainer);
+    }
+    ~ActiveTrainer() {
+      if (token) token->SetActiveTrainer(nullptr);
+    }
+  } active(context.stop, &trainer);
+  if (context.StopRequested()) trainer.RequestStop();  // a stop that came before registration
+  summary.train = trainer.Run();
+  summary.checkpoint = paths.checkpoint;
+  summary.preset = options.preset;
+  summary.budget_s = run_options.time_budget_s;
+  WriteJsonFile(paths.summary, summary.ToJson());
+  return summary;
+}
+
+StageSpec MakeTrainStage(const fs::path& project, const TrainStageOptions& options) {
+  std::vector<fs::path> inputs;
+  if (options.input.empty()) {
+    inputs = {project / "poses", project / "frames"};
+  } else {
+    inputs = {options.input};
+  }
+  return MakeStage("train", options, inputs,
+                   {project / "model" / "checkpoint.bin", project / "model" / "train_summary.json"},
+                   [project, options](const StageContext& context) {
+                     TrainStageOptions run = options;
+                     if (context.resume) run.resume = TrainResume::kIfPresent;
+                     const TrainStageSummary summary = RunTrainStage(project, run, context);
+                     if (summary.train.termination == train::Termination::kDiverged) {
+                       throw UserError(summary.checkpoint.string(), "training diverged",
+                                       summary.train.message, "a lower --lr or another preset");
+                     }
+                     return StageOutcome{summary.Interrupted() ? StageStatus::kInterrupted
+                                                               : StageStatus::kDone,
+                                         summary.ToJson(), summary.BriefReport()};
+                   });
+}
+
+}  // namespace plantnerf::pipeline

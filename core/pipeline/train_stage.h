@@ -1,0 +1,104 @@
+// The train stage: the dual-head field on a project's posed frames (core/train). Writes
+// model/checkpoint.bin, model/config.json, model/train_log.csv and model/train_summary.json.
+// `plantnerf train` and the pipeline both call RunTrainStage. A stop request (StageContext::stop,
+// SIGINT) ends training after the current step with a final checkpoint; with resume the trainer
+// continues bit-exactly from model/checkpoint.bin (core/train/trainer.h).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/pipeline/stage.h"
+#include "core/train/project.h"
+#include "core/train/train_options.h"
+#include "core/train/training_data.h"
+#include "core/util/json.h"
+
+namespace plantnerf::pipeline {
+
+// When the train stage continues from an existing checkpoint.
+enum class TrainResume {
+  kNever,     // always start from the seed (default)
+  kRequired,  // continue from model/checkpoint.bin; a missing one is a UserError (--resume)
+  kIfPresent, // continue when the checkpoint exists (the pipeline after an interruption)
+};
+
+// Options of the train stage: the preset plus the command line's overrides of it.
+struct TrainStageOptions {
+  std::filesystem::path input;      // project folder or dataset; empty: the project folder itself
+  std::string preset = "fast";      // preset name (fast, balanced, paper) or a .json path
+  int64_t iterations = 0;           // > 0: override the preset's iterations
+  double time_budget_s = 0.0;       // > 0: wall-clock budget in seconds
+  double learning_rate = 0.0;       // > 0: peak learning rate
+  int batch_rays = 0;               // > 0: rays per step
+  int64_t seed = -1;                // ≥ 0: random seed
+  std::string loss;                 // non-empty: nll, beta_nll or mse
+  bool early_stop = true;           // false: never stop on a held-out PSNR plateau
+  std::vector<double> background;   // empty: the preset's; else r, g, b in [0, 1]
+  int downscale = 1;                // downscale images by this integer factor (≥ 1)
+  int holdout_every = 8;            // hold out frame i when i % N == 0 (0: none)
+  int max_frames = 0;               // use at most N frames, evenly spaced (0: all)
+  TrainResume resume = TrainResume::kNever;  // not part of ToJson (does not change the result)
+
+  // Ranges of the overrides; the preset itself is checked when it is loaded.
+  bool IsValid(std::string* error) const;
+  // Everything but `resume`, for project.json and the resume check.
+  Json ToJson() const;
+  // The overrides of the preset's "training" section ({"preset", "iterations", ...,
+  // "threads": num_threads}).
+  Json Overrides(int num_threads) const;
+};
+
+// Parses "r,g,b" (each a number) for `option`; throws UserError naming it otherwise.
+std::vector<double> ParseBackground(const std::string& text, const std::string& option);
+
+// A run set up but not started: paths, the training views and the resolved config.
+struct PreparedTraining {
+  train::ProjectPaths paths;
+  std::unique_ptr<train::TrainingData> data;
+  Json config;  // ResolveRunConfig + the "data" section
+};
+
+// The preset with the overrides applied to its training section (no data: no capacity rule, no
+// scene box), as `plantnerf train --print-config` without a project prints it.
+Json PresetConfig(const TrainStageOptions& options, int num_threads);
+
+// Loads the dataset of `project` / options.input and resolves the config (see
+// train::ResolveProject for how `project` and options.input combine; either may be empty).
+PreparedTraining PrepareTraining(const std::filesystem::path& project,
+                                 const TrainStageOptions& options, int num_threads);
+
+// What the train stage did: the trainer's summary plus where the model went.
+struct TrainStageSummary {
+  train::TrainSummary train;        // termination, iterations, PSNR, speed, ...
+  std::filesystem::path checkpoint; // model/checkpoint.bin
+  std::string preset;               // the preset name or path
+  bool resumed = false;             // continued from an existing checkpoint
+  double budget_s = 0.0;            // the time budget this run got (0: none)
+
+  // train_summary.json: TrainSummary::ToJson plus "checkpoint", "preset", "resumed".
+  Json ToJson() const;
+  // The trainer's paragraph plus where the model was written.
+  std::string BriefReport() const;
+  // True when training was stopped (RequestStop).
+  bool Interrupted() const { return train.termination == train::Termination::kUserStop; }
+};
+
+// Trains (see the top of this file). With context.print_progress, prints a progress line at most
+// every 2 s on stderr. A stop via context.stop ends with a checkpoint and a summary whose
+// Interrupted() is true. When resuming with a time budget, the budget left (minus the active
+// seconds recorded in context.previous_progress at the last checkpoint) is used. Throws
+// UserError for bad input or a diverged run is reported in the summary.
+TrainStageSummary RunTrainStage(const std::filesystem::path& project,
+                                const TrainStageOptions& options, const StageContext& context);
+
+// The train stage as the runner sees it: reads <project>/poses and <project>/frames (or the
+// dataset options.input), writes model/checkpoint.bin and model/train_summary.json. An
+// interrupted run is "interrupted"; on a resume the trainer continues from the checkpoint.
+StageSpec MakeTrainStage(const std::filesystem::path& project, const TrainStageOptions& options);
+
+}  // namespace plantnerf::pipeline

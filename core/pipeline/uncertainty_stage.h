@@ -1,0 +1,41 @@
+// The uncertainty stage: K-pass MC-Dropout maps of a trained model (core/uncertainty/maps.h) into
+// <project>/maps/ — float TIFFs, heatmap PNGs, uncertainty.json and, from the held-out views, the
+// plant's residual file maps/residuals.bin that calibration reads. `plantnerf uncertainty` and the
+// pipeline both call RunUncertaintyStage.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/pipeline/stage.h"
+#include "core/uncertainty/maps.h"
+
+namespace plantnerf::pipeline {
+
+// Options of the uncertainty stage.
+struct UncertaintyStageOptions {
+  std::filesystem::path checkpoint;  // empty (default): <project>/model/checkpoint.bin
+  std::filesystem::path output;      // maps folder; empty (default): <project>/maps
+  std::vector<int> views;            // view indices over all frames; empty: every held-out view
+  bool all_views = false;            // every view, training views too (default false)
+  uncertainty::MapsOptions maps;     // K, seed, heatmaps, colormap
+
+  // The maps options are valid and view indices ≥ 0.
+  bool IsValid(std::string* error) const;
+  // The options as JSON.
+  Json ToJson() const;
+};
+
+// Renders the maps (see the top of this file). Throws UserError when the model has no held-out
+// views and none were asked for, or for a bad checkpoint.
+uncertainty::MapsSummary RunUncertaintyStage(const std::filesystem::path& project,
+                                             const UncertaintyStageOptions& options,
+                                             const StageContext& context);
+
+// The stage as the runner sees it: reads the checkpoint, writes maps/uncertainty.json and
+// maps/residuals.bin.
+StageSpec MakeUncertaintyStage(const std::filesystem::path& project,
+                               const UncertaintyStageOptions& options);
+
+}  // namespace plantnerf::pipeline
