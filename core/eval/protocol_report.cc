@@ -7,6 +7,7 @@
 #include "core/conformal/metrics.h"
 #include "core/eval/html_writer.h"
 #include "core/eval/svg_plot.h"
+#include "core/util/json.h"
 
 namespace plantnerf::eval {
 namespace {
@@ -75,6 +76,38 @@ void SparsificationPlot(HtmlDocument& doc, const conformal::SparsificationCurve&
   o.x_label = "fraction of rays removed";
   o.y_label = "RMSE of kept rays";
   doc.Svg(LinePlotSvg({by_u, oracle}, o));
+}
+
+// One held-out view (the first in maps/uncertainty.json) of up to `max_plants` plants:
+// rgb | U_al | U_ep | U_total heatmaps as written by the uncertainty stage.
+void Heatmaps(HtmlDocument& doc, const ProtocolResult& r, int max_plants) {
+  int shown = 0;
+  for (const PlantResult& p : r.plants) {
+    if (shown >= max_plants) break;
+    const std::filesystem::path maps = r.benchmark_dir / p.name / "maps";
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(maps / "uncertainty.json", ec)) continue;
+    try {
+      const Json u = ReadJsonFile(maps / "uncertainty.json");
+      for (const Json& v : u.value("views", Json::array())) {
+        if (!v.value("heldout", false)) continue;
+        const std::string stem = v.value("stem", "");
+        std::vector<Figure> figs;
+        for (const char* suffix : {"_rgb.png", "_u_al.png", "_u_ep.png", "_u_total.png"}) {
+          Figure f;
+          f.caption = p.name + " " + std::string(suffix).substr(1, std::string(suffix).size() - 5);
+          if (auto png = LoadImageAsPng(maps / (stem + suffix), 240)) f.png = *png;
+          figs.push_back(std::move(f));
+        }
+        doc.Figures(figs);
+        ++shown;
+        break;
+      }
+    } catch (const std::exception& e) {
+      doc.Note(p.name + ": " + e.what());
+    }
+  }
+  if (shown == 0) doc.Note("not run: no plant has maps/uncertainty.json with a held-out view");
 }
 
 }  // namespace
@@ -165,6 +198,9 @@ std::string BenchmarkReportHtml(const ProtocolResult& r, const std::vector<TextT
       doc.Svg(LinePlotSvg({s}, so));
     }
   }
+
+  doc.Heading(2, "Heatmaps of a few held-out views");
+  Heatmaps(doc, r, 3);
 
   doc.Heading(2, "Tables");
   for (const TextTable& t : tables) AddTable(doc, t);

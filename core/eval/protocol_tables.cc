@@ -98,7 +98,7 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
                       FormatOverPlants(r.ssim, 3)});
     if (const Grouping* g = FindGrouping(r, "species")) {
       for (const GroupRow& row : g->rows) {
-        t.rows.push_back({"species " + row.value, std::to_string(row.plants),
+        t.rows.push_back({"species " + row.value, std::to_string(row.psnr.n),
                           FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3)});
       }
     }
