@@ -4,7 +4,6 @@
 // SSIM groupings. Writes results/tables.md, results/results.json and results/report.html.
 #include <filesystem>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,24 +18,6 @@
 
 namespace plantnerf {
 namespace {
-
-// "0.05,0.1" → {0.05, 0.1}; UserError naming --alpha otherwise.
-std::vector<double> ParseAlphaList(const std::string& text) {
-  std::vector<double> alphas;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    try {
-      size_t used = 0;
-      alphas.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UserError("--alpha", "not a number", "\"" + item + "\"",
-                      "comma-separated levels in (0, 1), e.g. 0.05,0.1,0.15,0.2");
-    }
-  }
-  return alphas;
-}
 
 cli::CommandRunner SetupEval(CLI::App* app, const cli::GlobalFlags& flags) {
   struct Args {
@@ -64,7 +45,7 @@ cli::CommandRunner SetupEval(CLI::App* app, const cli::GlobalFlags& flags) {
   return [args, &flags]() {
     eval::ProtocolOptions options;
     options.folds = args->folds;
-    options.alphas = ParseAlphaList(args->alphas);
+    options.alphas = eval::ParseAlphaList(args->alphas);
     options.seed = args->seed;
     options.bootstrap.resamples = args->resamples;
     options.compute_ssim = !args->no_ssim;

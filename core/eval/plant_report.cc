@@ -12,6 +12,7 @@
 #include "core/conformal/metrics.h"
 #include "core/conformal/residual_file.h"
 #include "core/eval/html_writer.h"
+#include "core/eval/protocol_report.h"
 #include "core/eval/svg_plot.h"
 #include "core/util/json.h"
 
@@ -272,20 +273,7 @@ class Builder {
                                 std::pair{UncertaintySource::kAleatoric, "U_al"},
                                 std::pair{UncertaintySource::kEpistemic, "U_ep"}}) {
       const auto c = conformal::ComputeSparsification(plant.error, plant.Uncertainty(source));
-      PlotSeries by_u, oracle;
-      by_u.label = fmt::format("by {} (AUSE {:.4f})", name, c.ause);
-      by_u.x = oracle.x = c.fraction_removed;
-      by_u.y = c.by_uncertainty;
-      oracle.label = "oracle";
-      oracle.y = c.oracle;
-      oracle.dashed = true;
-      PlotOptions o;
-      o.width = 360;
-      o.height = 300;
-      o.title = name;
-      o.x_label = "fraction of rays removed";
-      o.y_label = "RMSE of kept rays";
-      doc_.Svg(LinePlotSvg({by_u, oracle}, o));
+      doc_.Svg(SparsificationPlotSvg(c, name, name));
     }
     return "";
   }

@@ -239,6 +239,29 @@ std::vector<int> AssignFolds(int n, int k, uint64_t seed) {
   return fold;
 }
 
+std::vector<double> ParseAlphaList(const std::string& text, const std::string& option) {
+  std::vector<double> alphas;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = std::string::npos;
+    }
+    if (used != item.size()) {
+      throw UserError(option, "not a number", "\"" + item + "\"",
+                      "comma-separated levels in (0, 1), e.g. 0.05,0.1,0.15,0.2");
+    }
+    alphas.push_back(value);
+    begin = end + 1;
+  }
+  return alphas;
+}
+
 OverPlants SummarizeOverPlants(const std::vector<double>& values, const BootstrapOptions& options) {
   std::vector<double> finite;
   for (double v : values) {

@@ -205,6 +205,10 @@ struct HeldoutImageMetrics {
 // Computes HeldoutImageMetrics for the project `plant_dir`; never throws for missing files.
 HeldoutImageMetrics ComputeHeldoutImageMetrics(const std::filesystem::path& plant_dir);
 
+// Parses "0.05,0.1,0.15" into levels; UserError naming `option` for an item that is not a
+// number (the range is checked by the options' IsValid).
+std::vector<double> ParseAlphaList(const std::string& text, const std::string& option = "--alpha");
+
 // OverPlants of `values` (non-finite values are ignored; none left: NaN mean, n = 0).
 OverPlants SummarizeOverPlants(const std::vector<double>& values, const BootstrapOptions& options);
 

@@ -60,24 +60,6 @@ void ReliabilityPlot(HtmlDocument& doc, const ProtocolResult& r) {
   doc.Svg(ReliabilityDiagramSvg(series, "reliability diagram (mean over test plants)"));
 }
 
-void SparsificationPlot(HtmlDocument& doc, const conformal::SparsificationCurve& c,
-                        const std::string& title) {
-  PlotSeries by_u, oracle;
-  by_u.label = fmt::format("by uncertainty (AUSE {:.4f})", c.ause);
-  by_u.x = oracle.x = c.fraction_removed;
-  by_u.y = c.by_uncertainty;
-  oracle.label = "oracle (by error)";
-  oracle.y = c.oracle;
-  oracle.dashed = true;
-  PlotOptions o;
-  o.width = 360;
-  o.height = 300;
-  o.title = title;
-  o.x_label = "fraction of rays removed";
-  o.y_label = "RMSE of kept rays";
-  doc.Svg(LinePlotSvg({by_u, oracle}, o));
-}
-
 // One held-out view (the first in maps/uncertainty.json) of up to `max_plants` plants:
 // rgb | U_al | U_ep | U_total heatmaps as written by the uncertainty stage.
 void Heatmaps(HtmlDocument& doc, const ProtocolResult& r, int max_plants) {
@@ -112,6 +94,24 @@ void Heatmaps(HtmlDocument& doc, const ProtocolResult& r, int max_plants) {
 
 }  // namespace
 
+std::string SparsificationPlotSvg(const conformal::SparsificationCurve& c, const std::string& title,
+                                  const std::string& uncertainty) {
+  PlotSeries by_u, oracle;
+  by_u.label = fmt::format("by {} (AUSE {:.4f})", uncertainty, c.ause);
+  by_u.x = oracle.x = c.fraction_removed;
+  by_u.y = c.by_uncertainty;
+  oracle.label = "oracle (by error)";
+  oracle.y = c.oracle;
+  oracle.dashed = true;
+  PlotOptions o;
+  o.width = 360;
+  o.height = 300;
+  o.title = title;
+  o.x_label = "fraction of rays removed";
+  o.y_label = "RMSE of kept rays";
+  return LinePlotSvg({by_u, oracle}, o);
+}
+
 void AddTable(HtmlDocument& doc, const TextTable& t) {
   doc.Heading(3, t.title);
   if (!t.rows.empty()) doc.Table(t.header, t.rows);
@@ -144,9 +144,9 @@ std::string BenchmarkReportHtml(const ProtocolResult& r, const std::vector<TextT
   if (r.mean_sparsification_total.fraction_removed.empty()) {
     doc.Note("not run: no plant has residuals");
   } else {
-    SparsificationPlot(doc, r.mean_sparsification_total, "U_total");
-    SparsificationPlot(doc, r.mean_sparsification_aleatoric, "U_al");
-    SparsificationPlot(doc, r.mean_sparsification_epistemic, "U_ep");
+    doc.Svg(SparsificationPlotSvg(r.mean_sparsification_total, "U_total (mean over plants)", "U_total"));
+    doc.Svg(SparsificationPlotSvg(r.mean_sparsification_aleatoric, "U_al (mean over plants)", "U_al"));
+    doc.Svg(SparsificationPlotSvg(r.mean_sparsification_epistemic, "U_ep (mean over plants)", "U_ep"));
   }
 
   doc.Heading(2, "Reconstruction quality");

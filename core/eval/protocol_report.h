@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/conformal/metrics.h"
 #include "core/eval/protocol.h"
 #include "core/eval/protocol_tables.h"
 
@@ -14,6 +15,10 @@ namespace plantnerf::eval {
 // Adds `table` to `doc` (title as a heading, rows, notes); a table without rows shows its notes.
 class HtmlDocument;
 void AddTable(HtmlDocument& doc, const TextTable& table);
+
+// An AUSE plot: RMSE of the kept rays vs fraction removed, by `uncertainty` and by the oracle.
+std::string SparsificationPlotSvg(const conformal::SparsificationCurve& curve,
+                                  const std::string& title, const std::string& uncertainty);
 
 // The benchmark report as one HTML document. `command` is shown at the top.
 std::string BenchmarkReportHtml(const ProtocolResult& result, const std::vector<TextTable>& tables,

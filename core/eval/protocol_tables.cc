@@ -70,6 +70,21 @@ void GroupTable(const ProtocolResult& r, const std::string& field, bool with_tim
   }
 }
 
+TextTable NewTable(std::string id, std::string title, std::vector<std::string> header) {
+  TextTable t;
+  t.id = std::move(id);
+  t.title = std::move(title);
+  t.header = std::move(header);
+  return t;
+}
+
+// Width cell: mean [CI] over plants with a finite width, and how many plants had none.
+std::string WidthCell(const MethodAlphaSummary& s) {
+  std::string width = FormatOverPlants(s.width, 4);
+  if (s.infinite_width_plants > 0) width += fmt::format(" ({} plants ∞)", s.infinite_width_plants);
+  return width;
+}
+
 }  // namespace
 
 std::string FormatOverPlants(const OverPlants& o, int decimals, bool percent) {
@@ -88,10 +103,8 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 3: reconstruction quality.
   {
-    TextTable t;
-    t.id = "table3";
-    t.title = "Table 3 — reconstruction quality on held-out views";
-    t.header = {"plants", "n", "PSNR dB", "SSIM"};
+    TextTable t = NewTable("table3", "Table 3 — reconstruction quality on held-out views",
+                           {"plants", "n", "PSNR dB", "SSIM"});
     int n_ssim = 0;
     for (const auto& p : r.plants) n_ssim += std::isfinite(p.quality.ssim) ? 1 : 0;
     t.rows.push_back({"all", std::to_string(r.psnr.n), FormatOverPlants(r.psnr, 2),
@@ -118,17 +131,14 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
       "No data: fewer than 2 plants have maps/residuals.bin, so there is nothing to calibrate on "
       "and test on.";
   {
-    TextTable t;
-    t.id = "table5";
-    t.title = fmt::format("Table 5 — interval methods at α = {:.2f} (target {:.0f} %), plant-wise "
+    TextTable t = NewTable("table5", fmt::format("Table 5 — interval methods at α = {:.2f} (target {:.0f} %), plant-wise "
                           "{}-fold",
-                          alpha10, 100 * (1 - alpha10), r.folds_used);
-    t.header = {"method",    "pooled cov. %", "per-plant cov. %", "min–max %", "plants ≥ target−5",
-                "width",     "ECE",           "AUSE",             "NLL",       "Wilcoxon |cov−target| vs mc_dropout"};
+                          alpha10, 100 * (1 - alpha10), r.folds_used),
+                           {"method",    "pooled cov. %", "per-plant cov. %", "min–max %", "plants ≥ target−5",
+                "width",     "ECE",           "AUSE",             "NLL",       "Wilcoxon |cov−target| vs mc_dropout"});
     for (const MethodSummary& m : r.methods) {
       const MethodAlphaSummary& s = m.at_alpha[a10];
-      std::string width = FormatOverPlants(s.width, 4);
-      if (s.infinite_width_plants > 0) width += fmt::format(" ({} plants ∞)", s.infinite_width_plants);
+      const std::string width = WidthCell(s);
       t.rows.push_back({m.method, F(100 * s.pooled_coverage, 1),
                         FormatOverPlants(s.coverage, 1, true),
                         F(100 * s.coverage.min, 1) + "–" + F(100 * s.coverage.max, 1),
@@ -149,11 +159,9 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 6: PSNR/SSIM vs N.
   {
-    TextTable t;
-    t.id = "table6";
-    t.title = "Table 6 — quality and coverage vs number of frames N";
-    t.header = {"N", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
-                "mc_dropout " + cov_at};
+    TextTable t = NewTable("table6", "Table 6 — quality and coverage vs number of frames N",
+                           {"N", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
+                "mc_dropout " + cov_at});
     GroupTable(r, "n_frames", true, t);
     t.notes.push_back(std::string("Cells: ") + kCi + ".");
     tables.push_back(std::move(t));
@@ -161,11 +169,9 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 7: component ablation.
   {
-    TextTable t;
-    t.id = "table7";
-    t.title = fmt::format("Table 7 — component ablation (α = {:.2f})", alpha10);
-    t.header = {"variant", "plants", "PSNR dB", "SSIM", "per-plant cov. %", "width", "AUSE",
-                "paired test vs full"};
+    TextTable t = NewTable("table7", fmt::format("Table 7 — component ablation (α = {:.2f})", alpha10),
+                           {"variant", "plants", "PSNR dB", "SSIM", "per-plant cov. %", "width", "AUSE",
+                "paired test vs full"});
     const int full = r.MethodIndex("conformal");
     auto per_plant = [&](int m, bool width) {
       std::vector<double> v;
@@ -223,15 +229,12 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 9: across α.
   {
-    TextTable t;
-    t.id = "table9";
-    t.title = "Table 9 — coverage and interval width across α";
-    t.header = {"method", "α", "target %", "pooled cov. %", "per-plant cov. %", "width",
-                "Wilcoxon |cov−target| vs mc_dropout"};
+    TextTable t = NewTable("table9", "Table 9 — coverage and interval width across α",
+                           {"method", "α", "target %", "pooled cov. %", "per-plant cov. %", "width",
+                "Wilcoxon |cov−target| vs mc_dropout"});
     for (const MethodSummary& m : r.methods) {
       for (const MethodAlphaSummary& s : m.at_alpha) {
-        std::string width = FormatOverPlants(s.width, 4);
-        if (s.infinite_width_plants > 0) width += fmt::format(" ({} plants ∞)", s.infinite_width_plants);
+        const std::string width = WidthCell(s);
         t.rows.push_back({m.method, F(s.alpha, 2), F(100 * (1 - s.alpha), 0),
                           F(100 * s.pooled_coverage, 1), FormatOverPlants(s.coverage, 1, true),
                           width, Wilcoxon(s.vs_uncalibrated)});
@@ -244,11 +247,9 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 10: presets.
   {
-    TextTable t;
-    t.id = "table10";
-    t.title = "Table 10 — presets: speed and accuracy";
-    t.header = {"preset", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
-                "mc_dropout " + cov_at};
+    TextTable t = NewTable("table10", "Table 10 — presets: speed and accuracy",
+                           {"preset", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
+                "mc_dropout " + cov_at});
     GroupTable(r, "preset", true, t);
     if (t.rows.empty()) {
       // Fall back to the preset recorded by the trainer.
@@ -269,10 +270,8 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 11: per region.
   {
-    TextTable t;
-    t.id = "table11";
-    t.title = "Table 11 — uncertainty per plant region";
-    t.header = {"region", "rays", "mean U_al", "mean U_ep", "coverage"};
+    TextTable t = NewTable("table11", "Table 11 — uncertainty per plant region",
+                           {"region", "rays", "mean U_al", "mean U_ep", "coverage"});
     t.notes.push_back("No data: maps/residuals.bin stores no region label per ray "
                       "(core/conformal/residual_file.h), so the protocol cannot split rays by "
                       "leaf surface / edge / stem / fruit / occluded. The synth labels exist; a "
@@ -282,11 +281,9 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Per-plant.
   {
-    TextTable t;
-    t.id = "plants";
-    t.title = "Per plant";
-    t.header = {"plant", "role", "fold", "rays", "PSNR dB", "SSIM", "train s",
-                "conformal " + cov_at, "mc_dropout " + cov_at, "AUSE U_total"};
+    TextTable t = NewTable("plants", "Per plant",
+                           {"plant", "role", "fold", "rays", "PSNR dB", "SSIM", "train s",
+                "conformal " + cov_at, "mc_dropout " + cov_at, "AUSE U_total"});
     const int c = r.MethodIndex("conformal"), mc = r.MethodIndex("mc_dropout");
     for (const PlantResult& p : r.plants) {
       const bool m = !p.methods.empty();

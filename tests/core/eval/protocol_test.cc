@@ -218,3 +218,22 @@ TEST(LoadBenchmark, ClearErrors) {
 
 }  // namespace
 }  // namespace plantnerf::eval
+
+namespace plantnerf::eval {
+namespace {
+
+TEST(ParseAlphaList, NumbersOrANamedError) {
+  EXPECT_EQ(ParseAlphaList("0.05,0.1,0.2"), (std::vector<double>{0.05, 0.1, 0.2}));
+  EXPECT_EQ(ParseAlphaList("0.1"), std::vector<double>{0.1});
+  for (const char* bad : {"0.1,", "x", "0.1,0.2x", ""}) {
+    try {
+      ParseAlphaList(bad, "--alpha");
+      FAIL() << "no error for \"" << bad << "\"";
+    } catch (const UserError& e) {
+      EXPECT_NE(std::string(e.what()).find("--alpha"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace plantnerf::eval
