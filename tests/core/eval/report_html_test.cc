@@ -9,6 +9,7 @@
 #include "core/conformal/calibration_store.h"
 #include "core/eval/html_writer.h"
 #include "core/eval/plant_report.h"
+#include "core/eval/protocol_report.h"
 #include "core/eval/svg_plot.h"
 #include "core/io/image.h"
 #include "core/util/file.h"
@@ -215,6 +216,27 @@ TEST(PlantReport, FilledProjectHasEverySection) {
   EXPECT_NE(r.html.find("film more"), std::string::npos);   // guidance recommendation
   EXPECT_NE(r.html.find("conformal"), std::string::npos);   // coverage table
   EXPECT_NE(r.html.find("0.08"), std::string::npos);        // trait
+}
+
+TEST(BenchmarkReport, FullAndTooSmallBenchmarks) {
+  for (int plants : {1, 4}) {
+    testing::TempDir dir;
+    testing::WriteFakeBenchmark(dir.path(), plants, 300);
+    ProtocolOptions options;
+    options.folds = 2;
+    options.bootstrap.resamples = 200;
+    const ProtocolResult r = RunProtocol(LoadBenchmark(dir.path()), options);
+    const std::string html = BenchmarkReportHtml(r, ProtocolTables(r), "plantnerf eval b -o r");
+    ExpectSelfContained(html);
+    EXPECT_NE(html.find("Table 11"), std::string::npos);
+    if (plants == 1) {
+      EXPECT_NE(html.find("not run: fewer than 2 plants"), std::string::npos);
+    } else {
+      EXPECT_NE(html.find("reliability diagram"), std::string::npos);
+      EXPECT_NE(html.find("by U_total (AUSE"), std::string::npos);
+      EXPECT_NE(html.find("PSNR vs n_frames"), std::string::npos);
+    }
+  }
 }
 
 TEST(ReadCsvColumns, NanAndPartialRows) {
