@@ -64,7 +64,18 @@ def residual_stats(path, eps=1e-6):
     scores.sort()
     mse = sq / (3 * n)
     return {"rays": n, "psnr": -10 * math.log10(mse), "u_al": al / n, "u_ep": ep / n,
-            "score_q50": scores[n // 2], "score_q90": scores[int(0.9 * n)]}
+            "score_q50": scores[n // 2], "score_q90": scores[int(0.9 * n)],
+            "q": {a: scores[min(n - 1, int((1 - a) * n))] for a in ALPHAS}}
+
+
+def render_seconds(log):
+    """The K-pass render time that `plantnerf uncertainty` prints ("…(shared-encoding path), 14.2 s; …")."""
+    if not os.path.exists(log):
+        return float("nan")
+    for line in open(log):
+        if "shared-encoding path" in line or "generic path" in line:
+            return float(line.split("),")[1].split(" s")[0])
+    return float("nan")
 
 
 out = []
@@ -89,6 +100,21 @@ if plants:
                    f"{t.get('heldout_psnr', t.get('final_heldout_psnr', float('nan'))):.2f} | {s['psnr']:.2f} | "
                    f"{s['rays']} | {s['u_al']:.2e} | {s['u_ep']:.2e} | {s['score_q50']:.3f} | {s['score_q90']:.3f} |")
     out.append("")
+    if stats:
+        out.append("**Per-plant score quantiles** — each plant's own (1−α) quantile of s = ‖ĉ − c‖ / sqrt(U_total + ε) "
+                   "over its held-out pixels, i.e. the q̂ that would give that plant exactly 1−α coverage. A common q̂ "
+                   "can only be right for every plant if these agree:\n")
+        out.append("| plant | species | " + " | ".join(f"q(1−{a:.2f})" for a in ALPHAS) + " |")
+        out.append("|---|---|" + "---|" * len(ALPHAS))
+        for p in plants:
+            if p["name"] in stats:
+                out.append(f"| {p['name']} | {p['species']} | " +
+                           " | ".join(f"{stats[p['name']]['q'][a]:.3f}" for a in ALPHAS) + " |")
+        for a in ALPHAS:
+            qs = [stats[n]["q"][a] for n in stats]
+            out.append(f"\nα = {a:.2f}: per-plant q from {min(qs):.3f} to {max(qs):.3f}, "
+                       f"coefficient of variation {statistics.pstdev(qs) / statistics.mean(qs):.2f}.")
+        out.append("")
 
 
 def table5(ev, test, title):
@@ -193,14 +219,9 @@ for k in [5, 10, 20, 50]:
     e = load(os.path.join(R, f"evaluate6_K{k}.json"))
     if not e:
         continue
-    if k == 20:
-        files = [os.path.join(P, q, "maps", "residuals.bin") for q in CAL6 + TEST6]
-        secs = [load(os.path.join(P, q, "maps.seconds.json")) for q in CAL6 + TEST6]
-        sec = "see note"
-    else:
-        files = [os.path.join(W, "sweepk", f"K{k}", q, "maps", "residuals.bin") for q in CAL6 + TEST6]
-        ts = [os.path.join(W, "sweepk", f"K{k}", q, "seconds") for q in CAL6 + TEST6]
-        sec = f"{sum(float(open(t).read()) for t in ts if os.path.exists(t)):.0f} s"
+    base = P if k == 20 else os.path.join(W, "sweepk", f"K{k}")
+    files = [os.path.join(base, q, "maps", "residuals.bin") for q in CAL6 + TEST6]
+    sec = f"{sum(render_seconds(os.path.join(base, q, 'uncertainty.log')) for q in CAL6 + TEST6):.0f} s"
     ss = [residual_stats(f) for f in files if os.path.exists(f)]
     c, u = method(e, "conformal"), method(e, "mc_dropout")
     rows.append(f"| 0.10 (6 plants) | {k} | {statistics.mean(x['psnr'] for x in ss):.2f} | "
@@ -218,8 +239,8 @@ for p in ["0.05", "0.1", "0.2"]:
                 f"{c['ece']:.3f} | {c['ause']:.4f} | {pct(at(u, 0.1)['coverage_pooled'])} | {u['ece']:.3f} | |")
 if rows:
     out.append("**Table 8 (ours)** — K and p sweep at α = 0.10 (PSNR of the K-pass mean colour and mean U_ep over "
-               "the held-out pixels of the plants involved; time = `plantnerf uncertainty` wall time summed over "
-               "the 6 plants, 1 thread each, 2 at once, loaded machine):\n")
+               "the held-out pixels of the plants involved; time = render wall time printed by `plantnerf uncertainty`, summed over "
+               "the 6 plants' 4 held-out views each, K-pass render only, 1 thread, loaded machine):\n")
     out.append("| p | K | PSNR (dB) | mean U_ep | conformal coverage (%) | conformal ECE | conformal AUSE | "
                "MC-Dropout coverage (%) | MC-Dropout ECE | time |")
     out.append("|---|---|---|---|---|---|---|---|---|---|")

@@ -11,18 +11,21 @@
 #               fixed iteration count: the result does not depend on the machine's load), then
 #               `plantnerf uncertainty --K 20` (maps/ with maps/residuals.bin of every held-out pixel);
 #               JOBS plants at once, 1 thread each; READY lists the plants that are done
-#     cal       `plantnerf calibrate` / `plantnerf coverage` (every method) on the 6-plant subset (3 calibration → 3 test) and on all 12 (6 → 6 by the
-#               manifest roles, and 4 plant-wise folds: 9 calibration → 3 test plants, one per species)
+#     cal6      `plantnerf calibrate` / `plantnerf coverage` (every method) on the 6-plant subset
+#               (plant_000–002 calibration → plant_003–005 test; one plant of each species in each)
+#     cal12     all 12 plants: 6 → 6 by the manifest roles, and 4 plant-wise folds (9 calibration →
+#               3 test plants, one per species); every plant is a test plant once
 #     splits    all 20 splits of the 6-plant subset into 3 calibration + 3 test plants
 #     sweepk    K ∈ {5, 10, 50} maps of the 6-plant subset from the same checkpoints (no retraining;
 #               K = 20 is the main run)
 #     sweepp    p ∈ {0.05, 0.2} retrained on 4 plants (2 calibration, 2 test; PJOBS at once, default 1);
 #               p = 0.1 is the main run
-#     timing    K = 20 render of a 400×400 view (bench_uncertainty timing, 1 thread and 2 threads)
+#     timing    K = 20 render of a 400×400 view (bench_uncertainty timing, 2 threads)
 #     tables    the Markdown tables of docs/results.md (bench/calibration_tables.py)
 #
 # Environment: W (work folder, default /work/bench), PLANTNERF (default build-bench/bin/plantnerf),
-# BENCH (default build-bench/bin/bench_uncertainty), ITERS (training iterations, 1000), JOBS (2).
+# BENCH (default build-bench/bin/bench_uncertainty), ITERS (training iterations, 1000), JOBS (2),
+# PRESET (default $W/presets/fast_bench.json, written below).
 # Work data lives outside the repository. A finished plant (maps/residuals.bin present) is never
 # redone or rewritten; delete its folder to redo it.
 set -euo pipefail
@@ -31,7 +34,7 @@ W=${W:-/work/bench}
 PLANTNERF=${PLANTNERF:-$ROOT/build-bench/bin/plantnerf}
 BENCH=${BENCH:-$ROOT/build-bench/bin/bench_uncertainty}
 ITERS=${ITERS:-1000}; JOBS=${JOBS:-2}
-STAGES=${*:-synth train cal splits sweepk sweepp timing tables}
+STAGES=${*:-synth train cal6 cal12 splits sweepk sweepp timing tables}
 P=$W/plants
 ALL12=$(printf 'plant_%03d ' $(seq 0 11))
 CAL6="plant_000 plant_001 plant_002"; TEST6="plant_003 plant_004 plant_005"; ALL6="$CAL6 $TEST6"
@@ -58,10 +61,9 @@ one_plant() {
     "$PLANTNERF" --threads 1 train "$d" --preset "$PRESET" --iters "$ITERS" --no-early-stop \
       --background 1,1,1 > "$d/train.log" 2>&1 || { echo "$name: train failed (see $d/train.log)"; return 1; }
   fi
-  rm -rf "$d/maps.partial"
-  "$PLANTNERF" --threads 1 uncertainty "$d" --K 20 -o "$d/maps.partial" > "$d/uncertainty.log" 2>&1 &&
-    [ -f "$d/maps.partial/residuals.bin" ] || { echo "$name: uncertainty failed (see $d/uncertainty.log)"; return 1; }
-  mv "$d/maps.partial" "$d/maps"
+  # maps/residuals.bin is written last and atomically: a plant without it is not done.
+  "$PLANTNERF" --threads 1 uncertainty "$d" --K 20 > "$d/uncertainty.log" 2>&1 &&
+    [ -f "$d/maps/residuals.bin" ] || { echo "$name: uncertainty failed (see $d/uncertainty.log)"; return 1; }
   ( flock 9; echo "$name" >> "$P/READY" ) 9> "$P/.ready.lock"
   echo "[$(date -u +%T)] $name done: $(grep -m1 '^Training ended' "$d/train.log" | cut -c1-160)"
 }
@@ -102,13 +104,15 @@ EOF
     log "train + uncertainty, $ITERS iterations, $JOBS at a time"
     touch "$P/READY"
     printf '%s\n' $ALL12 | xargs -P "$JOBS" -I{} bash -c 'one_plant {}' ;;
-  cal)
+  cal6)
     # `plantnerf coverage --cal-plants` evaluates every method of core/conformal (conformal, plant-level
     # risk control, uncalibrated MC-Dropout, and the aleatoric-only / epistemic-only baselines).
     mkdir -p "$W/results/folds"; cd "$W/results"
     "$PLANTNERF" -q calibrate --plants $(paths $CAL6) -o cal6 --preset fast --frames 30
     "$PLANTNERF" coverage --cal cal6 --plants $(paths $TEST6) -o coverage6_store.json > coverage6_store.txt
-    "$PLANTNERF" coverage --cal-plants $(paths $CAL6) --plants $(paths $TEST6) -o evaluate6_K20.json > evaluate6_K20.txt
+    "$PLANTNERF" coverage --cal-plants $(paths $CAL6) --plants $(paths $TEST6) -o evaluate6_K20.json > evaluate6_K20.txt ;;
+  cal12)
+    mkdir -p "$W/results/folds"; cd "$W/results"
     CAL12=$(python3 -c "import json;print(' '.join(p['name'] for p in json.load(open('$P/manifest.json'))['plants'] if p['role']=='calibration'))")
     TEST12=$(python3 -c "import json;print(' '.join(p['name'] for p in json.load(open('$P/manifest.json'))['plants'] if p['role']=='test'))")
     "$PLANTNERF" coverage --cal-plants $(paths $CAL12) --plants $(paths $TEST12) -o evaluate12_roles.json > evaluate12_roles.txt
