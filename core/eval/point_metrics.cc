@@ -52,6 +52,14 @@ double PointIndex::NearestDistance(const Eigen::Vector3f& query) const {
   return (points_[index].cast<double>() - query.cast<double>()).norm();
 }
 
+int64_t PointIndex::NearestIndex(const Eigen::Vector3f& query) const {
+  if (tree_ == nullptr) return -1;
+  uint32_t index = 0;
+  float dist_sq = 0.0f;
+  tree_->tree.knnSearch(query.data(), 1, &index, &dist_sq);
+  return index;
+}
+
 std::vector<double> PointIndex::NearestDistances(const std::vector<Eigen::Vector3f>& queries,
                                                  ThreadPool* pool) const {
   std::vector<double> out(queries.size());

@@ -28,6 +28,8 @@ class PointIndex {
   size_t size() const { return points_.size(); }
   // Euclidean distance from `query` to the nearest indexed point (+∞ when empty). Thread-safe.
   double NearestDistance(const Eigen::Vector3f& query) const;
+  // Index (into the indexed set) of the point nearest to `query`; -1 when empty. Thread-safe.
+  int64_t NearestIndex(const Eigen::Vector3f& query) const;
   // NearestDistance of every query, split over `pool` when given.
   std::vector<double> NearestDistances(const std::vector<Eigen::Vector3f>& queries,
                                        ThreadPool* pool = nullptr) const;

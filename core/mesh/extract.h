@@ -67,7 +67,7 @@ struct MeshOptions {
   double filter_factor = 1.5;  // the paper's 1.5: multiplies q̂ in either rule (> 0)
   // τ of FilterRule::kHalfWidth: the widest conformal colour half-width (Euclidean RGB distance,
   // colours in [0, 1]) a point may have and stay (> 0).
-  double color_tolerance = 0.5;
+  double color_tolerance = 1.2;
   double epsilon = 1e-6;       // ε of the conformal score (the calibration store's), in (0, 1]
   double q_hat = std::numeric_limits<double>::infinity();  // conformal q̂(α); +∞: nothing is removed
   double threshold_override = 0.0;  // > 0: use this U_total threshold instead of the rule's

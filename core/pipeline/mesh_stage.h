@@ -30,7 +30,7 @@ struct MeshStageOptions {
   // Filter rule (mesh::FilterRule): "halfwidth" (default: remove where factor·q̂·sqrt(U_total + ε)
   // > τ) or "paper" (remove where U_total > factor·q̂).
   std::string filter_rule = "halfwidth";
-  double color_tolerance = 0.5;  // τ of the "halfwidth" rule (MeshOptions::color_tolerance), > 0
+  double color_tolerance = 1.2;  // τ of the "halfwidth" rule (MeshOptions::color_tolerance), > 0
   bool filter = true;      // false: plant.* equals plant_unfiltered.*
   int resolution = 192;    // grid points along the longest side (16…1024)
   float iso = 0.0f;        // density iso-level (unit-box units); 0: ln 2 / grid spacing
