@@ -130,6 +130,10 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
         Json config = train::ResolveRunConfig(preset, overrides, data);
         config["data"] = train::DataSectionJson(paths.dataset, data_options);
         train::Trainer trainer(config, &data);
+        if (options.resume && std::filesystem::exists(paths.checkpoint)) {
+          trainer.LoadCheckpoint(paths.checkpoint);
+          LogInfo("live training: resuming from step {}", trainer.step());
+        }
         if (options.write_outputs) {
           trainer.SetCheckpointPath(paths.checkpoint);
           trainer.SetLogPath(paths.log);

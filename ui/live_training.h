@@ -42,6 +42,7 @@ struct LiveTrainingOptions {
   int holdout_every = 8;        // held-out split (0: none)
   bool final_image_eval = true; // render every held-out view in full at the end (the trainer's
                                 // heldout_image_eval; slow on a loaded machine)
+  bool resume = false;          // continue from the project's model/checkpoint.bin when present
   bool write_outputs = true;    // write model/checkpoint.bin, config.json, train_log.csv and
                                 // train_summary.json of the project at the end (as the CLI does)
 

@@ -78,7 +78,14 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
   train::RenderResult result;
   bool changed = false;
   while (!complete_) {
-    const int64_t m = std::min<int64_t>(options.chunk_rays, total - next_pixel_);
+    // Chunk size from the measured cost per ray (an untrained field marches every sample of a
+    // ray, a trained one a few), so a chunk never overruns the remaining budget by much.
+    const double left_ms =
+        options.budget_ms - std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const int64_t fit = ms_per_ray_ > 0 ? static_cast<int64_t>(left_ms / ms_per_ray_) : 16;
+    const int64_t m = std::min<int64_t>({static_cast<int64_t>(options.chunk_rays),
+                                         std::max<int64_t>(4, fit), total - next_pixel_});
+    const Clock::time_point c0 = Clock::now();
     origins_.resize(3 * m);
     directions_.resize(3 * m);
     for (int64_t k = 0; k < m; ++k) {
@@ -92,6 +99,8 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
     }
     train::RenderRays(snapshot_->view, origins_.data(), directions_.data(), m, DropoutMode::Off(),
                       &result, nullptr, m);
+    const double chunk_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+    ms_per_ray_ = ms_per_ray_ > 0 ? 0.7 * ms_per_ray_ + 0.3 * chunk_ms / m : chunk_ms / m;
     std::copy(result.rgb.begin(), result.rgb.end(), level_rgb_.begin() + 3 * next_pixel_);
     next_pixel_ += m;
     last_rays_ += m;

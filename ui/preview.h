@@ -24,7 +24,8 @@ namespace plantnerf::ui {
 struct PreviewOptions {
   double budget_ms = 8.0;   // rendering time per Step() call (> 0)
   int max_width = 480;      // final width cap, pixels (≥ 16)
-  int chunk_rays = 128;     // rays per RenderRays call; the budget is checked between chunks (≥ 1)
+  int chunk_rays = 128;     // most rays per RenderRays call (≥ 1); fewer when the measured cost
+                            // per ray says more would overrun the budget
   int levels = 4;           // 1/2^(levels−1) … 1/1 (1–6)
 
   // True when every field is in range; otherwise writes why to `error`.
@@ -71,6 +72,7 @@ class ProgressivePreview {
   int64_t image_step_ = 0;
   int64_t last_rays_ = 0;
   double last_ms_ = 0.0;
+  double ms_per_ray_ = 0.0;  // measured cost of a ray (moving average; 0: unknown)
 };
 
 }  // namespace plantnerf::ui

@@ -262,8 +262,12 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
   ImGuiIO& io = ImGui::GetIO();
   const ScreenRect region = ViewRegionRect(options, io.DisplaySize.x, io.DisplaySize.y);
   ImDrawList* draw = ImGui::GetBackgroundDrawList();
-  draw->AddRectFilled(ImVec2(region.min_x, region.min_y), ImVec2(region.max_x, region.max_y),
-                      IM_COL32(30, 30, 34, 255));
+  // The picture has the region's aspect and covers it; the background shows only without one
+  // (software GL pays for every covered pixel, so no double fill).
+  if (texture.texture == 0) {
+    draw->AddRectFilled(ImVec2(region.min_x, region.min_y), ImVec2(region.max_x, region.max_y),
+                        IM_COL32(30, 30, 34, 255));
+  }
   bool changed = false;
   const bool over = io.MousePos.x >= region.min_x && io.MousePos.x < region.max_x &&
                     io.MousePos.y >= region.min_y && io.MousePos.y < region.max_y;

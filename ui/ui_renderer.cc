@@ -215,7 +215,8 @@ void UiRenderer::EnsureFramebuffer(int width, int height) {
   fbo_height_ = height;
 }
 
-Rgb8Image UiRenderer::RenderOffscreen(AppState& state, UiOptions& options, int width, int height) {
+const Rgb8Image& UiRenderer::RenderOffscreen(AppState& state, UiOptions& options, int width,
+                                             int height) {
   if (width <= 0 || height <= 0) {
     throw UserError("--width/--height", "screenshot size must be positive",
                     fmt::format("{}x{}", width, height), "> 0");
@@ -225,12 +226,14 @@ Rgb8Image UiRenderer::RenderOffscreen(AppState& state, UiOptions& options, int w
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   Frame(state, options, width, height, 1.0f / 60.0f);
   glFinish();
-  std::vector<uint8_t> rgba(static_cast<size_t>(width) * height * 4);
+  // One read-back buffer for all frames: a fresh 4 MB vector per frame costs page faults.
+  std::vector<uint8_t>& rgba = readback_;
+  rgba.resize(static_cast<size_t>(width) * height * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
   glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  Rgb8Image out;
+  Rgb8Image& out = frame_;
   out.width = width;
   out.height = height;
   out.rgb.resize(static_cast<size_t>(width) * height * 3);

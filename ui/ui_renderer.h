@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/io/heatmap.h"
 #include "render/context.h"
@@ -31,8 +32,9 @@ class UiRenderer {
 
   // One frame into the window (GLFW) at its framebuffer size; polls events first.
   void RenderWindowFrame(AppState& state, UiOptions& options);
-  // One frame offscreen at width × height, read back as RGB (row 0 at the top).
-  Rgb8Image RenderOffscreen(AppState& state, UiOptions& options, int width, int height);
+  // One frame offscreen at width × height, read back as RGB (row 0 at the top). The picture
+  // lives in the renderer until the next call (no per-frame allocation).
+  const Rgb8Image& RenderOffscreen(AppState& state, UiOptions& options, int width, int height);
   // The view picture of the last frame (what the view texture holds).
   const ViewImage& view() const { return view_; }
 
@@ -58,6 +60,8 @@ class UiRenderer {
   ViewTexture scene_texture_;                     // what the 3D / preview region draws
   std::shared_ptr<const ModelSnapshot> model_snapshot_;  // the project's trained model
   std::string model_snapshot_project_;                   // which project it belongs to
+  std::vector<uint8_t> readback_;                        // RenderOffscreen's RGBA buffer
+  Rgb8Image frame_;                                      // RenderOffscreen's result
 };
 
 // Writes an RGB picture as PNG, atomically (UserError naming the path on failure).

@@ -59,6 +59,7 @@ struct Args {
   int train_nice = 5;
   bool train_write = true;
   bool train_final_eval = true;
+  bool train_resume = false;
   double preview_budget_ms = 8.0;
   double fps = 0.0;
   double bench_train = 0.0;
@@ -103,6 +104,7 @@ ui::LiveTrainingOptions TrainOptionsFromArgs(const Args& args) {
   o.nice = args.train_nice;
   o.write_outputs = args.train_write;
   o.final_image_eval = args.train_final_eval;
+  o.resume = args.train_resume;
   std::string error;
   if (!o.IsValid(&error)) throw UserError("--train-*", error);
   return o;
@@ -241,10 +243,15 @@ int Run(const Args& args) {
       if (args.train) {
         live.Stop();
         live.Wait();
-        // Let the preview catch up with the final snapshot before the screenshot.
-        for (int i = 0; i < 400 && !(state.preview_complete && state.preview_step == live.Stats().step); ++i) {
+        // Let the preview catch up with the final snapshot before the screenshot (a larger
+        // budget per frame: the run is over, nothing competes).
+        state.preview_options.budget_ms = std::max(state.preview_options.budget_ms, 200.0);
+        const auto c0 = std::chrono::steady_clock::now();
+        while (!(state.preview_complete && state.preview_step == live.Stats().step) &&
+               std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
           image = renderer.RenderOffscreen(state, options, args.width, args.height);
         }
+        state.preview_options.budget_ms = args.preview_budget_ms;
         image = renderer.RenderOffscreen(state, options, args.width, args.height);
         const ui::LiveTrainingStats st = live.Stats();
         std::printf("training: %lld steps in %.1f s = %.2f it/s\n", static_cast<long long>(st.step),
@@ -267,7 +274,10 @@ int Run(const Args& args) {
   ui::UiRenderer renderer(context.get());
   int frame = 0;
   while (!glfwWindowShouldClose(context->glfw_window())) {
+    const auto t0 = std::chrono::steady_clock::now();
     renderer.RenderWindowFrame(state, options);
+    // While training runs in-process, at most 30 frames a second: the trainer keeps the CPU.
+    if (live.running()) Pace(t0, args.fps > 0 ? args.fps : 30.0);
     ++frame;
     if (args.exit_after && frame >= args.frames) break;
   }
@@ -307,6 +317,8 @@ int main(int argc, char** argv) {
   app.add_option("--train-nice", args.train_nice, "Niceness added to the training threads (0-19)");
   app.add_flag("!--no-train-write", args.train_write,
                "Do not write model/ at the end of in-process training");
+  app.add_flag("--train-resume", args.train_resume,
+               "In-process training: continue from model/checkpoint.bin when present");
   app.add_flag("!--no-final-eval", args.train_final_eval,
                "In-process training: skip the full render of the held-out views at the end");
   app.add_option("--preview-budget-ms", args.preview_budget_ms, "Preview rendering time per frame, ms");

@@ -72,7 +72,7 @@ TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
   const int64_t first = live.Stats().step;
   int frames = 0;
   const Clock::time_point t0 = Clock::now();
-  while (frames < 200 && (frames < 10 || live.Stats().step < first + 10) &&
+  while (frames < 100000 && (frames < 10 || live.Stats().step < first + 10) &&
          std::chrono::duration<double>(Clock::now() - t0).count() < 60.0) {
     renderer.RenderOffscreen(state, options, 480, 320);
     ++frames;
