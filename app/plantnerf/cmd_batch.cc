@@ -20,12 +20,8 @@ struct BatchArgs {
 int RunBatchCommand(const BatchArgs& args, const GlobalFlags& flags) {
   namespace fs = std::filesystem;
   const pipeline::BatchManifest manifest = pipeline::ReadBatchManifest(args.manifest);
-  pipeline::StopToken stop;
-  pipeline::StageContext context;
-  context.num_threads = flags.threads;
-  context.stop = &stop;
-  context.print_progress = !flags.json && !flags.quiet;
-  pipeline::SigintStopsRun sigint(&stop);
+  const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
+  const pipeline::StageContext& context = interruptible.context();
   const fs::path out = args.output.empty() ? fs::path() : fs::absolute(args.output).lexically_normal();
   const pipeline::BatchSummary summary =
       pipeline::RunBatch(manifest, out, args.force, context, !flags.json && !flags.quiet);

@@ -35,12 +35,8 @@ int RunRun(const RunArgs& args, const GlobalFlags& flags) {
   if (!args.time_budget.empty()) options.time_budget_s = train::ParseDuration(args.time_budget, "--time-budget");
   if (!args.background.empty()) options.background = pipeline::ParseBackground(args.background, "--background");
   const fs::path project = fs::absolute(args.project).lexically_normal();
-  pipeline::StopToken stop;
-  pipeline::StageContext context;
-  context.num_threads = flags.threads;
-  context.stop = &stop;
-  context.print_progress = !flags.json && !flags.quiet;
-  pipeline::SigintStopsRun sigint(&stop);
+  const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
+  const pipeline::StageContext& context = interruptible.context();
   const pipeline::PlantRunSummary summary =
       pipeline::RunPlant(project, options, context, /*print=*/!flags.json && !flags.quiet);
   std::string text = "== time per stage\n" + summary.stages.TimeTable() + "\nproject: " + project.string();

@@ -63,12 +63,8 @@ int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
     std::cout << pipeline::PrepareTraining(args.output, options, flags.threads).config.dump(2) << std::endl;
     return kExitOk;
   }
-  pipeline::StopToken stop;
-  pipeline::StageContext context;
-  context.num_threads = flags.threads;
-  context.stop = &stop;
-  context.print_progress = !flags.json && !flags.quiet;
-  pipeline::SigintStopsRun sigint(&stop);
+  const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
+  const pipeline::StageContext& context = interruptible.context();
   const pipeline::TrainStageSummary summary = pipeline::RunTrainStage(args.output, options, context);
   PrintSummary(flags, summary.ToJson(), summary.BriefReport());
   if (summary.Interrupted()) return kExitInterrupted;

@@ -35,4 +35,10 @@ SigintStopsRun::~SigintStopsRun() {
   g_token.store(nullptr);
 }
 
+InterruptibleRun::InterruptibleRun(int num_threads, bool print_progress) : sigint_(&stop_) {
+  context_.num_threads = num_threads;
+  context_.stop = &stop_;
+  context_.print_progress = print_progress;
+}
+
 }  // namespace plantnerf::pipeline

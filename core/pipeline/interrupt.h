@@ -22,4 +22,19 @@ class SigintStopsRun {
   void (*previous_)(int) = nullptr;
 };
 
+// What a CLI command that runs stages holds: a stop token wired to Ctrl-C (SigintStopsRun) and the
+// stage context that carries it.
+class InterruptibleRun {
+ public:
+  // `num_threads` 0 = all cores; `print_progress` false for --json and -q.
+  InterruptibleRun(int num_threads, bool print_progress);
+  // The context to hand to the stages.
+  const StageContext& context() const { return context_; }
+
+ private:
+  StopToken stop_;
+  StageContext context_;
+  SigintStopsRun sigint_;
+};
+
 }  // namespace plantnerf::pipeline

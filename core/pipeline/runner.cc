@@ -24,11 +24,6 @@ namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-bool Fail(std::string* error, std::string message) {
-  if (error) *error = std::move(message);
-  return false;
-}
-
 std::string Lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
   return s;
@@ -91,30 +86,30 @@ InputKind DetectInputKind(const fs::path& input) {
 }
 
 bool RunOptions::IsValid(std::string* error) const {
-  if (input.empty()) return Fail(error, "no input (a video, a folder of images or a dataset)");
-  if (preset.empty()) return Fail(error, "--preset is empty");
-  if (num_frames < 3) return Fail(error, fmt::format("--n {} too small, expected ≥ 3", num_frames));
+  if (input.empty()) return FailValidation(error, "no input (a video, a folder of images or a dataset)");
+  if (preset.empty()) return FailValidation(error, "--preset is empty");
+  if (num_frames < 3) return FailValidation(error, fmt::format("--n {} too small, expected ≥ 3", num_frames));
   if (!(time_budget_s >= 0) || !std::isfinite(time_budget_s)) {
-    return Fail(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
+    return FailValidation(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
   }
-  if (iterations < 0) return Fail(error, fmt::format("--iters {} must be ≥ 0", iterations));
-  if (!(alpha > 0 && alpha < 1)) return Fail(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
-  if (downscale < 1) return Fail(error, fmt::format("--downscale {} must be ≥ 1", downscale));
+  if (iterations < 0) return FailValidation(error, fmt::format("--iters {} must be ≥ 0", iterations));
+  if (!(alpha > 0 && alpha < 1)) return FailValidation(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
+  if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
   if (holdout_every < 1) {
-    return Fail(error, fmt::format("--holdout-every {} must be ≥ 1 (the maps and calibration use held-out views)",
+    return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 1 (the maps and calibration use held-out views)",
                                    holdout_every));
   }
-  if (uncertainty_passes < 2) return Fail(error, fmt::format("--K {} must be ≥ 2", uncertainty_passes));
-  if (guide_passes < 2) return Fail(error, fmt::format("--guide-passes {} must be ≥ 2", guide_passes));
-  if (guide_size < 4) return Fail(error, fmt::format("--guide-size {} must be ≥ 4", guide_size));
+  if (uncertainty_passes < 2) return FailValidation(error, fmt::format("--K {} must be ≥ 2", uncertainty_passes));
+  if (guide_passes < 2) return FailValidation(error, fmt::format("--guide-passes {} must be ≥ 2", guide_passes));
+  if (guide_size < 4) return FailValidation(error, fmt::format("--guide-size {} must be ≥ 4", guide_size));
   if (mesh_resolution < 16 || mesh_resolution > 1024) {
-    return Fail(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
+    return FailValidation(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
   }
   if (!from_stage.empty()) PlantStageIndex(from_stage, "--from");  // throws for an unknown stage
   if (!to_stage.empty()) PlantStageIndex(to_stage, "--to");
   if (!from_stage.empty() && !to_stage.empty() &&
       PlantStageIndex(from_stage, "--from") > PlantStageIndex(to_stage, "--to")) {
-    return Fail(error, fmt::format("--from {} comes after --to {}", from_stage, to_stage));
+    return FailValidation(error, fmt::format("--from {} comes after --to {}", from_stage, to_stage));
   }
   return true;
 }

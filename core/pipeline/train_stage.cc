@@ -18,11 +18,6 @@ namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-bool Fail(std::string* error, std::string message) {
-  if (error) *error = std::move(message);
-  return false;
-}
-
 // One progress line of the trainer.
 std::string IterationLine(const train::IterationInfo& info) {
   const std::string heldout =
@@ -46,20 +41,20 @@ train::TrainOptions ResolvedTrainOptions(const Json& preset, const TrainStageOpt
 }  // namespace
 
 bool TrainStageOptions::IsValid(std::string* error) const {
-  if (preset.empty()) return Fail(error, "--preset is empty (expected fast, balanced, paper or a .json path)");
-  if (iterations < 0) return Fail(error, fmt::format("--iters {} must be ≥ 0", iterations));
+  if (preset.empty()) return FailValidation(error, "--preset is empty (expected fast, balanced, paper or a .json path)");
+  if (iterations < 0) return FailValidation(error, fmt::format("--iters {} must be ≥ 0", iterations));
   if (!(time_budget_s >= 0) || !std::isfinite(time_budget_s)) {
-    return Fail(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
+    return FailValidation(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
   }
   if (!background.empty() && background.size() != 3) {
-    return Fail(error, fmt::format("--background has {} values, expected r,g,b", background.size()));
+    return FailValidation(error, fmt::format("--background has {} values, expected r,g,b", background.size()));
   }
   for (double c : background) {
-    if (!(c >= 0 && c <= 1)) return Fail(error, fmt::format("--background value {} not in [0, 1]", c));
+    if (!(c >= 0 && c <= 1)) return FailValidation(error, fmt::format("--background value {} not in [0, 1]", c));
   }
-  if (downscale < 1) return Fail(error, fmt::format("--downscale {} must be ≥ 1", downscale));
-  if (holdout_every < 0) return Fail(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
-  if (max_frames < 0) return Fail(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
+  if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
+  if (holdout_every < 0) return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
+  if (max_frames < 0) return FailValidation(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
   return true;
 }
 
