@@ -3,7 +3,7 @@
 // (no camera in [90°, 180°)); a fast-preset field is trained for a short budget; guidance renders
 // MC-dropout U_ep from virtual cameras in 12 azimuth bins around the ring's elevation band.
 //
-// MEASURED (docs/results.md, "Mesh and guidance"): with this field MC-dropout U_ep does NOT
+// MEASURED (docs/results.md, "Meshes, traits and guidance"): with this field MC-dropout U_ep does NOT
 // single out the gap — the gap's bins rank last (U_ep ≈ 0.0043 vs ≈ 0.005–0.0066 elsewhere). So
 // this test checks that the real pipeline runs and bins the cameras correctly, and records the
 // ranking; the "top bin inside the gap" acceptance holds only with the angular stub
