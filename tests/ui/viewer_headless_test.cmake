@@ -17,3 +17,17 @@ execute_process(COMMAND ${VIEWER} --headless --mode nonsense --screenshot ${OUT}
 if(NOT rc EQUAL 2 OR NOT err MATCHES "--mode" OR EXISTS ${OUT}/bad.png)
   message(FATAL_ERROR "bad --mode: expected exit 2 naming --mode, got ${rc}: ${err}")
 endif()
+# The 3D view and the preview of a project with nothing in it still render; a bad --show names it.
+foreach(show scene preview)
+  execute_process(COMMAND ${VIEWER} --headless --project ${OUT}/missing --show ${show} --width 640
+                  --height 400 --screenshot ${OUT}/${show}.png
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS ${OUT}/${show}.png)
+    message(FATAL_ERROR "--show ${show} on a missing project failed (rc ${rc}): ${out} ${err}")
+  endif()
+endforeach()
+execute_process(COMMAND ${VIEWER} --headless --show nonsense --screenshot ${OUT}/bad_show.png
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "--show" OR EXISTS ${OUT}/bad_show.png)
+  message(FATAL_ERROR "bad --show: expected exit 2 naming --show, got ${rc}: ${err}")
+endif()
