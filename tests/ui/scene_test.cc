@@ -10,8 +10,12 @@
 #include "render/context.h"
 #include "render/scene_renderer.h"
 #include "tests/testing.h"
+#include "tests/ui/fake_project.h"
 #include "tests/ui/scene_project.h"
+#include "core/io/gltf_io.h"
+#include "core/io/mesh_io.h"
 #include "ui/app_state.h"
+#include "ui/exports.h"
 #include "ui/scene_data.h"
 #include "ui/ui_renderer.h"
 
@@ -98,6 +102,43 @@ TEST(OrbitCamera, SnapTakesTheCameraPoseAndOrbitKeepsTheTargetDistance) {
   EXPECT_LT((CameraCenterInWorld(got) - CameraCenterInWorld(s.cameras[2].cam_from_world)).norm(), 1e-9);
   EXPECT_NEAR(o.Intrinsics(80, 60).fy, 60.0, 1e-9);  // the camera's own field of view
   fs::remove_all(p);
+}
+
+TEST(Exports, MeshGuidanceAndMapsAreWrittenOrRefusedWithAClearError) {
+  const fs::path p = TempProject("export");
+  testing::WriteSceneProject(p, true, true, true);
+  const SceneData s = LoadSceneData(p);
+  const fs::path out = p / "export";
+  const fs::path glb = ExportMesh(s, out, true), ply = ExportMesh(s, out, false);
+  const TriangleMesh from_glb = ReadGltf(glb), from_ply = ReadPly(ply);
+  EXPECT_EQ(from_glb.NumFaces(), s.mesh.NumFaces());
+  EXPECT_EQ(from_ply.NumVertices(), s.mesh.NumVertices());
+  ASSERT_TRUE(from_glb.vertex_scalars.count("uncertainty_ep"));
+  EXPECT_NEAR(from_ply.vertex_scalars.at("uncertainty_al").back(),
+              s.mesh.vertex_scalars.at("uncertainty_al").back(), 1e-6);
+  EXPECT_EQ(ReadFileToString(ExportGuidance(p, out)), ReadFileToString(p / "guidance.json"));
+  // No mesh, no guidance, no view: refused, naming what is missing; nothing written.
+  const fs::path empty = TempProject("export_empty");
+  fs::create_directories(empty);
+  try {
+    ExportMesh(LoadSceneData(empty), empty / "x", true);
+    ADD_FAILURE() << "exported a mesh that does not exist";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("no mesh"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ExportGuidance(empty, empty / "x"), UserError);
+  AppState state;
+  EXPECT_THROW(ExportMaps(state, ViewImage(), empty / "x"), UserError);
+  EXPECT_FALSE(fs::exists(empty / "x"));
+  // Maps of the current view: its map files plus the picture as shown.
+  testing::WriteFakeProject(p, 0);
+  OpenProject(p, &state);
+  ASSERT_GE(state.current_view, 0);
+  const int n = ExportMaps(state, ComposeViewImage(state), out / "maps");
+  EXPECT_GE(n, 6);  // rgb, u_al, u_ep, u_total, depth (+ gt) and the coloured view
+  EXPECT_TRUE(fs::exists(out / "maps" / (state.views[state.current_view].stem + "_u_total_view.png")));
+  fs::remove_all(p);
+  fs::remove_all(empty);
 }
 
 // Renders the scene's geometry from the framing orbit camera at 160 × 120 through OSMesa.
