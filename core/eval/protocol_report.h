@@ -12,8 +12,9 @@
 
 namespace plantnerf::eval {
 
-// Adds `table` to `doc` (title as a heading, rows, notes); a table without rows shows its notes.
 class HtmlDocument;
+
+// Adds `table` to `doc` (title as a heading, rows, notes); a table without rows shows its notes.
 void AddTable(HtmlDocument& doc, const TextTable& table);
 
 // An AUSE plot: RMSE of the kept rays vs fraction removed, by `uncertainty` and by the oracle.
