@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <functional>
@@ -272,6 +273,24 @@ int Run(const Args& args) {
     const int index[] = {2, 3, 7, 8, 9};
     for (int k = 0; k < 5; ++k) kernels[index[k]].cpu.push_back(parts[k]);
   }
+  // Same run, the MLPs on Eigen instead of the AVX-512 small-matrix kernels (the old path): CPU
+  // ms of the MLP parts of forward and backward, for the ratio.
+  std::vector<double> eigen_fwd, eigen_bwd, fused_fwd, fused_bwd;
+  for (int pass = 0; pass < 2; ++pass) {
+    Mlp::SetFusedKernelsEnabled(pass == 1);
+    for (int rep = 0; rep <= args.reps; ++rep) {
+      field->ZeroGrad();
+      field->Forward(samples.positions.data(), samples.directions.data(), n,
+                     DropoutMode::PerSample(rep), &out, ws.get());
+      const double f = field->timings().mlp_fwd;
+      field->Backward(sg.d_sigma.data(), sg.d_rgb.data(), sg.d_beta.data(), ws.get());
+      if (rep == 0) continue;
+      (pass == 0 ? eigen_fwd : fused_fwd).push_back(f);
+      (pass == 0 ? eigen_bwd : fused_bwd).push_back(field->timings().mlp_bwd);
+    }
+  }
+  Mlp::SetFusedKernelsEnabled(true);
+  field->ZeroGrad();
   // Occupancy update cost (2^16 random + 2^16 occupied cells of 128³), amortised over 16 steps.
   OccupancyGridOptions go_upd = go;
   go_upd.warmup_updates = 0;
@@ -300,6 +319,11 @@ int Run(const Args& args) {
   const double total = Median(kernels[11].wall), total_cpu = Median(kernels[11].cpu);
   const double amortised = total + Median(occ.wall) / 16.0;
   const double amortised_cpu = total_cpu + Median(occ.cpu) / 16.0;
+  fmt::print("MLP kernels, same batch, CPU ms fwd / bwd: AVX-512 small-matrix {:.2f} / {:.2f}, "
+             "Eigen {:.2f} / {:.2f} (ratio {:.2f}x){}\n",
+             Median(fused_fwd), Median(fused_bwd), Median(eigen_fwd), Median(eigen_bwd),
+             (Median(eigen_fwd) + Median(eigen_bwd)) / (Median(fused_fwd) + Median(fused_bwd)),
+             field->trunk().UsesFusedKernels() ? "" : " [kernels not used: no AVX-512]");
   fmt::print("samples/s, whole step incl. amortised occupancy: {:.3f} M (wall), {:.3f} M at "
              "CPU time / {} threads\n",
              n / (amortised * 1e-3) * 1e-6, n / (amortised_cpu / T * 1e-3) * 1e-6, T);
@@ -344,6 +368,13 @@ int Run(const Args& args) {
   fmt::print("forward {:.2f} ms, backward {:.2f} ms (wall)\n", pf, pb);
   fmt::print("samples/s forward+backward: {:.1f} k  (~{:.1f} GFLOP/s)\n", np / ((pf + pb) * 1e-3) * 1e-3,
              mlp_flops / ((pf + pb) * 1e-3) * 1e-9);
+  // The one line to quote (issue #5 target: fast whole step >= 0.8 M samples/s on 2 cores).
+  double load[1] = {0.0};
+  if (getloadavg(load, 1) != 1) load[0] = -1.0;
+  fmt::print("\nRESULT threads={} load={:.1f} fast_whole_step={:.3f} M samples/s (wall; {:.3f} at "
+             "CPU/{}) paper_field_fwd_bwd={:.1f} k samples/s (wall)\n",
+             T, load[0], n / (amortised * 1e-3) * 1e-6, n / (amortised_cpu / T * 1e-3) * 1e-6, T,
+             np / ((pf + pb) * 1e-3) * 1e-3);
   return 0;
 }
 

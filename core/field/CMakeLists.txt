@@ -7,5 +7,6 @@ plantnerf_add_library(NAME plantnerf_field
     encoding.cc
     huge_pages.cc
     mlp.cc
+    mlp_kernels.cc
     occupancy_grid.cc
   DEPS plantnerf_util Eigen3::Eigen)

@@ -114,7 +114,7 @@ std::vector<ParameterBlock*> DualHeadField::Parameters() {
 }
 
 void DualHeadField::ZeroGrad() {
-  if (hash_grid_) hash_grid_->ZeroGrad();
+  if (hash_grid_) hash_grid_->ZeroGrad(pool_);
   std::fill(trunk_->params()->grads.begin(), trunk_->params()->grads.end(), 0.0f);
   std::fill(color_->params()->grads.begin(), color_->params()->grads.end(), 0.0f);
 }

@@ -366,15 +366,47 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
         for (int l = static_cast<int>(t); l < L; l += T) run_level(l);
     });
   }
-  // Touched rows, sorted and unique, from the bitmap (sequential access for the optimiser).
-  table_.touched_rows.clear();
-  for (size_t w = 0; w < touched_bits_.size(); ++w) {
-    uint64_t word = touched_bits_[w];
-    while (word) {
-      table_.touched_rows.push_back(static_cast<uint32_t>(w * 64 + __builtin_ctzll(word)));
-      word &= word - 1;
+  // Touched rows, sorted and unique, from the bitmap (sequential access for the optimiser). With
+  // a pool: count per word range, then each thread fills its own slice (same order, same list).
+  const int64_t n_words = static_cast<int64_t>(touched_bits_.size());
+  const int T = pool ? pool->num_threads() : 1;
+  if (T == 1 || n_words < 4096) {
+    table_.touched_rows.clear();
+    for (int64_t w = 0; w < n_words; ++w) {
+      uint64_t word = touched_bits_[w];
+      while (word) {
+        table_.touched_rows.push_back(static_cast<uint32_t>(w * 64 + __builtin_ctzll(word)));
+        word &= word - 1;
+      }
     }
+    return;
   }
+  std::vector<int64_t> range_begin(T + 1), count(T, 0);
+  for (int t = 0; t <= T; ++t) range_begin[t] = n_words * t / T;
+  pool->ParallelFor(0, T, [&](int64_t b, int64_t e, int) {
+    for (int64_t t = b; t < e; ++t) {
+      int64_t c = 0;
+      for (int64_t w = range_begin[t]; w < range_begin[t + 1]; ++w)
+        c += __builtin_popcountll(touched_bits_[w]);
+      count[t] = c;
+    }
+  });
+  std::vector<int64_t> start(T + 1, 0);
+  for (int t = 0; t < T; ++t) start[t + 1] = start[t] + count[t];
+  table_.touched_rows.resize(static_cast<size_t>(start[T]));
+  uint32_t* rows = table_.touched_rows.data();
+  pool->ParallelFor(0, T, [&](int64_t b, int64_t e, int) {
+    for (int64_t t = b; t < e; ++t) {
+      uint32_t* out = rows + start[t];
+      for (int64_t w = range_begin[t]; w < range_begin[t + 1]; ++w) {
+        uint64_t word = touched_bits_[w];
+        while (word) {
+          *out++ = static_cast<uint32_t>(w * 64 + __builtin_ctzll(word));
+          word &= word - 1;
+        }
+      }
+    }
+  });
 }
 
 void HashGridEncoding::BackwardPositions(const float* x, const float* d_out, int64_t m,
@@ -416,12 +448,35 @@ void HashGridEncoding::BackwardPositions(const float* x, const float* d_out, int
   }
 }
 
-void HashGridEncoding::ZeroGrad() {
+void HashGridEncoding::ZeroGrad() { ZeroGrad(nullptr); }
+
+void HashGridEncoding::ZeroGrad(ThreadPool* pool) {
   const int F = options_.features_per_level;
-  for (uint32_t row : table_.touched_rows) {
-    touched_bits_[row >> 6] = 0;
-    float* e = table_.grads.data() + static_cast<size_t>(row) * F;
-    for (int f = 0; f < F; ++f) e[f] = 0.0f;
+  const int64_t n = static_cast<int64_t>(table_.touched_rows.size());
+  const uint32_t* rows = table_.touched_rows.data();
+  float* grads = table_.grads.data();
+  const bool clear_all_bits = n > static_cast<int64_t>(touched_bits_.size());
+  auto clear = [&](int64_t b, int64_t e, int) {
+    for (int64_t k = b; k < e; ++k) {
+      const uint32_t row = rows[k];
+      if (!clear_all_bits) touched_bits_[row >> 6] = 0;  // words are shared: only when serial
+      float* g = grads + static_cast<size_t>(row) * F;
+      for (int f = 0; f < F; ++f) g[f] = 0.0f;
+    }
+  };
+  if (pool != nullptr && pool->num_threads() > 1 && n > 65536) {
+    // Threads clear the gradient rows; the bitmap is cleared whole (it is ~1/64 of the rows).
+    std::fill(touched_bits_.begin(), touched_bits_.end(), 0);
+    pool->ParallelFor(0, n, [&](int64_t b, int64_t e, int t) {
+      for (int64_t k = b; k < e; ++k) {
+        float* g = grads + static_cast<size_t>(rows[k]) * F;
+        for (int f = 0; f < F; ++f) g[f] = 0.0f;
+      }
+      (void)t;
+    });
+  } else {
+    if (clear_all_bits) std::fill(touched_bits_.begin(), touched_bits_.end(), 0);
+    clear(0, n, 0);
   }
   table_.touched_rows.clear();
 }

@@ -104,6 +104,8 @@ class HashGridEncoding {
 
   // Zeroes the gradients of the touched rows and clears the touched list.
   void ZeroGrad();
+  // The same, split over `pool` (may be null): rows in fixed contiguous ranges.
+  void ZeroGrad(ThreadPool* pool);
 
  private:
   HashGridOptions options_;

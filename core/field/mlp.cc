@@ -3,8 +3,10 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
+#include "core/field/mlp_kernels.h"
 #include "core/util/check.h"
 #include "core/util/rng.h"
 
@@ -29,7 +31,20 @@ void DrawMask(Rng* rng, float p, int width, uint64_t* words) {
     if (rng->UniformDouble() >= p) words[j >> 6] |= uint64_t{1} << (j & 63);
 }
 
+std::atomic<bool> g_fused_kernels{true};
+
+// W (in × out, row-major) transposed: the first `rows` input rows → out × rows.
+void Transpose(const float* w, int in, int out, int rows, float* wt) {
+  for (int i = 0; i < rows; ++i)
+    for (int o = 0; o < out; ++o) wt[o * rows + i] = w[i * out + o];
+  (void)in;
+}
+
 }  // namespace
+
+void Mlp::SetFusedKernelsEnabled(bool enabled) { g_fused_kernels = enabled; }
+bool Mlp::FusedKernelsEnabled() { return g_fused_kernels; }
+bool Mlp::UsesFusedKernels() const { return fusable_ && g_fused_kernels.load(std::memory_order_relaxed); }
 
 Mlp::Mlp(const MlpShape& shape, float dropout_p, const std::string& name, uint64_t seed)
     : shape_(shape), p_(dropout_p) {
@@ -64,6 +79,9 @@ Mlp::Mlp(const MlpShape& shape, float dropout_p, const std::string& name, uint64
     for (size_t i = 0; i < static_cast<size_t>(in) * out; ++i)
       w[i] = (2.0f * rng.Uniform() - 1.0f) * bound;
   }
+  fusable_ = mlp_kernels::Available() && shape.skip_layers.empty();
+  for (size_t l = 0; l < layer_in_.size(); ++l)
+    fusable_ = fusable_ && layer_in_[l] <= 64 && layer_out_[l] <= 64;
   mask_words_ = (shape.hidden_dim + 63) / 64;
   pool_seed_ = rng.NextU64();
   if (p_ > 0.0f && H > 0) {
@@ -134,9 +152,21 @@ void Mlp::Forward(const float* x, int64_t m, const DropoutMasks& masks, int64_t 
                   float* const* hidden, float* y) const {
   const int H = shape_.num_hidden_layers;
   const float* values = params_.values.data();
+  const bool fused = UsesFusedKernels();
   for (int l = 0; l <= H; ++l) {
     const int in = layer_in_[l], out = layer_out_[l];
     float* dst = l == H ? y : hidden[l];
+    if (fused) {
+      mlp_kernels::MatMul(l == 0 ? x : hidden[l - 1], m, in, values + w_offset_[l], out, dst);
+      if (l < H) {
+        ApplyHidden(l, dst, m, masks, first_sample);
+      } else {
+        const float* b = values + b_offset_[l];
+        for (int64_t r = 0; r < m; ++r)
+          for (int j = 0; j < out; ++j) dst[r * out + j] += b[j];
+      }
+      continue;
+    }
     Eigen::Map<RowMat> Y(dst, m, out);
     Eigen::Map<const RowMat> W(values + w_offset_[l], in, out);
     if (l == 0) {
@@ -173,7 +203,8 @@ void Mlp::Backward(const float* x, int64_t m, const float* const* hidden, const 
   const int64_t width = std::max(shape_.hidden_dim, shape_.output_dim);
   float* buf_a = scratch;
   float* buf_b = scratch + m * width;
-  if (d_x != nullptr && dxc == xin) std::fill(d_x, d_x + m * xin, 0.0f);
+  const bool fused = UsesFusedKernels();
+  if (d_x != nullptr && dxc == xin && !fused) std::fill(d_x, d_x + m * xin, 0.0f);
   // `d` holds dL/d(pre-activation) of layer l.
   const float* d = d_y;
   for (int l = H; l >= 0; --l) {
@@ -196,6 +227,24 @@ void Mlp::Backward(const float* x, int64_t m, const float* const* hidden, const 
         const float* dr = d + r * out;
         for (int j = 0; j < out; ++j) gb[j] += dr[j];
       }
+    }
+    if (fused) {
+      // Small-matrix kernels: GW += Xᵀ D, dX = D Wᵀ (no skip layers on this path).
+      const float* X = l == 0 ? x : hidden[l - 1];
+      mlp_kernels::AddTransposedProduct(X, m, in, d, out, grads + w_offset_[l]);
+      float wt[64 * 64];
+      if (l == 0) {
+        if (d_x != nullptr) {
+          Transpose(values + w_offset_[l], in, out, dxc, wt);
+          mlp_kernels::MatMul(d, m, out, wt, dxc, d_x);
+        }
+      } else {
+        float* next = (d == buf_a) ? buf_b : buf_a;
+        Transpose(values + w_offset_[l], in, out, hin, wt);
+        mlp_kernels::MatMul(d, m, out, wt, hin, next);
+        if (next != buf_a) std::swap(buf_a, buf_b);
+      }
+      continue;
     }
     if (l == 0) {
       Eigen::Map<const RowMat> X(x, m, xin);

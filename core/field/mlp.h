@@ -55,6 +55,14 @@ class Mlp {
   const ParameterBlock& params() const { return params_; }
   // Number of layers (hidden + output).
   int NumLayers() const { return static_cast<int>(layer_in_.size()); }
+  // True when this network runs on the AVX-512 small-matrix kernels (core/field/mlp_kernels.h:
+  // every layer ≤ 64 wide, no skip layers, kernels compiled in and enabled); else Eigen.
+  bool UsesFusedKernels() const;
+
+  // Process-wide switch for the small-matrix kernels (default on; benchmarks compare both
+  // paths in one run). Results of the two paths agree to float rounding, not bit for bit.
+  static void SetFusedKernelsEnabled(bool enabled);
+  static bool FusedKernelsEnabled();
 
   // Masks of a pass (a pass with p = 0 or mode Off has no dropout).
   DropoutMasks Prepare(const DropoutMode& mode) const;
@@ -85,6 +93,7 @@ class Mlp {
   std::vector<uint64_t> mask_pool_;  // per hidden layer: kMaskPoolSize × words
   int mask_words_ = 0;
   uint64_t pool_seed_ = 0;
+  bool fusable_ = false;  // shape fits the small-matrix kernels
 };
 
 }  // namespace plantnerf

@@ -83,6 +83,10 @@ bool TrainOptions::IsValid(std::string* error) const {
     return Fail(error, "early_stop_min_delta_db", "must be ≥ 0",
                 fmt::format("{}", early_stop_min_delta_db));
   }
+  if (!(heldout_image_eval_max_samples >= 0)) {
+    return Fail(error, "heldout_image_eval_max_samples", "must be ≥ 0",
+                fmt::format("{}", heldout_image_eval_max_samples));
+  }
   if (snapshot_interval <= 0) {
     return Fail(error, "snapshot_interval", "must be > 0", std::to_string(snapshot_interval));
   }
@@ -143,6 +147,7 @@ Json TrainOptions::ToJson() const {
   j["early_stop_patience"] = early_stop_patience;
   j["early_stop_min_delta_db"] = early_stop_min_delta_db;
   j["heldout_image_eval"] = heldout_image_eval;
+  j["heldout_image_eval_max_samples"] = heldout_image_eval_max_samples;
   j["snapshot_interval"] = snapshot_interval;
   j["max_rollbacks"] = max_rollbacks;
   j["checkpoint_interval"] = checkpoint_interval;
@@ -208,6 +213,7 @@ void TrainOptions::UpdateFromJson(const Json& j, const std::string& context) {
       {"early_stop_patience", [&](const std::string& k) { early_stop_patience = static_cast<int>(integer(k)); }},
       {"early_stop_min_delta_db", [&](const std::string& k) { early_stop_min_delta_db = num(k); }},
       {"heldout_image_eval", [&](const std::string& k) { heldout_image_eval = boolean(k); }},
+      {"heldout_image_eval_max_samples", [&](const std::string& k) { heldout_image_eval_max_samples = num(k); }},
       {"snapshot_interval", [&](const std::string& k) { snapshot_interval = integer(k); }},
       {"max_rollbacks", [&](const std::string& k) { max_rollbacks = static_cast<int>(integer(k)); }},
       {"checkpoint_interval", [&](const std::string& k) { checkpoint_interval = integer(k); }},

@@ -66,6 +66,10 @@ struct TrainOptions {
   bool heldout_image_eval = true;          // at the end of Run(), render every held-out view in
                                            // full for the summary's image PSNR and SSIM (SSIM
                                            // needs Trainer::SetSsimFunction)
+  double heldout_image_eval_max_samples = 5e7;  // skip that render (with a note) when it would
+                                           // take more field samples than this (estimated from
+                                           // the last step's samples per ray: a grid still in
+                                           // its warm-up samples every cell)
 
   // Robustness.
   int64_t snapshot_interval = 100;         // steps between in-memory good states (rollback)

@@ -212,7 +212,23 @@ TrainSummary Trainer::Run() {
   summary.best_heldout_psnr = best_heldout_psnr_;
   summary.rollbacks = rollbacks_;
   summary.occupied_fraction = sampling_.Hierarchical() ? 1.0 : grid_->OccupiedFraction();
-  if (has_heldout && options_.heldout_image_eval && termination != Termination::kDiverged) {
+  double heldout_pixels = 0;
+  for (int v : data_->heldout_views()) {
+    heldout_pixels += double(data_->views()[v].camera.width) * data_->views()[v].camera.height;
+  }
+  const double per_ray = sampling_.Hierarchical()
+                             ? sampling_.coarse_samples + sampling_.fine_samples
+                             : std::max(1.0, step_runner_->SamplesPerRay());
+  const bool image_eval_affordable =
+      heldout_pixels * per_ray <= options_.heldout_image_eval_max_samples;
+  if (has_heldout && options_.heldout_image_eval && !image_eval_affordable) {
+    notes.push_back(fmt::format(
+        "held-out views not rendered in full for SSIM: ~{:.3g} field samples ({:.0f} samples/ray) "
+        "is more than heldout_image_eval_max_samples = {:.3g}; use plantnerf render --all-test",
+        heldout_pixels * per_ray, per_ray, options_.heldout_image_eval_max_samples));
+  }
+  if (has_heldout && options_.heldout_image_eval && image_eval_affordable &&
+      termination != Termination::kDiverged) {
     const Clock::time_point e0 = Clock::now();
     summary.heldout_views = EvaluateViews(View(), *data_, data_->heldout_views(), ssim_, pool_.get());
     summary.heldout_image_psnr = MeanPsnr(summary.heldout_views);

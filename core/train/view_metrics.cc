@@ -33,8 +33,11 @@ std::vector<ViewMetrics> EvaluateViews(const ModelView& model, const TrainingDat
     const TrainingView& view = data.views()[v];
     data.ViewRays(v, &rays);
     RenderResult r;
+    // Hierarchical (paper) models keep 192 samples × ~2.5k activations per ray: small chunks
+    // (8192 rays would hold ~16 GB of activations).
+    const int64_t chunk_rays = model.sampling.Hierarchical() ? 512 : 8192;
     RenderRays(model, rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
-               &r, pool);
+               &r, pool, chunk_rays);
     ViewMetrics m;
     m.view = v;
     m.name = view.name;

@@ -303,3 +303,93 @@ TEST(Mlp, DropoutModes) {
 
 }  // namespace
 }  // namespace plantnerf
+
+namespace plantnerf {
+namespace {
+
+// The AVX-512 small-matrix path (every width ≤ 64, no skip) against Eigen and finite
+// differences: widths that are not multiples of 16 exercise the masked tails, 37 samples the row
+// remainders.
+TEST(Mlp, FusedKernelsMatchEigenAndFiniteDifferences) {
+  MlpShape s;
+  s.input_dim = 19;
+  s.hidden_dim = 40;
+  s.num_hidden_layers = 2;
+  s.output_dim = 3;
+  Mlp mlp(s, 0.1f, "mlp", 5);
+  if (!mlp.UsesFusedKernels()) GTEST_SKIP() << "kernels not compiled in (no AVX-512)";
+  Rng rng(testing::kTestSeed);
+  const int m = 37;
+  std::vector<float> x = RandomVector(&rng, m * 19, -1.0f, 1.0f);
+  std::vector<float> g = RandomVector(&rng, m * 3, -1.0f, 1.0f);
+  const DropoutMasks masks = mlp.Prepare(DropoutMode::PerSample(3));
+  struct Pass {
+    std::vector<std::vector<float>> hidden = std::vector<std::vector<float>>(2, std::vector<float>(m * 40));
+    std::vector<float> y = std::vector<float>(m * 3), dx = std::vector<float>(m * 19),
+                       dx_part = std::vector<float>(m * 7), grads, grads_from_zero;
+  };
+  auto run = [&](bool fused) {
+    Mlp::SetFusedKernelsEnabled(fused);
+    Pass p;
+    std::vector<float*> hp = {p.hidden[0].data(), p.hidden[1].data()};
+    std::vector<const float*> hc = {hp[0], hp[1]};
+    std::vector<float> scratch(2 * m * 40);
+    mlp.Forward(x.data(), m, masks, 0, hp.data(), p.y.data());
+    p.grads.assign(mlp.params()->values.size(), 0.5f);  // Backward accumulates
+    mlp.Backward(x.data(), m, hc.data(), g.data(), masks.scale, p.grads.data(), p.dx.data(),
+                 scratch.data());
+    std::vector<float> unused(mlp.params()->values.size(), 0.0f);
+    mlp.Backward(x.data(), m, hc.data(), g.data(), masks.scale, unused.data(), p.dx_part.data(),
+                 scratch.data(), 7);
+    p.grads_from_zero = unused;
+    Mlp::SetFusedKernelsEnabled(true);
+    return p;
+  };
+  const Pass a = run(true), b = run(false);
+  auto max_diff = [](const std::vector<float>& u, const std::vector<float>& v) {
+    double d = 0;
+    for (size_t i = 0; i < u.size(); ++i) d = std::max(d, std::abs(double(u[i]) - v[i]));
+    return d;
+  };
+  EXPECT_LT(max_diff(a.y, b.y), 1e-5);
+  EXPECT_LT(max_diff(a.hidden[1], b.hidden[1]), 1e-5);
+  EXPECT_LT(max_diff(a.grads, b.grads), 1e-4);
+  EXPECT_LT(max_diff(a.grads_from_zero, b.grads_from_zero), 1e-4);
+  EXPECT_LT(max_diff(a.dx, b.dx), 1e-5);
+  EXPECT_LT(max_diff(a.dx_part, b.dx_part), 1e-5);
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < 7; ++c) EXPECT_EQ(a.dx_part[r * 7 + c], a.dx[r * 19 + c]);
+  // Finite differences on the fused path (the first 8 samples: fewer ReLU kinks within h).
+  const int m8 = 8;
+  std::vector<std::vector<float>> hidden(2, std::vector<float>(m8 * 40));
+  std::vector<float*> hp = {hidden[0].data(), hidden[1].data()};
+  std::vector<const float*> hc = {hp[0], hp[1]};
+  std::vector<float> y(m8 * 3), dx8(m8 * 19), scratch(2 * m8 * 40);
+  std::vector<float> g8(g.begin(), g.begin() + m8 * 3);
+  auto loss = [&] {
+    mlp.Forward(x.data(), m8, masks, 0, hp.data(), y.data());
+    return Dot(y, g8);
+  };
+  loss();
+  std::vector<float> grads8(mlp.params()->values.size(), 0.0f);
+  mlp.Backward(x.data(), m8, hc.data(), g8.data(), masks.scale, grads8.data(), dx8.data(),
+               scratch.data());
+  std::vector<double> fd, an;
+  for (size_t i = 0; i < grads8.size(); i += 5) {
+    fd.push_back(FiniteDifference(loss, &mlp.params()->values[i], 1.0f / 4096));
+    an.push_back(grads8[i]);
+  }
+  // Float tolerance: float central differences through 2×40 ReLUs give 1.05e-3 (inputs) on the
+  // Eigen path too (measured); the agreement with Eigen above (1e-5) is the tight check.
+  EXPECT_LT(RelativeError(fd, an), 2e-3);
+  fd.clear();
+  an.clear();
+  for (int i = 0; i < m8 * 19; ++i) {
+    fd.push_back(FiniteDifference(loss, &x[i], 1.0f / 4096));
+    an.push_back(dx8[i]);
+  }
+  EXPECT_LT(RelativeError(fd, an), 2e-3);  // same float tolerance as above
+}
+
+}  // namespace
+}  // namespace plantnerf
