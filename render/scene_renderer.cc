@@ -225,7 +225,8 @@ unsigned SceneRenderer::Render(const Camera& camera, const Rigid3& cam_from_worl
   glUseProgram(0);
   glDisable(GL_DEPTH_TEST);
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous_fbo));
-  glViewport(previous_viewport[0], previous_viewport[1], previous_viewport[2], previous_viewport[3]);
+  glViewport(previous_viewport[0], previous_viewport[1], previous_viewport[2],
+             previous_viewport[3]);
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) {
     throw UserError("OpenGL", "scene render failed", fmt::format("0x{:x}", err));

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
 
@@ -18,10 +17,10 @@ namespace plantnerf::render {
 
 // One batch of vertices for SceneRenderer (flat arrays, 3 floats per vertex).
 struct SceneBatch {
-  const std::vector<float>* positions = nullptr;  // n×3, world
-  const std::vector<float>* normals = nullptr;    // n×3 (lit triangles only; may be null)
-  const std::vector<float>* colors = nullptr;     // n×3 in [0, 1]
-  const std::vector<uint32_t>* indices = nullptr; // 3 per triangle or 2 per line segment
+  const std::vector<float>* positions = nullptr;   // n×3, world
+  const std::vector<float>* normals = nullptr;     // n×3 (lit triangles only; may be null)
+  const std::vector<float>* colors = nullptr;      // n×3 in [0, 1]
+  const std::vector<uint32_t>* indices = nullptr;  // 3 per triangle or 2 per line segment
 };
 
 // Which slot a batch goes into.

@@ -371,9 +371,12 @@ void UpdateInterval(AppState* state) {
 
 std::string ViewKindName(ViewKind kind) {
   switch (kind) {
-    case ViewKind::kMaps: return "maps";
-    case ViewKind::kScene: return "scene";
-    case ViewKind::kPreview: return "preview";
+    case ViewKind::kMaps:
+      return "maps";
+    case ViewKind::kScene:
+      return "scene";
+    case ViewKind::kPreview:
+      return "preview";
   }
   return "?";
 }

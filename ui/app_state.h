@@ -158,17 +158,17 @@ struct AppState {
   int64_t scene_revision = 0;            // bumped when the GPU geometry must be rebuilt
   ScreenRect scene_rect;                 // where the 3D / preview picture was drawn
   bool scene_has_colorbar = false;       // mesh colour bar (set by the renderer)
-  double scene_min_value = 0.0, scene_max_value = 1.0;  // its range
+  double scene_min_value = 0.0, scene_max_value = 1.0;      // its range
   double guidance_min_u_ep = 0.0, guidance_max_u_ep = 0.0;  // guidance arrow colour range
-  LiveTraining* live = nullptr;          // in-process training (null: no controls)
-  LiveTrainingOptions live_options;      // options of the next in-process run
-  PreviewOptions preview_options;        // progressive preview budget and size
-  bool preview_enabled = true;           // render the preview while training
-  int preview_level = -1;                // level shown (-1: none)
-  bool preview_complete = false;         // the pass reached full resolution
-  int64_t preview_step = 0;              // training step of the shown preview
-  double preview_ms = 0.0;               // preview work in the last frame
-  std::string export_dir;                // export folder (default <project>/export)
+  LiveTraining* live = nullptr;      // in-process training (null: no controls)
+  LiveTrainingOptions live_options;  // options of the next in-process run
+  PreviewOptions preview_options;    // progressive preview budget and size
+  bool preview_enabled = true;       // render the preview while training
+  int preview_level = -1;            // level shown (-1: none)
+  bool preview_complete = false;     // the pass reached full resolution
+  int64_t preview_step = 0;          // training step of the shown preview
+  double preview_ms = 0.0;           // preview work in the last frame
+  std::string export_dir;            // export folder (default <project>/export)
 };
 
 // Snaps the orbit camera to scene camera `index` (training or held-out) and shows the 3D view;

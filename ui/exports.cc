@@ -17,7 +17,8 @@ void MakeDir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
-    throw UserError(dir.string(), "cannot create the export folder", ec.message(), "a writable folder");
+    throw UserError(dir.string(), "cannot create the export folder", ec.message(),
+                    "a writable folder");
   }
 }
 
@@ -53,7 +54,8 @@ fs::path ExportGuidance(const fs::path& project, const fs::path& dir) {
   }
   MakeDir(dir);
   CopyAtomic(src, dir / "guidance.json");
-  if (fs::exists(project / "guidance.png", ec)) CopyAtomic(project / "guidance.png", dir / "guidance.png");
+  if (fs::exists(project / "guidance.png", ec))
+    CopyAtomic(project / "guidance.png", dir / "guidance.png");
   return dir / "guidance.json";
 }
 

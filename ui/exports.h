@@ -14,7 +14,8 @@ namespace plantnerf::ui {
 
 // Writes scene.mesh to <dir>/plant.glb (glb = true) or <dir>/plant.ply, creating `dir`. Returns
 // the path. Throws UserError when there is no mesh or the file cannot be written.
-std::filesystem::path ExportMesh(const SceneData& scene, const std::filesystem::path& dir, bool glb);
+std::filesystem::path ExportMesh(const SceneData& scene, const std::filesystem::path& dir,
+                                 bool glb);
 // Copies <project>/guidance.json to <dir>/guidance.json (and guidance.png when present).
 // Returns the path of the json. Throws UserError when the project has no guidance.
 std::filesystem::path ExportGuidance(const std::filesystem::path& project,

@@ -49,12 +49,14 @@ bool LiveTrainingOptions::IsValid(std::string* error) const {
   };
   if (preset.empty()) return fail("preset must not be empty");
   if (iterations < 0) return fail(fmt::format("iterations must be >= 0, got {}", iterations));
-  if (!(time_budget_s >= 0)) return fail(fmt::format("time_budget_s must be >= 0, got {}", time_budget_s));
+  if (!(time_budget_s >= 0))
+    return fail(fmt::format("time_budget_s must be >= 0, got {}", time_budget_s));
   if (threads < 0) return fail(fmt::format("threads must be >= 0, got {}", threads));
   if (nice < 0 || nice > 19) return fail(fmt::format("nice must be in [0, 19], got {}", nice));
   if (log_interval < 1) return fail(fmt::format("log_interval must be >= 1, got {}", log_interval));
   if (downscale < 1) return fail(fmt::format("downscale must be >= 1, got {}", downscale));
-  if (holdout_every < 0) return fail(fmt::format("holdout_every must be >= 0, got {}", holdout_every));
+  if (holdout_every < 0)
+    return fail(fmt::format("holdout_every must be >= 0, got {}", holdout_every));
   return true;
 }
 
@@ -117,7 +119,8 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
         overrides["heldout_image_eval"] = options.final_image_eval;
         const train::ProjectPaths paths = train::ResolveProject(project, {});
         train::TrainOptions topt;
-        topt.UpdateFromJson(preset.value("training", Json::object()), options.preset + ": training");
+        topt.UpdateFromJson(preset.value("training", Json::object()),
+                            options.preset + ": training");
         topt.UpdateFromJson(overrides, "viewer");
         train::TrainingDataOptions data_options;
         data_options.downscale = options.downscale;
@@ -139,13 +142,15 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
           trainer.SetLogPath(paths.log);
           WriteJsonFile(paths.config, trainer.config());
         }
-        RunTrainer(&trainer, options, options.write_outputs ? paths.summary : std::filesystem::path());
+        RunTrainer(&trainer, options,
+                   options.write_outputs ? paths.summary : std::filesystem::path());
       },
       error);
 }
 
-bool LiveTraining::StartWithData(std::shared_ptr<const train::TrainingData> data, const Json& config,
-                                 const LiveTrainingOptions& options, std::string* error) {
+bool LiveTraining::StartWithData(std::shared_ptr<const train::TrainingData> data,
+                                 const Json& config, const LiveTrainingOptions& options,
+                                 std::string* error) {
   if (!options.IsValid(error)) return false;
   if (!data) {
     if (error) *error = "no training data";
@@ -232,18 +237,19 @@ void LiveTraining::PublishSnapshot(train::Trainer* trainer) {
   if (!target) return;  // every copy is being read: skip this one
   if (!target->field) {
     target->field = MakeField(trainer->field().Config());
-    if (trainer->coarse_field()) target->coarse_field = MakeField(trainer->coarse_field()->Config());
+    if (trainer->coarse_field())
+      target->coarse_field = MakeField(trainer->coarse_field()->Config());
     target->grid = std::make_unique<OccupancyGrid>(trainer->occupancy_grid().options());
   }
   CopyParameters(trainer->field(), *target->field);
   if (trainer->coarse_field()) CopyParameters(*trainer->coarse_field(), *target->coarse_field);
   target->grid->SetState(trainer->occupancy_grid().GetState());
   const train::TrainOptions& o = trainer->options();
-  const float progress =
-      o.frequency_annealing
-          ? static_cast<float>(std::min(1.0, static_cast<double>(trainer->step()) /
-                                                 std::max(1e-9, o.annealing_fraction * o.iterations)))
-          : 1.0f;
+  const float progress = o.frequency_annealing
+                             ? static_cast<float>(std::min(
+                                   1.0, static_cast<double>(trainer->step()) /
+                                            std::max(1e-9, o.annealing_fraction * o.iterations)))
+                             : 1.0f;
   target->field->SetFrequencyAnnealing(progress);
   if (target->coarse_field) target->coarse_field->SetFrequencyAnnealing(progress);
   target->view = trainer->View();

@@ -7,8 +7,8 @@
 #pragma once
 
 #include <atomic>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -31,20 +31,20 @@ class LogBuffer;
 
 // Options of an in-process run.
 struct LiveTrainingOptions {
-  std::string preset = "fast";  // preset name or .json path
-  int64_t iterations = 0;       // 0: the preset's
-  double time_budget_s = 0.0;   // wall-clock budget (0: none)
-  int threads = 0;              // trainer threads (0: DefaultThreadCount())
-  int nice = 5;                 // niceness added to the training threads (0–19), so the UI
-                                // thread wins the CPU when it needs it
-  int log_interval = 10;        // steps between callbacks (curve points and snapshots)
-  int downscale = 1;            // image downscale of the training data (≥ 1)
-  int holdout_every = 8;        // held-out split (0: none)
-  bool final_image_eval = true; // render every held-out view in full at the end (the trainer's
-                                // heldout_image_eval; slow on a loaded machine)
-  bool resume = false;          // continue from the project's model/checkpoint.bin when present
-  bool write_outputs = true;    // write model/checkpoint.bin, config.json, train_log.csv and
-                                // train_summary.json of the project at the end (as the CLI does)
+  std::string preset = "fast";   // preset name or .json path
+  int64_t iterations = 0;        // 0: the preset's
+  double time_budget_s = 0.0;    // wall-clock budget (0: none)
+  int threads = 0;               // trainer threads (0: DefaultThreadCount())
+  int nice = 5;                  // niceness added to the training threads (0–19), so the UI
+                                 // thread wins the CPU when it needs it
+  int log_interval = 10;         // steps between callbacks (curve points and snapshots)
+  int downscale = 1;             // image downscale of the training data (≥ 1)
+  int holdout_every = 8;         // held-out split (0: none)
+  bool final_image_eval = true;  // render every held-out view in full at the end (the trainer's
+                                 // heldout_image_eval; slow on a loaded machine)
+  bool resume = false;           // continue from the project's model/checkpoint.bin when present
+  bool write_outputs = true;     // write model/checkpoint.bin, config.json, train_log.csv and
+                                 // train_summary.json of the project at the end (as the CLI does)
 
   // True when every field is in range; otherwise writes why to `error`.
   bool IsValid(std::string* error) const;
@@ -52,12 +52,12 @@ struct LiveTrainingOptions {
 
 // A copy of the model between two steps, for rendering on another thread.
 struct ModelSnapshot {
-  std::unique_ptr<Field> field;          // fine field (no thread pool: Forward is re-entrant)
-  std::unique_ptr<Field> coarse_field;   // hierarchical presets
-  std::unique_ptr<OccupancyGrid> grid;   // march presets
-  train::ModelView view;                 // points at the members above
-  int64_t step = 0;                      // steps trained when copied
-  int64_t version = 0;                   // increases with every published snapshot
+  std::unique_ptr<Field> field;         // fine field (no thread pool: Forward is re-entrant)
+  std::unique_ptr<Field> coarse_field;  // hierarchical presets
+  std::unique_ptr<OccupancyGrid> grid;  // march presets
+  train::ModelView view;                // points at the members above
+  int64_t step = 0;                     // steps trained when copied
+  int64_t version = 0;                  // increases with every published snapshot
 };
 
 // The trained model of a checkpoint (model/checkpoint.bin) as a snapshot, for previewing a
@@ -66,21 +66,21 @@ std::shared_ptr<const ModelSnapshot> LoadModelSnapshot(const std::filesystem::pa
 
 // What the UI shows about the run.
 struct LiveTrainingStats {
-  bool running = false;     // the worker is alive (loading or training)
-  bool loading = false;     // reading the dataset / building the trainer
-  bool paused = false;      // paused by the user
-  bool finished = false;    // Run() returned (or failed)
-  int64_t step = 0;         // steps done
-  int64_t total_steps = 0;  // iterations of the run
-  double elapsed_s = 0.0;   // active training time
+  bool running = false;                // the worker is alive (loading or training)
+  bool loading = false;                // reading the dataset / building the trainer
+  bool paused = false;                 // paused by the user
+  bool finished = false;               // Run() returned (or failed)
+  int64_t step = 0;                    // steps done
+  int64_t total_steps = 0;             // iterations of the run
+  double elapsed_s = 0.0;              // active training time
   double iterations_per_second = 0.0;  // over the last callback window
   double loss = 0.0;                   // last window's mean loss
   double train_psnr = 0.0;             // dB
   double heldout_psnr = 0.0;           // dB (NaN: none yet)
   std::vector<float> curve_step, curve_loss, curve_psnr;  // one point per callback
-  double run_iterations_per_second = 0.0;  // whole run (set when Run() returned)
-  std::string message;      // what happened at the end ("" while running)
-  int64_t snapshot_version = 0;        // version of the published snapshot (0: none)
+  double run_iterations_per_second = 0.0;                 // whole run (set when Run() returned)
+  std::string message;           // what happened at the end ("" while running)
+  int64_t snapshot_version = 0;  // version of the published snapshot (0: none)
 };
 
 // One run at a time.

@@ -19,7 +19,8 @@ bool PreviewOptions::IsValid(std::string* error) const {
   if (!(budget_ms > 0)) return fail(fmt::format("budget_ms must be > 0, got {}", budget_ms));
   if (max_width < 16) return fail(fmt::format("max_width must be >= 16, got {}", max_width));
   if (chunk_rays < 1) return fail(fmt::format("chunk_rays must be >= 1, got {}", chunk_rays));
-  if (levels < 1 || levels > 6) return fail(fmt::format("levels must be in [1, 6], got {}", levels));
+  if (levels < 1 || levels > 6)
+    return fail(fmt::format("levels must be in [1, 6], got {}", levels));
   return true;
 }
 
@@ -83,8 +84,8 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
     const double left_ms =
         options.budget_ms - std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     const int64_t fit = ms_per_ray_ > 0 ? static_cast<int64_t>(left_ms / ms_per_ray_) : 16;
-    const int64_t m = std::min<int64_t>({static_cast<int64_t>(options.chunk_rays),
-                                         std::max<int64_t>(4, fit), total - next_pixel_});
+    const int64_t m = std::min<int64_t>(
+        {static_cast<int64_t>(options.chunk_rays), std::max<int64_t>(4, fit), total - next_pixel_});
     const Clock::time_point c0 = Clock::now();
     origins_.resize(3 * m);
     directions_.resize(3 * m);

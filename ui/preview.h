@@ -22,11 +22,11 @@ namespace plantnerf::ui {
 
 // Options of the preview.
 struct PreviewOptions {
-  double budget_ms = 8.0;   // rendering time per Step() call (> 0)
-  int max_width = 480;      // final width cap, pixels (≥ 16)
-  int chunk_rays = 128;     // most rays per RenderRays call (≥ 1); fewer when the measured cost
-                            // per ray says more would overrun the budget
-  int levels = 4;           // 1/2^(levels−1) … 1/1 (1–6)
+  double budget_ms = 8.0;  // rendering time per Step() call (> 0)
+  int max_width = 480;     // final width cap, pixels (≥ 16)
+  int chunk_rays = 128;    // most rays per RenderRays call (≥ 1); fewer when the measured cost
+                           // per ray says more would overrun the budget
+  int levels = 4;          // 1/2^(levels−1) … 1/1 (1–6)
 
   // True when every field is in range; otherwise writes why to `error`.
   bool IsValid(std::string* error) const;
@@ -61,7 +61,7 @@ class ProgressivePreview {
   int64_t snapshot_version_ = 0;
   Camera camera_;  // full-size intrinsics of the pass
   Rigid3 cam_from_world_;
-  int level_ = 0;        // level being rendered
+  int level_ = 0;  // level being rendered
   int level_w_ = 0, level_h_ = 0;
   int64_t next_pixel_ = 0;
   std::vector<float> level_rgb_;

@@ -45,15 +45,16 @@ void AddFrustum(const Camera& camera, const Rigid3& cam_from_world, float depth,
                 const Eigen::Vector3f& color, GeometryBuffers* lines) {
   const Rigid3 world_from_cam = cam_from_world.Inverse();
   const Eigen::Vector3f eye = (world_from_cam * Eigen::Vector3d::Zero()).cast<float>();
-  const double w = camera.width > 0 ? camera.width : 1.0, h = camera.height > 0 ? camera.height : 1.0;
+  const double w = camera.width > 0 ? camera.width : 1.0,
+               h = camera.height > 0 ? camera.height : 1.0;
   const double fx = camera.fx > 0 ? camera.fx : w, fy = camera.fy > 0 ? camera.fy : w;
   const double cx = camera.fx > 0 ? camera.cx : 0.5 * w, cy = camera.fy > 0 ? camera.cy : 0.5 * h;
   const double corners[4][2] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
   uint32_t c[4];
   const uint32_t e = lines->Add(eye, color);
   for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d in_cam((corners[k][0] - cx) / fx * depth, (corners[k][1] - cy) / fy * depth,
-                                 depth);
+    const Eigen::Vector3d in_cam((corners[k][0] - cx) / fx * depth,
+                                 (corners[k][1] - cy) / fy * depth, depth);
     c[k] = lines->Add((world_from_cam * in_cam).cast<float>(), color);
   }
   for (int k = 0; k < 4; ++k) {
@@ -70,20 +71,28 @@ void AddFrustum(const Camera& camera, const Rigid3& cam_from_world, float depth,
 
 std::string MeshColoringName(MeshColoring coloring) {
   switch (coloring) {
-    case MeshColoring::kUAl: return "al";
-    case MeshColoring::kUEp: return "ep";
-    case MeshColoring::kUTotal: return "total";
-    case MeshColoring::kColor: return "color";
+    case MeshColoring::kUAl:
+      return "al";
+    case MeshColoring::kUEp:
+      return "ep";
+    case MeshColoring::kUTotal:
+      return "total";
+    case MeshColoring::kColor:
+      return "color";
   }
   return "?";
 }
 
 std::string MeshColoringLabel(MeshColoring coloring) {
   switch (coloring) {
-    case MeshColoring::kUAl: return "U_al (aleatoric)";
-    case MeshColoring::kUEp: return "U_ep (epistemic)";
-    case MeshColoring::kUTotal: return "U_total";
-    case MeshColoring::kColor: return "colour";
+    case MeshColoring::kUAl:
+      return "U_al (aleatoric)";
+    case MeshColoring::kUEp:
+      return "U_ep (epistemic)";
+    case MeshColoring::kUTotal:
+      return "U_total";
+    case MeshColoring::kColor:
+      return "colour";
   }
   return "?";
 }
@@ -301,9 +310,9 @@ SceneGeometry BuildSceneGeometry(const SceneData& scene, const SceneGeometryOpti
       g.mesh.Add(scene.mesh.vertices[v], colors[v], &scene.mesh.vertex_normals[v]);
     }
     for (const auto& f : scene.mesh.faces) {
-      g.mesh.indices.insert(g.mesh.indices.end(), {static_cast<uint32_t>(f[0]),
-                                                   static_cast<uint32_t>(f[1]),
-                                                   static_cast<uint32_t>(f[2])});
+      g.mesh.indices.insert(
+          g.mesh.indices.end(),
+          {static_cast<uint32_t>(f[0]), static_cast<uint32_t>(f[1]), static_cast<uint32_t>(f[2])});
     }
   }
   const float depth = options.frustum_scale * static_cast<float>(scene.scale);
@@ -357,7 +366,8 @@ SceneGeometry BuildSceneGeometry(const SceneData& scene, const SceneGeometryOpti
       for (int k = 0; k < 4; ++k) {
         g.markers.indices.insert(g.markers.indices.end(), {ia, ring[k], ring[(k + 1) % 4]});
       }
-      g.markers.indices.insert(g.markers.indices.end(), {ring[0], ring[1], ring[2], ring[0], ring[2], ring[3]});
+      g.markers.indices.insert(g.markers.indices.end(),
+                               {ring[0], ring[1], ring[2], ring[0], ring[2], ring[3]});
       if (m.film_more) {
         Camera c = Camera::Pinhole(32, 32, 34.0, 34.0, 16.0, 16.0);
         AddFrustum(c, m.cam_from_world, depth, color, &g.lines);
@@ -376,7 +386,7 @@ void OrbitCamera::Frame(const SceneData& scene) {
   // Start looking horizontally along an axis perpendicular to up, then tilt down by 30°.
   Eigen::Vector3d forward = up_in_world.unitOrthogonal();
   Eigen::Vector3d right = forward.cross(up_in_world).normalized();  // OpenCV x
-  Eigen::Vector3d down = forward.cross(right);                          // OpenCV y = z × x
+  Eigen::Vector3d down = forward.cross(right);                      // OpenCV y = z × x
   world_from_cam_rotation.col(0) = right;
   world_from_cam_rotation.col(1) = down;
   world_from_cam_rotation.col(2) = forward;
@@ -386,12 +396,15 @@ void OrbitCamera::Frame(const SceneData& scene) {
 void OrbitCamera::Orbit(float dx, float dy) {
   const double yaw = -dx * 0.3 * kDegToRad, pitch = dy * 0.3 * kDegToRad;
   const Eigen::Matrix3d r_yaw = Eigen::AngleAxisd(yaw, up_in_world).toRotationMatrix();
-  const Eigen::Matrix3d r_pitch = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d r_pitch =
+      Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const Eigen::Matrix3d next = r_yaw * world_from_cam_rotation * r_pitch;
   // Keep the view off the poles so the turntable does not flip.
   const double along_up = next.col(2).dot(up_in_world);
-  if (std::abs(along_up) < 0.995) world_from_cam_rotation = next;
-  else world_from_cam_rotation = r_yaw * world_from_cam_rotation;
+  if (std::abs(along_up) < 0.995)
+    world_from_cam_rotation = next;
+  else
+    world_from_cam_rotation = r_yaw * world_from_cam_rotation;
   snapped_camera = -1;
 }
 
@@ -418,7 +431,9 @@ void OrbitCamera::SnapTo(const Camera& camera, const Rigid3& cam_from_world,
   }
 }
 
-Eigen::Vector3d OrbitCamera::Eye() const { return target - distance * world_from_cam_rotation.col(2); }
+Eigen::Vector3d OrbitCamera::Eye() const {
+  return target - distance * world_from_cam_rotation.col(2);
+}
 
 Rigid3 OrbitCamera::CamFromWorld() const {
   const Eigen::Matrix3d r = world_from_cam_rotation.transpose();

@@ -7,7 +7,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -46,7 +45,7 @@ struct SceneCamera {
 // One guidance bin (guidance.json "bins").
 struct GuidanceMarker {
   Eigen::Vector3d camera_center_in_world = Eigen::Vector3d::Zero();  // where to film from
-  Rigid3 cam_from_world;   // the bin's virtual camera
+  Rigid3 cam_from_world;                                             // the bin's virtual camera
   double u_ep = 0.0;       // mean epistemic variance of its view
   double u_al = 0.0;       // mean aleatoric variance
   int rank = 0;            // 1 = highest U_ep
@@ -57,15 +56,15 @@ struct GuidanceMarker {
 // Everything the 3D view draws. Missing parts are empty and named in `missing`.
 struct SceneData {
   bool has_mesh = false;
-  TriangleMesh mesh;                    // the plant mesh (with normals; computed when absent)
-  std::filesystem::path mesh_path;      // where it was read from
-  std::vector<SceneCamera> cameras;     // training and held-out cameras
-  std::vector<GuidanceMarker> guidance; // guidance bins
+  TriangleMesh mesh;                     // the plant mesh (with normals; computed when absent)
+  std::filesystem::path mesh_path;       // where it was read from
+  std::vector<SceneCamera> cameras;      // training and held-out cameras
+  std::vector<GuidanceMarker> guidance;  // guidance bins
   Eigen::Vector3d center_in_world = Eigen::Vector3d::Zero();  // what the orbit looks at
   Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitZ();     // unit up axis of the orbit
-  double scale = 1.0;                   // a typical camera-to-plant distance (frustum size)
-  std::vector<std::string> missing;     // "no mesh (run plantnerf mesh P)", …
-  std::vector<std::string> errors;      // files that exist but could not be read
+  double scale = 1.0;                // a typical camera-to-plant distance (frustum size)
+  std::vector<std::string> missing;  // "no mesh (run plantnerf mesh P)", …
+  std::vector<std::string> errors;   // files that exist but could not be read
 };
 
 // Reads what exists of <project>/mesh/plant.glb (else .ply), <project>/poses/transforms.json and
@@ -82,7 +81,7 @@ struct SceneGeometryOptions {
   bool show_cameras = true;                    // emit camera frusta
   bool show_guidance = true;                   // emit guidance arrows
   int highlight_camera = -1;                   // this camera's frustum drawn white (-1: none)
-  float frustum_scale = 0.08f;                 // frustum depth as a fraction of SceneData::scale (> 0)
+  float frustum_scale = 0.08f;  // frustum depth as a fraction of SceneData::scale (> 0)
 
   // True when frustum_scale > 0; otherwise writes why to `error`.
   bool IsValid(std::string* error) const;
@@ -105,9 +104,9 @@ struct GeometryBuffers {
 // The 3D view's geometry: lit mesh triangles, unlit marker triangles (arrow heads) and lines
 // (frusta, arrow shafts), plus what the mesh colour bar says.
 struct SceneGeometry {
-  GeometryBuffers mesh;     // lit triangles
-  GeometryBuffers markers;  // unlit triangles
-  GeometryBuffers lines;    // line segments
+  GeometryBuffers mesh;            // lit triangles
+  GeometryBuffers markers;         // unlit triangles
+  GeometryBuffers lines;           // line segments
   bool has_colorbar = false;       // the mesh is coloured by an uncertainty channel
   double min_value = 0.0;          // colour bar low end
   double max_value = 1.0;          // colour bar high end
@@ -131,12 +130,12 @@ SceneGeometry BuildSceneGeometry(const SceneData& scene, const SceneGeometryOpti
 // from `distance` along −z of its rotation; orbiting turns about the world up axis (horizontal
 // drag) and the camera's x axis (vertical drag), so the horizon stays level.
 struct OrbitCamera {
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();   // look-at point, world
-  Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitZ();  // turntable axis
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();                       // look-at point, world
+  Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitZ();                 // turntable axis
   Eigen::Matrix3d world_from_cam_rotation = Eigen::Matrix3d::Identity();  // OpenCV axes
-  double distance = 1.0;       // eye to target
-  double fov_y_deg = 45.0;     // vertical field of view
-  int snapped_camera = -1;     // the scene camera it was snapped to (-1: free)
+  double distance = 1.0;                                                  // eye to target
+  double fov_y_deg = 45.0;                                                // vertical field of view
+  int snapped_camera = -1;  // the scene camera it was snapped to (-1: free)
 
   // Frames `scene`: looks at its centre from a 30° elevation at 2 × its scale.
   void Frame(const SceneData& scene);

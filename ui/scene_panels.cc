@@ -22,7 +22,8 @@ ImU32 ToImU32(Rgb8 c) { return IM_COL32(c[0], c[1], c[2], 255); }
 
 void Notice(ImDrawList* draw, ImVec2 pos, const std::string& text) {
   const ImVec2 size = ImGui::CalcTextSize(text.c_str());
-  draw->AddRectFilled(pos, ImVec2(pos.x + size.x + 12, pos.y + size.y + 8), IM_COL32(0, 0, 0, 200), 4.0f);
+  draw->AddRectFilled(pos, ImVec2(pos.x + size.x + 12, pos.y + size.y + 8), IM_COL32(0, 0, 0, 200),
+                      4.0f);
   draw->AddText(ImVec2(pos.x + 6, pos.y + 4), IM_COL32(255, 220, 120, 255), text.c_str());
 }
 
@@ -82,7 +83,8 @@ bool HandleSceneShortcuts(AppState& state) {
     changed |= SnapToSceneCamera((std::max(state.orbit.snapped_camera, 0) - 1 + n) % n, &state);
   }
   if (ImGui::IsKeyPressed('T', false)) ToggleTraining(state);
-  if (state.live && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) state.live->Stop();
+  if (state.live && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))
+    state.live->Stop();
   return changed;
 }
 
@@ -124,7 +126,8 @@ bool SceneViewPanel(AppState& state, UiOptions& options) {
     if (ImGui::BeginCombo("snap to", preview.c_str())) {
       for (int i = 0; i < n; ++i) {
         const SceneCamera& c = state.scene.cameras[i];
-        const std::string label = fmt::format("{:3d} {}{}", i, c.name, c.heldout ? "  [held-out]" : "");
+        const std::string label =
+            fmt::format("{:3d} {}{}", i, c.name, c.heldout ? "  [held-out]" : "");
         if (ImGui::Selectable(label.c_str(), i == cur)) changed |= SnapToSceneCamera(i, &state);
       }
       ImGui::EndCombo();
@@ -144,7 +147,8 @@ bool SceneViewPanel(AppState& state, UiOptions& options) {
     std::sort(ranked.begin(), ranked.end(),
               [](const GuidanceMarker* a, const GuidanceMarker* b) { return a->rank < b->rank; });
     for (size_t i = 0; i < std::min<size_t>(3, ranked.size()); ++i) {
-      ImGui::BulletText("#%d U_ep %.3g: %s", ranked[i]->rank, ranked[i]->u_ep, ranked[i]->advice.c_str());
+      ImGui::BulletText("#%d U_ep %.3g: %s", ranked[i]->rank, ranked[i]->u_ep,
+                        ranked[i]->advice.c_str());
     }
   }
   (void)options;
@@ -241,18 +245,22 @@ bool ExportPanel(AppState& state, UiOptions& /*options*/, const ViewImage& view)
   };
   const std::filesystem::path dir = state.export_dir;
   ImGui::BeginDisabled(!state.scene.has_mesh);
-  if (ImGui::Button("mesh .glb")) run("mesh", [&] { return ExportMesh(state.scene, dir, true).string(); });
+  if (ImGui::Button("mesh .glb"))
+    run("mesh", [&] { return ExportMesh(state.scene, dir, true).string(); });
   ImGui::SameLine();
-  if (ImGui::Button("mesh .ply")) run("mesh", [&] { return ExportMesh(state.scene, dir, false).string(); });
+  if (ImGui::Button("mesh .ply"))
+    run("mesh", [&] { return ExportMesh(state.scene, dir, false).string(); });
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!state.stages.guidance);
-  if (ImGui::Button("guidance")) run("guidance", [&] { return ExportGuidance(state.project, dir).string(); });
+  if (ImGui::Button("guidance"))
+    run("guidance", [&] { return ExportGuidance(state.project, dir).string(); });
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(state.current_view < 0);
   if (ImGui::Button("maps")) {
-    run("maps", [&] { return fmt::format("{} files in {}", ExportMaps(state, view, dir), dir.string()); });
+    run("maps",
+        [&] { return fmt::format("{} files in {}", ExportMaps(state, view, dir), dir.string()); });
   }
   ImGui::EndDisabled();
   return wrote;
@@ -298,7 +306,8 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
     const float rw = region.max_x - region.min_x, rh = region.max_y - region.min_y;
     const float fit = std::min(rw / texture.width, rh / texture.height);
     const float w = texture.width * fit, h = texture.height * fit;
-    const float cx = 0.5f * (region.min_x + region.max_x), cy = 0.5f * (region.min_y + region.max_y);
+    const float cx = 0.5f * (region.min_x + region.max_x),
+                cy = 0.5f * (region.min_y + region.max_y);
     state.scene_rect = {cx - 0.5f * w, cy - 0.5f * h, cx + 0.5f * w, cy + 0.5f * h};
     draw->AddImage(reinterpret_cast<ImTextureID>(texture.texture),
                    ImVec2(state.scene_rect.min_x, state.scene_rect.min_y),
@@ -312,15 +321,15 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
     for (size_t i = 0; i < parts.size(); ++i) notice += (i ? "; " : "") + parts[i];
   } else if (state.preview_level < 0) {
     const bool live = state.live && state.live->running();
-    notice = live ? "live preview: waiting for the first snapshot"
+    notice = live                 ? "live preview: waiting for the first snapshot"
              : state.stages.model ? "live preview of the trained model"
                                   : "live preview: start training (T) or train the project first";
   } else {
     notice = fmt::format("live preview, step {}, {}", state.preview_step,
-                         state.preview_complete ? "full resolution"
-                                                : fmt::format("refining (level {}/{})",
-                                                              state.preview_level + 1,
-                                                              state.preview_options.levels));
+                         state.preview_complete
+                             ? "full resolution"
+                             : fmt::format("refining (level {}/{})", state.preview_level + 1,
+                                           state.preview_options.levels));
   }
   if (!notice.empty()) Notice(draw, pos, notice);
   return changed;
@@ -332,8 +341,9 @@ bool SceneColorBarPanel(AppState& state, UiOptions& /*options*/) {
   if (!state.scene_has_colorbar && !guidance) return false;
   ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x - kColorBarStrip + 10, 12),
                           ImGuiCond_Always);
-  ImGui::SetNextWindowSize(ImVec2(kColorBarStrip - 16, guidance && state.scene_has_colorbar ? 470 : 240),
-                           ImGuiCond_Always);
+  ImGui::SetNextWindowSize(
+      ImVec2(kColorBarStrip - 16, guidance && state.scene_has_colorbar ? 470 : 240),
+      ImGuiCond_Always);
   ImGui::SetNextWindowBgAlpha(0.8f);
   ImGui::Begin("Scene colour bar", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
   auto bar = [&](const char* title, const char* units, Colormap cmap, double lo, double hi,
@@ -347,7 +357,8 @@ bool SceneColorBarPanel(AppState& state, UiOptions& /*options*/) {
     for (int i = 0; i < 64; ++i) {
       const float y0 = p.y + bar_h * i / 64.0f, y1 = p.y + bar_h * (i + 1) / 64.0f;
       const double t = t0 + (1.0 - t0) * (1.0 - i / 63.0);
-      draw->AddRectFilled(ImVec2(p.x, y0), ImVec2(p.x + bar_w, y1 + 0.5f), ToImU32(ColormapColor(cmap, t)));
+      draw->AddRectFilled(ImVec2(p.x, y0), ImVec2(p.x + bar_w, y1 + 0.5f),
+                          ToImU32(ColormapColor(cmap, t)));
     }
     ImGui::Dummy(ImVec2(bar_w, bar_h));
     ImGui::Text("%.3g", lo);

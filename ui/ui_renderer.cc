@@ -11,8 +11,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <system_error>
 
 #include "core/io/image.h"
@@ -94,7 +94,8 @@ void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& optio
 
 void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, int width,
                                     int height) {
-  const ScreenRect region = ViewRegionRect(options, static_cast<float>(width), static_cast<float>(height));
+  const ScreenRect region =
+      ViewRegionRect(options, static_cast<float>(width), static_cast<float>(height));
   const int rw = std::max(16, static_cast<int>(region.max_x - region.min_x));
   const int rh = std::max(16, static_cast<int>(region.max_y - region.min_y));
   const Camera camera = state.orbit.Intrinsics(rw, rh);
@@ -103,9 +104,12 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
     if (!scene_) scene_ = std::make_unique<render::SceneRenderer>(context_);
     if (uploaded_revision_ != state.scene_revision) {
       const SceneGeometry g = BuildSceneGeometry(state.scene, state.scene_options);
-      scene_->Upload(render::SceneSlot::kLitTriangles, {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
-      scene_->Upload(render::SceneSlot::kUnlitTriangles, {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
-      scene_->Upload(render::SceneSlot::kLines, {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
+      scene_->Upload(render::SceneSlot::kLitTriangles,
+                     {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
+      scene_->Upload(render::SceneSlot::kUnlitTriangles,
+                     {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
+      scene_->Upload(render::SceneSlot::kLines,
+                     {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
       state.scene_has_colorbar = g.has_colorbar;
       state.scene_min_value = g.min_value;
       state.scene_max_value = g.max_value;
@@ -114,9 +118,11 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
       uploaded_revision_ = state.scene_revision;
     }
     // Near / far planes must hold the cameras too, not only the plant.
-    const double radius = 1.5 * state.scene.scale + (state.orbit.Eye() - state.scene.center_in_world).norm();
-    scene_texture_.texture = scene_->Render(camera, cam_from_world, Eigen::Vector3f(0.1f, 0.1f, 0.12f),
-                                            state.scene.center_in_world, radius);
+    const double radius =
+        1.5 * state.scene.scale + (state.orbit.Eye() - state.scene.center_in_world).norm();
+    scene_texture_.texture =
+        scene_->Render(camera, cam_from_world, Eigen::Vector3f(0.1f, 0.1f, 0.12f),
+                       state.scene.center_in_world, radius);
     scene_texture_.width = rw;
     scene_texture_.height = rh;
     return;

@@ -53,11 +53,11 @@ class UiRenderer {
   unsigned fbo_ = 0, color_rb_ = 0;
   int fbo_width_ = 0, fbo_height_ = 0;
   double last_time_ = 0.0;
-  std::unique_ptr<render::SceneRenderer> scene_;  // 3D view (made on first use)
-  int64_t uploaded_revision_ = -1;                // scene_revision of the uploaded geometry
-  ProgressivePreview preview_;                    // the live preview
-  unsigned preview_texture_ = 0;                  // its texture
-  ViewTexture scene_texture_;                     // what the 3D / preview region draws
+  std::unique_ptr<render::SceneRenderer> scene_;         // 3D view (made on first use)
+  int64_t uploaded_revision_ = -1;                       // scene_revision of the uploaded geometry
+  ProgressivePreview preview_;                           // the live preview
+  unsigned preview_texture_ = 0;                         // its texture
+  ViewTexture scene_texture_;                            // what the 3D / preview region draws
   std::shared_ptr<const ModelSnapshot> model_snapshot_;  // the project's trained model
   std::string model_snapshot_project_;                   // which project it belongs to
   std::vector<uint8_t> readback_;                        // RenderOffscreen's RGBA buffer

@@ -79,11 +79,13 @@ struct FrameStats {
     double sum = 0.0;
     for (double v : sorted) sum += v;
     const auto pct = [&](double p) {
-      return sorted[std::min(sorted.size() - 1, static_cast<size_t>(p * (sorted.size() - 1) + 0.5))];
+      return sorted[std::min(sorted.size() - 1,
+                             static_cast<size_t>(p * (sorted.size() - 1) + 0.5))];
     };
-    std::printf("%s: %zu frames, frame time (incl. read-back) mean %.1f ms, median %.1f ms, p95 %.1f "
-                "ms, max %.1f ms\n",
-                what, sorted.size(), sum / sorted.size(), pct(0.5), pct(0.95), sorted.back());
+    std::printf(
+        "%s: %zu frames, frame time (incl. read-back) mean %.1f ms, median %.1f ms, p95 %.1f "
+        "ms, max %.1f ms\n",
+        what, sorted.size(), sum / sorted.size(), pct(0.5), pct(0.95), sorted.back());
   }
 };
 
@@ -91,7 +93,8 @@ struct FrameStats {
 void Pace(std::chrono::steady_clock::time_point frame_start, double fps) {
   if (fps <= 0) return;
   const auto period = std::chrono::duration<double>(1.0 / fps);
-  const auto next = frame_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+  const auto next =
+      frame_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
   std::this_thread::sleep_until(next);
 }
 
@@ -119,8 +122,8 @@ void WaitForTrainingStart(const ui::LiveTraining& live) {
 
 double StepsPerSecond(const ui::LiveTrainingStats& st) {
   return st.run_iterations_per_second > 0 ? st.run_iterations_per_second
-         : st.elapsed_s > 0             ? st.step / st.elapsed_s
-                                        : 0.0;
+         : st.elapsed_s > 0               ? st.step / st.elapsed_s
+                                          : 0.0;
 }
 
 int Run(const Args& args) {
@@ -155,10 +158,12 @@ int Run(const Args& args) {
                     fmt::format("0 … {}", static_cast<int>(state.scene.cameras.size()) - 1));
   }
   state.view_kind = *kind;  // snapping switches maps to the scene; --show wins
-  if (!(args.zoom > 0)) throw UserError("--zoom", "must be positive", std::to_string(args.zoom), "> 0");
+  if (!(args.zoom > 0))
+    throw UserError("--zoom", "must be positive", std::to_string(args.zoom), "> 0");
   state.orbit.distance /= args.zoom;
   if (!(args.preview_budget_ms > 0)) {
-    throw UserError("--preview-budget-ms", "must be positive", std::to_string(args.preview_budget_ms), "> 0");
+    throw UserError("--preview-budget-ms", "must be positive",
+                    std::to_string(args.preview_budget_ms), "> 0");
   }
   state.preview_options.budget_ms = args.preview_budget_ms;
   ui::LiveTraining live(&state.log);
@@ -193,8 +198,8 @@ int Run(const Args& args) {
       if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
       live.Wait();
       const ui::LiveTrainingStats alone = live.Stats();
-      const ui::ViewKind bench_kind = state.view_kind == ui::ViewKind::kMaps ? ui::ViewKind::kPreview
-                                                                             : state.view_kind;
+      const ui::ViewKind bench_kind =
+          state.view_kind == ui::ViewKind::kMaps ? ui::ViewKind::kPreview : state.view_kind;
       state.view_kind = bench_kind;
       if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
       WaitForTrainingStart(live);
@@ -203,22 +208,27 @@ int Run(const Args& args) {
         const auto t0 = std::chrono::steady_clock::now();
         image = renderer.RenderOffscreen(state, options, args.width, args.height);
         const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
         if (i > 0) stats.ms.push_back(ms);
         Pace(t0, args.fps);
       }
       const ui::LiveTrainingStats with_ui = live.Stats();
       stats.Print(fmt::format("viewer ({} view, preview {} ms/frame, {} fps cap) with training",
-                              ui::ViewKindName(bench_kind), args.preview_budget_ms, args.fps).c_str());
+                              ui::ViewKindName(bench_kind), args.preview_budget_ms, args.fps)
+                      .c_str());
       std::printf("training alone: %lld steps in %.1f s = %.2f it/s\n",
                   static_cast<long long>(alone.step), alone.elapsed_s, StepsPerSecond(alone));
       std::printf("training with the viewer: %lld steps in %.1f s = %.2f it/s (%.0f %% of alone)\n",
                   static_cast<long long>(with_ui.step), with_ui.elapsed_s, StepsPerSecond(with_ui),
-                  StepsPerSecond(alone) > 0 ? 100.0 * StepsPerSecond(with_ui) / StepsPerSecond(alone) : 0.0);
+                  StepsPerSecond(alone) > 0
+                      ? 100.0 * StepsPerSecond(with_ui) / StepsPerSecond(alone)
+                      : 0.0);
     } else {
       if (args.train) {
         std::string error;
-        if (!live.Start(state.project, state.live_options, &error)) throw UserError("--train", error);
+        if (!live.Start(state.project, state.live_options, &error))
+          throw UserError("--train", error);
         WaitForTrainingStart(live);
       }
       // At least 3 frames so ImGui's auto-sized items settle (the first frame lays out); with
@@ -235,7 +245,8 @@ int Run(const Args& args) {
         const auto t0 = std::chrono::steady_clock::now();
         image = renderer.RenderOffscreen(state, options, args.width, args.height);
         const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
         if (i > 0) stats.ms.push_back(ms);
         Pace(t0, args.fps);
         if (args.train && !training) break;
@@ -257,7 +268,8 @@ int Run(const Args& args) {
         std::printf("training: %lld steps in %.1f s = %.2f it/s\n", static_cast<long long>(st.step),
                     st.elapsed_s, StepsPerSecond(st));
       }
-      if (args.frames > 0) stats.Print(fmt::format("viewer {}x{}", args.width, args.height).c_str());
+      if (args.frames > 0)
+        stats.Print(fmt::format("viewer {}x{}", args.width, args.height).c_str());
     }
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
@@ -305,14 +317,19 @@ int main(int argc, char** argv) {
   app.add_option("--frames", args.frames,
                  "Window: frames to draw before --exit; headless: frames to time");
   app.add_flag("--exit", args.exit_after, "Window: exit after --frames frames (smoke test)");
-  app.add_option("--show", args.view_kind, "What the view region shows: maps, scene (3D) or preview");
+  app.add_option("--show", args.view_kind,
+                 "What the view region shows: maps, scene (3D) or preview");
   app.add_option("--color", args.color, "3D mesh colouring: al, ep, total or color");
   app.add_option("--zoom", args.zoom, "3D / preview: move the orbit camera this many times closer");
-  app.add_option("--snap", args.snap, "Snap the 3D / preview camera to camera K of poses/transforms.json");
-  app.add_flag("--train", args.train, "Start in-process training at once (live preview and curves)");
+  app.add_option("--snap", args.snap,
+                 "Snap the 3D / preview camera to camera K of poses/transforms.json");
+  app.add_flag("--train", args.train,
+               "Start in-process training at once (live preview and curves)");
   app.add_option("--train-preset", args.train_preset, "In-process training preset");
-  app.add_option("--train-budget", args.train_budget, "In-process training time budget, seconds (0: none)");
-  app.add_option("--train-iters", args.train_iters, "In-process training iterations (0: the preset's)");
+  app.add_option("--train-budget", args.train_budget,
+                 "In-process training time budget, seconds (0: none)");
+  app.add_option("--train-iters", args.train_iters,
+                 "In-process training iterations (0: the preset's)");
   app.add_option("--train-threads", args.train_threads, "Trainer threads (0: all cores)");
   app.add_option("--train-nice", args.train_nice, "Niceness added to the training threads (0-19)");
   app.add_flag("!--no-train-write", args.train_write,
@@ -321,7 +338,8 @@ int main(int argc, char** argv) {
                "In-process training: continue from model/checkpoint.bin when present");
   app.add_flag("!--no-final-eval", args.train_final_eval,
                "In-process training: skip the full render of the held-out views at the end");
-  app.add_option("--preview-budget-ms", args.preview_budget_ms, "Preview rendering time per frame, ms");
+  app.add_option("--preview-budget-ms", args.preview_budget_ms,
+                 "Preview rendering time per frame, ms");
   app.add_option("--fps", args.fps, "Headless: start frames at most this often (0: back to back)");
   app.add_option("--bench-train", args.bench_train,
                  "Headless: train S seconds alone, then S seconds with the viewer drawing; print "

@@ -1,6 +1,8 @@
 // In-process training for the viewer: iterations advance on the worker thread while UI frames
 // (live preview on) are rendered, pause holds the step, stop ends the run, and bad starts are
 // reported instead of thrown.
+#include "ui/live_training.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -11,7 +13,6 @@
 #include "render/context.h"
 #include "tests/core/train/synthetic_scene.h"
 #include "ui/app_state.h"
-#include "ui/live_training.h"
 #include "ui/ui_renderer.h"
 
 namespace plantnerf::ui {
@@ -20,8 +21,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::shared_ptr<const train::TrainingData> Scene() {
-  static const auto data = std::make_shared<const train::TrainingData>(train::TrainingData::FromImages(
-      train::scene::MakeSphereViews(8, 24), train::scene::SphereBounds(), {}));
+  static const auto data =
+      std::make_shared<const train::TrainingData>(train::TrainingData::FromImages(
+          train::scene::MakeSphereViews(8, 24), train::scene::SphereBounds(), {}));
   return data;
 }
 
@@ -30,10 +32,10 @@ Json Config() {
   preset["occupancy"]["warmup_updates"] = 2;
   preset["sampling"]["step_size"] = 0.02;
   preset["training"]["occupancy_update_interval"] = 8;
-  return train::ResolveRunConfig(preset,
-                                 Json{{"iterations", 1000000}, {"threads", 1}, {"eval_interval", 0},
-                                      {"batch_rays", 256}},
-                                 *Scene());
+  return train::ResolveRunConfig(
+      preset,
+      Json{{"iterations", 1000000}, {"threads", 1}, {"eval_interval", 0}, {"batch_rays", 256}},
+      *Scene());
 }
 
 LiveTrainingOptions Options() {
@@ -78,7 +80,8 @@ TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
     ++frames;
   }
   const LiveTrainingStats st = live.Stats();
-  EXPECT_GE(st.step, first + 10) << "training did not advance while " << frames << " frames were drawn";
+  EXPECT_GE(st.step, first + 10) << "training did not advance while " << frames
+                                 << " frames were drawn";
   EXPECT_GE(frames, 10);
   EXPECT_GE(state.preview_level, 0) << "the preview never showed a level";
   EXPECT_GT(st.snapshot_version, 1);

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -18,10 +17,12 @@ namespace plantnerf::ui::testing {
 // A closed box [-0.3, 0.3]^2 × [0, 0.6] subdivided into n×n quads per side.
 inline TriangleMesh BoxMesh(int n = 6) {
   TriangleMesh m;
-  auto add_face = [&](const Eigen::Vector3f& o, const Eigen::Vector3f& u, const Eigen::Vector3f& v) {
+  auto add_face = [&](const Eigen::Vector3f& o, const Eigen::Vector3f& u,
+                      const Eigen::Vector3f& v) {
     const int base = static_cast<int>(m.vertices.size());
     for (int j = 0; j <= n; ++j) {
-      for (int i = 0; i <= n; ++i) m.vertices.push_back(o + u * (float(i) / n) + v * (float(j) / n));
+      for (int i = 0; i <= n; ++i)
+        m.vertices.push_back(o + u * (float(i) / n) + v * (float(j) / n));
     }
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < n; ++i) {
@@ -56,7 +57,7 @@ inline TriangleMesh BoxMesh(int n = 6) {
 inline Json RingFrame(int i) {
   const double a = 2.0 * std::numbers::pi * i / 4.0;
   const Eigen::Vector3d eye(2.0 * std::cos(a), 2.0 * std::sin(a), 0.8), target(0, 0, 0.3);
-  const Eigen::Vector3d back = (eye - target).normalized();               // OpenGL +z
+  const Eigen::Vector3d back = (eye - target).normalized();  // OpenGL +z
   const Eigen::Vector3d right = Eigen::Vector3d::UnitZ().cross(back).normalized();
   const Eigen::Vector3d up = back.cross(right);
   Json m = Json::array();
@@ -78,27 +79,32 @@ inline void WriteSceneProject(const std::filesystem::path& project, bool mesh, b
     fs::create_directories(project / "poses");
     Json frames = Json::array();
     for (int i = 0; i < 4; ++i) frames.push_back(RingFrame(i));
-    WriteJsonFile(project / "poses" / "transforms.json",
-                  Json{{"fl_x", 60.0}, {"fl_y", 60.0}, {"cx", 40.0}, {"cy", 30.0}, {"w", 80}, {"h", 60},
-                       {"frames", frames}});
+    WriteJsonFile(project / "poses" / "transforms.json", Json{{"fl_x", 60.0},
+                                                              {"fl_y", 60.0},
+                                                              {"cx", 40.0},
+                                                              {"cy", 30.0},
+                                                              {"w", 80},
+                                                              {"h", 60},
+                                                              {"frames", frames}});
   }
   if (guidance) {
     Json bins = Json::array();
     for (int i = 0; i < 4; ++i) {
       const double a = 2.0 * std::numbers::pi * (i + 0.5) / 4.0;
       const Eigen::Vector3d c(1.8 * std::cos(a), 1.8 * std::sin(a), 0.3);
-      bins.push_back(Json{{"camera_center_in_world", {c.x(), c.y(), c.z()}},
-                          {"cam_from_world", {{"rotation_wxyz", {1.0, 0.0, 0.0, 0.0}},
-                                              {"translation", {0.0, 0.0, 0.0}}}},
-                          {"u_ep", 0.001 * (i + 1)},
-                          {"u_al", 0.002},
-                          {"rank", 4 - i},
-                          {"film_more", i == 3},
-                          {"advice", i == 3 ? "film more views from here" : "ok"}});
+      bins.push_back(
+          Json{{"camera_center_in_world", {c.x(), c.y(), c.z()}},
+               {"cam_from_world",
+                {{"rotation_wxyz", {1.0, 0.0, 0.0, 0.0}}, {"translation", {0.0, 0.0, 0.0}}}},
+               {"u_ep", 0.001 * (i + 1)},
+               {"u_al", 0.002},
+               {"rank", 4 - i},
+               {"film_more", i == 3},
+               {"advice", i == 3 ? "film more views from here" : "ok"}});
     }
-    WriteJsonFile(project / "guidance.json",
-                  Json{{"plant_center_in_world", {0.0, 0.0, 0.3}}, {"up_in_world", {0.0, 0.0, 1.0}},
-                       {"bins", bins}});
+    WriteJsonFile(project / "guidance.json", Json{{"plant_center_in_world", {0.0, 0.0, 0.3}},
+                                                  {"up_in_world", {0.0, 0.0, 1.0}},
+                                                  {"bins", bins}});
   }
 }
 

@@ -6,14 +6,14 @@
 
 #include <cstdlib>
 
+#include "core/io/gltf_io.h"
+#include "core/io/mesh_io.h"
 #include "core/util/file.h"
 #include "render/context.h"
 #include "render/scene_renderer.h"
 #include "tests/testing.h"
 #include "tests/ui/fake_project.h"
 #include "tests/ui/scene_project.h"
-#include "core/io/gltf_io.h"
-#include "core/io/mesh_io.h"
 #include "ui/app_state.h"
 #include "ui/exports.h"
 #include "ui/scene_data.h"
@@ -25,7 +25,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempProject(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("plantnerf_scene_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p = fs::temp_directory_path() /
+                     ("plantnerf_scene_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p;
 }
@@ -99,7 +100,8 @@ TEST(OrbitCamera, SnapTakesTheCameraPoseAndOrbitKeepsTheTargetDistance) {
   o.SnapTo(s.cameras[2].camera, s.cameras[2].cam_from_world, s.center_in_world);
   const Rigid3 got = o.CamFromWorld();
   EXPECT_LT(RotationAngleBetween(got, s.cameras[2].cam_from_world), 1e-9);
-  EXPECT_LT((CameraCenterInWorld(got) - CameraCenterInWorld(s.cameras[2].cam_from_world)).norm(), 1e-9);
+  EXPECT_LT((CameraCenterInWorld(got) - CameraCenterInWorld(s.cameras[2].cam_from_world)).norm(),
+            1e-9);
   EXPECT_NEAR(o.Intrinsics(80, 60).fy, 60.0, 1e-9);  // the camera's own field of view
   fs::remove_all(p);
 }
@@ -136,7 +138,8 @@ TEST(Exports, MeshGuidanceAndMapsAreWrittenOrRefusedWithAClearError) {
   ASSERT_GE(state.current_view, 0);
   const int n = ExportMaps(state, ComposeViewImage(state), out / "maps");
   EXPECT_GE(n, 6);  // rgb, u_al, u_ep, u_total, depth (+ gt) and the coloured view
-  EXPECT_TRUE(fs::exists(out / "maps" / (state.views[state.current_view].stem + "_u_total_view.png")));
+  EXPECT_TRUE(
+      fs::exists(out / "maps" / (state.views[state.current_view].stem + "_u_total_view.png")));
   fs::remove_all(p);
   fs::remove_all(empty);
 }
@@ -157,9 +160,12 @@ class ScenePixels : public ::testing::Test {
 
   std::vector<uint8_t> Render(const SceneGeometryOptions& options) {
     const SceneGeometry g = BuildSceneGeometry(scene_, options);
-    renderer_->Upload(render::SceneSlot::kLitTriangles, {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
-    renderer_->Upload(render::SceneSlot::kUnlitTriangles, {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
-    renderer_->Upload(render::SceneSlot::kLines, {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
+    renderer_->Upload(render::SceneSlot::kLitTriangles,
+                      {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
+    renderer_->Upload(render::SceneSlot::kUnlitTriangles,
+                      {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
+    renderer_->Upload(render::SceneSlot::kLines,
+                      {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
     OrbitCamera orbit;
     orbit.Frame(scene_);
     renderer_->Render(orbit.Intrinsics(160, 120), orbit.CamFromWorld(), Eigen::Vector3f::Zero(),
@@ -174,7 +180,8 @@ class ScenePixels : public ::testing::Test {
   static int Differ(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
     int n = 0;
     for (size_t i = 0; i < a.size(); i += 3) {
-      n += std::abs(a[i] - b[i]) + std::abs(a[i + 1] - b[i + 1]) + std::abs(a[i + 2] - b[i + 2]) > 30;
+      n += std::abs(a[i] - b[i]) + std::abs(a[i + 1] - b[i + 1]) + std::abs(a[i + 2] - b[i + 2]) >
+           30;
     }
     return n;
   }
@@ -206,7 +213,8 @@ TEST_F(ScenePixels, MeshCoversPixelsAndItsColourFollowsTheChannel) {
   EXPECT_GT(Differ(ep, col), 200);
   // Colour mode: green box (0.2, 0.7, 0.3) shaded — green dominates where it is drawn.
   int green = 0;
-  for (size_t i = 0; i < col.size(); i += 3) green += col[i + 1] > col[i] + 20 && col[i + 1] > col[i + 2] + 20;
+  for (size_t i = 0; i < col.size(); i += 3)
+    green += col[i + 1] > col[i] + 20 && col[i + 1] > col[i + 2] + 20;
   EXPECT_GT(green, 300);
 }
 
@@ -233,7 +241,8 @@ TEST_F(ScenePixels, FrustaAndGuidanceArrowsAreDrawnAndCanBeSwitchedOff) {
   o.highlight_camera = 1;
   const auto hl = Render(o);
   int white = 0;
-  for (size_t i = 0; i < hl.size(); i += 3) white += hl[i] > 200 && hl[i + 1] > 200 && hl[i + 2] > 200;
+  for (size_t i = 0; i < hl.size(); i += 3)
+    white += hl[i] > 200 && hl[i + 1] > 200 && hl[i + 2] > 200;
   EXPECT_GT(white, 10);
 }
 
