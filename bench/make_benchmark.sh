@@ -44,7 +44,13 @@ export PLANTNERF ITERS P PRESET
 # The benchmark preset: `fast` with the occupancy grid's warm-up cut from 16 to 4 updates (first pruning
 # at step 80 instead of 272). The warm-up marches ~157 samples per ray against ~4 afterwards; on the
 # shared, loaded 2-core machine the 16-update warm-up was ~2/3 of a plant's CPU time.
-mkdir -p "$W/presets"
+# The parent presets are pinned to the `fast` of commit 720f81e (what synth12 was trained with), so
+# later edits of resources/presets/ do not change (or break) the benchmark: PLANTNERF_PRESET_DIR.
+mkdir -p "$W/presets/base"
+for f in fast balanced paper; do
+  [ -f "$W/presets/base/$f.json" ] || git -C "$ROOT" show "720f81e:resources/presets/$f.json" > "$W/presets/base/$f.json"
+done
+export PLANTNERF_PRESET_DIR=$W/presets/base
 [ -f "$W/presets/fast_bench.json" ] || cat > "$W/presets/fast_bench.json" <<'EOF'
 {"parent": "fast", "description": "fast with the occupancy warm-up cut to 4 updates (bench/make_benchmark.sh)",
  "occupancy": {"warmup_updates": 4}}
