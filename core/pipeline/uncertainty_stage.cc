@@ -41,6 +41,9 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
                                              const UncertaintyStageOptions& options,
                                              const StageContext& context) {
   std::string error;
+  for (int v : options.views) {
+    if (v < 0) throw UserError("--view", "view index must be ≥ 0", std::to_string(v), "an index over all frames");
+  }
   if (!options.IsValid(&error)) {
     throw UserError("--K", error, std::to_string(options.maps.mc.passes), "K ≥ 2");
   }
