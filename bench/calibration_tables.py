@@ -110,10 +110,10 @@ if plants:
             if p["name"] in stats:
                 out.append(f"| {p['name']} | {p['species']} | " +
                            " | ".join(f"{stats[p['name']]['q'][a]:.3f}" for a in ALPHAS) + " |")
-        for a in ALPHAS:
-            qs = [stats[n]["q"][a] for n in stats]
-            out.append(f"\nα = {a:.2f}: per-plant q from {min(qs):.3f} to {max(qs):.3f}, "
-                       f"coefficient of variation {statistics.pstdev(qs) / statistics.mean(qs):.2f}.")
+        out.append("")
+        out.append("Spread of the per-plant q over the plants: " + "; ".join(
+            f"α = {a:.2f}: {min(q):.3f} – {max(q):.3f}, CV {statistics.pstdev(q) / statistics.mean(q):.2f}"
+            for a in ALPHAS for q in [[stats[n]["q"][a] for n in stats]]) + ".")
         out.append("")
 
 
@@ -139,7 +139,7 @@ def table9(ev, test, title):
                " (%) | q | mean width |")
     out.append("|---|---|---|---|---|---|---|")
     for a in ALPHAS:
-        for name in ["mc_dropout", "conformal", "conformal_aleatoric", "conformal_epistemic", "conformal_plant"]:
+        for name in METHODS:
             m = method(ev, name)
             if not m:
                 continue
@@ -227,6 +227,11 @@ for k in [5, 10, 20, 50]:
     rows.append(f"| 0.10 (6 plants) | {k} | {statistics.mean(x['psnr'] for x in ss):.2f} | "
                 f"{statistics.mean(x['u_ep'] for x in ss):.2e} | {pct(at(c, 0.1)['coverage_pooled'])} | "
                 f"{c['ece']:.3f} | {c['ause']:.4f} | {pct(at(u, 0.1)['coverage_pooled'])} | {u['ece']:.3f} | {sec} |")
+psp = os.path.join(R, "psweep_plants.txt")  # "p sweep plants: calibration a b , test c d" (make_benchmark.sh)
+if os.path.exists(psp):
+    line = open(psp).read().split(":", 1)[1]
+    PS_CAL = line.split("calibration")[1].split(",")[0].split()
+    PS_TEST = line.split("test")[1].split()
 for p in ["0.05", "0.1", "0.2"]:
     e = load(os.path.join(R, f"evaluate4_p{p}.json"))
     if not e:
@@ -234,7 +239,8 @@ for p in ["0.05", "0.1", "0.2"]:
     base = P if p == "0.1" else os.path.join(W, "psweep", f"p{p}")
     ss = [residual_stats(os.path.join(base, q, "maps", "residuals.bin")) for q in PS_CAL + PS_TEST]
     c, u = method(e, "conformal"), method(e, "mc_dropout")
-    rows.append(f"| {p} (p0, p1 → p3, p4) | 20 | {statistics.mean(x['psnr'] for x in ss):.2f} | "
+    who = ", ".join(SHORT[q] for q in PS_CAL) + " → " + ", ".join(SHORT[q] for q in PS_TEST)
+    rows.append(f"| {p} ({who}) | 20 | {statistics.mean(x['psnr'] for x in ss):.2f} | "
                 f"{statistics.mean(x['u_ep'] for x in ss):.2e} | {pct(at(c, 0.1)['coverage_pooled'])} | "
                 f"{c['ece']:.3f} | {c['ause']:.4f} | {pct(at(u, 0.1)['coverage_pooled'])} | {u['ece']:.3f} | |")
 if rows:
