@@ -85,7 +85,7 @@ stats = {}
 if plants:
     out.append("**Plants** (K = 20 mean colour ĉ over every pixel of the 4 held-out views; score = "
                "‖ĉ − c‖ / sqrt(U_total + 1e-6)):\n")
-    out.append("| plant | species | role | iterations | train time (s) | held-out PSNR, trainer (dB) | "
+    out.append("| plant | species | role | iterations | train wall time, loaded machine (s) | held-out PSNR, trainer (dB) | "
                "held-out PSNR, K = 20 (dB) | rays | mean U_al | mean U_ep | median score | 90 % score |")
     out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for p in plants:
