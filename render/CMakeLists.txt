@@ -32,6 +32,7 @@ set(PLANTNERF_RENDER_SRCS
   context.cc
   egl_context.cc
   gl_api.cc
+  gl_program.cc
   osmesa_context.cc
   rasterizer.cc
   scene_renderer.cc)

@@ -7,6 +7,7 @@
 
 #include "core/util/check.h"
 #include "render/gl_api.h"
+#include "render/gl_program.h"
 #include "render/shaders_embedded.h"
 
 namespace plantnerf::render {
@@ -20,40 +21,6 @@ struct SoupVertex {
   float uv[2];
   float label;
 };
-
-unsigned CompileShader(GLenum type, const char* source, const char* name) {
-  const unsigned shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-    glDeleteShader(shader);
-    throw UserError(fmt::format("shader {}", name), "does not compile", log, "GLSL 3.30 core");
-  }
-  return shader;
-}
-
-unsigned LinkProgram(const char* vertex, const char* fragment, const char* name) {
-  const unsigned vs = CompileShader(GL_VERTEX_SHADER, vertex, name);
-  const unsigned fs = CompileShader(GL_FRAGMENT_SHADER, fragment, name);
-  const unsigned program = glCreateProgram();
-  glAttachShader(program, vs);
-  glAttachShader(program, fs);
-  glLinkProgram(program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetProgramInfoLog(program, sizeof(log), nullptr, log);
-    throw UserError(fmt::format("program {}", name), "does not link", log, "GLSL 3.30 core");
-  }
-  return program;
-}
 
 void CheckFramebuffer(const char* what) {
   const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);

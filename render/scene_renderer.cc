@@ -7,6 +7,7 @@
 
 #include "core/util/check.h"
 #include "render/gl_api.h"
+#include "render/gl_program.h"
 #include "render/rasterizer.h"
 
 namespace plantnerf::render {
@@ -52,40 +53,6 @@ out vec4 frag_color;
 void main() { frag_color = vec4(v_color, 1.0); }
 )glsl";
 
-unsigned Compile(GLenum type, const char* source) {
-  const unsigned shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-    glDeleteShader(shader);
-    throw UserError("scene shader", "does not compile", log, "GLSL 3.30 core");
-  }
-  return shader;
-}
-
-unsigned Link(const char* fragment) {
-  const unsigned vs = Compile(GL_VERTEX_SHADER, kVertexShader);
-  const unsigned fs = Compile(GL_FRAGMENT_SHADER, fragment);
-  const unsigned program = glCreateProgram();
-  glAttachShader(program, vs);
-  glAttachShader(program, fs);
-  glLinkProgram(program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetProgramInfoLog(program, sizeof(log), nullptr, log);
-    throw UserError("scene program", "does not link", log, "GLSL 3.30 core");
-  }
-  return program;
-}
-
 void SetMatrix(unsigned program, const char* name, const Eigen::Matrix4d& m) {
   const Eigen::Matrix4f f = m.cast<float>();  // column-major, as GL wants
   glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, f.data());
@@ -96,8 +63,8 @@ void SetMatrix(unsigned program, const char* name, const Eigen::Matrix4d& m) {
 SceneRenderer::SceneRenderer(Context* context) : context_(context) {
   THROW_CHECK(context_ != nullptr);
   context_->MakeCurrent();
-  lit_program_ = Link(kLitFragment);
-  flat_program_ = Link(kFlatFragment);
+  lit_program_ = LinkProgram(kVertexShader, kLitFragment, "scene_lit");
+  flat_program_ = LinkProgram(kVertexShader, kFlatFragment, "scene_flat");
   for (Slot& s : slots_) {
     glGenVertexArrays(1, &s.vao);
     glGenBuffers(1, &s.vbo);
