@@ -9,8 +9,7 @@
 #include <cmath>
 #include <exception>
 
-#include "core/io/dataset.h"
-#include "core/train/presets.h"
+#include "core/pipeline/train_stage.h"
 #include "core/train/project.h"
 #include "core/train/trainer.h"
 #include "core/util/check.h"
@@ -109,29 +108,22 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
   return Launch(
       [this, project, options]() {
         NiceThisThread(options.nice);
-        const Json preset = train::LoadPreset(options.preset);
-        Json overrides = Json::object();
-        overrides["preset"] = options.preset;
-        if (options.iterations > 0) overrides["iterations"] = options.iterations;
-        if (options.time_budget_s > 0) overrides["time_budget_s"] = options.time_budget_s;
-        overrides["threads"] = options.threads;
-        overrides["log_interval"] = options.log_interval;
-        overrides["heldout_image_eval"] = options.final_image_eval;
-        const train::ProjectPaths paths = train::ResolveProject(project, {});
-        train::TrainOptions topt;
-        topt.UpdateFromJson(preset.value("training", Json::object()),
-                            options.preset + ": training");
-        topt.UpdateFromJson(overrides, "viewer");
-        train::TrainingDataOptions data_options;
-        data_options.downscale = options.downscale;
-        data_options.holdout_every = options.holdout_every;
-        data_options.bounds_margin = topt.bounds_margin;
-        for (int c = 0; c < 3; ++c) data_options.background[c] = topt.background[c];
-        const Dataset dataset = LoadDataset(paths.dataset);
-        LogInfo("live training: {} frames from {}", dataset.frames.size(), paths.dataset.string());
-        const train::TrainingData data = train::TrainingData::FromDataset(dataset, data_options);
-        Json config = train::ResolveRunConfig(preset, overrides, data);
-        config["data"] = train::DataSectionJson(paths.dataset, data_options);
+        // The same set-up as `plantnerf train` (preset + overrides, training views, resolved
+        // config with its "data" section).
+        pipeline::TrainStageOptions stage;
+        stage.preset = options.preset;
+        stage.iterations = options.iterations;
+        stage.time_budget_s = options.time_budget_s;
+        stage.downscale = options.downscale;
+        stage.holdout_every = options.holdout_every;
+        pipeline::PreparedTraining prepared =
+            pipeline::PrepareTraining(project, stage, options.threads);
+        const train::ProjectPaths& paths = prepared.paths;
+        const train::TrainingData& data = *prepared.data;
+        Json& config = prepared.config;
+        config["training"]["log_interval"] = options.log_interval;
+        config["training"]["heldout_image_eval"] = options.final_image_eval;
+        LogInfo("live training: {} views from {}", data.views().size(), paths.dataset.string());
         train::Trainer trainer(config, &data);
         if (options.resume && std::filesystem::exists(paths.checkpoint)) {
           trainer.LoadCheckpoint(paths.checkpoint);
