@@ -13,7 +13,6 @@ namespace plantnerf::conformal {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'N', 'R', 'E', 'S', 'I', 'D', '1'};
-constexpr uint32_t kVersion = 1;
 constexpr uint32_t kFloatsPerRay = 8;
 constexpr size_t kHeaderBytes = 24;
 static_assert(std::endian::native == std::endian::little, "residuals.bin is little-endian");
@@ -31,14 +30,19 @@ std::filesystem::path ResidualFilePath(const std::filesystem::path& plant_dir) {
 
 void WriteResidualFile(const std::filesystem::path& path, std::span<const float> pred_rgb,
                        std::span<const float> true_rgb, std::span<const float> u_al,
-                       std::span<const float> u_ep) {
+                       std::span<const float> u_ep, std::span<const uint8_t> regions) {
   // Validates sizes and values, naming the file.
   (void)MakePlantResiduals("", pred_rgb, true_rgb, u_al, u_ep, path.string());
   const uint64_t n = u_al.size();
+  if (!regions.empty() && regions.size() != n) {
+    throw UserError(path.string(), "region labels do not match the rays",
+                    fmt::format("{} labels", regions.size()), fmt::format("{} (one per ray)", n));
+  }
+  const uint32_t version = regions.empty() ? 1u : kResidualFileVersion;
   std::string bytes;
-  bytes.reserve(kHeaderBytes + n * kFloatsPerRay * sizeof(float));
+  bytes.reserve(kHeaderBytes + n * kFloatsPerRay * sizeof(float) + regions.size());
   bytes.append(kMagic, sizeof(kMagic));
-  Append(&bytes, kVersion);
+  Append(&bytes, version);
   Append(&bytes, kFloatsPerRay);
   Append(&bytes, n);
   for (uint64_t j = 0; j < n; ++j) {
@@ -52,10 +56,12 @@ void WriteResidualFile(const std::filesystem::path& path, std::span<const float>
                                       u_ep[j]};
     bytes.append(reinterpret_cast<const char*>(ray), sizeof(ray));
   }
+  bytes.append(reinterpret_cast<const char*>(regions.data()), regions.size());
   WriteFileAtomic(path, bytes);
 }
 
-PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::string& plant) {
+ResidualFileData ReadResidualFileData(const std::filesystem::path& path,
+                                      const std::string& plant) {
   RequireFile(path, "residual file");
   const std::string bytes = ReadFileToString(path);
   const std::string where = path.string();
@@ -68,12 +74,13 @@ PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::st
   std::memcpy(&version, bytes.data() + 8, 4);
   std::memcpy(&floats, bytes.data() + 12, 4);
   std::memcpy(&n, bytes.data() + 16, 8);
-  if (version != kVersion || floats != kFloatsPerRay) {
+  if (version < 1 || version > kResidualFileVersion || floats != kFloatsPerRay) {
     throw UserError(where, "unsupported residual file version or layout",
                     fmt::format("version {}, {} floats per ray", version, floats),
-                    "version 1, 8 floats per ray");
+                    fmt::format("version 1 … {}, 8 floats per ray", kResidualFileVersion));
   }
-  const size_t expected = kHeaderBytes + n * kFloatsPerRay * sizeof(float);
+  const size_t label_bytes = version >= 2 ? n : 0;
+  const size_t expected = kHeaderBytes + n * kFloatsPerRay * sizeof(float) + label_bytes;
   if (bytes.size() != expected) {
     throw UserError(where, "residual file has the wrong size (truncated or corrupt)",
                     fmt::format("{} bytes", bytes.size()),
@@ -91,13 +98,33 @@ PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::st
     u_al[j] = r[6];
     u_ep[j] = r[7];
   }
-  return MakePlantResiduals(plant, pred, truth, u_al, u_ep, where);
+  ResidualFileData data;
+  data.version = version;
+  data.residuals = MakePlantResiduals(plant, pred, truth, u_al, u_ep, where);
+  const char* labels = bytes.data() + kHeaderBytes + raw.size() * sizeof(float);
+  data.regions.assign(labels, labels + label_bytes);
+  return data;
 }
 
+PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::string& plant) {
+  return std::move(ReadResidualFileData(path, plant).residuals);
+}
+
+namespace {
+// "plant/" → "plant".
+std::filesystem::path PlantFolder(const std::filesystem::path& plant_dir) {
+  return plant_dir.filename().empty() ? plant_dir.parent_path() : plant_dir;
+}
+}  // namespace
+
 PlantResiduals ReadPlantResiduals(const std::filesystem::path& plant_dir) {
-  std::filesystem::path dir = plant_dir;
-  if (dir.filename().empty()) dir = dir.parent_path();  // "plant/" → "plant"
+  const std::filesystem::path dir = PlantFolder(plant_dir);
   return ReadResidualFile(ResidualFilePath(dir), dir.filename().string());
+}
+
+ResidualFileData ReadPlantResidualData(const std::filesystem::path& plant_dir) {
+  const std::filesystem::path dir = PlantFolder(plant_dir);
+  return ReadResidualFileData(ResidualFilePath(dir), dir.filename().string());
 }
 
 }  // namespace plantnerf::conformal

@@ -3,39 +3,63 @@
 // `<plant>/maps/residuals.bin` (ResidualFilePath). Little-endian binary:
 //
 //   char[8]   magic "PNRESID1"
-//   uint32    version (1)
+//   uint32    version (1 or 2)
 //   uint32    floats per ray (8)
 //   uint64    n, the number of rays
 //   float32[n·8]  per ray: pred r, g, b, true r, g, b, U_al, U_ep
+//   uint8[n]      version 2 only: per ray region label (0 = none / background; the synth labels
+//                 of core/synth/regions.h RegionLabel: 1 leaf surface, 2 leaf edge, 3 stem,
+//                 4 fruit/flower, 5 occluded)
 //
 // Colours are linear RGB in [0, 1] as rendered / as in the held-out image; U_al and U_ep are the
 // per-ray variances of core/uncertainty (U_total = U_al + U_ep). Which rays are included (every
 // pixel of the held-out views, or a sample) is the writer's choice; calibration treats them all
-// as one plant.
+// as one plant. A file without region labels is written as version 1 (byte-identical to files
+// of before version 2); both versions are read.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/conformal/scores.h"
 
 namespace plantnerf::conformal {
 
+// Newest version WriteResidualFile writes (with region labels); files without labels are v1.
+inline constexpr uint32_t kResidualFileVersion = 2;
+
 // `plant_dir`/maps/residuals.bin.
 std::filesystem::path ResidualFilePath(const std::filesystem::path& plant_dir);
 
 // Writes a residual file atomically from interleaved RGB arrays (3 floats per ray) and per-ray
-// U_al, U_ep. Sizes must agree and values be finite with U ≥ 0 (UserError naming `path`).
+// U_al, U_ep, and — when `regions` is not empty — one region label per ray (version 2; empty:
+// version 1). Sizes must agree and values be finite with U ≥ 0 (UserError naming `path`).
 void WriteResidualFile(const std::filesystem::path& path, std::span<const float> pred_rgb,
                        std::span<const float> true_rgb, std::span<const float> u_al,
-                       std::span<const float> u_ep);
+                       std::span<const float> u_ep, std::span<const uint8_t> regions = {});
 
-// Reads a residual file into PlantResiduals named `plant`. Throws UserError naming the file for a
-// missing file, a bad header, a wrong size, or non-finite / negative values.
+// Everything a residual file holds.
+struct ResidualFileData {
+  PlantResiduals residuals;      // errors, U_al, U_ep
+  std::vector<uint8_t> regions;  // one label per ray (version 2); empty for a version 1 file
+  uint32_t version = 0;          // the file's version
+};
+
+// Reads a residual file of either version. Throws UserError naming the file for a missing file,
+// a bad header, an unknown version, a wrong size, or non-finite / negative values.
+ResidualFileData ReadResidualFileData(const std::filesystem::path& path, const std::string& plant);
+
+// Reads a residual file into PlantResiduals named `plant` (region labels, if any, are dropped).
+// Throws as ReadResidualFileData.
 PlantResiduals ReadResidualFile(const std::filesystem::path& path, const std::string& plant);
 
 // Reads ResidualFilePath(plant_dir); the plant is named after the folder.
 PlantResiduals ReadPlantResiduals(const std::filesystem::path& plant_dir);
+
+// ReadResidualFileData of ResidualFilePath(plant_dir); the plant is named after the folder.
+ResidualFileData ReadPlantResidualData(const std::filesystem::path& plant_dir);
 
 }  // namespace plantnerf::conformal

@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include "core/io/dataset.h"
+#include "core/synth/region_rays.h"
 #include "core/train/checkpoint.h"
 #include "core/train/project.h"
 #include "core/train/training_data.h"
+#include "core/util/logging.h"
 #include "core/util/threads.h"
 
 namespace plantnerf::pipeline {
@@ -33,8 +35,31 @@ bool UncertaintyStageOptions::IsValid(std::string* error) const {
 }
 
 Json UncertaintyStageOptions::ToJson() const {
-  return {{"checkpoint", checkpoint.string()}, {"output", output.string()}, {"views", views},
-          {"all_views", all_views}, {"maps", maps.ToJson()}};
+  Json j = {{"checkpoint", checkpoint.string()}, {"output", output.string()}, {"views", views},
+            {"all_views", all_views}, {"maps", maps.ToJson()}};
+  // Only when set, so that projects made before the option existed stay up to date.
+  if (!regions_mesh.empty()) j["regions_mesh"] = regions_mesh.string();
+  return j;
+}
+
+fs::path FindRegionMesh(const fs::path& dataset_root) {
+  std::error_code ec;
+  if (fs::is_regular_file(dataset_root / "gt_mesh.ply", ec)) return dataset_root / "gt_mesh.ply";
+  const fs::path summary = dataset_root / "pose_summary.json";
+  if (!fs::is_regular_file(summary, ec)) return {};
+  try {
+    const Json j = ReadJsonFile(summary);
+    if (j.value("method", std::string()) != "import" || !j.contains("imported_from") ||
+        !j["imported_from"].is_string()) {
+      return {};
+    }
+    fs::path from = j["imported_from"].get<std::string>();
+    if (fs::is_regular_file(from, ec)) from = from.parent_path();
+    if (fs::is_regular_file(from / "gt_mesh.ply", ec)) return from / "gt_mesh.ply";
+  } catch (const std::exception&) {
+    return {};  // an unreadable pose summary only means: no labels
+  }
+  return {};
 }
 
 uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
@@ -49,8 +74,8 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
   }
   ThreadPool pool(context.num_threads);
   train::TrainedModel trained = train::LoadTrainedModel(CheckpointOf(project, options), &pool);
-  const train::TrainingData data =
-      train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
+  const Dataset dataset = LoadDataset(trained.dataset);
+  const train::TrainingData data = train::TrainingData::FromDataset(dataset, trained.data_options);
   std::vector<int> views = options.views;
   if (options.all_views) {
     views.clear();
@@ -61,8 +86,25 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
       throw UserError("uncertainty", "the model has no held-out views", "", "--view K or --all");
     }
   }
+  const fs::path mesh_path =
+      options.regions_mesh.empty() ? FindRegionMesh(dataset.root) : options.regions_mesh;
+  uncertainty::RayRegionFn regions;
+  std::shared_ptr<synth::RegionRayLabeler> labeler;
+  if (!mesh_path.empty() && options.maps.write_residuals) {
+    try {
+      labeler = std::make_shared<synth::RegionRayLabeler>(synth::RegionRayLabeler::FromPly(mesh_path));
+    } catch (const UserError& e) {
+      if (!options.regions_mesh.empty()) throw;  // asked for: an error; found: only a warning
+      LogWarning("uncertainty: no region labels ({})", e.what());
+    }
+  }
+  if (labeler) {
+    regions = [labeler](int, const train::RayBatch& rays) {
+      return labeler->Label(rays.origins.data(), rays.directions.data(), rays.size());
+    };
+  }
   return uncertainty::WriteUncertaintyMaps(trained.model, data, views, MapsDirOf(project, options),
-                                           options.maps, &pool);
+                                           options.maps, &pool, regions);
 }
 
 StageSpec MakeUncertaintyStage(const fs::path& project, const UncertaintyStageOptions& options) {

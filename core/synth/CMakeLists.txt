@@ -5,6 +5,7 @@ set(PLANTNERF_SYNTH_SRCS
   plant.cc
   plant_parts.cc
   raycast_render.cc
+  region_rays.cc
   regions.cc
   texture.cc
   trajectory.cc)

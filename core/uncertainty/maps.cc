@@ -42,6 +42,7 @@ Json MapsSummary::ToJson() const {
               {"shared_encoding", shared_encoding},
               {"residual_rays", residual_rays},
               {"residual_file", residual_file.string()},
+              {"residual_region_counts", residual_region_counts},
               {"seconds", seconds},
               {"message", message}};
 }
@@ -85,7 +86,7 @@ void WriteHeatmap(const std::filesystem::path& path, const std::vector<float>& v
 MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::TrainingData& data,
                                  const std::vector<int>& views,
                                  const std::filesystem::path& maps_dir, const MapsOptions& options,
-                                 ThreadPool* pool) {
+                                 ThreadPool* pool, const RayRegionFn& regions) {
   namespace fs = std::filesystem;
   std::string error;
   if (!options.IsValid(&error)) {
@@ -105,6 +106,8 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
   summary.passes = options.mc.passes;
   summary.dropout_p = model.field->DropoutProbability();
   std::vector<float> res_pred, res_true, res_al, res_ep;
+  std::vector<uint8_t> res_region;
+  bool all_labelled = static_cast<bool>(regions);
   for (int v : views) {
     const train::TrainingView& view = data.views()[v];
     train::RayBatch rays;
@@ -158,6 +161,11 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
       res_true.insert(res_true.end(), rays.rgb.begin(), rays.rgb.end());
       res_al.insert(res_al.end(), u.u_al.begin(), u.u_al.end());
       res_ep.insert(res_ep.end(), u.u_ep.begin(), u.u_ep.end());
+      if (all_labelled) {
+        const std::vector<uint8_t> labels = regions(v, rays);
+        all_labelled = static_cast<int64_t>(labels.size()) == rays.size();
+        res_region.insert(res_region.end(), labels.begin(), labels.end());
+      }
     }
     summary.message += fmt::format(
         "view {:3d} {:<24} {} PSNR {:5.2f} dB  mean U_al {:.2e}  U_ep {:.2e}  U_total {:.2e}  {:.2f} s\n",
@@ -170,8 +178,14 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
       LogWarning("uncertainty: no held-out view among the rendered views: no residual file written");
     } else {
       summary.residual_file = maps_dir / "residuals.bin";
-      conformal::WriteResidualFile(summary.residual_file, res_pred, res_true, res_al, res_ep);
+      if (!all_labelled) res_region.clear();
+      conformal::WriteResidualFile(summary.residual_file, res_pred, res_true, res_al, res_ep,
+                                   res_region);
       summary.residual_rays = static_cast<int64_t>(res_al.size());
+      for (uint8_t r : res_region) {
+        if (r >= summary.residual_region_counts.size()) summary.residual_region_counts.resize(r + 1);
+        ++summary.residual_region_counts[r];
+      }
     }
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -180,8 +194,9 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
                                  summary.shared_encoding ? "shared-encoding" : "generic",
                                  summary.seconds);
   if (summary.residual_rays > 0) {
-    summary.message += fmt::format("; {} held-out rays → {}", summary.residual_rays,
-                                   summary.residual_file.string());
+    summary.message += fmt::format("; {} held-out rays → {}{}", summary.residual_rays,
+                                   summary.residual_file.string(),
+                                   summary.residual_region_counts.empty() ? "" : " (with region labels)");
   }
   Json report = summary.ToJson();
   report["options"] = options.ToJson();

@@ -14,7 +14,9 @@
 // ground truth, U_al, U_ep), which `plantnerf calibrate` and `plantnerf coverage` read.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -68,20 +70,29 @@ struct MapsSummary {
   bool shared_encoding = false;        // the shared-encoding path ran
   int64_t residual_rays = 0;           // rays in the residual file (0: none written)
   std::filesystem::path residual_file; // where it went (empty: none)
+  // Rays per region label (index = label, core/synth/regions.h) in the residual file; empty when
+  // the file has no region labels.
+  std::vector<int64_t> residual_region_counts;
   double seconds = 0.0;                // wall time of everything
   std::string message;                 // one line per view plus a total, for the CLI
   // JSON object with every field.
   Json ToJson() const;
 };
 
+// Region label of each ray of a view (`rays` as TrainingData::ViewRays gives them, one label per
+// ray), or an empty vector when the view has none.
+using RayRegionFn = std::function<std::vector<uint8_t>(int view, const train::RayBatch& rays)>;
+
 // Renders `views` (indices into data.views()) with K-pass MC-Dropout and writes the files of the
 // header comment into `maps_dir` (created when missing), atomically. The residual file is
-// `maps_dir`/residuals.bin (the conformal convention when maps_dir is <project>/maps). Throws
-// UserError for invalid options, an out-of-range view, or no views.
+// `maps_dir`/residuals.bin (the conformal convention when maps_dir is <project>/maps); when
+// `regions` is given and labels every held-out view, the file carries a region label per ray
+// (residual file version 2). Throws UserError for invalid options, an out-of-range view, or no
+// views.
 MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::TrainingData& data,
                                  const std::vector<int>& views,
                                  const std::filesystem::path& maps_dir, const MapsOptions& options,
-                                 ThreadPool* pool = nullptr);
+                                 ThreadPool* pool = nullptr, const RayRegionFn& regions = nullptr);
 
 // The file stem of a view: "<index, 3 digits>_<frame name without extension, [A-Za-z0-9_-]>".
 std::string ViewStem(int view_index, const std::string& frame_name);

@@ -54,6 +54,55 @@ TEST(ResidualFile, RoundTripAndValidation) {
   EXPECT_THROW(ReadPlantResiduals(dir / "missing"), UserError);
 }
 
+TEST(ResidualFile, RegionLabelsVersion2AndVersion1StillLoads) {
+  testing::TempDir dir;
+  const std::vector<float> pred = {0.1f, 0.2f, 0.3f, 0.5f, 0.5f, 0.5f};
+  const std::vector<float> truth = {0.1f, 0.2f, 0.7f, 0.8f, 0.9f, 0.5f};
+  const std::vector<float> u_al = {0.01f, 0.02f}, u_ep = {0.0f, 0.03f};
+  const std::vector<uint8_t> regions = {2, 5};
+  const auto path = dir / "p" / "maps" / "residuals.bin";
+  WriteResidualFile(path, pred, truth, u_al, u_ep, regions);
+  ResidualFileData d = ReadPlantResidualData(dir / "p");
+  EXPECT_EQ(d.version, 2u);
+  EXPECT_EQ(d.regions, regions);
+  EXPECT_EQ(d.residuals.plant, "p");
+  EXPECT_EQ(d.residuals.u_ep, u_ep);
+  EXPECT_EQ(ReadResidualFile(path, "p").size(), 2u);  // the old reader API ignores the labels
+  // One label short: refused, naming the file.
+  EXPECT_THROW(WriteResidualFile(path, pred, truth, u_al, u_ep, std::vector<uint8_t>{1}), UserError);
+  // A v2 file with its label bytes cut off is corrupt.
+  std::string v2 = ReadFileToString(path);
+  v2.resize(v2.size() - 1);
+  WriteFileAtomic(path, v2);
+  EXPECT_THROW(ReadResidualFile(path, "p"), UserError);
+  // A version 1 file, byte for byte as written before version 2, still loads (no labels).
+  std::string v1(8, ' ');
+  std::memcpy(v1.data(), "PNRESID1", 8);
+  const uint32_t version = 1, floats = 8;
+  const uint64_t n = 2;
+  v1.append(reinterpret_cast<const char*>(&version), 4);
+  v1.append(reinterpret_cast<const char*>(&floats), 4);
+  v1.append(reinterpret_cast<const char*>(&n), 8);
+  for (int j = 0; j < 2; ++j) {
+    const float ray[8] = {pred[3 * j], pred[3 * j + 1], pred[3 * j + 2], truth[3 * j],
+                          truth[3 * j + 1], truth[3 * j + 2], u_al[j], u_ep[j]};
+    v1.append(reinterpret_cast<const char*>(ray), sizeof(ray));
+  }
+  WriteFileAtomic(path, v1);
+  d = ReadResidualFileData(path, "p");
+  EXPECT_EQ(d.version, 1u);
+  EXPECT_TRUE(d.regions.empty());
+  EXPECT_NEAR(d.residuals.error[1], 0.5f, 1e-6);
+  // Without labels the writer still writes version 1, identical to the old bytes.
+  WriteResidualFile(path, pred, truth, u_al, u_ep);
+  EXPECT_EQ(ReadFileToString(path), v1);
+  // An unknown version is refused.
+  std::string v9 = v1;
+  v9[8] = 9;
+  WriteFileAtomic(path, v9);
+  EXPECT_THROW(ReadResidualFile(path, "p"), UserError);
+}
+
 TEST(EvaluateWithStore, MatchesEvaluateMethodsForSharedMethods) {
   Rng rng(testing::kTestSeed);
   auto plant = [&](const std::string& name) {
