@@ -1,7 +1,8 @@
-// `plantnerf guide <project> [--azimuth-bins 12] [--elevation-bins 3] [--size 32] [--passes 8]`:
-// re-capture guidance from a trained model. A thin wrapper around pipeline::RunGuideStage
-// (core/pipeline/guide_stage.h), which renders U_ep and U_al from a virtual camera per direction
-// bin and writes <project>/guidance.json and <project>/guidance.png.
+// `plantnerf guide <project> [--azimuth-bins 12] [--elevation-bins 3] [--size 32] [--passes 8]
+// [--rank-by coverage|mc] [--film-more-deg 20]`: re-capture guidance from a trained model. A thin
+// wrapper around pipeline::RunGuideStage (core/pipeline/guide_stage.h), which renders U_ep, U_al
+// and the coverage angle from a virtual camera per direction bin and writes
+// <project>/guidance.json and <project>/guidance.png.
 #include <filesystem>
 
 #include "app/plantnerf/command.h"
@@ -13,10 +14,12 @@ namespace {
 
 struct GuideArgs {
   std::string project;
+  std::string rank_by = "coverage";  // guidance::EpistemicScoreName
   pipeline::GuideStageOptions options;
 };
 
-int RunGuide(const GuideArgs& args, const GlobalFlags& flags) {
+int RunGuide(GuideArgs args, const GlobalFlags& flags) {
+  args.options.guidance.rank_by = guidance::EpistemicScoreFromName(args.rank_by);
   std::string error;
   if (!args.options.IsValid(&error)) throw UserError("guide", error);
   ThreadPool pool(flags.threads);
@@ -36,6 +39,11 @@ CommandRunner SetupGuide(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("--passes", o.view.mc_passes, "MC-dropout passes per view")->capture_default_str();
   app->add_option("--top", o.guidance.top_k, "Recommendations listed")->capture_default_str();
   app->add_option("--checkpoint", o.checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
+  app->add_option("--rank-by", args->rank_by,
+                  "Epistemic ranking: coverage (angle to the nearest camera that saw the surface) or mc (MC-Dropout U_ep)")
+      ->capture_default_str();
+  app->add_option("--film-more-deg", o.guidance.coverage_film_more_deg,
+                  "Coverage ranking: advise filming more only above this coverage angle (degrees) and 1.5x the median")->capture_default_str();
   return [args, &flags]() { return RunGuide(*args, flags); };
 }
 

@@ -44,8 +44,22 @@ bool GuidanceOptions::IsValid(std::string* error) const {
   if (!(horizontal_fov_deg > 10 && horizontal_fov_deg < 150)) return fail(fmt::format("horizontal_fov_deg must be in (10, 150) (got {})", horizontal_fov_deg));
   if (!(distance_scale > 0) || !std::isfinite(distance_scale)) return fail(fmt::format("distance_scale must be > 0 (got {})", distance_scale));
   if (!(epistemic_factor > 0) || !(aleatoric_factor > 0)) return fail("epistemic_factor and aleatoric_factor must be > 0");
+  if (!(coverage_film_more_deg > 0 && coverage_film_more_deg < 180)) {
+    return fail(fmt::format("coverage_film_more_deg must be in (0, 180) (got {})", coverage_film_more_deg));
+  }
   if (top_k < 1) return fail(fmt::format("top_k must be >= 1 (got {})", top_k));
   return true;
+}
+
+std::string EpistemicScoreName(EpistemicScore score) {
+  return score == EpistemicScore::kCoverage ? "coverage" : "mc";
+}
+
+EpistemicScore EpistemicScoreFromName(const std::string& name) {
+  if (name == "coverage") return EpistemicScore::kCoverage;
+  if (name == "mc") return EpistemicScore::kMcDropout;
+  throw UserError("guidance ranking", "unknown epistemic score", name,
+                  "'coverage' (coverage angle, default) or 'mc' (MC-Dropout U_ep)");
 }
 
 Eigen::Vector3d BinDirection(const Eigen::Vector3d& up, double azimuth_deg, double elevation_deg) {
@@ -123,34 +137,52 @@ Guidance ComputeGuidance(const GuidanceScene& scene, const GuidanceOptions& opti
     const int j = std::clamp(static_cast<int>(std::floor((el - options.min_elevation_deg) / el_step)), 0, E - 1);
     ++g.bins[i + A * j].training_cameras;
   }
-  std::vector<double> ep, al;
+  std::vector<double> ep, al, cov;
+  bool coverage_measured = true;
   for (auto& bin : g.bins) {
     bin.uncertainty = render(camera, bin.cam_from_world);
     ep.push_back(bin.uncertainty.mean_u_ep);
     al.push_back(bin.uncertainty.mean_u_al);
+    cov.push_back(bin.uncertainty.coverage_deg);
+    coverage_measured = coverage_measured && bin.uncertainty.coverage_deg >= 0;
   }
   g.median_u_ep = Median(ep);
   g.median_u_al = Median(al);
+  if (coverage_measured) g.median_coverage_deg = Median(cov);
+  const bool by_coverage = coverage_measured && options.rank_by == EpistemicScore::kCoverage;
+  g.ranking_score = by_coverage ? "coverage_deg" : "u_ep";
+  for (auto& bin : g.bins) bin.score = by_coverage ? bin.uncertainty.coverage_deg : bin.uncertainty.mean_u_ep;
   g.ranking.resize(g.bins.size());
   std::iota(g.ranking.begin(), g.ranking.end(), 0);
   std::stable_sort(g.ranking.begin(), g.ranking.end(), [&](int a, int b) {
-    return g.bins[a].uncertainty.mean_u_ep > g.bins[b].uncertainty.mean_u_ep;
+    const GuidanceBin &x = g.bins[a], &y = g.bins[b];
+    if (x.score != y.score) return x.score > y.score;
+    return x.uncertainty.mean_u_ep > y.uncertainty.mean_u_ep;
   });
   for (size_t r = 0; r < g.ranking.size(); ++r) g.bins[g.ranking[r]].rank = static_cast<int>(r) + 1;
   for (auto& bin : g.bins) {
-    bin.film_more = bin.uncertainty.mean_u_ep > options.epistemic_factor * g.median_u_ep;
+    bin.film_more = by_coverage ? bin.score > std::max(options.coverage_film_more_deg,
+                                                       options.epistemic_factor * g.median_coverage_deg)
+                                : bin.uncertainty.mean_u_ep > options.epistemic_factor * g.median_u_ep;
     bin.improve_light = bin.uncertainty.mean_u_al > options.aleatoric_factor * g.median_u_al;
     std::vector<std::string> parts;
-    if (bin.film_more) parts.push_back("film more views from here (high epistemic uncertainty)");
+    if (bin.film_more) {
+      parts.push_back(by_coverage ? fmt::format("film more views from here (no camera saw this side: {:.0f}° "
+                                                "from the nearest one that did)", bin.score)
+                                  : std::string("film more views from here (high epistemic uncertainty)"));
+    }
     if (bin.improve_light) parts.push_back("improve light / move slower (high aleatoric uncertainty)");
     bin.advice = parts.empty() ? "ok" : fmt::format("{}", fmt::join(parts, "; "));
   }
   const GuidanceBin& top = g.bins[g.ranking[0]];
-  g.message = fmt::format("guidance: {} bins; most epistemic uncertainty at azimuth {:.0f}°, elevation "
-                          "{:.0f}° (U_ep {:.3g}, {}× the median), {} training cameras there",
-                          g.bins.size(), top.azimuth_deg, top.elevation_deg, top.uncertainty.mean_u_ep,
-                          g.median_u_ep > 0 ? fmt::format("{:.1f}", top.uncertainty.mean_u_ep / g.median_u_ep) : "inf",
-                          top.training_cameras);
+  const std::string mc = fmt::format("U_ep {:.3g}, {}× the median", top.uncertainty.mean_u_ep,
+                                     g.median_u_ep > 0 ? fmt::format("{:.1f}", top.uncertainty.mean_u_ep / g.median_u_ep) : "inf");
+  g.message = fmt::format("guidance: {} bins ranked by {}; most epistemic uncertainty at azimuth {:.0f}°, "
+                          "elevation {:.0f}° ({}{}), {} training cameras there",
+                          g.bins.size(), by_coverage ? "coverage angle" : "MC-Dropout U_ep", top.azimuth_deg,
+                          top.elevation_deg,
+                          by_coverage ? fmt::format("coverage angle {:.0f}°, median {:.0f}°; ", top.score, g.median_coverage_deg) : "",
+                          mc, top.training_cameras);
   return g;
 }
 
@@ -165,7 +197,9 @@ Json Guidance::ToJson(const GuidanceScene& scene, const GuidanceOptions& options
                                                             b.cam_from_world.rotation.y(), b.cam_from_world.rotation.z()}},
                                          {"translation", vec(b.cam_from_world.translation)}}},
                      {"training_cameras", b.training_cameras}, {"u_ep", b.uncertainty.mean_u_ep},
-                     {"u_al", b.uncertainty.mean_u_al}, {"rank", b.rank}, {"film_more", b.film_more},
+                     {"u_al", b.uncertainty.mean_u_al}, {"coverage_deg", b.uncertainty.coverage_deg},
+                     {"unseen_fraction", b.uncertainty.unseen_fraction}, {"score", b.score},
+                     {"rank", b.rank}, {"film_more", b.film_more},
                      {"improve_light", b.improve_light}, {"advice", b.advice}});
   }
   Json recommendations = Json::array();
@@ -184,6 +218,8 @@ Json Guidance::ToJson(const GuidanceScene& scene, const GuidanceOptions& options
           {"azimuth_bins", options.azimuth_bins}, {"elevation_bins", options.elevation_bins},
           {"elevation_range_deg", {options.min_elevation_deg, options.max_elevation_deg}},
           {"distance", distance}, {"median_u_ep", median_u_ep}, {"median_u_al", median_u_al},
+          {"median_coverage_deg", median_coverage_deg}, {"ranking_score", ranking_score},
+          {"coverage_film_more_deg", options.coverage_film_more_deg},
           {"recommendations", recommendations}, {"bins", jbins}, {"message", message}};
 }
 

@@ -2,9 +2,19 @@
 // Viewing directions around the plant are binned (azimuth × elevation about the up axis); each
 // bin gets a virtual camera on a sphere around the plant centre (radius: the mean distance of the
 // training cameras) looking at the centre; a ViewUncertaintyFn renders that view and returns its
-// mean U_ep and U_al; bins are ranked by U_ep. Advice per bin: high epistemic → "film more views
-// from here"; high aleatoric → "improve light / move slower" (thresholds relative to the median
-// over the bins, see GuidanceOptions).
+// mean U_ep and U_al and, where it can, its coverage angle (view_coverage.h: how many degrees the
+// view is from the nearest training camera that saw what it shows).
+//
+// Ranking (a deviation from the paper, which ranks by MC-Dropout U_ep): by default bins are ranked
+// by the coverage angle, highest first, ties broken by MC U_ep; MC U_ep is kept and reported
+// beside it. On a real trained field MC U_ep of the small colour head does not single out an
+// unfilmed 90° sector (docs/results.md, "Guidance"); the coverage angle does. When the render
+// function does not measure coverage (coverage_deg < 0 for some bin), or with
+// rank_by = kMcDropout, bins are ranked by MC U_ep as in the paper.
+// Advice per bin: high epistemic → "film more views from here" (the ranking score above
+// epistemic_factor × its median over the bins and, for the coverage angle, above
+// coverage_film_more_deg);
+// high aleatoric → "improve light / move slower" (U_al above aleatoric_factor × the median).
 //
 // Bin frame: up = the given up axis; azimuth 0 = the world x axis projected onto the horizontal
 // plane (world y when x is nearly vertical), azimuth grows counter-clockwise seen from above
@@ -26,8 +36,16 @@ namespace plantnerf::guidance {
 
 // Mean uncertainty of one rendered view (over the pixels that see the plant).
 struct ViewUncertainty {
-  double mean_u_ep = 0.0;  // mean epistemic variance
-  double mean_u_al = 0.0;  // mean aleatoric variance
+  double mean_u_ep = 0.0;        // mean epistemic variance (MC dropout)
+  double mean_u_al = 0.0;        // mean aleatoric variance
+  double coverage_deg = -1.0;    // mean coverage angle θ in degrees; < 0: not measured
+  double unseen_fraction = 0.0;  // fraction of the plant pixels no training camera sees
+};
+
+// What the epistemic ranking uses.
+enum class EpistemicScore {
+  kCoverage,   // the coverage angle (ties: MC U_ep); MC U_ep when coverage is not measured
+  kMcDropout,  // MC-Dropout U_ep (the paper)
 };
 
 // Renders the view of `camera` at `cam_from_world` and averages its uncertainty maps.
@@ -42,7 +60,9 @@ struct GuidanceOptions {
   int image_size = 32;             // virtual views are image_size × image_size pixels (≥ 4)
   double horizontal_fov_deg = 50;  // virtual camera field of view, in (10, 150)
   double distance_scale = 1.0;     // virtual camera distance = this × mean training distance (> 0)
-  double epistemic_factor = 1.5;   // "film more views" when U_ep > factor × median U_ep (> 0)
+  EpistemicScore rank_by = EpistemicScore::kCoverage;  // the epistemic ranking's score
+  double coverage_film_more_deg = 20;  // coverage ranking: "film more views" only above this θ, (0, 180)
+  double epistemic_factor = 1.5;   // "film more views" when the score > factor × its median (> 0)
   double aleatoric_factor = 1.5;   // "improve light / move slower" when U_al > factor × median U_al
   int top_k = 3;                   // bins listed as recommendations (≥ 1)
   // Validates the options; writes what is wrong to `error`.
@@ -59,8 +79,9 @@ struct GuidanceBin {
   Rigid3 cam_from_world;        // virtual camera pose (OpenCV axes)
   int training_cameras = 0;     // training cameras whose direction falls in this bin
   ViewUncertainty uncertainty;  // rendered
-  int rank = 0;                 // 1 = highest U_ep
-  bool film_more = false;       // U_ep > epistemic_factor × median
+  double score = 0;             // the ranking score: coverage angle (degrees) or MC U_ep
+  int rank = 0;                 // 1 = highest score
+  bool film_more = false;       // score above its threshold (GuidanceOptions)
   bool improve_light = false;   // U_al > aleatoric_factor × median
   std::string advice;           // human-readable advice
 };
@@ -76,9 +97,11 @@ struct GuidanceScene {
 // The result (guidance.json).
 struct Guidance {
   std::vector<GuidanceBin> bins;   // azimuth fastest
-  std::vector<int> ranking;        // bin indices, highest U_ep first
+  std::vector<int> ranking;        // bin indices, highest score first
+  std::string ranking_score;       // "coverage_deg" or "u_ep": what `score` is
   double distance = 0;             // virtual camera distance
   double median_u_ep = 0, median_u_al = 0;
+  double median_coverage_deg = -1;  // < 0: not measured
   std::string message;             // one-line summary
   // guidance.json content.
   Json ToJson(const GuidanceScene& scene, const GuidanceOptions& options) const;
@@ -94,6 +117,11 @@ void DirectionAngles(const Eigen::Vector3d& up_in_world, const Eigen::Vector3d& 
 // cam_from_world of a camera at `eye` looking at `target`, `up` pointing up in the image.
 Rigid3 LookAtCamFromWorld(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                           const Eigen::Vector3d& up);
+
+// The ranking's name for an option value ("coverage" / "mc").
+std::string EpistemicScoreName(EpistemicScore score);
+// Inverse of EpistemicScoreName; throws UserError naming the value and the choices.
+EpistemicScore EpistemicScoreFromName(const std::string& name);
 
 // Bins, renders and ranks. Needs at least one training camera (for the distance) unless
 // scene.training_centers_in_world is empty and the caller scales distance_scale as an absolute

@@ -27,13 +27,34 @@ struct Polar {
   }
 };
 
+enum class Panel { kCoverage, kMcDropout, kAleatoric };
+
+double PanelValue(const GuidanceBin& b, Panel panel) {
+  switch (panel) {
+    case Panel::kCoverage: return b.uncertainty.coverage_deg;
+    case Panel::kMcDropout: return b.uncertainty.mean_u_ep;
+    case Panel::kAleatoric: break;
+  }
+  return b.uncertainty.mean_u_al;
+}
+
+std::string PanelTitle(Panel panel, bool ranked) {
+  switch (panel) {
+    case Panel::kCoverage: return "coverage angle: film more where bright";
+    case Panel::kMcDropout: return ranked ? "U_ep: film more views where bright" : "MC-Dropout U_ep (not ranked)";
+    case Panel::kAleatoric: break;
+  }
+  return "U_al: improve light / slow down where bright";
+}
+
+// One polar map; `ranked` outlines the top-k bins (the panel of the ranking score).
 void DrawPanel(cv::Mat& img, int x0, int size, const Guidance& g, const GuidanceScene& scene,
-               const GuidanceOptions& o, bool epistemic) {
-  const std::string title = epistemic ? "U_ep: film more views where bright" : "U_al: improve light / slow down where bright";
+               const GuidanceOptions& o, Panel panel, bool ranked) {
+  const std::string title = PanelTitle(panel, ranked);
   Polar polar{cv::Point2d(x0 + size / 2.0, size / 2.0 + 10), size * 0.38, o.min_elevation_deg, o.max_elevation_deg};
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& b : g.bins) {
-    const double v = epistemic ? b.uncertainty.mean_u_ep : b.uncertainty.mean_u_al;
+    const double v = PanelValue(b, panel);
     lo = std::min(lo, v);
     hi = std::max(hi, v);
   }
@@ -49,12 +70,12 @@ void DrawPanel(cv::Mat& img, int x0, int size, const Guidance& g, const Guidance
     return poly;
   };
   for (const auto& b : g.bins) {
-    const double v = epistemic ? b.uncertainty.mean_u_ep : b.uncertainty.mean_u_al;
+    const double v = PanelValue(b, panel);
     const Rgb8 c = ColormapColor(Colormap::kViridis, (v - lo) / (hi - lo));
     cv::fillPoly(img, std::vector<std::vector<cv::Point>>{sector(b)}, cv::Scalar(c[2], c[1], c[0]), cv::LINE_AA);
     cv::polylines(img, std::vector<std::vector<cv::Point>>{sector(b)}, true, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   }
-  if (epistemic) {
+  if (ranked) {
     for (int r = 0; r < std::min<int>(o.top_k, g.ranking.size()); ++r) {
       const GuidanceBin& b = g.bins[g.ranking[r]];
       cv::polylines(img, std::vector<std::vector<cv::Point>>{sector(b)}, true, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
@@ -74,7 +95,7 @@ void DrawPanel(cv::Mat& img, int x0, int size, const Guidance& g, const Guidance
     cv::putText(img, fmt::format("{}", a), p + cv::Point(-10, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::putText(img, title, cv::Point(x0 + 8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, fmt::format("range {:.3g} .. {:.3g}", lo, hi), cv::Point(x0 + 8, size - 24),
+  cv::putText(img, fmt::format("range {:.3g} .. {:.3g}{}", lo, hi, panel == Panel::kCoverage ? " deg" : ""), cv::Point(x0 + 8, size - 24),
               cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, fmt::format("centre: elevation {:.0f} deg, rim: {:.0f} deg; dots: cameras",
                                o.max_elevation_deg, o.min_elevation_deg),
@@ -87,9 +108,17 @@ Rgb8Image DrawGuidanceMap(const Guidance& guidance, const GuidanceScene& scene,
                           const GuidanceOptions& options, int size) {
   THROW_CHECK_GE(size, 128);
   THROW_CHECK(!guidance.bins.empty());
-  cv::Mat img(size, 2 * size, CV_8UC3, cv::Scalar(255, 255, 255));
-  DrawPanel(img, 0, size, guidance, scene, options, true);
-  DrawPanel(img, size, size, guidance, scene, options, false);
+  const bool coverage = guidance.ranking_score == "coverage_deg";
+  const bool measured = guidance.median_coverage_deg >= 0;
+  std::vector<Panel> panels;
+  if (measured) panels.push_back(Panel::kCoverage);
+  panels.push_back(Panel::kMcDropout);
+  panels.push_back(Panel::kAleatoric);
+  cv::Mat img(size, static_cast<int>(panels.size()) * size, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (size_t i = 0; i < panels.size(); ++i) {
+    const bool ranked = (panels[i] == Panel::kCoverage) == coverage && panels[i] != Panel::kAleatoric;
+    DrawPanel(img, static_cast<int>(i) * size, size, guidance, scene, options, panels[i], ranked);
+  }
   Rgb8Image out;
   out.width = img.cols;
   out.height = img.rows;

@@ -1,9 +1,10 @@
-// The guidance picture (guidance.png): two polar maps side by side, U_ep (left) and U_al
-// (right), of azimuth × elevation around the plant. Angle = azimuth (0 to the right, counter-
+// The guidance picture (guidance.png): polar maps side by side of azimuth × elevation around the
+// plant: the coverage angle (when measured; the ranking score by default), MC-Dropout U_ep and
+// U_al. Angle = azimuth (0 to the right, counter-
 // clockwise, as seen from above); radius = elevation, the highest elevation at the centre and the
 // lowest at the rim. Each bin is filled with its value on the viridis colormap (range: min…max of
-// the bins, written below each map); existing training cameras are white dots; the top-k bins by
-// U_ep are outlined in red with their rank. CPU drawing with OpenCV.
+// the bins, written below each map); existing training cameras are white dots; on the panel of
+// the ranking score the top-k bins are outlined in red with their rank. CPU drawing with OpenCV.
 #pragma once
 
 #include <filesystem>
@@ -13,7 +14,8 @@
 
 namespace plantnerf::guidance {
 
-// Draws the picture (size × 2·size pixels, RGB). `size` ≥ 128.
+// Draws the picture (size × 3·size pixels with the coverage panel, size × 2·size without; RGB).
+// `size` ≥ 128.
 Rgb8Image DrawGuidanceMap(const Guidance& guidance, const GuidanceScene& scene,
                           const GuidanceOptions& options, int size = 400);
 

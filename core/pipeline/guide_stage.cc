@@ -36,7 +36,7 @@ Eigen::Vector3d PlantCenter(const train::LoadedModel& model) {
 
 bool GuideStageOptions::IsValid(std::string* error) const {
   std::string e;
-  if (!guidance.IsValid(&e) || !view.IsValid(&e)) {
+  if (!guidance.IsValid(&e) || !view.IsValid(&e) || !coverage.IsValid(&e)) {
     if (error) *error = e;
     return false;
   }
@@ -57,7 +57,12 @@ Json GuideStageOptions::ToJson() const {
           {"aleatoric_factor", g.aleatoric_factor},
           {"top_k", g.top_k},
           {"mc_passes", view.mc_passes},
-          {"min_opacity", view.min_opacity}};
+          {"min_opacity", view.min_opacity},
+          {"rank_by", guidance::EpistemicScoreName(g.rank_by)},
+          {"coverage_film_more_deg", g.coverage_film_more_deg},
+          {"coverage_max_cameras", coverage.max_cameras},
+          {"coverage_depth_map_size", coverage.depth_map_size},
+          {"coverage_depth_tolerance", coverage.depth_tolerance}};
 }
 
 Json GuideStageSummary::ToJson() const { return report; }
@@ -77,7 +82,10 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   GuideStageSummary s;
   guidance::GuidanceScene& scene = s.scene;
   std::vector<Eigen::Vector3d> ups;
-  for (const auto& frame : dataset.frames) {
+  std::vector<guidance::CoverageCamera> cameras;
+  for (size_t i = 0; i < dataset.frames.size(); ++i) {
+    const DatasetFrame& frame = dataset.frames[i];
+    cameras.push_back({dataset.camera(i), frame.cam_from_world});
     scene.training_centers_in_world.push_back(CameraCenterInWorld(frame.cam_from_world));
     ups.push_back(frame.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, -1, 0));
   }
@@ -90,13 +98,18 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   const OccupancyGrid plant_grid = guidance::PlantOnlyGrid(*model.grid);
   train::ModelView view = model.View();
   view.grid = &plant_grid;
-  s.guidance = guidance::ComputeGuidance(scene, args.guidance, guidance::FieldViewUncertainty(view, args.view, pool));
+  // The coverage angle tests visibility against the dataset cameras' depth maps through the same
+  // plant-only field (every frame of the dataset, held-out ones included: they were filmed).
+  const guidance::ViewCoverage coverage(view, cameras, args.coverage, pool);
+  s.guidance = guidance::ComputeGuidance(scene, args.guidance,
+                                         guidance::FieldViewUncertainty(view, args.view, pool, &coverage));
   const guidance::Guidance& g = s.guidance;
   Json json = g.ToJson(scene, args.guidance);
   json["up_axis_source"] = up.source;
   json["checkpoint"] = checkpoint_path.string();
   json["mc_passes"] = args.view.mc_passes;
   json["image_size"] = args.guidance.image_size;
+  json["coverage_cameras"] = coverage.NumCameras();
   s.json_path = project / "guidance.json";
   s.map_path = project / "guidance.png";
   WriteJsonFile(s.json_path, json);
@@ -105,9 +118,10 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   std::string text = g.message + "\n";
   for (int r = 0; r < std::min<int>(args.guidance.top_k, g.ranking.size()); ++r) {
     const auto& b = g.bins[g.ranking[r]];
-    text += fmt::format("  {}. azimuth {:5.1f}°, elevation {:5.1f}°: U_ep {:.4g}, U_al {:.4g}, {} training cameras — {}\n",
-                        r + 1, b.azimuth_deg, b.elevation_deg, b.uncertainty.mean_u_ep,
-                        b.uncertainty.mean_u_al, b.training_cameras, b.advice);
+    text += fmt::format("  {}. azimuth {:5.1f}°, elevation {:5.1f}°: coverage angle {:.1f}°, U_ep {:.4g}, "
+                        "U_al {:.4g}, {} training cameras — {}\n",
+                        r + 1, b.azimuth_deg, b.elevation_deg, b.uncertainty.coverage_deg,
+                        b.uncertainty.mean_u_ep, b.uncertainty.mean_u_al, b.training_cameras, b.advice);
   }
   text += fmt::format("wrote {} and {}\n", s.json_path.string(), s.map_path.string());
   s.message = std::move(text);

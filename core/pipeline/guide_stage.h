@@ -1,5 +1,7 @@
 // The guidance stage (DESIGN.md §3.5, paper §6.4, issue 7): re-capture guidance from a trained
-// project's model. Renders U_ep and U_al from a virtual camera per direction bin and writes
+// project's model. Renders U_ep, U_al and the coverage angle (against the dataset's cameras,
+// guidance/view_coverage.h) from a virtual camera per direction bin, ranks the bins by the
+// coverage angle by default (options.guidance.rank_by) and writes
 // <project>/guidance.json and <project>/guidance.png. `plantnerf guide` is a thin wrapper.
 #pragma once
 
@@ -21,6 +23,7 @@ struct GuideStageOptions {
   std::string checkpoint;              // checkpoint file; empty: <project>/model/checkpoint.bin
   guidance::GuidanceOptions guidance;  // bins, virtual camera, advice thresholds
   guidance::FieldViewOptions view;     // MC-dropout passes and plant-pixel opacity
+  guidance::CoverageOptions coverage;  // coverage angle: training depth maps, visibility test
   // Validates the options; writes what is wrong to `error` (may be null).
   bool IsValid(std::string* error = nullptr) const;
   // The options as JSON.

@@ -1,13 +1,13 @@
 // Acceptance 3 with a REAL trained field (slow): a scene of coloured spheres (the trainer tests'
 // ray-cast scene, a stand-in for a plant) filmed from a ring of cameras with a 90° azimuth gap
 // (no camera in [90°, 180°)); a fast-preset field is trained for a short budget; guidance renders
-// MC-dropout U_ep from virtual cameras in 12 azimuth bins around the ring's elevation band.
+// MC-dropout U_ep and the coverage angle (view_coverage.h, against the training cameras' depth
+// maps) from virtual cameras in 12 azimuth bins around the ring's elevation band.
 //
-// MEASURED (docs/results.md, "Meshes, traits and guidance"): with this field MC-dropout U_ep does NOT
-// single out the gap — the gap's bins rank last (U_ep ≈ 0.0043 vs ≈ 0.005–0.0066 elsewhere). So
-// this test checks that the real pipeline runs and bins the cameras correctly, and records the
-// ranking; the "top bin inside the gap" acceptance holds only with the angular stub
-// (guidance_test.cc). Flip the EXPECT below once the uncertainty stage flags unseen views.
+// MEASURED (docs/results.md, "Guidance"): with this field MC-dropout U_ep does NOT single out the
+// gap — the gap's bins rank last (U_ep ≈ 0.0043 vs ≈ 0.005–0.0066 elsewhere). The coverage angle
+// (the default ranking) does: the test asserts that the top-ranked bin lies inside the gap, and
+// prints the MC U_ep of every bin beside it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,7 +48,7 @@ std::vector<train::ViewInput> RingWithGap(int size) {
   return views;
 }
 
-TEST(FieldGuidance, TrainedFieldGuidanceRunsAndBinsTheGap) {
+TEST(FieldGuidance, TrainedFieldGuidanceRanksTheGapFirst) {
   train::TrainingDataOptions data_options;
   data_options.holdout_every = 0;
   const train::TrainingData data =
@@ -81,9 +81,14 @@ TEST(FieldGuidance, TrainedFieldGuidanceRunsAndBinsTheGap) {
   view.mc_passes = 8;
   ThreadPool pool(2);
   trainer.field().SetThreadPool(&pool);
-  const Guidance g = ComputeGuidance(scene, options, FieldViewUncertainty(trainer.View(), view, &pool));
+  const std::vector<train::ViewInput> views = RingWithGap(48);
+  std::vector<CoverageCamera> cameras;
+  for (const auto& v : views) cameras.push_back({v.camera, v.cam_from_world});
+  const ViewCoverage coverage(trainer.View(), cameras, CoverageOptions{}, &pool);
+  const Guidance g = ComputeGuidance(scene, options, FieldViewUncertainty(trainer.View(), view, &pool, &coverage));
   for (int b : g.ranking) {
-    std::cout << "azimuth " << g.bins[b].azimuth_deg << " U_ep " << g.bins[b].uncertainty.mean_u_ep
+    std::cout << "azimuth " << g.bins[b].azimuth_deg << " coverage " << g.bins[b].uncertainty.coverage_deg
+              << "° U_ep " << g.bins[b].uncertainty.mean_u_ep
               << " U_al " << g.bins[b].uncertainty.mean_u_al << " cams " << g.bins[b].training_cameras << "\n";
   }
   ASSERT_EQ(g.bins.size(), 12u);
@@ -101,6 +106,11 @@ TEST(FieldGuidance, TrainedFieldGuidanceRunsAndBinsTheGap) {
   }
   std::cout << "mean U_ep in the gap " << gap_mean << ", elsewhere " << other_mean
             << "; top bin azimuth " << g.bins[g.ranking[0]].azimuth_deg << "\n";
+  EXPECT_EQ(g.ranking_score, "coverage_deg");
+  const GuidanceBin& top = g.bins[g.ranking[0]];
+  EXPECT_GT(top.azimuth_deg, 90.0);
+  EXPECT_LT(top.azimuth_deg, 180.0);
+  EXPECT_TRUE(top.film_more) << top.advice;
 }
 
 }  // namespace
