@@ -5,8 +5,8 @@
 //   bench_field [--threads N] [--reps R] [--samples S] [--paper-samples P] [--log2-table T]
 //
 // The step: march rays through an occupancy grid → field forward (encoding, MLPs) → compositing
-// forward/backward → field backward (MLPs, encoding) → a lazy Adam over the touched hash rows and
-// a dense Adam over the MLPs (a stand-in for core/train's optimiser, to time the whole step).
+// forward/backward → field backward (MLPs, encoding) → core/train's Adam (lazy over the touched
+// hash rows, dense over the MLPs; the fast preset's β2 0.99, ε 1e-15, weight decay 1e-6) → zero-grad.
 // Figures are medians over R repetitions after one warm-up.
 #include <Eigen/Core>
 #include <fmt/format.h>
@@ -25,6 +25,7 @@
 #include "core/field/dual_head_field.h"
 #include "core/field/huge_pages.h"
 #include "core/field/occupancy_grid.h"
+#include "core/train/adam.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
 #include "core/volume/compositing.h"
@@ -64,45 +65,6 @@ double GemmGflops(int threads, ThreadPool* pool) {
   const double flops = 2.0 * m * k * n * reps * threads;
   return flops / (Median(times) * 1e-3) * 1e-9;
 }
-
-// Lazy Adam over touched rows of sparse blocks, dense Adam otherwise (β1 0.9, β2 0.99).
-struct Adam {
-  std::vector<std::vector<float>> m, v;
-  int step = 0;
-  void Step(const std::vector<ParameterBlock*>& blocks, float lr, ThreadPool* pool) {
-    if (m.empty()) {
-      for (auto* b : blocks) {
-        m.emplace_back();
-        v.emplace_back();
-        AssignHugePages(&m.back(), b->values.size());
-        AssignHugePages(&v.back(), b->values.size());
-      }
-    }
-    ++step;
-    const float c1 = 1.0f - std::pow(0.9f, float(step)), c2 = 1.0f - std::pow(0.99f, float(step));
-    for (size_t k = 0; k < blocks.size(); ++k) {
-      ParameterBlock* b = blocks[k];
-      float* mk = m[k].data();
-      float* vk = v[k].data();
-      auto update = [&](size_t i) {
-        const float g = b->grads[i];
-        mk[i] = 0.9f * mk[i] + 0.1f * g;
-        vk[i] = 0.99f * vk[i] + 0.01f * g * g;
-        b->values[i] -= lr * (mk[i] / c1) / (std::sqrt(vk[i] / c2) + 1e-15f);
-      };
-      if (b->sparse) {
-        const auto& rows = b->touched_rows;
-        const int rs = b->row_size;
-        pool->ParallelFor(0, static_cast<int64_t>(rows.size()), [&](int64_t lo, int64_t hi, int) {
-          for (int64_t r = lo; r < hi; ++r)
-            for (int f = 0; f < rs; ++f) update(size_t(rows[r]) * rs + f);
-        });
-      } else {
-        for (size_t i = 0; i < b->values.size(); ++i) update(i);
-      }
-    }
-  }
-};
 
 // "AnonHugePages: … kB" of this process (whether the tables got transparent huge pages).
 std::string HugePageLine() {
@@ -209,7 +171,9 @@ int Run(const Args& args) {
   FieldOutput out;
   RayOutput rays_out;
   SampleGrad sg;
-  Adam adam;
+  train::AdamOptions adam_options;
+  adam_options.weight_decay = 1e-6;  // as resources/presets/fast.json
+  train::Adam adam(adam_options);
   std::vector<float> d_rgb_ray(3 * n_rays);
   // Each kernel: wall ms and process CPU ms (all threads). CPU time is what the kernel costs;
   // on a loaded machine wall time also counts waiting for a core.
@@ -223,7 +187,8 @@ int Run(const Args& args) {
                                  {"composite forward"},         {"composite backward"},
                                  {"field backward"},            {"  MLPs backward"},
                                  {"  grad reduction"},          {"  encoding backward"},
-                                 {"Adam (lazy hash + dense MLP)"}, {"step total"}};
+                                 {"Adam (lazy hash + dense MLP)"}, {"zero grad"},
+                                 {"step total"}};
   auto timed = [&](int k, int rep, const std::function<void()>& fn) {
     const auto t = Clock::now();
     const double c = CpuMs();
@@ -241,7 +206,7 @@ int Run(const Args& args) {
     timed(0, rep, [&] {
       MarchRays(origins.data(), dirs.data(), n_rays, box, &grid, mo, rep, &samples, &pool);
     });
-    field->ZeroGrad();
+    timed(11, rep, [&] { field->ZeroGrad(); });
     timed(1, rep, [&] {
       field->Forward(samples.positions.data(), samples.directions.data(), n,
                      DropoutMode::PerSample(rep), &out, ws.get());
@@ -265,10 +230,10 @@ int Run(const Args& args) {
     });
     const auto bt = field->timings();
     touched = field->hash_grid()->table()->touched_rows.size();
-    timed(10, rep, [&] { adam.Step(field->Parameters(), 1e-2f, &pool); });
+    timed(10, rep, [&] { adam.Step(train::MakeParamViews(field->Parameters()), 1e-2, &pool); });
     if (rep == 0) continue;  // warm-up
-    kernels[11].wall.push_back(MsSince(t0));
-    kernels[11].cpu.push_back(CpuMs() - c0);
+    kernels[12].wall.push_back(MsSince(t0));
+    kernels[12].cpu.push_back(CpuMs() - c0);
     const double parts[] = {ft.enc_fwd, ft.mlp_fwd, bt.mlp_bwd, bt.reduce, bt.enc_bwd};
     const int index[] = {2, 3, 7, 8, 9};
     for (int k = 0; k < 5; ++k) kernels[index[k]].cpu.push_back(parts[k]);
@@ -316,7 +281,7 @@ int Run(const Args& args) {
       fmt::print("{:<36} {:>9.2f} {:>9.2f}\n", k.name, Median(k.wall), Median(k.cpu));
     }
   }
-  const double total = Median(kernels[11].wall), total_cpu = Median(kernels[11].cpu);
+  const double total = Median(kernels[12].wall), total_cpu = Median(kernels[12].cpu);
   const double amortised = total + Median(occ.wall) / 16.0;
   const double amortised_cpu = total_cpu + Median(occ.cpu) / 16.0;
   fmt::print("MLP kernels, same batch, CPU ms fwd / bwd: AVX-512 small-matrix {:.2f} / {:.2f}, "

@@ -246,11 +246,12 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
     auto& pt = ws->threads[thread];
     pt.trunk_grads.assign(n_trunk, 0.0f);
     pt.color_grads.assign(n_color, 0.0f);
-    pt.scratch.resize(2 * kChunk * width + kChunk * (3 + C + O));
+    pt.scratch.resize(2 * kChunk * width + kChunk * (3 + C + O + (need_d_enc ? E : 0)));
     float* mlp_scratch = pt.scratch.data();
     float* d_rgb_raw = mlp_scratch + 2 * kChunk * width;
     float* d_cin = d_rgb_raw + 3 * kChunk;
     float* d_tout = d_cin + C * kChunk;
+    float* d_enc_chunk = d_tout + O * kChunk;  // m × E, then scattered level-major
     std::vector<const float*> th(nt), ch(nc);
     for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
       const int64_t m = std::min(kChunk, end - s0);
@@ -285,7 +286,8 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
       for (int l = 0; l < nt; ++l) th[l] = ws->trunk_hidden[l].data() + s0 * H;
       const float* enc = ws->enc.data() + s0 * E;
       trunk_->Backward(enc, m, th.data(), d_tout, trunk_scale, pt.trunk_grads.data(),
-                       need_d_enc ? ws->d_enc.data() + s0 * E : nullptr, mlp_scratch);
+                       need_d_enc ? d_enc_chunk : nullptr, mlp_scratch);
+      if (need_d_enc) ToLevelMajor(d_enc_chunk, s0, m, n, ws->d_enc.data());
     }
   });
   const double t1 = measure_ ? ProcessCpuMs() : 0.0;
@@ -301,12 +303,32 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
   // Threads that did no work this call must not be summed again next call.
   for (auto& pt : ws->threads) pt.trunk_grads.clear(), pt.color_grads.clear();
   const double t2 = measure_ ? ProcessCpuMs() : 0.0;
-  if (need_d_enc) hash_grid_->BackwardTable(ws->positions.data(), ws->d_enc.data(), n, pool_);
+  if (need_d_enc)
+    hash_grid_->BackwardTable(ws->positions.data(), ws->d_enc.data(), n, pool_,
+                              HashGridEncoding::GradLayout::kLevelMajor);
   const double t3 = measure_ ? ProcessCpuMs() : 0.0;
   if (measure_) {
     timings_.mlp_bwd = t1 - t0;
     timings_.reduce = t2 - t1;
     timings_.enc_bwd = t3 - t2;
+  }
+}
+
+void DualHeadField::ToLevelMajor(const float* chunk, int64_t s0, int64_t m, int64_t n,
+                                 float* d_enc) const {
+  const int L = config_.hash_grid.num_levels, F = config_.hash_grid.features_per_level;
+  for (int l = 0; l < L; ++l) {
+    float* dst = d_enc + (l * n + s0) * F;
+    const float* src = chunk + l * F;
+    if (F == 2) {
+      for (int64_t r = 0; r < m; ++r) {
+        dst[2 * r] = src[r * enc_dim_];
+        dst[2 * r + 1] = src[r * enc_dim_ + 1];
+      }
+    } else {
+      for (int64_t r = 0; r < m; ++r)
+        for (int f = 0; f < F; ++f) dst[r * F + f] = src[r * enc_dim_ + f];
+    }
   }
 }
 

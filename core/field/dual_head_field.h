@@ -113,6 +113,9 @@ class DualHeadField : public Field {
   struct Workspace;
   void EncodeChunk(const float* x, int64_t m, float* enc, float* scratch) const;
   void TrunkHeads(const float* raw, float* sigma, float* beta) const;
+  // Copies samples [s0, s0+m) of an m × E encoding gradient into the level-major d_enc of an
+  // n-sample batch (HashGridEncoding::GradLayout::kLevelMajor).
+  void ToLevelMajor(const float* chunk, int64_t s0, int64_t m, int64_t n, float* d_enc) const;
 
   DualHeadConfig config_;
   std::unique_ptr<HashGridEncoding> hash_grid_;

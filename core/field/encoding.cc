@@ -1,6 +1,8 @@
 #include "core/field/encoding.h"
 
 #include <algorithm>
+#include <atomic>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -203,6 +205,7 @@ constexpr int kBlock = 16;
 struct CornerBlock {
   uint32_t index[8][kBlock];
   float weight[8][kBlock];
+  uint64_t cell[kBlock];  // the cell's integer coordinates packed (x | y << 16 | z << 32)
 };
 
 template <bool kDense>
@@ -220,6 +223,8 @@ inline void ComputeCornerBlock(const float* x, int count, int res, uint32_t size
       f[a][j] = p - i;
     }
   }
+  for (int j = 0; j < kBlock; ++j)
+    cb->cell[j] = c[0][j] | (uint64_t{c[1][j]} << 16) | (uint64_t{c[2][j]} << 32);
   const uint32_t stride = res + 1;
   for (int corner = 0; corner < 8; ++corner) {
     const uint32_t ox = corner & 1, oy = (corner >> 1) & 1, oz = (corner >> 2) & 1;
@@ -242,6 +247,74 @@ inline void ComputeCornerBlock(const float* x, int count, int res, bool dense, u
   } else {
     ComputeCornerBlock<false>(x, count, res, size, cb);
   }
+}
+
+// Adds one gradient row: on the first touch since ZeroGrad (its bit clear) the row's old,
+// stale content is dropped instead of added to (branch-free), and the bit is set.
+template <int F>
+inline void AddToRow(float* e, uint32_t row, const float* add, uint64_t* bits) {
+  uint64_t& word = bits[row >> 6];
+  const uint64_t bit = uint64_t{1} << (row & 63);
+  const uint32_t keep = 0u - static_cast<uint32_t>((word & bit) != 0);  // all ones if touched
+  word |= bit;
+  for (int f = 0; f < F; ++f)
+    e[f] = std::bit_cast<float>(std::bit_cast<uint32_t>(e[f]) & keep) + add[f];
+}
+
+// The table gradient of one level: for each sample s (gradient g + s·g_stride, F floats) adds
+// lw·weight_k·g to the 8 corner rows. Consecutive samples in the same cell (most samples of a
+// ray at the coarse levels) are summed in registers first and written once per run of samples,
+// so the coarse levels do not serialise on store-to-load forwarding of the same rows.
+template <int F>
+void ScatterLevel(const float* x, const float* g, int64_t g_stride, int64_t n, int res,
+                  bool dense, uint32_t size, uint32_t offset, float lw, float* gl,
+                  uint64_t* bits) {
+  CornerBlock blocks[2];
+  const int64_t n_blocks = (n + kBlock - 1) / kBlock;
+  auto prepare = [&](int64_t b, CornerBlock* cb) {
+    const int64_t s0 = b * kBlock;
+    const int count = static_cast<int>(std::min<int64_t>(kBlock, n - s0));
+    ComputeCornerBlock(x + 3 * s0, count, res, dense, size, cb);
+    for (int j = 0; j < count; ++j) {
+      if (j > 0 && cb->cell[j] == cb->cell[j - 1]) continue;
+      for (int k = 0; k < 8; k += 2)  // x-neighbours mostly share a cache line
+        __builtin_prefetch(gl + static_cast<size_t>(F) * cb->index[k][j], 1, 3);
+    }
+  };
+  constexpr uint64_t kNoRun = ~uint64_t{0};
+  uint64_t run_cell = kNoRun;
+  uint32_t run_index[8] = {};
+  float acc[8][F];
+  auto flush = [&] {
+    for (int k = 0; k < 8; ++k)
+      AddToRow<F>(gl + static_cast<size_t>(F) * run_index[k], offset + run_index[k], acc[k], bits);
+  };
+  prepare(0, &blocks[0]);
+  for (int64_t b = 0; b < n_blocks; ++b) {
+    if (b + 1 < n_blocks) prepare(b + 1, &blocks[(b + 1) & 1]);
+    const CornerBlock& cb = blocks[b & 1];
+    const int64_t s0 = b * kBlock;
+    const int count = static_cast<int>(std::min<int64_t>(kBlock, n - s0));
+    for (int j = 0; j < count; ++j) {
+      const float* gs = g + (s0 + j) * g_stride;
+      bool any = false;
+      for (int f = 0; f < F; ++f) any |= (gs[f] != 0.0f);
+      if (!any) continue;  // dropped, or a zero-weight level
+      if (cb.cell[j] != run_cell) {
+        if (run_cell != kNoRun) flush();
+        run_cell = cb.cell[j];
+        for (int k = 0; k < 8; ++k) {
+          run_index[k] = cb.index[k][j];
+          for (int f = 0; f < F; ++f) acc[k][f] = 0.0f;
+        }
+      }
+      for (int k = 0; k < 8; ++k) {
+        const float w = lw * cb.weight[k][j];
+        for (int f = 0; f < F; ++f) acc[k][f] += w * gs[f];
+      }
+    }
+  }
+  if (run_cell != kNoRun) flush();
 }
 
 }  // namespace
@@ -307,10 +380,11 @@ void HashGridEncoding::Forward(const float* x, int64_t m, float* out) const {
 }
 
 void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t n,
-                                     ThreadPool* pool) {
+                                     ThreadPool* pool, GradLayout layout) {
   const int L = options_.num_levels;
   const int F = options_.features_per_level;
-  const int D = L * F;
+  const bool level_major = layout == GradLayout::kLevelMajor;
+  const int64_t stride = level_major ? F : int64_t{L} * F;  // floats between two samples
   float* grads = table_.grads.data();
   auto run_level = [&](int l) {
     const float lw = level_weights_[l];
@@ -321,49 +395,30 @@ void HashGridEncoding::BackwardTable(const float* x, const float* d_out, int64_t
     const uint32_t offset = level_offset_[l];
     float* gl = grads + static_cast<size_t>(offset) * F;
     uint64_t* bits = touched_bits_.data();
-    // Blocks of kBlock samples (corners vectorised); the next block's gradient lines are
-    // prefetched before this block scatters. Samples with a zero gradient at this level (dropped,
-    // or zero weight) are skipped.
-    CornerBlock blocks[2];
-    const int64_t n_blocks = (n + kBlock - 1) / kBlock;
-    auto prepare = [&](int64_t b, CornerBlock* cb) {
-      const int64_t s0 = b * kBlock;
-      const int count = static_cast<int>(std::min<int64_t>(kBlock, n - s0));
-      ComputeCornerBlock(x + 3 * s0, count, res, dense, size, cb);
-      for (int k = 0; k < 8; k += 2)
-        for (int j = 0; j < count; ++j)
-          __builtin_prefetch(gl + static_cast<size_t>(F) * cb->index[k][j], 1, 3);
-    };
-    prepare(0, &blocks[0]);
-    for (int64_t b = 0; b < n_blocks; ++b) {
-      if (b + 1 < n_blocks) prepare(b + 1, &blocks[(b + 1) & 1]);
-      const CornerBlock& cb = blocks[b & 1];
-      const int64_t s0 = b * kBlock;
-      const int count = static_cast<int>(std::min<int64_t>(kBlock, n - s0));
-      for (int j = 0; j < count; ++j) {
-        const float* g = d_out + (s0 + j) * D + l * F;
-        bool any = false;
-        for (int f = 0; f < F; ++f) any |= (g[f] != 0.0f);
-        if (!any) continue;
-        for (int k = 0; k < 8; ++k) {
-          const uint32_t idx = cb.index[k][j];
-          const uint32_t row = offset + idx;
-          bits[row >> 6] |= uint64_t{1} << (row & 63);
-          const float w = lw * cb.weight[k][j];
-          float* e = gl + static_cast<size_t>(F) * idx;
-          for (int f = 0; f < F; ++f) e[f] += w * g[f];
-        }
-      }
+    const float* g = d_out + (level_major ? l * n * F : int64_t{l} * F);
+    switch (F) {
+      case 1: ScatterLevel<1>(x, g, stride, n, res, dense, size, offset, lw, gl, bits); break;
+      case 2: ScatterLevel<2>(x, g, stride, n, res, dense, size, offset, lw, gl, bits); break;
+      case 4: ScatterLevel<4>(x, g, stride, n, res, dense, size, offset, lw, gl, bits); break;
+      default: ScatterLevel<8>(x, g, stride, n, res, dense, size, offset, lw, gl, bits); break;
     }
   };
   if (pool == nullptr || pool->num_threads() == 1) {
     for (int l = 0; l < L; ++l) run_level(l);
   } else {
-    // Thread t takes levels t, t+T, t+2T, … (fine levels are the expensive ones and alternate).
+    // Levels by decreasing cost (hashed before dense, larger first), each taken by the next free
+    // thread: the threads finish together, and every level's sum is the same whoever runs it.
+    std::vector<int> order(L);
+    for (int l = 0; l < L; ++l) order[l] = l;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      if (level_dense_[a] != level_dense_[b]) return !level_dense_[a];
+      return level_size_[a] > level_size_[b] || (level_size_[a] == level_size_[b] &&
+                                                 level_resolution_[a] > level_resolution_[b]);
+    });
+    std::atomic<int> next{0};
     const int T = pool->num_threads();
-    pool->ParallelFor(0, T, [&](int64_t b, int64_t e, int) {
-      for (int64_t t = b; t < e; ++t)
-        for (int l = static_cast<int>(t); l < L; l += T) run_level(l);
+    pool->ParallelFor(0, T, [&](int64_t, int64_t, int) {
+      for (int k = next++; k < L; k = next++) run_level(order[k]);
     });
   }
   // Touched rows, sorted and unique, from the bitmap (sequential access for the optimiser). With
@@ -451,32 +506,14 @@ void HashGridEncoding::BackwardPositions(const float* x, const float* d_out, int
 void HashGridEncoding::ZeroGrad() { ZeroGrad(nullptr); }
 
 void HashGridEncoding::ZeroGrad(ThreadPool* pool) {
-  const int F = options_.features_per_level;
+  // Only the touched bits are cleared: the next BackwardTable overwrites a row's gradient on its
+  // first touch, so the gradient buffer itself is never swept (it is as large as the table).
+  (void)pool;
   const int64_t n = static_cast<int64_t>(table_.touched_rows.size());
-  const uint32_t* rows = table_.touched_rows.data();
-  float* grads = table_.grads.data();
-  const bool clear_all_bits = n > static_cast<int64_t>(touched_bits_.size());
-  auto clear = [&](int64_t b, int64_t e, int) {
-    for (int64_t k = b; k < e; ++k) {
-      const uint32_t row = rows[k];
-      if (!clear_all_bits) touched_bits_[row >> 6] = 0;  // words are shared: only when serial
-      float* g = grads + static_cast<size_t>(row) * F;
-      for (int f = 0; f < F; ++f) g[f] = 0.0f;
-    }
-  };
-  if (pool != nullptr && pool->num_threads() > 1 && n > 65536) {
-    // Threads clear the gradient rows; the bitmap is cleared whole (it is ~1/64 of the rows).
+  if (n > static_cast<int64_t>(touched_bits_.size())) {
     std::fill(touched_bits_.begin(), touched_bits_.end(), 0);
-    pool->ParallelFor(0, n, [&](int64_t b, int64_t e, int t) {
-      for (int64_t k = b; k < e; ++k) {
-        float* g = grads + static_cast<size_t>(rows[k]) * F;
-        for (int f = 0; f < F; ++f) g[f] = 0.0f;
-      }
-      (void)t;
-    });
   } else {
-    if (clear_all_bits) std::fill(touched_bits_.begin(), touched_bits_.end(), 0);
-    clear(0, n, 0);
+    for (const uint32_t row : table_.touched_rows) touched_bits_[row >> 6] = 0;
   }
   table_.touched_rows.clear();
 }

@@ -94,17 +94,26 @@ class HashGridEncoding {
   // out (m × L·F) for unit-box positions x (m × 3; clamped to [0,1]).
   void Forward(const float* x, int64_t m, float* out) const;
 
-  // Accumulates dL/dtable from d_out (n × L·F) into table().grads and sets table().touched_rows
-  // to every row touched since ZeroGrad (sorted, unique). Threads take whole levels
-  // (deterministic, no atomics). `pool` may be null.
-  void BackwardTable(const float* x, const float* d_out, int64_t n, ThreadPool* pool);
+  // Layout of the gradient given to BackwardTable: kSampleMajor is n × L·F (as Forward writes
+  // its output); kLevelMajor is L blocks of n × F (level l of sample s at (l·n + s)·F), which
+  // the backward reads as one contiguous stream per level.
+  enum class GradLayout { kSampleMajor, kLevelMajor };
+
+  // Accumulates dL/dtable from d_out (n samples, `layout`) into table().grads and sets
+  // table().touched_rows to every row touched since ZeroGrad (sorted, unique). Threads take
+  // whole levels, the most expensive first (each level is summed by one thread in sample order:
+  // the result does not depend on the thread count). `pool` may be null.
+  void BackwardTable(const float* x, const float* d_out, int64_t n, ThreadPool* pool,
+                     GradLayout layout = GradLayout::kSampleMajor);
 
   // d_x (m × 3) = dL/dx from d_out (overwrites). Zero where x is outside (0,1) (clamped).
   void BackwardPositions(const float* x, const float* d_out, int64_t m, float* d_x) const;
 
-  // Zeroes the gradients of the touched rows and clears the touched list.
+  // Starts a new gradient: clears the touched list. The gradient rows are not swept; the next
+  // BackwardTable overwrites each row on its first touch, so only listed rows hold gradients
+  // and rows not listed hold stale values (a lazy optimiser reads only the listed rows).
   void ZeroGrad();
-  // The same, split over `pool` (may be null): rows in fixed contiguous ranges.
+  // The same (`pool` is unused: clearing the list is cheap); kept for callers that pass one.
   void ZeroGrad(ThreadPool* pool);
 
  private:

@@ -12,9 +12,10 @@
 //  - Outputs of Forward() are bitwise independent of the thread count (fixed 512-sample chunks).
 //  - Training is deterministic for a fixed seed and thread count (fixed chunking, per-thread
 //    gradient buffers reduced in a fixed order, hash-table gradients partitioned by level).
-//  - Sparse ParameterBlocks (hash tables) list in `touched_rows` every row whose gradient may be
-//    non-zero since the last ZeroGrad(); rows not listed have zero gradient. ZeroGrad() only clears
-//    those rows, so a lazy Adam must update exactly the listed rows.
+//  - Sparse ParameterBlocks (hash tables) list in `touched_rows` every row that received a
+//    gradient since the last ZeroGrad(). Only listed rows hold gradients: the grads of rows not
+//    listed are stale (ZeroGrad() clears the list, not the buffer; the first touch after it
+//    overwrites the row), so a lazy Adam must read and update exactly the listed rows.
 #pragma once
 
 #include <cstdint>
@@ -33,7 +34,7 @@ struct ParameterBlock {
   std::string name;           // e.g. "hash_grid.table", "density_mlp.w0"
   std::vector<float> values;  // parameters, row-major in rows of `row_size`
   std::vector<float> grads;   // dL/dvalues, accumulated by Backward()
-  bool sparse = false;        // true: only `touched_rows` may have non-zero grads
+  bool sparse = false;        // true: only the grads of `touched_rows` are meaningful
   int row_size = 1;           // floats per row (hash table: features per entry)
   std::vector<uint32_t> touched_rows;  // sparse blocks: rows touched since ZeroGrad (unique)
   float learning_rate_scale = 1.0f;    // the optimiser multiplies its learning rate by this
@@ -112,7 +113,7 @@ class Field {
   // Every trainable block, in a fixed order (checkpoints store them in this order).
   virtual std::vector<ParameterBlock*> Parameters() = 0;
 
-  // Clears all gradients (sparse blocks: only the touched rows) and the touched lists.
+  // Starts a new gradient: dense blocks are zeroed; sparse blocks clear their touched lists.
   virtual void ZeroGrad() = 0;
 
   // The resolved configuration (every default filled in); MakeField(Config()) rebuilds it.

@@ -1,8 +1,10 @@
 #include "core/train/adam.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "core/field/huge_pages.h"
 #include "core/util/check.h"
 
 namespace plantnerf::train {
@@ -54,8 +56,18 @@ void Adam::SetState(int64_t step, std::vector<std::vector<float>> m,
   THROW_CHECK_GE(step, 0);
   THROW_CHECK_EQ(m.size(), v.size());
   step_ = step;
-  m_ = std::move(m);
-  v_ = std::move(v);
+  // Copies into huge-page backed buffers (the moments of a hash table are tens of MiB, read at
+  // scattered rows every step).
+  auto adopt = [](const std::vector<float>& from, std::vector<float>* to) {
+    AssignHugePages(to, from.size());
+    std::copy(from.begin(), from.end(), to->begin());
+  };
+  m_.resize(m.size());
+  v_.resize(v.size());
+  for (size_t b = 0; b < m.size(); ++b) {
+    adopt(m[b], &m_[b]);
+    adopt(v[b], &v_[b]);
+  }
 }
 
 void Adam::Step(std::span<const ParamView> blocks, double lr, ThreadPool* pool) {
@@ -64,8 +76,8 @@ void Adam::Step(std::span<const ParamView> blocks, double lr, ThreadPool* pool) 
     m_.resize(blocks.size());
     v_.resize(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) {
-      m_[b].assign(blocks[b].size, 0.0f);
-      v_[b].assign(blocks[b].size, 0.0f);
+      AssignHugePages(&m_[b], blocks[b].size);
+      AssignHugePages(&v_[b], blocks[b].size);
     }
   }
   THROW_CHECK_EQ(m_.size(), blocks.size());

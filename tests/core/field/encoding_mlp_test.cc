@@ -123,16 +123,55 @@ TEST(HashGridEncoding, TableGradientMatchesFiniteDifferences) {
     }
   }
   EXPECT_LT(RelativeError(fd, an), 1e-4);
-  // Untouched rows have zero gradient; ZeroGrad clears everything.
-  double untouched = 0.0;
-  std::vector<bool> is_touched(enc.table()->values.size() / F, false);
-  for (uint32_t r : touched) is_touched[r] = true;
-  for (size_t r = 0; r < is_touched.size(); ++r)
-    if (!is_touched[r]) untouched += std::abs(enc.table()->grads[F * r]);
-  EXPECT_EQ(untouched, 0.0);
   enc.ZeroGrad();
   EXPECT_TRUE(enc.table()->touched_rows.empty());
-  for (float v : enc.table()->grads) ASSERT_EQ(v, 0.0f);
+}
+
+// ZeroGrad clears only the touched list; the next backward overwrites each row on its first
+// touch, so the gradient after ZeroGrad equals that of a fresh table, row for row (rows touched
+// before and not now, and stale NaNs, do not leak in).
+TEST(HashGridEncoding, GradientAfterZeroGradEqualsFreshGradient) {
+  Rng rng(testing::kTestSeed + 3);
+  HashGridEncoding used(SmallGrid(), 2), fresh(SmallGrid(), 2);
+  const int m = 200;
+  const std::vector<float> x1 = RandomVector(&rng, 3 * m, 0.0f, 1.0f);
+  const std::vector<float> x2 = RandomVector(&rng, 3 * m, 0.2f, 0.6f);
+  const std::vector<float> g = RandomVector(&rng, m * used.OutputDim(), -1.0f, 1.0f);
+  used.BackwardTable(x1.data(), g.data(), m, nullptr);
+  for (uint32_t r : used.table()->touched_rows) used.table()->grads[2 * r] = NAN;
+  used.ZeroGrad();
+  ThreadPool pool(2);
+  used.BackwardTable(x2.data(), g.data(), m, &pool);
+  used.BackwardTable(x2.data(), g.data(), m, &pool);  // accumulates onto the first call
+  fresh.BackwardTable(x2.data(), g.data(), m, nullptr);
+  fresh.BackwardTable(x2.data(), g.data(), m, nullptr);
+  ASSERT_EQ(used.table()->touched_rows, fresh.table()->touched_rows);
+  int differing = 0;
+  for (uint32_t r : fresh.table()->touched_rows)
+    for (int f = 0; f < 2; ++f)
+      differing += used.table()->grads[2 * r + f] != fresh.table()->grads[2 * r + f];
+  EXPECT_EQ(differing, 0);
+}
+
+// The level-major gradient layout gives the same table gradient as the sample-major one.
+TEST(HashGridEncoding, LevelMajorGradientLayoutMatchesSampleMajor) {
+  Rng rng(testing::kTestSeed + 4);
+  HashGridEncoding a(SmallGrid(), 4), b(SmallGrid(), 4);
+  a.SetAnnealing(0.7f, 1);
+  b.SetAnnealing(0.7f, 1);
+  const int m = 700, L = SmallGrid().num_levels, F = SmallGrid().features_per_level;
+  const std::vector<float> x = RandomVector(&rng, 3 * m, 0.0f, 1.0f);
+  const std::vector<float> g = RandomVector(&rng, m * a.OutputDim(), -1.0f, 1.0f);
+  std::vector<float> g_level(g.size());
+  for (int s = 0; s < m; ++s)
+    for (int l = 0; l < L; ++l)
+      for (int f = 0; f < F; ++f) g_level[(l * m + s) * F + f] = g[s * L * F + l * F + f];
+  ThreadPool pool(2);
+  a.BackwardTable(x.data(), g.data(), m, &pool);
+  b.BackwardTable(x.data(), g_level.data(), m, &pool,
+                  HashGridEncoding::GradLayout::kLevelMajor);
+  EXPECT_EQ(a.table()->touched_rows, b.table()->touched_rows);
+  EXPECT_EQ(a.table()->grads, b.table()->grads);
 }
 
 // Position gradient (trilinear: FD is exact inside a cell; h = 2^-16 ≪ the finest cell 1/64).
