@@ -1,5 +1,5 @@
 // `plantnerf run <video|image folder|dataset> -o <project> [--preset fast] [--n 30]
-//  [--time-budget 3m] [--iters N] [--poses-from DATASET] [--calibration DIR] [--alpha 0.1]
+//  [--strategy visar|uniform] [--time-budget 3m] [--iters N] [--poses-from DATASET] [--calibration DIR] [--alpha 0.1]
 //  [--from STAGE] [--to STAGE] [--force]`: one plant end to end (core/pipeline/runner.h):
 // select → pose → train → uncertainty → calibration → mesh → guide → report, resumable through
 // <project>/project.json. Ctrl-C during training stops with a checkpoint (exit 130); the next run
@@ -55,6 +55,8 @@ CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
       ->required();
   app->add_option("--preset", o.preset, "Field preset: fast, balanced, paper or a .json path")->capture_default_str();
   app->add_option("-n,--n", o.num_frames, "Frames to select (video / image folder input)")->capture_default_str();
+  app->add_option("--strategy", o.strategy, "Frame selection: visar (scores + NMS) or uniform (evenly spaced)")
+      ->capture_default_str();
   app->add_option("--time-budget", args->time_budget, "Training wall-clock budget: 600, 90s, 3m, 1h");
   app->add_option("--iters", o.iterations, "Training iterations (default: the preset's)");
   app->add_option("--poses-from", args->poses_from,

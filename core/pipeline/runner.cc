@@ -118,6 +118,7 @@ Json RunOptions::ToJson() const {
   return {{"input", input.string()},
           {"preset", preset},
           {"n", num_frames},
+          {"strategy", strategy},
           {"time_budget_s", time_budget_s},
           {"iters", iterations},
           {"poses_from", poses_from.string()},
@@ -138,7 +139,7 @@ Json RunOptions::ToJson() const {
 void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const fs::path& base_dir) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object of run options");
   static const std::vector<std::string> kKeys = {
-      "input", "preset", "n", "time_budget", "iters", "poses_from", "calibration", "alpha",
+      "input", "preset", "n", "strategy", "time_budget", "iters", "poses_from", "calibration", "alpha",
       "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
@@ -152,6 +153,7 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
   if (j.contains("input")) input = Resolve(base_dir, str("input", ""));
   preset = str("preset", preset);
   num_frames = JsonGetOr<int>(j, "n", num_frames, context, "an integer ≥ 3");
+  strategy = str("strategy", strategy);
   if (j.contains("time_budget")) {
     const Json& t = j["time_budget"];
     if (t.is_number()) {
@@ -198,6 +200,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
     SelectStageOptions select;
     select.input = options.input;
     select.frames.num_frames = options.num_frames;
+    select.frames.strategy = frames::ParseStrategy(options.strategy, "--strategy");
     if (wanted("select")) {
       stages.push_back(MakeStage("select", select, {options.input}, {FramesDir(project) / "selection.json"},
                                  [project, select](const StageContext& context) {

@@ -33,6 +33,7 @@ struct RunOptions {
   std::filesystem::path input;       // video, image folder or dataset (required)
   std::string preset = "fast";       // field preset (fast, balanced, paper or a .json path)
   int num_frames = 30;               // frames to select, N ≥ 3 ("n")
+  std::string strategy = "visar";    // frame selection: "visar" (scores + NMS) or "uniform" (evenly spaced)
   double time_budget_s = 0.0;        // training wall-clock budget; 0: the preset's iterations only
   int64_t iterations = 0;            // > 0: training iterations instead of the preset's ("iters")
   std::filesystem::path poses_from;  // import known poses from this dataset instead of COLMAP
@@ -53,7 +54,7 @@ struct RunOptions {
   bool IsValid(std::string* error) const;
   // Every option as JSON (stored in project.json).
   Json ToJson() const;
-  // Sets the options named in `j` (keys: preset, n, time_budget (seconds or "3m"), iters, input,
+  // Sets the options named in `j` (keys: preset, n, strategy, time_budget (seconds or "3m"), iters, input,
   // poses_from, calibration, alpha, background, downscale, holdout_every, K, mesh_resolution,
   // guide_passes, guide_size). Relative paths are taken relative to `base_dir`. Throws UserError
   // naming `context` and the key for an unknown key or a value of the wrong type.

@@ -156,6 +156,30 @@ TEST_F(RunCli, SigkillDuringTrainingLeavesParsableFilesAndResumes) {
   EXPECT_EQ(Record()["stages"]["report"]["status"], "done");
 }
 
+// --strategy reaches the select stage: uniform picks evenly spaced frames (first and last
+// included), a change of strategy reruns select, and an unknown one is named before anything runs.
+TEST_F(RunCli, StrategyFlagSelectsUniformFramesAndRerunsSelectWhenChanged) {
+  const std::string base = fmt::format("run {} -o {} --preset {} --n 4 --to select ",
+                                       (dir_ / "scene/images").string(), project().string(), preset_.string());
+  auto r = testing::RunPlantnerf(base + "--strategy bogus");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--strategy"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bogus"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(project()));
+
+  r = testing::RunPlantnerf(base + "--strategy uniform");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Json select = Record()["stages"]["select"];
+  EXPECT_EQ(select["summary"]["strategy"], "uniform");
+  EXPECT_EQ(select["summary"]["selected"], Json::parse("[0, 4, 7, 11]"));  // 4 of 12, evenly spaced
+  EXPECT_EQ(Record()["run_options"]["strategy"], "uniform");
+
+  r = testing::RunPlantnerf(base + "--strategy visar");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("select: running (options changed)"), std::string::npos) << r.output;
+  EXPECT_EQ(Record()["stages"]["select"]["summary"]["strategy"], "visar");
+}
+
 TEST_F(RunCli, BadInputIsAClearError) {
   auto r = testing::RunPlantnerf("run " + (dir_ / "missing.mp4").string() + " -o " + project().string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
