@@ -1,7 +1,9 @@
-// `plantnerf eval <benchmark> -o results/ [--folds 5] [--alpha 0.05,0.1,0.15,0.2]`: the
-// evaluation protocol of a synth benchmark (core/eval/protocol.h): plant-wise K-fold
-// calibration of every interval method, bootstrap intervals over plants, Wilcoxon tests, PSNR /
-// SSIM groupings. Writes results/tables.md, results/results.json and results/report.html.
+// `plantnerf eval <benchmark> -o results/ [--folds 5] [--alpha 0.05,0.1,0.15,0.2] [--real P …]`:
+// the evaluation protocol of a synth benchmark (core/eval/protocol.h): plant-wise K-fold
+// calibration of every interval method within each configuration, bootstrap intervals over
+// plants, Wilcoxon tests (paired by base plant across configurations), PSNR / SSIM groupings, the
+// per-region table, and real projects (within-scene split and synth → real calibration). Writes
+// results/tables.md, results/results.json and results/report.html.
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -28,6 +30,7 @@ cli::CommandRunner SetupEval(CLI::App* app, const cli::GlobalFlags& flags) {
     uint64_t seed = 20261214;
     int resamples = 10000;
     bool no_ssim = false;
+    std::vector<std::string> real;
   };
   auto args = std::make_shared<Args>();
   app->add_option("benchmark", args->benchmark,
@@ -41,6 +44,9 @@ cli::CommandRunner SetupEval(CLI::App* app, const cli::GlobalFlags& flags) {
   app->add_option("--seed", args->seed, "Fold assignment seed")->capture_default_str();
   app->add_option("--resamples", args->resamples, "Bootstrap resamples")->capture_default_str();
   app->add_flag("--no-ssim", args->no_ssim, "Skip the SSIM of the held-out maps (faster)");
+  app->add_option("--real", args->real,
+                  "A real project (after plantnerf uncertainty) to evaluate beside the benchmark; "
+                  "repeat for several");
 
   return [args, &flags]() {
     eval::ProtocolOptions options;
@@ -51,13 +57,18 @@ cli::CommandRunner SetupEval(CLI::App* app, const cli::GlobalFlags& flags) {
     options.compute_ssim = !args->no_ssim;
     std::string error;
     if (!options.IsValid(&error)) throw UserError("eval", error);
-    const eval::Benchmark bench = eval::LoadBenchmark(args->benchmark);
+    eval::Benchmark bench = eval::LoadBenchmark(args->benchmark);
+    std::string real_flags;
+    for (const std::string& p : args->real) {
+      eval::AddRealProject(&bench, p);
+      real_flags += " --real " + p;
+    }
     const eval::ProtocolResult result = eval::RunProtocol(
         bench, options, [&](const std::string& line) { LogInfo("{}", line); });
     const std::string command =
-        fmt::format("plantnerf eval {} -o {} --folds {} --alpha {} --seed {} --resamples {}{}",
+        fmt::format("plantnerf eval {} -o {} --folds {} --alpha {} --seed {} --resamples {}{}{}",
                     args->benchmark, args->output, args->folds, args->alphas, args->seed,
-                    args->resamples, args->no_ssim ? " --no-ssim" : "");
+                    args->resamples, args->no_ssim ? " --no-ssim" : "", real_flags);
     const auto tables = eval::ProtocolTables(result);
     const std::string markdown = eval::TablesMarkdown(result, tables, command);
     const std::string html = eval::BenchmarkReportHtml(result, tables, command);

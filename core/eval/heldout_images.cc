@@ -3,9 +3,12 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <optional>
 
 #include "core/eval/image_metrics.h"
 #include "core/eval/protocol.h"
+#include "core/io/dataset.h"
 #include "core/io/image.h"
 #include "core/util/file.h"
 #include "core/util/json.h"
@@ -14,8 +17,26 @@ namespace plantnerf::eval {
 namespace fs = std::filesystem;
 namespace {
 
-// The ground-truth image of a view named `name` (as in transforms.json, relative to poses/).
-std::optional<fs::path> FindGroundTruth(const fs::path& plant_dir, const std::string& name) {
+// Frame name → image path of the dataset the model was trained on (model/config.json
+// "dataset"), for projects whose images live outside the project (a dataset trained in place with
+// `plantnerf train DATASET -o P`). Empty when there is no such dataset or it does not load.
+std::map<std::string, fs::path> DatasetImages(const fs::path& plant_dir) {
+  std::map<std::string, fs::path> images;
+  try {
+    const Json config = ReadJsonFile(plant_dir / "model" / "config.json");
+    if (!config.contains("dataset") || !config["dataset"].is_string()) return images;
+    const Dataset dataset = LoadDataset(config["dataset"].get<std::string>());
+    for (const DatasetFrame& f : dataset.frames) images[f.name] = f.image_path;
+  } catch (const std::exception&) {
+    images.clear();  // no dataset images: the project's own folders are all there is
+  }
+  return images;
+}
+
+// The ground-truth image of a view named `name` (as in transforms.json, relative to poses/;
+// else the trained dataset's image of that frame, loaded once into `dataset`).
+std::optional<fs::path> FindGroundTruth(const fs::path& plant_dir, const std::string& name,
+                                        std::optional<std::map<std::string, fs::path>>* dataset) {
   std::error_code ec;
   const fs::path n(name);
   for (const fs::path& candidate :
@@ -23,6 +44,9 @@ std::optional<fs::path> FindGroundTruth(const fs::path& plant_dir, const std::st
         plant_dir / "images" / n.filename()}) {
     if (fs::is_regular_file(candidate, ec)) return candidate.lexically_normal();
   }
+  if (!dataset->has_value()) *dataset = DatasetImages(plant_dir);
+  const auto it = (*dataset)->find(name);
+  if (it != (*dataset)->end() && fs::is_regular_file(it->second, ec)) return it->second;
   return std::nullopt;
 }
 
@@ -51,6 +75,7 @@ HeldoutImageMetrics ComputeHeldoutImageMetrics(const fs::path& plant_dir) {
     return m;
   }
   double ssim_sum = 0.0, psnr_sum = 0.0;
+  std::optional<std::map<std::string, fs::path>> dataset;  // loaded when first needed
   std::vector<std::string> problems;
   try {
     const Json j = ReadJsonFile(json_path);
@@ -63,7 +88,7 @@ HeldoutImageMetrics ComputeHeldoutImageMetrics(const fs::path& plant_dir) {
       const std::string stem = v.value("stem", "");
       const std::string name = v.value("name", "");
       const fs::path rendered = plant_dir / "maps" / (stem + "_rgb.tiff");
-      const auto truth = FindGroundTruth(plant_dir, name);
+      const auto truth = FindGroundTruth(plant_dir, name, &dataset);
       if (stem.empty() || !fs::is_regular_file(rendered, ec) || !truth) {
         problems.push_back(fmt::format("view {}: {} or its image missing", stem, rendered.filename().string()));
         continue;

@@ -1,4 +1,5 @@
 #include "core/eval/protocol.h"
+#include "core/eval/protocol_internal.h"
 
 #include <fmt/format.h>
 
@@ -23,14 +24,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string FieldText(const Json& j) {
-  if (j.is_string()) return j.get<std::string>();
-  if (j.is_number_integer()) return std::to_string(j.get<int64_t>());
-  if (j.is_number()) return fmt::format("{:g}", j.get<double>());
-  if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
-  return j.dump();
-}
-
 // Mean of curves of equal length (empty input: empty curve).
 conformal::SparsificationCurve MeanCurve(
     const std::vector<const conformal::SparsificationCurve*>& curves) {
@@ -51,7 +44,9 @@ conformal::SparsificationCurve MeanCurve(
   return mean;
 }
 
-PlantQuality ReadQuality(const fs::path& dir, bool compute_ssim) {
+}  // namespace
+
+PlantQuality ReadPlantQuality(const fs::path& dir, bool compute_ssim) {
   PlantQuality q;
   q.psnr = q.ssim = q.train_seconds = kNaN;
   const fs::path summary = dir / "model" / "train_summary.json";
@@ -99,7 +94,13 @@ PlantMethodMetrics MetricsOf(const conformal::MethodEvaluation& ev) {
   return m;
 }
 
-}  // namespace
+std::string FieldText(const Json& j) {
+  if (j.is_string()) return j.get<std::string>();
+  if (j.is_number_integer()) return std::to_string(j.get<int64_t>());
+  if (j.is_number()) return fmt::format("{:g}", j.get<double>());
+  if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
+  return j.dump();
+}
 
 bool IsPlantProject(const fs::path& dir) {
   std::error_code ec;
@@ -275,113 +276,62 @@ int ProtocolResult::AlphaIndex(double alpha) const {
   return best;
 }
 
-ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& options,
-                           const ProtocolProgress& progress) {
-  std::string error;
-  if (!options.IsValid(&error)) throw UserError("evaluation protocol options", error);
-  const auto start = std::chrono::steady_clock::now();
-  auto say = [&](const std::string& line) {
-    if (progress) progress(line);
-  };
-  ProtocolResult result;
-  result.benchmark = benchmark.name;
-  result.benchmark_dir = benchmark.dir;
-  result.options = options;
+namespace {
 
-  // Per plant: quality, residuals.
-  std::vector<conformal::PlantResiduals> residuals;
-  std::vector<int> residual_plant;  // index into result.plants
-  for (const BenchmarkPlant& bp : benchmark.plants) {
-    PlantResult pr;
-    pr.name = bp.name;
-    pr.role = bp.role;
-    pr.fields = bp.fields;
-    std::error_code ec;
-    if (!fs::is_directory(bp.dir, ec)) {
-      pr.quality.psnr = pr.quality.ssim = pr.quality.train_seconds = kNaN;
-      pr.quality.note = "plant folder missing";
-      result.notes.push_back(fmt::format("{}: folder {} is missing (not run yet?)", bp.name, bp.dir.string()));
-      result.plants.push_back(std::move(pr));
-      continue;
-    }
-    say(fmt::format("plant {}: reading", bp.name));
-    pr.quality = ReadQuality(bp.dir, options.compute_ssim);
-    if (bp.has_residuals) {
-      conformal::PlantResiduals r = conformal::ReadPlantResiduals(bp.dir);
-      r.plant = bp.name;
-      if (r.size() == 0) {
-        result.notes.push_back(fmt::format("{}: maps/residuals.bin has no rays", bp.name));
-      } else {
-        pr.rays = static_cast<int64_t>(r.size());
-        residual_plant.push_back(static_cast<int>(result.plants.size()));
-        residuals.push_back(std::move(r));
-      }
-    } else {
-      result.notes.push_back(fmt::format("{}: no maps/residuals.bin (image metrics only)", bp.name));
-    }
-    result.plants.push_back(std::move(pr));
+// "n_frames=30 preset=fast": the configuration fields a plant has, in options order.
+std::string ConfigOf(const Json& fields, const ProtocolOptions& options) {
+  std::string config;
+  for (const std::string& f : options.config_fields) {
+    if (!fields.is_object() || !fields.contains(f)) continue;
+    config += (config.empty() ? "" : " ") + f + "=" + FieldText(fields[f]);
   }
+  return config.empty() ? "(all)" : config;
+}
 
-  const int n_res = static_cast<int>(residuals.size());
-  std::vector<std::string> method_names;
-  if (n_res >= 2) {
-    result.folds_used = std::min(options.folds, n_res);
-    if (result.folds_used < options.folds) {
-      result.notes.push_back(fmt::format("only {} plants have residuals: {} folds instead of {}",
-                                         n_res, result.folds_used, options.folds));
+// The reference configuration: the one that matches options.reference in every field it has;
+// else the one with the most plants (first on ties).
+std::string ReferenceConfig(const ProtocolResult& r, const ProtocolOptions& options,
+                            std::vector<std::string>* notes) {
+  std::map<std::string, int> count;
+  for (const PlantResult& p : r.plants) ++count[p.config];
+  for (const std::string& c : r.configs) {
+    const PlantResult* any = nullptr;
+    for (const PlantResult& p : r.plants) {
+      if (p.config == c) any = &p;
     }
-    const std::vector<int> fold = AssignFolds(n_res, result.folds_used, options.seed);
-    conformal::CoverageOptions cov;
-    cov.alphas = options.alphas;
-    cov.epsilon = options.epsilon;
-    for (int k = 0; k < result.folds_used; ++k) {
-      std::vector<conformal::PlantResiduals> calibration;
-      std::vector<int> test;
-      for (int i = 0; i < n_res; ++i) {
-        if (fold[i] == k) {
-          test.push_back(i);
-        } else {
-          calibration.push_back(residuals[i]);
-        }
-      }
-      say(fmt::format("fold {}/{}: {} test plants, {} calibration plants", k + 1,
-                      result.folds_used, test.size(), calibration.size()));
-      for (int i : test) {
-        PlantResult& pr = result.plants[residual_plant[i]];
-        pr.fold = k;
-        const auto evs = conformal::EvaluateMethods(calibration, {residuals[i]}, cov);
-        for (const auto& ev : evs) pr.methods.push_back(MetricsOf(ev));
-        if (method_names.empty()) {
-          for (const auto& ev : evs) method_names.push_back(ev.method.name);
-        }
-        const auto& r = residuals[i];
-        using conformal::UncertaintySource;
-        pr.sparsification_total = conformal::ComputeSparsification(
-            r.error, r.Uncertainty(UncertaintySource::kTotal), options.sparsification_steps);
-        pr.sparsification_aleatoric = conformal::ComputeSparsification(
-            r.error, r.Uncertainty(UncertaintySource::kAleatoric), options.sparsification_steps);
-        pr.sparsification_epistemic = conformal::ComputeSparsification(
-            r.error, r.Uncertainty(UncertaintySource::kEpistemic), options.sparsification_steps);
+    bool match = true;
+    for (const auto& [field, value] : options.reference) {
+      if (any->fields.is_object() && any->fields.contains(field)) {
+        match = match && FieldText(any->fields[field]) == value;
       }
     }
-  } else {
-    result.notes.push_back(fmt::format(
-        "{} plant(s) with residuals: the calibration protocol needs at least 2 (one to calibrate, "
-        "one to test)",
-        n_res));
+    if (match) return c;
   }
+  std::string best = r.configs.front();
+  for (const std::string& c : r.configs) {
+    if (count[c] > count[best]) best = c;
+  }
+  notes->push_back(fmt::format("no configuration matches the reference; using the largest, {}", best));
+  return best;
+}
 
-  // Method summaries over the test plants.
-  std::vector<const PlantResult*> tested;
-  for (const PlantResult& pr : result.plants) {
-    if (!pr.methods.empty()) tested.push_back(&pr);
-  }
-  const int mc_index = [&] {
-    for (size_t m = 0; m < method_names.size(); ++m) {
-      if (method_names[m] == "mc_dropout") return static_cast<int>(m);
-    }
-    return -1;
-  }();
+// The fold of each base plant (first-appearance order of `bases`).
+std::map<std::string, int> FoldsOfBases(const std::vector<std::string>& bases, int folds,
+                                        uint64_t seed) {
+  const std::vector<int> fold = AssignFolds(static_cast<int>(bases.size()), folds, seed);
+  std::map<std::string, int> of;
+  for (size_t i = 0; i < bases.size(); ++i) of[bases[i]] = fold[i];
+  return of;
+}
+
+// Method summaries over `tested` (plants with methods), as in paper Tables 5 and 9.
+std::vector<MethodSummary> SummarizeMethods(const std::vector<const PlantResult*>& tested,
+                                            const std::vector<std::string>& method_names,
+                                            const ProtocolOptions& options) {
+  std::vector<MethodSummary> out;
+  const int mc_index = static_cast<int>(
+      std::find(method_names.begin(), method_names.end(), "mc_dropout") - method_names.begin());
+  const bool have_mc = mc_index < static_cast<int>(method_names.size());
   for (size_t m = 0; m < method_names.size(); ++m) {
     MethodSummary ms;
     ms.method = method_names[m];
@@ -403,15 +353,13 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
         }
         if (pm.coverage[a] >= 1.0 - s.alpha - 0.05) ++within;
         dev.push_back(std::abs(pm.coverage[a] - (1.0 - s.alpha)));
-        if (mc_index >= 0) dev_mc.push_back(std::abs(pr->methods[mc_index].coverage[a] - (1.0 - s.alpha)));
+        if (have_mc) dev_mc.push_back(std::abs(pr->methods[mc_index].coverage[a] - (1.0 - s.alpha)));
       }
       s.pooled_coverage = rays > 0 ? covered / rays : kNaN;
       s.coverage = SummarizeOverPlants(cov, options.bootstrap);
       s.width = SummarizeOverPlants(width, options.bootstrap);
       s.plants_within_5_points = tested.empty() ? kNaN : double(within) / tested.size();
-      if (mc_index >= 0 && static_cast<int>(m) != mc_index) {
-        s.vs_uncalibrated = WilcoxonSignedRank(dev, dev_mc);
-      }
+      if (have_mc && static_cast<int>(m) != mc_index) s.vs_uncalibrated = WilcoxonSignedRank(dev, dev_mc);
       ms.at_alpha.push_back(s);
     }
     std::vector<double> ece, ause, nll;
@@ -427,8 +375,153 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
     ms.ece = SummarizeOverPlants(ece, options.bootstrap);
     ms.ause = SummarizeOverPlants(ause, options.bootstrap);
     ms.nll = SummarizeOverPlants(nll, options.bootstrap);
-    result.methods.push_back(std::move(ms));
+    out.push_back(std::move(ms));
   }
+  return out;
+}
+
+// One test plant: every method calibrated on `calibration`, sparsification, regions.
+void TestPlant(const std::vector<conformal::PlantResiduals>& calibration,
+               const conformal::PlantResiduals& r, const std::vector<uint8_t>& regions,
+               const ProtocolOptions& options, PlantResult* pr,
+               std::vector<std::string>* method_names) {
+  conformal::CoverageOptions cov;
+  cov.alphas = options.alphas;
+  cov.epsilon = options.epsilon;
+  const auto evs = conformal::EvaluateMethods(calibration, {r}, cov);
+  for (const auto& ev : evs) pr->methods.push_back(MetricsOf(ev));
+  if (method_names->empty()) {
+    for (const auto& ev : evs) method_names->push_back(ev.method.name);
+  }
+  using conformal::UncertaintySource;
+  const int steps = options.sparsification_steps;
+  pr->sparsification_total =
+      conformal::ComputeSparsification(r.error, r.Uncertainty(UncertaintySource::kTotal), steps);
+  pr->sparsification_aleatoric =
+      conformal::ComputeSparsification(r.error, r.Uncertainty(UncertaintySource::kAleatoric), steps);
+  pr->sparsification_epistemic =
+      conformal::ComputeSparsification(r.error, r.Uncertainty(UncertaintySource::kEpistemic), steps);
+  for (const PlantMethodMetrics& m : pr->methods) {
+    if (m.method == "conformal") pr->regions = ComputeRegionStats(r, regions, m, options.epsilon);
+  }
+}
+
+}  // namespace
+
+ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& options,
+                           const ProtocolProgress& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UserError("evaluation protocol options", error);
+  const auto start = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  ProtocolResult result;
+  result.benchmark = benchmark.name;
+  result.benchmark_dir = benchmark.dir;
+  result.options = options;
+
+  // Per plant: configuration, base plant, quality, residuals.
+  std::vector<conformal::PlantResiduals> residuals;
+  std::vector<std::vector<uint8_t>> region_labels;
+  std::vector<int> residual_plant;  // index into result.plants
+  std::vector<std::string> bases;   // base plants with residuals, first-appearance order
+  for (const BenchmarkPlant& bp : benchmark.plants) {
+    PlantResult pr;
+    pr.name = bp.name;
+    pr.role = bp.role;
+    pr.fields = bp.fields;
+    pr.config = ConfigOf(bp.fields, options);
+    pr.base = bp.fields.is_object() && bp.fields.contains(options.pair_field)
+                  ? FieldText(bp.fields[options.pair_field])
+                  : bp.name;
+    if (std::find(result.configs.begin(), result.configs.end(), pr.config) == result.configs.end()) {
+      result.configs.push_back(pr.config);
+    }
+    std::error_code ec;
+    if (!fs::is_directory(bp.dir, ec)) {
+      pr.quality.psnr = pr.quality.ssim = pr.quality.train_seconds = kNaN;
+      pr.quality.note = "plant folder missing";
+      result.notes.push_back(fmt::format("{}: folder {} is missing (not run yet?)", bp.name, bp.dir.string()));
+      result.plants.push_back(std::move(pr));
+      continue;
+    }
+    say(fmt::format("plant {}: reading", bp.name));
+    pr.quality = ReadPlantQuality(bp.dir, options.compute_ssim);
+    if (bp.has_residuals) {
+      conformal::ResidualFileData d = conformal::ReadPlantResidualData(bp.dir);
+      d.residuals.plant = bp.name;
+      if (d.residuals.size() == 0) {
+        result.notes.push_back(fmt::format("{}: maps/residuals.bin has no rays", bp.name));
+      } else {
+        pr.rays = static_cast<int64_t>(d.residuals.size());
+        residual_plant.push_back(static_cast<int>(result.plants.size()));
+        residuals.push_back(std::move(d.residuals));
+        region_labels.push_back(std::move(d.regions));
+        if (std::find(bases.begin(), bases.end(), pr.base) == bases.end()) bases.push_back(pr.base);
+      }
+    } else {
+      result.notes.push_back(fmt::format("{}: no maps/residuals.bin (image metrics only)", bp.name));
+    }
+    result.plants.push_back(std::move(pr));
+  }
+  if (!result.configs.empty()) result.reference_config = ReferenceConfig(result, options, &result.notes);
+
+  // Folds by base plant; calibration and test within each configuration.
+  const int n_res = static_cast<int>(residuals.size());
+  std::vector<std::string> method_names;
+  if (n_res >= 2 && bases.size() >= 2) {
+    result.folds_used = std::min<int>(options.folds, static_cast<int>(bases.size()));
+    if (result.folds_used < options.folds) {
+      result.notes.push_back(fmt::format("only {} base plants have residuals: {} folds instead of {}",
+                                         bases.size(), result.folds_used, options.folds));
+    }
+    const auto fold_of = FoldsOfBases(bases, result.folds_used, options.seed);
+    for (const std::string& config : result.configs) {
+      for (int k = 0; k < result.folds_used; ++k) {
+        std::vector<conformal::PlantResiduals> calibration;
+        std::vector<int> test;
+        for (int i = 0; i < n_res; ++i) {
+          const PlantResult& pr = result.plants[residual_plant[i]];
+          if (pr.config != config) continue;
+          if (fold_of.at(pr.base) == k) {
+            test.push_back(i);
+          } else {
+            calibration.push_back(residuals[i]);
+          }
+        }
+        if (test.empty()) continue;
+        if (calibration.empty()) {
+          result.notes.push_back(fmt::format("{}, fold {}: no calibration plant in the configuration; "
+                                             "{} plant(s) untested", config, k + 1, test.size()));
+          continue;
+        }
+        say(fmt::format("{}, fold {}/{}: {} test plants, {} calibration plants", config, k + 1,
+                        result.folds_used, test.size(), calibration.size()));
+        for (int i : test) {
+          PlantResult& pr = result.plants[residual_plant[i]];
+          pr.fold = k;
+          TestPlant(calibration, residuals[i], region_labels[i], options, &pr, &method_names);
+        }
+      }
+    }
+  } else {
+    result.notes.push_back(fmt::format(
+        "{} plant(s) with residuals: the calibration protocol needs at least 2 (one to calibrate, "
+        "one to test)",
+        n_res));
+  }
+
+  // Method summaries and image quality over the reference configuration.
+  std::vector<const PlantResult*> tested;
+  std::vector<double> psnr, ssim;
+  for (const PlantResult& pr : result.plants) {
+    if (pr.config != result.reference_config) continue;
+    if (!pr.methods.empty()) tested.push_back(&pr);
+    psnr.push_back(pr.quality.psnr);
+    ssim.push_back(pr.quality.ssim);
+  }
+  result.methods = SummarizeMethods(tested, method_names, options);
   {
     std::vector<const conformal::SparsificationCurve*> t, al, ep;
     for (const PlantResult* pr : tested) {
@@ -440,54 +533,21 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
     result.mean_sparsification_aleatoric = MeanCurve(al);
     result.mean_sparsification_epistemic = MeanCurve(ep);
   }
-
-  // Image quality over all plants and groupings.
-  std::vector<double> psnr, ssim;
-  for (const PlantResult& pr : result.plants) {
-    psnr.push_back(pr.quality.psnr);
-    ssim.push_back(pr.quality.ssim);
-  }
   result.psnr = SummarizeOverPlants(psnr, options.bootstrap);
   result.ssim = SummarizeOverPlants(ssim, options.bootstrap);
-  const int a10 = result.AlphaIndex(0.10);
-  const int conf_index = result.MethodIndex("conformal");
-  const int mc_sum_index = result.MethodIndex("mc_dropout");
-  for (const std::string& field : options.group_fields) {
-    std::map<std::string, std::vector<const PlantResult*>> by_value;
-    bool numeric = true;
-    for (const PlantResult& pr : result.plants) {
-      if (!pr.fields.is_object() || !pr.fields.contains(field)) continue;
-      numeric = numeric && pr.fields[field].is_number();
-      by_value[FieldText(pr.fields[field])].push_back(&pr);
+  result.groupings = ComputeGroupings(result);
+  result.regions = SummarizeRegions(result);
+
+  // Real projects: within-scene split and the reference plants across domains.
+  std::vector<conformal::PlantResiduals> reference_residuals;
+  for (int i = 0; i < n_res; ++i) {
+    if (result.plants[residual_plant[i]].config == result.reference_config) {
+      reference_residuals.push_back(residuals[i]);
     }
-    if (by_value.size() < 2) continue;
-    Grouping g;
-    g.field = field;
-    for (const auto& [value, plants] : by_value) {
-      GroupRow row;
-      row.value = value;
-      row.plants = static_cast<int>(plants.size());
-      std::vector<double> p, s, t, cc, mc;
-      for (const PlantResult* pr : plants) {
-        p.push_back(pr->quality.psnr);
-        s.push_back(pr->quality.ssim);
-        t.push_back(pr->quality.train_seconds);
-        if (!pr->methods.empty() && conf_index >= 0) cc.push_back(pr->methods[conf_index].coverage[a10]);
-        if (!pr->methods.empty() && mc_sum_index >= 0) mc.push_back(pr->methods[mc_sum_index].coverage[a10]);
-      }
-      row.psnr = SummarizeOverPlants(p, options.bootstrap);
-      row.ssim = SummarizeOverPlants(s, options.bootstrap);
-      row.train_seconds = SummarizeOverPlants(t, options.bootstrap);
-      row.conformal_coverage = SummarizeOverPlants(cc, options.bootstrap);
-      row.mc_dropout_coverage = SummarizeOverPlants(mc, options.bootstrap);
-      g.rows.push_back(std::move(row));
-    }
-    if (numeric) {
-      std::sort(g.rows.begin(), g.rows.end(), [](const GroupRow& a, const GroupRow& b) {
-        return std::stod(a.value) < std::stod(b.value);
-      });
-    }
-    result.groupings.push_back(std::move(g));
+  }
+  for (const BenchmarkPlant& bp : benchmark.real) {
+    say(fmt::format("real project {}: reading", bp.name));
+    result.real.push_back(EvaluateRealProject(bp, reference_residuals, options));
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

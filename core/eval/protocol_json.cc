@@ -26,6 +26,58 @@ Json CurveJson(const conformal::SparsificationCurve& c) {
           {"ause", Num(c.ause)}};
 }
 
+Json WilcoxonJson(const WilcoxonResult& w) {
+  return {{"n", w.n}, {"w_plus", w.w_plus}, {"w_minus", w.w_minus},
+          {"p_value", Num(w.p_value)}, {"exact", w.exact}};
+}
+
+Json PairedJson(const PairedComparison& c) {
+  return {{"pairs", c.pairs}, {"difference", OverPlantsJson(c.difference)},
+          {"wilcoxon", WilcoxonJson(c.wilcoxon)}};
+}
+
+Json MethodMetricsJson(const PlantMethodMetrics& m) {
+  Json cov = Json::array(), width = Json::array(), scale = Json::array();
+  for (size_t a = 0; a < m.coverage.size(); ++a) {
+    cov.push_back(Num(m.coverage[a]));
+    width.push_back(Num(m.width[a]));
+    scale.push_back(Num(m.scale[a]));
+  }
+  return {{"coverage", cov}, {"width", width}, {"scale", scale},
+          {"ece", Num(m.ece)},  {"ause", Num(m.ause)}, {"nll", Num(m.nll)}};
+}
+
+Json RealCalibrationJson(const RealCalibration& c) {
+  Json methods = Json::object();
+  for (const PlantMethodMetrics& m : c.methods) methods[m.method] = MethodMetricsJson(m);
+  return {{"description", c.description}, {"calibration_rays", c.calibration_rays},
+          {"test_rays", c.test_rays}, {"methods", methods}, {"note", c.note}};
+}
+
+Json ExtrasJson(const ProtocolResult& r) {
+  Json j;
+  j["reference_config"] = r.reference_config;
+  j["configs"] = r.configs;
+  Json regions = Json::array();
+  for (const RegionSummary& s : r.regions) {
+    regions.push_back({{"label", s.label}, {"name", s.name}, {"rays", s.rays},
+                       {"u_al", OverPlantsJson(s.u_al)}, {"u_ep", OverPlantsJson(s.u_ep)},
+                       {"epistemic_fraction", OverPlantsJson(s.epistemic_fraction)},
+                       {"conformal_coverage", OverPlantsJson(s.coverage)}});
+  }
+  j["regions"] = regions;
+  Json real = Json::array();
+  for (const RealPlantResult& p : r.real) {
+    real.push_back({{"name", p.name}, {"dir", p.dir.string()}, {"rays", p.rays},
+                    {"heldout_views", p.heldout_views}, {"psnr", Num(p.quality.psnr)},
+                    {"ssim", Num(p.quality.ssim)}, {"note", p.quality.note},
+                    {"within_scene", RealCalibrationJson(p.within)},
+                    {"cross_domain", RealCalibrationJson(p.cross)}});
+  }
+  j["real"] = real;
+  return j;
+}
+
 }  // namespace
 
 Json ProtocolResult::ToJson() const {
@@ -42,6 +94,8 @@ Json ProtocolResult::ToJson() const {
   for (const PlantResult& p : plants) {
     Json pj = {{"name", p.name},
                {"role", p.role},
+               {"config", p.config},
+               {"base", p.base},
                {"fields", p.fields},
                {"fold", p.fold},
                {"rays", p.rays},
@@ -53,17 +107,14 @@ Json ProtocolResult::ToJson() const {
                {"preset", p.quality.preset},
                {"note", p.quality.note}};
     Json mj = Json::object();
-    for (const PlantMethodMetrics& m : p.methods) {
-      Json cov = Json::array(), width = Json::array(), scale = Json::array();
-      for (size_t a = 0; a < m.coverage.size(); ++a) {
-        cov.push_back(Num(m.coverage[a]));
-        width.push_back(Num(m.width[a]));
-        scale.push_back(Num(m.scale[a]));
-      }
-      mj[m.method] = {{"coverage", cov}, {"width", width}, {"scale", scale},
-                      {"ece", Num(m.ece)},  {"ause", Num(m.ause)}, {"nll", Num(m.nll)}};
-    }
+    for (const PlantMethodMetrics& m : p.methods) mj[m.method] = MethodMetricsJson(m);
     pj["methods"] = mj;
+    Json rj = Json::array();
+    for (const RegionStats& s : p.regions) {
+      rj.push_back({{"label", s.label}, {"rays", s.rays}, {"mean_u_al", s.mean_u_al},
+                    {"mean_u_ep", s.mean_u_ep}, {"conformal_coverage", s.coverage}});
+    }
+    if (!p.regions.empty()) pj["regions"] = rj;
     if (!p.methods.empty()) {
       pj["ause_total"] = Num(p.sparsification_total.ause);
       pj["ause_aleatoric"] = Num(p.sparsification_aleatoric.ause);
@@ -83,12 +134,7 @@ Json ProtocolResult::ToJson() const {
                  {"infinite_width_plants", s.infinite_width_plants},
                  {"plants_within_5_points", Num(s.plants_within_5_points)}};
       if (s.vs_uncalibrated.n > 0 || s.vs_uncalibrated.num_zeros > 0) {
-        sj["wilcoxon_abs_coverage_error_vs_mc_dropout"] = {
-            {"n", s.vs_uncalibrated.n},
-            {"w_plus", s.vs_uncalibrated.w_plus},
-            {"w_minus", s.vs_uncalibrated.w_minus},
-            {"p_value", Num(s.vs_uncalibrated.p_value)},
-            {"exact", s.vs_uncalibrated.exact}};
+        sj["wilcoxon_abs_coverage_error_vs_mc_dropout"] = WilcoxonJson(s.vs_uncalibrated);
       }
       at.push_back(sj);
     }
@@ -110,15 +156,21 @@ Json ProtocolResult::ToJson() const {
     for (const GroupRow& r : g.rows) {
       rows.push_back({{"value", r.value},
                       {"plants", r.plants},
+                      {"reference", r.reference},
+                      {"conformal_width", OverPlantsJson(r.conformal_width)},
+                      {"ause", OverPlantsJson(r.ause)},
+                      {"psnr_vs_reference", PairedJson(r.psnr_vs_reference)},
+                      {"coverage_vs_reference", PairedJson(r.coverage_vs_reference)},
                       {"psnr", OverPlantsJson(r.psnr)},
                       {"ssim", OverPlantsJson(r.ssim)},
                       {"train_seconds", OverPlantsJson(r.train_seconds)},
                       {"conformal_coverage", OverPlantsJson(r.conformal_coverage)},
                       {"mc_dropout_coverage", OverPlantsJson(r.mc_dropout_coverage)}});
     }
-    groups.push_back({{"field", g.field}, {"rows", rows}});
+    groups.push_back({{"field", g.field}, {"reference_value", g.reference_value}, {"rows", rows}});
   }
   j["groupings"] = groups;
+  j.update(ExtrasJson(*this));
   return j;
 }
 

@@ -54,6 +54,26 @@ std::string Wilcoxon(const WilcoxonResult& w) {
   return fmt::format("p = {} (n = {}, W+ = {:g})", P(w.p_value), w.n, w.w_plus);
 }
 
+// "−0.52 [−0.80, −0.20], p = 0.004 (n = 10)": a paired difference and its signed-rank test;
+// "ref" for the reference row, "—" when nothing pairs.
+std::string PairedCell(const GroupRow& row, const PairedComparison& c, int decimals, bool percent) {
+  if (row.reference) return "ref";
+  if (c.pairs == 0) return "— (no paired base plant)";
+  return FormatOverPlants(c.difference, decimals, percent) + ", " + Wilcoxon(c.wilcoxon);
+}
+
+// Header cells of the paired comparisons.
+const std::vector<std::string> kPairedHeader = {"Δ PSNR dB vs ref, Wilcoxon", "Δ conformal cov. % vs ref, Wilcoxon"};
+
+// Notes of the paired columns.
+std::string PairedNote(const ProtocolResult& r, const std::string& field) {
+  return fmt::format("Rows: plants that agree with the reference configuration ({}) in every "
+                     "configuration field but {}; calibrated and tested within their own "
+                     "configuration. Δ = row − reference per base plant (\"{}\"), mean [95 % "
+                     "bootstrap CI]; Wilcoxon: two-sided signed-rank test of the paired values.",
+                     r.reference_config, field, r.options.pair_field);
+}
+
 void GroupTable(const ProtocolResult& r, const std::string& field, bool with_time, TextTable& t) {
   const Grouping* g = FindGrouping(r, field);
   if (!g) {
@@ -66,8 +86,17 @@ void GroupTable(const ProtocolResult& r, const std::string& field, bool with_tim
     if (with_time) cells.push_back(FormatOverPlants(row.train_seconds, 0));
     cells.push_back(FormatOverPlants(row.conformal_coverage, 1, true));
     cells.push_back(FormatOverPlants(row.mc_dropout_coverage, 1, true));
+    cells.push_back(PairedCell(row, row.psnr_vs_reference, 2, false));
+    cells.push_back(PairedCell(row, row.coverage_vs_reference, 1, true));
     t.rows.push_back(cells);
   }
+  t.notes.push_back(PairedNote(r, field));
+}
+
+// Header with the paired columns appended.
+std::vector<std::string> WithPaired(std::vector<std::string> header) {
+  header.insert(header.end(), kPairedHeader.begin(), kPairedHeader.end());
+  return header;
 }
 
 TextTable NewTable(std::string id, std::string title, std::vector<std::string> header) {
@@ -83,6 +112,44 @@ std::string WidthCell(const MethodAlphaSummary& s) {
   std::string width = FormatOverPlants(s.width, 4);
   if (s.infinite_width_plants > 0) width += fmt::format(" ({} plants ∞)", s.infinite_width_plants);
   return width;
+}
+
+// The real projects: one row per project, calibration and method; cov. % / width per α.
+TextTable RealTable(const ProtocolResult& r) {
+  std::vector<std::string> header = {"project", "held-out views", "PSNR dB", "SSIM", "calibration",
+                                     "method"};
+  for (double a : r.options.alphas) header.push_back(fmt::format("α={:.2f} cov. % / width", a));
+  TextTable t = NewTable("real", "Real data — held-out quality and coverage", header);
+  for (const RealPlantResult& p : r.real) {
+    for (const auto* c : {&p.within, &p.cross}) {
+      const std::string which = c == &p.within ? "within scene" : "synth → real";
+      if (c->methods.empty()) {
+        t.rows.push_back({p.name, std::to_string(p.heldout_views), F(p.quality.psnr, 2),
+                          F(p.quality.ssim, 3), which, "— (" + c->note + ")"});
+        continue;
+      }
+      for (const PlantMethodMetrics& m : c->methods) {
+        std::vector<std::string> cells = {p.name, std::to_string(p.heldout_views),
+                                          F(p.quality.psnr, 2), F(p.quality.ssim, 3), which, m.method};
+        for (size_t a = 0; a < m.coverage.size(); ++a) {
+          cells.push_back(F(100 * m.coverage[a], 1) + " / " + F(m.width[a], 4));
+        }
+        t.rows.push_back(cells);
+      }
+    }
+  }
+  if (r.real.empty()) t.notes.push_back("No real projects (`plantnerf eval … --real P`).");
+  for (const RealPlantResult& p : r.real) {
+    t.notes.push_back(fmt::format("{}: within scene = {} ({} → {} rays); synth → real = {} ({} → {} "
+                                  "rays).", p.name, p.within.description, p.within.calibration_rays,
+                                  p.within.test_rays, p.cross.description, p.cross.calibration_rays,
+                                  p.cross.test_rays));
+  }
+  t.notes.push_back("PSNR: model/train_summary.json held-out PSNR; SSIM of the K-pass mean colour "
+                    "maps. Width: mean ball diameter 2·q·sqrt(U_total+ε) (colour units); "
+                    "mc_dropout is the uncalibrated Gaussian interval of U_total. Real scenes have "
+                    "no ground-truth regions or mesh beyond what their dataset provides.");
+  return t;
 }
 
 }  // namespace
@@ -125,6 +192,13 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
     tables.push_back(std::move(t));
   }
 
+  // Tables 3, 5, 9 and 11 are over the reference configuration when there are several.
+  const std::string ref_note =
+      r.configs.size() > 1
+          ? fmt::format("Plants: the reference configuration ({}) only; the benchmark has {} "
+                        "configurations (Tables 6, 7, 10 compare them).",
+                        r.reference_config, r.configs.size())
+          : "";
   // Table 5 and 9 need the methods.
   const bool have_methods = !r.methods.empty();
   const std::string no_methods =
@@ -160,8 +234,8 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
   // Table 6: PSNR/SSIM vs N.
   {
     TextTable t = NewTable("table6", "Table 6 — quality and coverage vs number of frames N",
-                           {"N", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
-                "mc_dropout " + cov_at});
+                           WithPaired({"N", "plants", "PSNR dB", "SSIM", "train s",
+                                       "conformal " + cov_at, "mc_dropout " + cov_at}));
     GroupTable(r, "n_frames", true, t);
     t.notes.push_back(std::string("Cells: ") + kCi + ".");
     tables.push_back(std::move(t));
@@ -210,20 +284,31 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
     } else {
       t.notes.push_back(no_methods);
     }
-    if (const Grouping* g = FindGrouping(r, "selection")) {
-      for (const GroupRow& row : g->rows) {
-        t.rows.push_back({"frames: " + row.value, std::to_string(row.plants),
-                          FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3),
-                          FormatOverPlants(row.conformal_coverage, 1, true), "", "",
-                          "(unpaired groups: compare the intervals)"});
+    // Training components and frame selection: other configurations, paired by base plant.
+    for (const auto& [field, label] : std::vector<std::pair<std::string, std::string>>{
+             {"variant", "training: "}, {"selection", "frames: "}}) {
+      const Grouping* g = FindGrouping(r, field);
+      if (!g) {
+        t.notes.push_back(label + WhyNoGrouping(r, field));
+        continue;
       }
-    } else {
-      t.notes.push_back("VISAR vs uniform frames: " + WhyNoGrouping(r, "selection"));
+      for (const GroupRow& row : g->rows) {
+        t.rows.push_back({label + row.value, std::to_string(row.plants),
+                          FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3),
+                          FormatOverPlants(row.conformal_coverage, 1, true),
+                          FormatOverPlants(row.conformal_width, 4), FormatOverPlants(row.ause, 4),
+                          row.reference ? "ref"
+                                        : "PSNR: " + PairedCell(row, row.psnr_vs_reference, 2, false) +
+                                              "; cov.: " + PairedCell(row, row.coverage_vs_reference, 1, true)});
+      }
+      t.notes.push_back(PairedNote(r, field));
     }
-    t.notes.push_back("PSNR/SSIM of the uncertainty rows are the same fields (the variants differ "
-                      "only in the interval). Paired test: two-sided Wilcoxon signed-rank over "
-                      "plants of the per-plant mean width against the full method. The CLIP "
-                      "semantic loss of the paper is not built (README), so it has no row.");
+    t.notes.push_back("Interval rows (full … − calibration): the reference configuration's plants; "
+                      "PSNR/SSIM are the same (the variants differ only in the interval); paired "
+                      "test: two-sided Wilcoxon signed-rank over plants of the per-plant mean width "
+                      "against the full method. Training and frame rows: width = conformal mean "
+                      "width, AUSE of U_total. The CLIP semantic loss of the paper is not built "
+                      "(README), so it has no row.");
     tables.push_back(std::move(t));
   }
 
@@ -248,8 +333,8 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
   // Table 10: presets.
   {
     TextTable t = NewTable("table10", "Table 10 — presets: speed and accuracy",
-                           {"preset", "plants", "PSNR dB", "SSIM", "train s", "conformal " + cov_at,
-                "mc_dropout " + cov_at});
+                           WithPaired({"preset", "plants", "PSNR dB", "SSIM", "train s",
+                                       "conformal " + cov_at, "mc_dropout " + cov_at}));
     GroupTable(r, "preset", true, t);
     if (t.rows.empty()) {
       // Fall back to the preset recorded by the trainer.
@@ -270,20 +355,36 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
 
   // Table 11: per region.
   {
-    TextTable t = NewTable("table11", "Table 11 — uncertainty per plant region",
-                           {"region", "rays", "mean U_al", "mean U_ep", "coverage"});
-    t.notes.push_back("No data: maps/residuals.bin stores no region label per ray "
-                      "(core/conformal/residual_file.h), so the protocol cannot split rays by "
-                      "leaf surface / edge / stem / fruit / occluded. The synth labels exist; a "
-                      "labelled residual file is the missing piece.");
+    TextTable t = NewTable("table11", "Table 11 — uncertainty per plant region (held-out rays)",
+                           {"region", "plants", "rays", "mean U_al", "mean U_ep", "U_ep share",
+                            "conformal " + cov_at});
+    for (const RegionSummary& s : r.regions) {
+      t.rows.push_back({s.name, std::to_string(s.u_al.n), std::to_string(s.rays),
+                        FormatOverPlants(s.u_al, 5), FormatOverPlants(s.u_ep, 5),
+                        FormatOverPlants(s.epistemic_fraction, 3), FormatOverPlants(s.coverage, 1, true)});
+    }
+    if (r.regions.empty()) {
+      t.notes.push_back("No data: no test plant's maps/residuals.bin has region labels (version 2, "
+                        "written by `plantnerf uncertainty` for synth plants with gt_mesh.ply).");
+    }
+    t.notes.push_back(std::string("Cells: ") + kCi + " of per-plant means over the rays of the region. "
+                      "Region of a ray: the first ground-truth triangle it hits (core/synth/"
+                      "region_rays.h; occluded = seen by < 2 of the synth's region cameras). "
+                      "U_ep share = mean U_ep / (mean U_al + mean U_ep). Coverage: the plant's "
+                      "fold's conformal q (calibrated on all rays of the other plants) on the "
+                      "region's rays — conditional coverage, not guaranteed per region.");
     tables.push_back(std::move(t));
   }
 
+  tables.push_back(RealTable(r));
+
   // Per-plant.
   {
-    TextTable t = NewTable("plants", "Per plant",
-                           {"plant", "role", "fold", "rays", "PSNR dB", "SSIM", "train s",
-                "conformal " + cov_at, "mc_dropout " + cov_at, "AUSE U_total"});
+    const bool configs = r.configs.size() > 1;
+    std::vector<std::string> header = {"plant", "role", "fold", "rays", "PSNR dB", "SSIM", "train s",
+                                       "conformal " + cov_at, "mc_dropout " + cov_at, "AUSE U_total"};
+    if (configs) header.insert(header.begin() + 1, "configuration");
+    TextTable t = NewTable("plants", "Per plant", header);
     const int c = r.MethodIndex("conformal"), mc = r.MethodIndex("mc_dropout");
     for (const PlantResult& p : r.plants) {
       const bool m = !p.methods.empty();
@@ -293,8 +394,14 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
                         m && c >= 0 ? F(100 * p.methods[c].coverage[a10], 1) : "—",
                         m && mc >= 0 ? F(100 * p.methods[mc].coverage[a10], 1) : "—",
                         m ? F(p.sparsification_total.ause, 4) : "—"});
+      if (configs) t.rows.back().insert(t.rows.back().begin() + 1, p.config);
     }
     tables.push_back(std::move(t));
+  }
+  for (TextTable& t : tables) {
+    if (!ref_note.empty() && (t.id == "table3" || t.id == "table5" || t.id == "table9" || t.id == "table11")) {
+      t.notes.push_back(ref_note);
+    }
   }
   return tables;
 }

@@ -41,6 +41,30 @@ TEST(EvalCommand, WritesTablesAndReport) {
             (std::vector<std::string>{"report.html", "results.json", "tables.md"}));
 }
 
+TEST(EvalCommand, RealProjectsGetTheirRows) {
+  testing::TempDir dir;
+  testing::WriteFakeBenchmark(dir / "bench", 6, 400);
+  testing::WriteFakeRealProject(dir / "fox", 2.0);
+  const auto out = dir / "results";
+  testing::CommandResult r = testing::RunPlantnerf(
+      "eval " + (dir / "bench").string() + " -o " + out.string() + " --folds 3 --resamples 200 --real " +
+      (dir / "fox").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = ReadFileToString(out / "tables.md");
+  EXPECT_NE(md.find("| fox | 4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("--real " + (dir / "fox").string()), std::string::npos);  // the command
+  const Json j = ReadJsonFile(out / "results.json");
+  ASSERT_EQ(j["real"].size(), 1u);
+  EXPECT_EQ(j["real"][0]["within_scene"]["test_rays"], 800);
+  // A real project without residuals: exit 1 naming it, nothing written.
+  std::filesystem::create_directories(dir / "empty_project");
+  r = testing::RunPlantnerf("eval " + (dir / "bench").string() + " -o " + (dir / "r2").string() +
+                            " --real " + (dir / "empty_project").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("empty_project"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "r2"));
+}
+
 TEST(EvalCommand, MissingOrEmptyBenchmarkIsExit1) {
   testing::TempDir dir;
   const auto out = dir / "results";

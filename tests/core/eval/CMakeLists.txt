@@ -7,3 +7,4 @@ plantnerf_add_test(MODULE eval NAME report_html SRCS report_html_test.cc DEPS pl
 if(TARGET plantnerf_pipeline)
   plantnerf_add_test(MODULE eval NAME report_stage SRCS report_stage_test.cc DEPS plantnerf_pipeline)
 endif()
+plantnerf_add_test(MODULE eval NAME protocol_configs SRCS protocol_config_test.cc DEPS plantnerf_eval)

@@ -25,6 +25,7 @@ struct FakePlantSpec {
   double error_scale = 2.0;
   uint64_t seed = 1;
   double psnr = 28.0;  // written into model/train_summary.json
+  std::vector<uint8_t> regions;  // region label per ray, cycled (empty: a version 1 file)
 };
 
 // Writes `<bench>/<name>/maps/residuals.bin` and `<bench>/<name>/model/train_summary.json`.
@@ -40,15 +41,20 @@ inline void WriteFakePlant(const std::filesystem::path& bench, const FakePlantSp
     u_al.push_back(static_cast<float>(0.5 * u));
     u_ep.push_back(static_cast<float>(0.5 * u));
   }
+  std::vector<uint8_t> regions;
+  for (int i = 0; i < spec.rays && !spec.regions.empty(); ++i) {
+    regions.push_back(spec.regions[i % spec.regions.size()]);
+  }
   const std::filesystem::path dir = bench / spec.name;
-  conformal::WriteResidualFile(conformal::ResidualFilePath(dir), pred, truth, u_al, u_ep);
+  conformal::WriteResidualFile(conformal::ResidualFilePath(dir), pred, truth, u_al, u_ep, regions);
   WriteJsonFile(dir / "model" / "train_summary.json",
                 {{"heldout_psnr", spec.psnr}, {"seconds", 100.0}, {"iterations", 1000},
                  {"preset", "fast"}});
 }
 
 // Writes `n` fake plants p00 … and a manifest; plants alternate n_frames 15 / 30 and the roles
-// calibration / test.
+// calibration / test, and plants 2b and 2b + 1 share base_plant "b<b>" (the same plant in the two
+// configurations n_frames = 15 and 30).
 inline void WriteFakeBenchmark(const std::filesystem::path& bench, int n, int rays = 2000) {
   Json plants = Json::array();
   for (int i = 0; i < n; ++i) {
@@ -60,10 +66,29 @@ inline void WriteFakeBenchmark(const std::filesystem::path& bench, int n, int ra
     WriteFakePlant(bench, spec);
     plants.push_back({{"name", spec.name},
                       {"role", i % 2 == 0 ? "calibration" : "test"},
-                      {"n_frames", i % 2 == 0 ? 15 : 30}});
+                      {"n_frames", i % 2 == 0 ? 15 : 30},
+                      {"base_plant", "b" + std::to_string(i / 2)}});
   }
   WriteJsonFile(bench / "manifest.json",
                 {{"name", "fake"}, {"defaults", {{"preset", "fast"}}}, {"plants", plants}});
+}
+
+// A real project `dir`: residuals of `views` held-out views of 20×20 (errors `scale`·sqrt(U)·z)
+// listed in maps/uncertainty.json (plus one training view), PSNR 28 dB.
+inline void WriteFakeRealProject(const std::filesystem::path& dir, double scale, int views = 4) {
+  FakePlantSpec spec;
+  spec.name = dir.filename().string();
+  spec.rays = 400 * views;
+  spec.error_scale = scale;
+  spec.seed = 4242;
+  WriteFakePlant(dir.parent_path(), spec);
+  Json v = Json::array();
+  for (int i = 0; i < views; ++i) {
+    v.push_back({{"view", 8 * i}, {"heldout", true}, {"width", 20}, {"height", 20},
+                 {"stem", "v" + std::to_string(i)}, {"name", "x.png"}});
+  }
+  v.push_back({{"view", 1}, {"heldout", false}, {"width", 20}, {"height", 20}});
+  WriteJsonFile(dir / "maps" / "uncertainty.json", {{"views", v}});
 }
 
 }  // namespace plantnerf::testing

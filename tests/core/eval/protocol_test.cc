@@ -65,7 +65,8 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
   const ProtocolResult r = RunProtocol(LoadBenchmark(dir.path()), options);
   ASSERT_EQ(r.folds_used, 5);
   ASSERT_EQ(r.plants.size(), 10u);
-  // Every plant is tested exactly once, in one of the folds; 2 plants per fold.
+  // Two configurations (n_frames 15 / 30) of 5 base plants; folds by base plant, so each fold
+  // holds one base plant in both configurations: every plant is tested exactly once, 2 per fold.
   std::vector<int> per_fold(5, 0);
   for (const PlantResult& p : r.plants) {
     ASSERT_GE(p.fold, 0);
@@ -74,11 +75,19 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
     EXPECT_FALSE(p.methods.empty());
   }
   EXPECT_EQ(per_fold, std::vector<int>(5, 2));
-
+  for (const PlantResult& p : r.plants) {
+    for (const PlantResult& q : r.plants) {
+      if (p.base == q.base) EXPECT_EQ(p.fold, q.fold) << p.name << " " << q.name;
+    }
+  }
+  EXPECT_EQ(r.configs.size(), 2u);
+  EXPECT_EQ(r.reference_config, "n_frames=30 preset=fast");
+  const int ref_plants = plants / 2;
   const int conf = r.MethodIndex("conformal"), mc = r.MethodIndex("mc_dropout");
   ASSERT_GE(conf, 0);
   ASSERT_GE(mc, 0);
-  const int n_test = plants * rays, n_cal = (plants - 2) * rays;
+  // Method summaries: the reference configuration (5 plants), each calibrated on the other 4.
+  const int n_test = ref_plants * rays, n_cal = (ref_plants - 1) * rays;
   for (size_t a = 0; a < options.alphas.size(); ++a) {
     const double alpha = options.alphas[a];
     const MethodAlphaSummary& s = r.methods[conf].at_alpha[a];
@@ -94,16 +103,18 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
     EXPECT_LT(r.methods[mc].at_alpha[a].pooled_coverage, 1 - alpha - 0.3);
     // Bootstrap interval of the per-plant mean contains it; estimate = plain mean.
     double mean = 0.0;
-    for (const PlantResult& p : r.plants) mean += p.methods[conf].coverage[a] / plants;
+    for (const PlantResult& p : r.plants) {
+      if (p.config == r.reference_config) mean += p.methods[conf].coverage[a] / ref_plants;
+    }
     EXPECT_NEAR(s.coverage.mean.estimate, mean, 1e-12);
     EXPECT_LE(s.coverage.mean.lower, mean);
     EXPECT_GE(s.coverage.mean.upper, mean);
     EXPECT_LT(s.coverage.mean.lower, s.coverage.mean.upper);
     EXPECT_LE(s.coverage.min, s.coverage.mean.lower);
-    // Every one of the 10 plants is closer to nominal than MC-Dropout: exact two-sided p = 2/1024.
-    EXPECT_EQ(s.vs_uncalibrated.n, plants);
+    // Every one of the 5 plants is closer to nominal than MC-Dropout: exact two-sided p = 2/32.
+    EXPECT_EQ(s.vs_uncalibrated.n, ref_plants);
     EXPECT_TRUE(s.vs_uncalibrated.exact);
-    EXPECT_NEAR(s.vs_uncalibrated.p_value, 2.0 / 1024.0, 1e-12);
+    EXPECT_NEAR(s.vs_uncalibrated.p_value, 2.0 / 32.0, 1e-12);
   }
   // Reliability: the conformal curve sits near the diagonal, ECE small; MC-Dropout's is large.
   EXPECT_LT(r.methods[conf].ece.mean.estimate, 0.03);
@@ -114,12 +125,27 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
 
   // Groupings: n_frames 15 vs 30 (numeric order), 5 plants each; preset has one value → none.
   ASSERT_EQ(r.groupings.size(), 1u);
-  EXPECT_EQ(r.groupings[0].field, "n_frames");
-  ASSERT_EQ(r.groupings[0].rows.size(), 2u);
-  EXPECT_EQ(r.groupings[0].rows[0].value, "15");
-  EXPECT_EQ(r.groupings[0].rows[0].plants, 5);
-  EXPECT_NEAR(r.groupings[0].rows[0].psnr.mean.estimate, 26.0 + 0.1 * (0 + 2 + 4 + 6 + 8) / 5, 1e-9);
-  EXPECT_NEAR(r.groupings[0].rows[1].psnr.mean.estimate, 29.0 + 0.1 * (1 + 3 + 5 + 7 + 9) / 5, 1e-9);
+  const Grouping& g = r.groupings[0];
+  EXPECT_EQ(g.field, "n_frames");
+  EXPECT_EQ(g.reference_value, "30");
+  ASSERT_EQ(g.rows.size(), 2u);
+  EXPECT_EQ(g.rows[0].value, "15");
+  EXPECT_EQ(g.rows[0].plants, 5);
+  EXPECT_FALSE(g.rows[0].reference);
+  EXPECT_TRUE(g.rows[1].reference);
+  EXPECT_NEAR(g.rows[0].psnr.mean.estimate, 26.0 + 0.1 * (0 + 2 + 4 + 6 + 8) / 5, 1e-9);
+  EXPECT_NEAR(g.rows[1].psnr.mean.estimate, 29.0 + 0.1 * (1 + 3 + 5 + 7 + 9) / 5, 1e-9);
+  // Paired by base plant: plant 2b (N = 15) − plant 2b+1 (N = 30) = −3.1 dB for every b, so the
+  // signed-rank test has all 5 differences negative: exact two-sided p = 2/32.
+  const PairedComparison& dp = g.rows[0].psnr_vs_reference;
+  EXPECT_EQ(dp.pairs, 5);
+  EXPECT_NEAR(dp.difference.mean.estimate, -3.1, 1e-9);
+  EXPECT_EQ(dp.wilcoxon.w_plus, 0.0);
+  EXPECT_NEAR(dp.wilcoxon.p_value, 2.0 / 32.0, 1e-12);
+  EXPECT_EQ(g.rows[0].coverage_vs_reference.pairs, 5);
+  // Both configurations are calibrated to nominal: the coverage difference is near 0.
+  EXPECT_NEAR(g.rows[0].coverage_vs_reference.difference.mean.estimate, 0.0, 0.03);
+  EXPECT_EQ(g.rows[1].psnr_vs_reference.pairs, 0);  // the reference row itself
 
   // JSON round trip has every plant and method.
   const Json j = r.ToJson();
@@ -135,7 +161,11 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
   }
   for (const auto& t : tables) {
     if (t.id == "table6") {
-      EXPECT_EQ(t.rows.size(), 2u);
+      ASSERT_EQ(t.rows.size(), 2u);
+      const std::string& dpsnr = t.rows[0][t.rows[0].size() - 2];  // Δ PSNR, Wilcoxon
+      EXPECT_NE(dpsnr.find("-3.10"), std::string::npos) << dpsnr;
+      EXPECT_NE(dpsnr.find("p = 0.062"), std::string::npos) << dpsnr;
+      EXPECT_EQ(t.rows[1].back(), "ref");
     }
     if (t.id == "table5") {
       EXPECT_EQ(t.rows.size(), r.methods.size());
@@ -168,12 +198,16 @@ TEST(Protocol, FewPlantsAreReportedNotFatal) {
       EXPECT_NE(t.notes.front().find("fewer than 2 plants"), std::string::npos);
     }
   }
-  // Three plants, five folds asked: three folds (leave-one-out), with a note.
+  // Three base plants (6 plants in 2 configurations), five folds asked: three folds
+  // (leave-one-base-out), with a note.
   testing::TempDir dir3;
-  testing::WriteFakeBenchmark(dir3.path(), 3, 200);
+  testing::WriteFakeBenchmark(dir3.path(), 6, 200);
   const ProtocolResult r3 = RunProtocol(LoadBenchmark(dir3.path()), options);
   EXPECT_EQ(r3.folds_used, 3);
   EXPECT_FALSE(r3.methods.empty());
+  bool noted = false;
+  for (const auto& n : r3.notes) noted = noted || n.find("3 folds instead of 5") != std::string::npos;
+  EXPECT_TRUE(noted);
 }
 
 TEST(LoadBenchmark, ClearErrors) {
