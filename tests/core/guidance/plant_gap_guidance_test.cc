@@ -252,17 +252,8 @@ TEST(PlantGapGuidance, FilterRemovesHighUncertaintyAndKeepsThePlant) {
   for (const auto& v : t.calibration_views) {
     const ViewMaps maps = RenderUncertaintyMaps(view, v.camera, v.cam_from_world, fo, t.pool.get());
     const int w = v.camera.width, h = v.camera.height;
-    std::vector<float> o(3 * w * h), d(3 * w * h);
-    const Eigen::Matrix3d world_from_cam = v.cam_from_world.rotation.conjugate().toRotationMatrix();
-    const Eigen::Vector3d c = CameraCenterInWorld(v.cam_from_world);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const Eigen::Vector3d dir = (world_from_cam * v.camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5))).normalized();
-        for (int k = 0; k < 3; ++k) {
-          o[3 * (y * w + x) + k] = static_cast<float>(c[k]);
-          d[3 * (y * w + x) + k] = static_cast<float>(dir[k]);
-        }
-      }
+    std::vector<float> o, d;
+    AppendPixelRays(v.camera, v.cam_from_world, &o, &d);
     train::RenderResult rr;
     train::RenderRays(view, o.data(), d.data(), w * h, DropoutMode::Off(), &rr, t.pool.get());
     for (int p = 0; p < w * h; ++p) {
