@@ -1,6 +1,8 @@
 // Re-capture guidance (issue 7, acceptance 3) with a stub view-uncertainty function: a synth
 // orbit with a 90° azimuth gap → the top-ranked bin lies inside the gap. Also the bin geometry
-// (virtual cameras look at the plant, image up = world up), advice, guidance.json, the picture.
+// (virtual cameras look at the plant, image up = world up), advice, guidance.json, the picture;
+// and the coverage ranking with a stub whose U_ep misleads (the gap still comes first; the
+// paper's U_ep ranking does not; a bin without a coverage measurement falls back to U_ep).
 #include "core/guidance/guidance.h"
 
 #include <gtest/gtest.h>
@@ -144,6 +146,63 @@ TEST(Guidance, PolarMapShowsBinsCamerasAndTopRank) {
   testing::TempDir dir;
   WriteGuidanceMap(dir / "guidance.png", g, scene, options);
   EXPECT_TRUE(std::filesystem::file_size(dir / "guidance.png") > 1000);
+}
+
+// Stub with a coverage angle (degrees to the nearest training camera, as seen from the plant
+// centre) and a U_ep that is HIGHEST where the cameras are (as a misleading MC estimate can be).
+ViewUncertaintyFn CoverageStub(const GuidanceScene& scene, bool measure_every_bin = true) {
+  return [scene, measure_every_bin](const Camera&, const Rigid3& cam_from_world) {
+    const Eigen::Vector3d d = (CameraCenterInWorld(cam_from_world) - scene.plant_center_in_world).normalized();
+    double best = -1.0;
+    for (const auto& c : scene.training_centers_in_world) {
+      best = std::max(best, d.dot((c - scene.plant_center_in_world).normalized()));
+    }
+    ViewUncertainty u;
+    u.mean_u_ep = 0.01 + 0.1 * best;
+    u.mean_u_al = 0.01;
+    u.coverage_deg = std::acos(std::clamp(best, -1.0, 1.0)) * 180.0 / M_PI;
+    if (!measure_every_bin && d.z() < 0.17) u.coverage_deg = -1;  // the lowest bins (< 10°): not measured
+    return u;
+  };
+}
+
+TEST(Guidance, CoverageRankingFindsTheGapWhereUepDoesNot) {
+  GuidanceScene scene;
+  scene.plant_center_in_world = Eigen::Vector3d(0.0, 0.0, 0.1);
+  scene.training_centers_in_world = OrbitWithGap(scene.plant_center_in_world, 90.0, 180.0);
+  GuidanceOptions options;
+  const Guidance g = ComputeGuidance(scene, options, CoverageStub(scene));
+  EXPECT_EQ(g.ranking_score, "coverage_deg");
+  const GuidanceBin& top = g.bins[g.ranking[0]];
+  EXPECT_GT(top.azimuth_deg, 90.0);
+  EXPECT_LT(top.azimuth_deg, 180.0);
+  EXPECT_EQ(top.score, top.uncertainty.coverage_deg);
+  EXPECT_TRUE(top.film_more);
+  EXPECT_NE(top.advice.find("no camera saw this side"), std::string::npos) << top.advice;
+  EXPECT_GT(g.median_coverage_deg, 0.0);
+  // "Film more" needs both the absolute and the relative threshold.
+  for (const auto& b : g.bins) {
+    EXPECT_EQ(b.film_more, b.score > std::max(options.coverage_film_more_deg, 1.5 * g.median_coverage_deg)) << b.azimuth_deg;
+  }
+  const Json j = g.ToJson(scene, options);
+  EXPECT_EQ(j.at("ranking_score"), "coverage_deg");
+  EXPECT_EQ(j.at("bins")[g.ranking[0]].at("coverage_deg").get<double>(), top.uncertainty.coverage_deg);
+  EXPECT_EQ(j.at("bins")[g.ranking[0]].at("u_ep").get<double>(), top.uncertainty.mean_u_ep);
+  // Three panels (coverage, MC U_ep, U_al) when coverage is measured.
+  EXPECT_EQ(DrawGuidanceMap(g, scene, options, 200).width, 600);
+  // The paper's ranking on the same views puts a covered bin first.
+  options.rank_by = EpistemicScore::kMcDropout;
+  const Guidance mc = ComputeGuidance(scene, options, CoverageStub(scene));
+  EXPECT_EQ(mc.ranking_score, "u_ep");
+  EXPECT_GT(mc.bins[mc.ranking[0]].training_cameras, 0);
+  // A bin without a coverage measurement: the ranking falls back to U_ep.
+  options.rank_by = EpistemicScore::kCoverage;
+  EXPECT_EQ(ComputeGuidance(scene, options, CoverageStub(scene, false)).ranking_score, "u_ep");
+  EXPECT_EQ(EpistemicScoreFromName(EpistemicScoreName(EpistemicScore::kMcDropout)), EpistemicScore::kMcDropout);
+  EXPECT_THROW(EpistemicScoreFromName("dropout"), UserError);
+  options.coverage_film_more_deg = 180;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
 }
 
 TEST(RegionUncertainty, MeansPerRegionAndDominantComponent) {
