@@ -102,7 +102,9 @@ TEST(Guidance, TopBinLiesInsideTheAzimuthGap) {
   // Every bin in the gap has no training camera; the orbit elsewhere does.
   int covered = 0;
   for (const auto& b : g.bins) {
-    if (b.azimuth_deg > 90 && b.azimuth_deg < 180) EXPECT_EQ(b.training_cameras, 0);
+    if (b.azimuth_deg > 90 && b.azimuth_deg < 180) {
+      EXPECT_EQ(b.training_cameras, 0);
+    }
     covered += b.training_cameras;
   }
   EXPECT_EQ(covered, static_cast<int>(scene.training_centers_in_world.size()));

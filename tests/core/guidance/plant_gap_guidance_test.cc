@@ -91,7 +91,7 @@ TrainedPlant* Shared() {
       if (InGap(az)) continue;
       const Eigen::Vector3d c = s->centre + s->distance * BinDirection(s->up, az, i % 2 ? 15.0 : 35.0);
       train::ViewInput in;
-      in.name = "v" + std::to_string(i);
+      in.name = fmt::format("v{}", i);
       in.camera = camera;
       in.cam_from_world = LookAtCamFromWorld(c, s->centre, s->up);
       const synth::RaycastImage img = synth::RaycastRender(s->plant, bvh, camera, in.cam_from_world, ro);
