@@ -314,6 +314,17 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
   }
 }
 
+int64_t DualHeadField::WorkspaceBytesPerSample() const {
+  // The Workspace's per-sample arrays (positions, encoding, hidden layers, trunk output, colour
+  // input, rgb, encoding gradient) and the FieldOutput (σ, rgb, β).
+  const int64_t floats = 3 + 2 * enc_dim_ +
+                         int64_t{config_.trunk.num_hidden_layers} * config_.trunk.hidden_dim +
+                         config_.trunk.output_dim + config_.color.input_dim +
+                         int64_t{config_.color.num_hidden_layers} * config_.color.hidden_dim + 3 +
+                         5;
+  return 4 * floats;
+}
+
 void DualHeadField::ToLevelMajor(const float* chunk, int64_t s0, int64_t m, int64_t n,
                                  float* d_enc) const {
   const int L = config_.hash_grid.num_levels, F = config_.hash_grid.features_per_level;

@@ -88,6 +88,7 @@ class DualHeadField : public Field {
   float DropoutProbability() const override { return config_.dropout; }
   void SetFrequencyAnnealing(float progress) override;
   void SetThreadPool(ThreadPool* pool) override { pool_ = pool; }
+  int64_t WorkspaceBytesPerSample() const override;
 
   // The encodings and networks (tests and benchmarks look inside).
   const DualHeadConfig& config() const { return config_; }

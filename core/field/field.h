@@ -129,6 +129,11 @@ class Field {
   // the pool must outlive its use. The thread count fixes the chunking and so the exact result.
   virtual void SetThreadPool(ThreadPool* pool) = 0;
 
+  // Bytes a Forward() (and the Backward() after it) keeps per sample in its workspace and
+  // output: callers size their batches by it (a render chunk of the paper field at 192 samples
+  // per ray needs ~10 KB per sample). The default is a conservative guess for small fields.
+  virtual int64_t WorkspaceBytesPerSample() const { return 4096; }
+
   // Number of trainable floats.
   int64_t NumParameters();
 };

@@ -102,6 +102,27 @@ void OccupancyGrid::RebuildBits(bool threshold_now) {
   num_occupied_ = count;
 }
 
+namespace {
+
+// The cells grouped by 8×8×8 block of the grid (a stable counting sort; blocks in x-fastest
+// order): the density queries of one block then share the hash-grid entries of the coarse and
+// middle levels in cache, where random order would miss at nearly every level.
+std::vector<uint32_t> SortByBlock(const std::vector<uint32_t>& cells, int r) {
+  const int nb = (r + 7) / 8;
+  auto block = [&](uint32_t c) {
+    const uint32_t ix = c % r, iy = (c / r) % r, iz = c / (uint32_t(r) * r);
+    return (ix / 8) + nb * ((iy / 8) + nb * (iz / 8));
+  };
+  std::vector<uint32_t> start(size_t(nb) * nb * nb + 1, 0);
+  for (uint32_t c : cells) ++start[block(c) + 1];
+  for (size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  std::vector<uint32_t> sorted(cells.size());
+  for (uint32_t c : cells) sorted[start[block(c)]++] = c;
+  return sorted;
+}
+
+}  // namespace
+
 void OccupancyGrid::Update(const Field& field, uint64_t seed, ThreadPool* pool) {
   const int r = options_.resolution;
   const int64_t cells = static_cast<int64_t>(ema_.size());
@@ -117,12 +138,14 @@ void OccupancyGrid::Update(const Field& field, uint64_t seed, ThreadPool* pool) 
     // Plus random occupied cells (instant-ngp), so occupied regions are refreshed often.
     std::vector<uint32_t> occupied;
     occupied.reserve(num_occupied_);
-    for (int64_t c = 0; c < cells; ++c)
-      if ((bits_[c >> 6] >> (c & 63)) & 1) occupied.push_back(static_cast<uint32_t>(c));
+    for (size_t w = 0; w < bits_.size(); ++w)
+      for (uint64_t word = bits_[w]; word; word &= word - 1)
+        occupied.push_back(static_cast<uint32_t>(w * 64 + __builtin_ctzll(word)));
     if (!occupied.empty())
       for (int64_t i = 0; i < k; ++i)
         chosen.push_back(occupied[rng.UniformInt(static_cast<uint32_t>(occupied.size()))]);
   }
+  chosen = SortByBlock(chosen, r);
   const int64_t m = static_cast<int64_t>(chosen.size());
   std::vector<float> points(3 * m), sigma(m);
   for (int64_t i = 0; i < m; ++i) {

@@ -99,11 +99,26 @@ bool AllFinite(const std::vector<float>& v) {
 
 }  // namespace
 
+int64_t RenderChunkRays(const ModelView& model, int64_t chunk_rays) {
+  THROW_CHECK(model.field != nullptr);
+  const bool hierarchical = model.sampling.Hierarchical();
+  const int64_t per_ray = hierarchical
+                              ? int64_t{model.sampling.coarse_samples} + model.sampling.fine_samples
+                              : int64_t{model.sampling.march.max_samples_per_ray};
+  int64_t per_sample = model.field->WorkspaceBytesPerSample();
+  if (hierarchical && model.coarse_field != nullptr)
+    per_sample = std::max(per_sample, model.coarse_field->WorkspaceBytesPerSample());
+  per_sample += 64;  // the samples (position, direction, interval) and compositing weights
+  const int64_t bound = kRenderChunkBytes / std::max<int64_t>(1, per_ray * per_sample);
+  return std::max<int64_t>(1, std::min(chunk_rays, bound));
+}
+
 void RenderRays(const ModelView& model, const float* origins_in_world,
                 const float* directions_in_world, int64_t n, const DropoutMode& dropout,
                 RenderResult* out, ThreadPool* pool, int64_t chunk_rays) {
   THROW_CHECK(model.field != nullptr);
   THROW_CHECK_GT(chunk_rays, 0);
+  chunk_rays = RenderChunkRays(model, chunk_rays);
   out->rgb.resize(3 * n);
   out->u_al.resize(n);
   out->depth.resize(n);

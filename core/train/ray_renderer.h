@@ -56,11 +56,20 @@ struct RenderResult {
   int64_t num_samples = 0;     // field samples evaluated (fine + coarse)
 };
 
-// Renders n rays in chunks of `chunk_rays` with the given dropout (Off for a deterministic
-// render). No jitter. Thread use follows the field's pool and `pool`.
+// Renders n rays in chunks of at most `chunk_rays` with the given dropout (Off for a
+// deterministic render). No jitter. Thread use follows the field's pool and `pool`. Chunks are
+// also bounded so that their samples (the sampler's per-ray maximum) and the field's workspace
+// for them stay within kRenderChunkBytes, whatever the preset (RenderChunkRays).
 void RenderRays(const ModelView& model, const float* origins_in_world,
                 const float* directions_in_world, int64_t n, const DropoutMode& dropout,
                 RenderResult* out, ThreadPool* pool = nullptr, int64_t chunk_rays = 8192);
+
+// Memory bound of one render chunk: samples, field activations and compositing buffers.
+inline constexpr int64_t kRenderChunkBytes = int64_t{1} << 30;
+
+// Rays per render chunk: `chunk_rays`, lowered so that a chunk's worst case (every ray at the
+// sampler's per-ray maximum) fits kRenderChunkBytes; at least 1.
+int64_t RenderChunkRays(const ModelView& model, int64_t chunk_rays);
 
 // Loss settings of one step.
 struct StepLoss {

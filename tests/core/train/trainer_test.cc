@@ -6,6 +6,7 @@
 #include <chrono>
 #include <thread>
 #include <cmath>
+#include <cstdio>
 
 #include "core/train/presets.h"
 #include "core/util/check.h"
@@ -253,6 +254,30 @@ TEST(Trainer, PaperPresetTakesHierarchicalSteps) {
   EXPECT_EQ(s.iterations, 3);
   EXPECT_GT(s.samples_per_second, 0.0);
   EXPECT_TRUE(std::isfinite(s.final_train_psnr));
+}
+
+// Render chunks stay within the memory bound at every preset: the paper model (192 samples per
+// ray, ~10 KB of activations per sample) gets a few hundred rays per chunk instead of 8192 (≈16
+// GB of activations).
+TEST(Trainer, RenderChunksAreBoundedByMemoryAtEveryPreset) {
+  const TrainingData tiny =
+      TrainingData::FromImages(scene::MakeSphereViews(2, 8), scene::SphereBounds(), {});
+  for (const char* name : {"fast", "balanced", "paper"}) {
+    Trainer t(ResolveRunConfig(LoadPreset(name), Json{{"iterations", 1}, {"threads", 1}}, tiny),
+              &tiny);
+    const ModelView view = t.View();
+    const int64_t chunk = RenderChunkRays(view, 8192);
+    const int64_t per_ray = view.sampling.Hierarchical()
+                                ? view.sampling.coarse_samples + view.sampling.fine_samples
+                                : view.sampling.march.max_samples_per_ray;
+    EXPECT_GE(chunk, 1) << name;
+    std::printf("%s: %lld rays per render chunk\n", name, static_cast<long long>(chunk));
+    EXPECT_LE(chunk * per_ray * view.field->WorkspaceBytesPerSample(), kRenderChunkBytes) << name;
+    if (view.sampling.Hierarchical()) {
+      EXPECT_LT(chunk, 2048) << name;
+      EXPECT_GT(view.field->WorkspaceBytesPerSample(), 8000) << name;  // the 8×256 MLP
+    }
+  }
 }
 
 }  // namespace
