@@ -62,7 +62,9 @@ TEST(ProtocolConfigs, CalibratesWithinAConfigurationAndPairsVariants) {
     ASSERT_FALSE(p.methods.empty()) << p.name;
     EXPECT_NEAR(p.methods[conf].coverage[a10], 0.9, 0.05) << p.name;
     for (const PlantResult& q : r.plants) {
-      if (p.base == q.base) EXPECT_EQ(p.fold, q.fold);
+      if (p.base == q.base) {
+        EXPECT_EQ(p.fold, q.fold);
+      }
     }
   }
   // Method summaries: the 6 reference plants only.
@@ -95,7 +97,9 @@ TEST(ProtocolConfigs, CalibratesWithinAConfigurationAndPairsVariants) {
         EXPECT_NE(row.back().find("PSNR: -1.00"), std::string::npos) << row.back();
         EXPECT_NE(row.back().find("p = 0.031"), std::string::npos) << row.back();
       }
-      if (row[0] == "training: full") EXPECT_EQ(row.back(), "ref");
+      if (row[0] == "training: full") {
+        EXPECT_EQ(row.back(), "ref");
+      }
     }
   }
   EXPECT_TRUE(found);
@@ -135,7 +139,9 @@ TEST(ProtocolRegions, StatsPerLabelAndTable11) {
   EXPECT_EQ(p.regions[0].rays, 6 * 1500 / 4);
   EXPECT_NEAR(p.regions[0].coverage.mean.estimate, 0.9, 0.05);  // exchangeable rays
   for (const TextTable& t : ProtocolTables(p)) {
-    if (t.id == "table11") EXPECT_EQ(t.rows.size(), 4u);
+    if (t.id == "table11") {
+      EXPECT_EQ(t.rows.size(), 4u);
+    }
   }
 }
 

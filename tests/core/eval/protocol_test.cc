@@ -77,7 +77,9 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
   EXPECT_EQ(per_fold, std::vector<int>(5, 2));
   for (const PlantResult& p : r.plants) {
     for (const PlantResult& q : r.plants) {
-      if (p.base == q.base) EXPECT_EQ(p.fold, q.fold) << p.name << " " << q.name;
+      if (p.base == q.base) {
+        EXPECT_EQ(p.fold, q.fold) << p.name << " " << q.name;
+      }
     }
   }
   EXPECT_EQ(r.configs.size(), 2u);
