@@ -15,6 +15,7 @@
 #include "core/util/check.h"
 #include "core/util/json.h"
 #include "core/util/logging.h"
+#include "ui/project_training.h"
 
 namespace plantnerf::ui {
 namespace {
@@ -46,16 +47,20 @@ bool LiveTrainingOptions::IsValid(std::string* error) const {
     if (error) *error = why;
     return false;
   };
-  if (preset.empty()) return fail("preset must not be empty");
   if (iterations < 0) return fail(fmt::format("iterations must be >= 0, got {}", iterations));
   if (!(time_budget_s >= 0))
     return fail(fmt::format("time_budget_s must be >= 0, got {}", time_budget_s));
   if (threads < 0) return fail(fmt::format("threads must be >= 0, got {}", threads));
   if (nice < 0 || nice > 19) return fail(fmt::format("nice must be in [0, 19], got {}", nice));
   if (log_interval < 1) return fail(fmt::format("log_interval must be >= 1, got {}", log_interval));
-  if (downscale < 1) return fail(fmt::format("downscale must be >= 1, got {}", downscale));
-  if (holdout_every < 0)
-    return fail(fmt::format("holdout_every must be >= 0, got {}", holdout_every));
+  if (downscale < 0) return fail(fmt::format("downscale must be >= 0, got {}", downscale));
+  if (holdout_every < -1)
+    return fail(fmt::format("holdout_every must be >= -1, got {}", holdout_every));
+  if (!background.empty() && background.size() != 3)
+    return fail(fmt::format("background must be r, g, b, got {} values", background.size()));
+  for (double c : background) {
+    if (!(c >= 0 && c <= 1)) return fail(fmt::format("background value {} not in [0, 1]", c));
+  }
   return true;
 }
 
@@ -109,13 +114,11 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
       [this, project, options]() {
         NiceThisThread(options.nice);
         // The same set-up as `plantnerf train` (preset + overrides, training views, resolved
-        // config with its "data" section).
-        pipeline::TrainStageOptions stage;
-        stage.preset = options.preset;
-        stage.iterations = options.iterations;
-        stage.time_budget_s = options.time_budget_s;
-        stage.downscale = options.downscale;
-        stage.holdout_every = options.holdout_every;
+        // config with its "data" section), with the options the project was trained with.
+        std::string source;
+        const pipeline::TrainStageOptions stage = LiveStageOptions(project, options, &source);
+        LogInfo("live training: {} (options recorded in {})", stage.Overrides(options.threads).dump(),
+                source.empty() ? "none: defaults" : source);
         pipeline::PreparedTraining prepared =
             pipeline::PrepareTraining(project, stage, options.threads);
         const train::ProjectPaths& paths = prepared.paths;
@@ -125,15 +128,16 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
         config["training"]["heldout_image_eval"] = options.final_image_eval;
         LogInfo("live training: {} views from {}", data.views().size(), paths.dataset.string());
         train::Trainer trainer(config, &data);
+        trainer.SetSsimFunction(pipeline::HeldoutSsimFunction());
+        if (options.write_outputs) {  // before LoadCheckpoint: it keeps the log rows up to its step
+          trainer.SetCheckpointPath(paths.checkpoint);
+          trainer.SetLogPath(paths.log);
+        }
         if (options.resume && std::filesystem::exists(paths.checkpoint)) {
           trainer.LoadCheckpoint(paths.checkpoint);
           LogInfo("live training: resuming from step {}", trainer.step());
         }
-        if (options.write_outputs) {
-          trainer.SetCheckpointPath(paths.checkpoint);
-          trainer.SetLogPath(paths.log);
-          WriteJsonFile(paths.config, trainer.config());
-        }
+        if (options.write_outputs) WriteJsonFile(paths.config, trainer.config());
         RunTrainer(&trainer, options,
                    options.write_outputs ? paths.summary : std::filesystem::path());
       },
@@ -155,6 +159,7 @@ bool LiveTraining::StartWithData(std::shared_ptr<const train::TrainingData> data
         c["training"]["log_interval"] = options.log_interval;
         c["training"]["heldout_image_eval"] = options.final_image_eval;
         train::Trainer trainer(c, data.get());
+        trainer.SetSsimFunction(pipeline::HeldoutSsimFunction());
         RunTrainer(&trainer, options, {});
       },
       error);
@@ -196,6 +201,7 @@ void LiveTraining::RunTrainer(train::Trainer* trainer, const LiveTrainingOptions
     stats_.elapsed_s = summary.seconds;
     stats_.iterations_per_second = summary.iterations_per_second;
     stats_.run_iterations_per_second = summary.iterations_per_second;
+    stats_.summary = summary;
   }
   PublishSnapshot(trainer);
   if (!summary_path.empty()) {

@@ -18,6 +18,7 @@
 #include "core/field/field.h"
 #include "core/field/occupancy_grid.h"
 #include "core/train/ray_renderer.h"
+#include "core/train/train_options.h"
 #include "core/train/training_data.h"
 #include "core/util/json.h"
 
@@ -30,16 +31,20 @@ namespace plantnerf::ui {
 class LogBuffer;
 
 // Options of an in-process run.
+// Start() trains the project the way it was trained before (RecordedTrainStageOptions in
+// ui/project_training.h: background, data options, the user's overrides); the fields below that
+// say so override that record.
 struct LiveTrainingOptions {
-  std::string preset = "fast";   // preset name or .json path
+  std::string preset;            // preset name or .json path ("": the project's, else fast)
   int64_t iterations = 0;        // 0: the preset's
   double time_budget_s = 0.0;    // wall-clock budget (0: none)
   int threads = 0;               // trainer threads (0: DefaultThreadCount())
   int nice = 5;                  // niceness added to the training threads (0–19), so the UI
                                  // thread wins the CPU when it needs it
   int log_interval = 10;         // steps between callbacks (curve points and snapshots)
-  int downscale = 1;             // image downscale of the training data (≥ 1)
-  int holdout_every = 8;         // held-out split (0: none)
+  int downscale = 0;             // image downscale of the training data (0: the project's)
+  int holdout_every = -1;        // held-out split (0: none; -1: the project's)
+  std::vector<double> background;  // r, g, b in [0, 1] (empty: the project's, else the preset's)
   bool final_image_eval = true;  // render every held-out view in full at the end (the trainer's
                                  // heldout_image_eval; slow on a loaded machine)
   bool resume = false;           // continue from the project's model/checkpoint.bin when present
@@ -79,6 +84,7 @@ struct LiveTrainingStats {
   double heldout_psnr = 0.0;           // dB (NaN: none yet)
   std::vector<float> curve_step, curve_loss, curve_psnr;  // one point per callback
   double run_iterations_per_second = 0.0;                 // whole run (set when Run() returned)
+  train::TrainSummary summary;   // of the finished run (set when Run() returned)
   std::string message;           // what happened at the end ("" while running)
   int64_t snapshot_version = 0;  // version of the published snapshot (0: none)
 };

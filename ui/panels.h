@@ -29,6 +29,8 @@ struct ViewTexture {
   uintptr_t texture = 0;  // GL texture name (0: none)
   int width = 0;          // texture pixels
   int height = 0;
+  float u1 = 1.0f, v1 = 1.0f;  // the picture's corner in texture coordinates (a picture in the
+                               // corner of a larger texture: the preview's levels)
 };
 
 // Project panel: path, which stages exist, what is missing, the view list (snap to a held-out or

@@ -83,9 +83,13 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
     // ray, a trained one a few), so a chunk never overruns the remaining budget by much.
     const double left_ms =
         options.budget_ms - std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    const int64_t fit = ms_per_ray_ > 0 ? static_cast<int64_t>(left_ms / ms_per_ray_) : 16;
-    const int64_t m = std::min<int64_t>(
-        {static_cast<int64_t>(options.chunk_rays), std::max<int64_t>(4, fit), total - next_pixel_});
+    // The first chunk of a pass is small (the cost is unknown), later ones grow at most 2× (the
+    // cost per ray changes across the picture: rays through empty space are cheap, rays into the
+    // plant are not, so one estimate from cheap rows must not size a large chunk of costly ones).
+    const int64_t fit = ms_per_ray_ > 0 ? static_cast<int64_t>(left_ms / ms_per_ray_) : 4;
+    const int64_t m = std::min<int64_t>({static_cast<int64_t>(options.chunk_rays),
+                                         std::max<int64_t>(4, std::min(fit, 2 * last_chunk_)),
+                                         total - next_pixel_});
     const Clock::time_point c0 = Clock::now();
     origins_.resize(3 * m);
     directions_.resize(3 * m);
@@ -101,7 +105,10 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
     train::RenderRays(snapshot_->view, origins_.data(), directions_.data(), m, DropoutMode::Off(),
                       &result, nullptr, m);
     const double chunk_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
-    ms_per_ray_ = ms_per_ray_ > 0 ? 0.7 * ms_per_ray_ + 0.3 * chunk_ms / m : chunk_ms / m;
+    // Up at once, down slowly: a chunk is sized by the costly rays seen lately.
+    const double per_ray = chunk_ms / m;
+    ms_per_ray_ = per_ray > ms_per_ray_ ? per_ray : 0.8 * ms_per_ray_ + 0.2 * per_ray;
+    last_chunk_ = m;
     std::copy(result.rgb.begin(), result.rgb.end(), level_rgb_.begin() + 3 * next_pixel_);
     next_pixel_ += m;
     last_rays_ += m;

@@ -72,7 +72,8 @@ class ProgressivePreview {
   int64_t image_step_ = 0;
   int64_t last_rays_ = 0;
   double last_ms_ = 0.0;
-  double ms_per_ray_ = 0.0;  // measured cost of a ray (moving average; 0: unknown)
+  double ms_per_ray_ = 0.0;  // measured cost of a ray (up at once, down slowly; 0: unknown)
+  int64_t last_chunk_ = 4;   // rays in the last chunk (the next grows at most 2×)
 };
 
 }  // namespace plantnerf::ui

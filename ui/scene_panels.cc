@@ -164,13 +164,15 @@ bool LiveTrainingPanel(AppState& state, UiOptions& /*options*/) {
   bool changed = false;
   const LiveTrainingStats st = state.live->Stats();
   ImGui::BeginDisabled(st.running);
-  static const char* kPresets[] = {"fast", "balanced", "paper"};
+  // "(project's)": the preset the project was trained with (ui/project_training.h), else fast.
+  static const char* kPresets[] = {"(project's)", "fast", "balanced", "paper"};
   int preset = 0;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 1; i < 4; ++i) {
     if (state.live_options.preset == kPresets[i]) preset = i;
   }
   ImGui::SetNextItemWidth(110);
-  if (ImGui::Combo("preset", &preset, kPresets, 3)) state.live_options.preset = kPresets[preset];
+  if (ImGui::Combo("preset", &preset, kPresets, 4))
+    state.live_options.preset = preset == 0 ? std::string() : kPresets[preset];
   ImGui::SameLine();
   float budget = static_cast<float>(state.live_options.time_budget_s);
   ImGui::SetNextItemWidth(110);
@@ -311,7 +313,8 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
     state.scene_rect = {cx - 0.5f * w, cy - 0.5f * h, cx + 0.5f * w, cy + 0.5f * h};
     draw->AddImage(reinterpret_cast<ImTextureID>(texture.texture),
                    ImVec2(state.scene_rect.min_x, state.scene_rect.min_y),
-                   ImVec2(state.scene_rect.max_x, state.scene_rect.max_y));
+                   ImVec2(state.scene_rect.max_x, state.scene_rect.max_y), ImVec2(0, 0),
+                   ImVec2(texture.u1, texture.v1));
   }
   std::string notice;
   const ImVec2 pos(region.min_x + 12, region.min_y + 12);

@@ -27,7 +27,34 @@ double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// Adds the milliseconds since the last Lap() (or construction) to a part.
+class Lap {
+ public:
+  Lap() : t_(NowSeconds()) {}
+  void To(double* part) {
+    const double now = NowSeconds();
+    *part += 1000.0 * (now - t_);
+    t_ = now;
+  }
+
+ private:
+  double t_;
+};
+
 }  // namespace
+
+const char* FrameTimings::Name(int i) const {
+  static const char* kNames[kParts] = {"view_texture", "snapshot", "preview", "preview_upload",
+                                       "scene",        "imgui",    "gl_draw", "finish",
+                                       "readback",     "total"};
+  return i >= 0 && i < kParts ? kNames[i] : "";
+}
+
+double FrameTimings::Value(int i) const {
+  const double v[kParts] = {view_texture, snapshot, preview, preview_upload, scene,
+                            imgui,        gl_draw,  finish,  readback,       total};
+  return i >= 0 && i < kParts ? v[i] : 0.0;
+}
 
 UiRenderer::UiRenderer(render::Context* context) : context_(context) {
   context_->MakeCurrent();
@@ -81,11 +108,17 @@ void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& optio
     texture_.texture = tex;
   }
   glBindTexture(GL_TEXTURE_2D, tex);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  if (view_.image.width == texture_.width && view_.image.height == texture_.height) {
+    // Same size (an α or mode change): overwrite in place, no reallocation.
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, view_.image.width, view_.image.height, GL_RGB,
+                    GL_UNSIGNED_BYTE, view_.image.rgb.data());
+    return;
+  }
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, view_.image.width, view_.image.height, 0, GL_RGB,
                GL_UNSIGNED_BYTE, view_.image.rgb.data());
   texture_.width = view_.image.width;
@@ -100,6 +133,7 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   const int rh = std::max(16, static_cast<int>(region.max_y - region.min_y));
   const Camera camera = state.orbit.Intrinsics(rw, rh);
   const Rigid3 cam_from_world = state.orbit.CamFromWorld();
+  Lap lap;
   if (state.view_kind == ViewKind::kScene) {
     if (!scene_) scene_ = std::make_unique<render::SceneRenderer>(context_);
     if (uploaded_revision_ != state.scene_revision) {
@@ -125,6 +159,8 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
                        state.scene.center_in_world, radius);
     scene_texture_.width = rw;
     scene_texture_.height = rh;
+    scene_texture_.u1 = scene_texture_.v1 = 1.0f;
+    lap.To(&timings_.scene);
     return;
   }
   if (state.view_kind != ViewKind::kPreview) return;
@@ -142,27 +178,44 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
     }
     snapshot = model_snapshot_;
   }
+  lap.To(&timings_.snapshot);
   state.preview_ms = 0.0;
   if (snapshot && state.preview_enabled) {
     const bool changed = preview_.Step(camera, cam_from_world, snapshot, state.preview_options);
     state.preview_ms = preview_.last_ms();
+    lap.To(&timings_.preview);
     if (changed) {
+      // Every level goes into the corner of one texture that only grows (to the final level's
+      // size after the first pass): no reallocation per level, and the rasteriser's shader
+      // variants (llvmpipe keys them on texture state) stay the same, so no frame pays a compile.
       const Rgb8Image& img = preview_.image();
       if (preview_texture_ == 0) glGenTextures(1, &preview_texture_);
       glBindTexture(GL_TEXTURE_2D, preview_texture_);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
       glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, img.width, img.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
-                   img.rgb.data());
+      if (img.width > preview_texture_width_ || img.height > preview_texture_height_) {
+        preview_texture_width_ = std::max(preview_texture_width_, img.width);
+        preview_texture_height_ = std::max(preview_texture_height_, img.height);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, preview_texture_width_, preview_texture_height_, 0,
+                     GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+      }
+      glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGB, GL_UNSIGNED_BYTE,
+                      img.rgb.data());
+      // Half a texel in from the picture's edge: linear filtering never reads past it.
+      preview_u1_ = (img.width - 0.5f) / preview_texture_width_;
+      preview_v1_ = (img.height - 0.5f) / preview_texture_height_;
+      lap.To(&timings_.preview_upload);
     }
   }
   state.preview_level = preview_.shown_level();
   state.preview_complete = preview_.complete();
   state.preview_step = preview_.image_step();
   scene_texture_.texture = preview_texture_;
+  scene_texture_.u1 = preview_u1_;
+  scene_texture_.v1 = preview_v1_;
   // Drawn at the view's aspect (the preview levels are smaller copies of it).
   scene_texture_.width = rw;
   scene_texture_.height = rh;
@@ -170,8 +223,11 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
 
 void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int height, float delta_s) {
   const double t0 = NowSeconds();
+  Lap lap;
   UpdateViewTexture(state, options);
+  lap.To(&timings_.view_texture);
   UpdateSceneTexture(state, options, width, height);
+  lap = Lap();
   ImGui_ImplOpenGL3_NewFrame();
   if (glfw_) ImGui_ImplGlfw_NewFrame();
   ImGuiIO& io = ImGui::GetIO();
@@ -183,12 +239,15 @@ void UiRenderer::Frame(AppState& state, UiOptions& options, int width, int heigh
   ImGui::NewFrame();
   DrawUi(view_, texture_, scene_texture_, state, options);
   ImGui::Render();
+  lap.To(&timings_.imgui);
   // A change made by a panel shows in this frame: recolour before drawing.
   UpdateViewTexture(state, options);
+  lap.To(&timings_.view_texture);
   glViewport(0, 0, width, height);
   glClearColor(0.12f, 0.12f, 0.14f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  lap.To(&timings_.gl_draw);
   state.last_frame_ms = 1000.0 * (NowSeconds() - t0);
 }
 
@@ -198,10 +257,14 @@ void UiRenderer::RenderWindowFrame(AppState& state, UiOptions& options) {
   int w = 0, h = 0;
   glfwGetFramebufferSize(context_->glfw_window(), &w, &h);
   const double now = NowSeconds();
+  timings_ = FrameTimings();
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   Frame(state, options, w, h, static_cast<float>(now - last_time_));
   last_time_ = now;
+  Lap lap;
   context_->SwapBuffers();
+  lap.To(&timings_.finish);
+  timings_.total = 1000.0 * (NowSeconds() - now);
 }
 
 void UiRenderer::EnsureFramebuffer(int width, int height) {
@@ -227,11 +290,15 @@ const Rgb8Image& UiRenderer::RenderOffscreen(AppState& state, UiOptions& options
     throw UserError("--width/--height", "screenshot size must be positive",
                     fmt::format("{}x{}", width, height), "> 0");
   }
+  const double t0 = NowSeconds();
+  timings_ = FrameTimings();
   context_->MakeCurrent();
   EnsureFramebuffer(width, height);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   Frame(state, options, width, height, 1.0f / 60.0f);
+  Lap lap;
   glFinish();
+  lap.To(&timings_.finish);
   // One read-back buffer for all frames: a fresh 4 MB vector per frame costs page faults.
   std::vector<uint8_t>& rgba = readback_;
   rgba.resize(static_cast<size_t>(width) * height * 4);
@@ -252,6 +319,8 @@ const Rgb8Image& UiRenderer::RenderOffscreen(AppState& state, UiOptions& options
       dst[3 * x + 2] = src[4 * x + 2];
     }
   }
+  lap.To(&timings_.readback);
+  timings_.total = 1000.0 * (NowSeconds() - t0);
   return out;
 }
 

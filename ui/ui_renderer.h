@@ -18,6 +18,25 @@
 
 namespace plantnerf::ui {
 
+// Where the time of one UI frame went, milliseconds (for finding and bounding slow frames).
+struct FrameTimings {
+  double view_texture = 0;    // recolouring the maps view and uploading it (when it changed)
+  double snapshot = 0;        // taking the live run's snapshot (or loading the project's model)
+  double preview = 0;         // preview rays (ProgressivePreview::Step, bounded by its budget)
+  double preview_upload = 0;  // uploading a finished preview level
+  double scene = 0;           // 3D view: geometry upload (when it changed) and its draw
+  double imgui = 0;           // ImGui::NewFrame + the panels (plots, stats) + ImGui::Render
+  double gl_draw = 0;         // clear + the ImGui draw lists (GL commands)
+  double finish = 0;          // glFinish: the software rasteriser (llvmpipe) draws here
+  double readback = 0;        // glReadPixels + the flip to RGB (offscreen frames)
+  double total = 0;           // the whole frame
+
+  // Part i (0 ≤ i < kParts, in the order above, total last): its field name and value.
+  static constexpr int kParts = 10;
+  const char* Name(int i) const;
+  double Value(int i) const;
+};
+
 // Owns the ImGui context, the OpenGL3 backend objects (and the GLFW backend for a window), the
 // view texture and an offscreen framebuffer. One per GL context; not thread-safe.
 class UiRenderer {
@@ -37,6 +56,10 @@ class UiRenderer {
   const Rgb8Image& RenderOffscreen(AppState& state, UiOptions& options, int width, int height);
   // The view picture of the last frame (what the view texture holds).
   const ViewImage& view() const { return view_; }
+  // The picture of the last RenderOffscreen (empty before the first).
+  const Rgb8Image& last_frame() const { return frame_; }
+  // Where the time of the last frame went.
+  const FrameTimings& last_timings() const { return timings_; }
 
  private:
   void Frame(AppState& state, UiOptions& options, int width, int height, float delta_s);
@@ -56,12 +79,15 @@ class UiRenderer {
   std::unique_ptr<render::SceneRenderer> scene_;         // 3D view (made on first use)
   int64_t uploaded_revision_ = -1;                       // scene_revision of the uploaded geometry
   ProgressivePreview preview_;                           // the live preview
-  unsigned preview_texture_ = 0;                         // its texture
+  unsigned preview_texture_ = 0;                         // its texture (levels in its corner)
+  int preview_texture_width_ = 0, preview_texture_height_ = 0;  // allocated size
+  float preview_u1_ = 1.0f, preview_v1_ = 1.0f;          // the shown level's corner
   ViewTexture scene_texture_;                            // what the 3D / preview region draws
   std::shared_ptr<const ModelSnapshot> model_snapshot_;  // the project's trained model
   std::string model_snapshot_project_;                   // which project it belongs to
   std::vector<uint8_t> readback_;                        // RenderOffscreen's RGBA buffer
   Rgb8Image frame_;                                      // RenderOffscreen's result
+  FrameTimings timings_;                                 // of the last frame
 };
 
 // Writes an RGB picture as PNG, atomically (UserError naming the path on failure).

@@ -29,6 +29,7 @@
 #include "render/context.h"
 #include "ui/app_state.h"
 #include "ui/stage_runner.h"
+#include "ui/timed_frames.h"
 #include "ui/ui_renderer.h"
 
 namespace {
@@ -52,7 +53,7 @@ struct Args {
   std::string color = "ep";
   int snap = -1;
   bool train = false;
-  std::string train_preset = "fast";
+  std::string train_preset;  // "": the project's
   double train_budget = 0.0;
   int64_t train_iters = 0;
   int train_threads = 0;
@@ -65,38 +66,6 @@ struct Args {
   double bench_train = 0.0;
   double zoom = 1.0;
 };
-
-// Frame-time statistics of a headless run.
-struct FrameStats {
-  std::vector<double> ms;
-  void Print(const char* what) const {
-    if (ms.empty()) {
-      std::printf("%s: no frames\n", what);
-      return;
-    }
-    std::vector<double> sorted = ms;
-    std::sort(sorted.begin(), sorted.end());
-    double sum = 0.0;
-    for (double v : sorted) sum += v;
-    const auto pct = [&](double p) {
-      return sorted[std::min(sorted.size() - 1,
-                             static_cast<size_t>(p * (sorted.size() - 1) + 0.5))];
-    };
-    std::printf(
-        "%s: %zu frames, frame time (incl. read-back) mean %.1f ms, median %.1f ms, p95 %.1f "
-        "ms, max %.1f ms\n",
-        what, sorted.size(), sum / sorted.size(), pct(0.5), pct(0.95), sorted.back());
-  }
-};
-
-// Sleeps so that frames start at most `fps` times a second (0: no pacing).
-void Pace(std::chrono::steady_clock::time_point frame_start, double fps) {
-  if (fps <= 0) return;
-  const auto period = std::chrono::duration<double>(1.0 / fps);
-  const auto next =
-      frame_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
-  std::this_thread::sleep_until(next);
-}
 
 ui::LiveTrainingOptions TrainOptionsFromArgs(const Args& args) {
   ui::LiveTrainingOptions o;
@@ -124,6 +93,84 @@ double StepsPerSecond(const ui::LiveTrainingStats& st) {
   return st.run_iterations_per_second > 0 ? st.run_iterations_per_second
          : st.elapsed_s > 0               ? st.step / st.elapsed_s
                                           : 0.0;
+}
+
+// Acceptance 2 in one command: the same in-process run (same options, same budget) once without
+// UI frames and once with the viewer drawing frames (preview on, paced at --fps).
+void BenchTraining(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRenderer& renderer,
+                   ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
+  ui::LiveTrainingOptions o = state.live_options;
+  o.time_budget_s = args.bench_train;
+  o.write_outputs = false;
+  o.final_image_eval = false;
+  std::string error;
+  if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
+  live.Wait();
+  const ui::LiveTrainingStats alone = live.Stats();
+  if (state.view_kind == ui::ViewKind::kMaps) state.view_kind = ui::ViewKind::kPreview;
+  if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
+  WaitForTrainingStart(live);
+  const ui::FrameTimeStats stats =
+      ui::RenderTimedFrames(renderer, state, options, fo, [&](int) { return live.running(); });
+  live.Wait();
+  const ui::LiveTrainingStats with_ui = live.Stats();
+  std::printf("%s", stats.Report(fmt::format("viewer ({} view, preview {} ms/frame, {} fps cap) "
+                                             "with training",
+                                             ui::ViewKindName(state.view_kind),
+                                             args.preview_budget_ms, args.fps))
+                        .c_str());
+  std::printf("training alone: %lld steps in %.1f s = %.2f it/s\n",
+              static_cast<long long>(alone.step), alone.elapsed_s, StepsPerSecond(alone));
+  std::printf("training with the viewer: %lld steps in %.1f s = %.2f it/s (%.0f %% of alone)\n",
+              static_cast<long long>(with_ui.step), with_ui.elapsed_s, StepsPerSecond(with_ui),
+              StepsPerSecond(alone) > 0 ? 100.0 * StepsPerSecond(with_ui) / StepsPerSecond(alone)
+                                        : 0.0);
+  if (!alone.message.empty()) std::printf("alone: %s\n", alone.message.c_str());
+}
+
+// The screenshot / --frames / --train frames. At least 3 frames so ImGui's auto-sized items settle
+// (the first frame lays out); with --frames N, N frames with their times (α nudged every frame so
+// the maps view is recoloured). With --train, the frames stop early when the run ends (the last
+// one is drawn after it ended, so the screenshot shows the final curves).
+void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRenderer& renderer,
+                    ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
+  if (args.train) {
+    std::string error;
+    if (!live.Start(state.project, state.live_options, &error)) throw UserError("--train", error);
+    WaitForTrainingStart(live);
+  }
+  const int frames = std::max(3, args.frames);
+  bool ended = false;  // the run had ended before the last frame
+  const ui::FrameTimeStats stats =
+      ui::RenderTimedFrames(renderer, state, options, fo, [&](int i) {
+        if (i >= frames || ended) return false;
+        if (args.frames > 0 && state.view_kind == ui::ViewKind::kMaps) {
+          ui::SetAlpha(args.alpha + 0.001 * (i % 2), &state);
+        }
+        ended = args.train && !live.running();
+        return true;
+      });
+  if (args.train) {
+    live.Stop();
+    live.Wait();
+    // Let the preview catch up with the final snapshot before the screenshot (a larger budget
+    // per frame: the run is over, nothing competes).
+    state.preview_options.budget_ms = std::max(state.preview_options.budget_ms, 200.0);
+    const auto c0 = std::chrono::steady_clock::now();
+    while (!(state.preview_complete && state.preview_step == live.Stats().step) &&
+           std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
+      renderer.RenderOffscreen(state, options, args.width, args.height);
+    }
+    state.preview_options.budget_ms = args.preview_budget_ms;
+    renderer.RenderOffscreen(state, options, args.width, args.height);
+    const ui::LiveTrainingStats st = live.Stats();
+    std::printf("training: %lld steps in %.1f s = %.2f it/s\n", static_cast<long long>(st.step),
+                st.elapsed_s, StepsPerSecond(st));
+    if (!st.message.empty()) std::printf("%s\n", st.message.c_str());
+  }
+  if (args.frames > 0) {
+    std::printf("%s", stats.Report(fmt::format("viewer {}x{}", args.width, args.height)).c_str());
+  }
 }
 
 int Run(const Args& args) {
@@ -184,93 +231,16 @@ int Run(const Args& args) {
     co.backend = *backend;
     auto context = render::CreateContext(co);
     ui::UiRenderer renderer(context.get());
-    Rgb8Image image;
-    // At least 3 frames so ImGui's auto-sized items settle (the first frame lays out); with
-    // --frames N, N frames with their times (α nudged every frame so the view is recoloured).
+    ui::TimedFramesOptions fo;
+    fo.width = args.width;
+    fo.height = args.height;
+    fo.fps = args.fps;
     if (args.bench_train > 0) {
-      // Acceptance 2 in one command: the same in-process run (same options, same budget) once
-      // without UI frames and once with the viewer drawing frames (preview on, paced at --fps).
-      ui::LiveTrainingOptions o = state.live_options;
-      o.time_budget_s = args.bench_train;
-      o.write_outputs = false;
-      o.final_image_eval = false;
-      std::string error;
-      if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
-      live.Wait();
-      const ui::LiveTrainingStats alone = live.Stats();
-      const ui::ViewKind bench_kind =
-          state.view_kind == ui::ViewKind::kMaps ? ui::ViewKind::kPreview : state.view_kind;
-      state.view_kind = bench_kind;
-      if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
-      WaitForTrainingStart(live);
-      FrameStats stats;
-      for (int i = 0; live.running(); ++i) {
-        const auto t0 = std::chrono::steady_clock::now();
-        image = renderer.RenderOffscreen(state, options, args.width, args.height);
-        const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
-        if (i > 0) stats.ms.push_back(ms);
-        Pace(t0, args.fps);
-      }
-      const ui::LiveTrainingStats with_ui = live.Stats();
-      stats.Print(fmt::format("viewer ({} view, preview {} ms/frame, {} fps cap) with training",
-                              ui::ViewKindName(bench_kind), args.preview_budget_ms, args.fps)
-                      .c_str());
-      std::printf("training alone: %lld steps in %.1f s = %.2f it/s\n",
-                  static_cast<long long>(alone.step), alone.elapsed_s, StepsPerSecond(alone));
-      std::printf("training with the viewer: %lld steps in %.1f s = %.2f it/s (%.0f %% of alone)\n",
-                  static_cast<long long>(with_ui.step), with_ui.elapsed_s, StepsPerSecond(with_ui),
-                  StepsPerSecond(alone) > 0
-                      ? 100.0 * StepsPerSecond(with_ui) / StepsPerSecond(alone)
-                      : 0.0);
+      BenchTraining(args, fo, renderer, state, options, live);
     } else {
-      if (args.train) {
-        std::string error;
-        if (!live.Start(state.project, state.live_options, &error))
-          throw UserError("--train", error);
-        WaitForTrainingStart(live);
-      }
-      // At least 3 frames so ImGui's auto-sized items settle (the first frame lays out); with
-      // --frames N, N frames with their times (α nudged every frame so the maps view is
-      // recoloured). With --train, the frames stop early when the run ends (and the last one is
-      // drawn after it ended, so the screenshot shows the final curves).
-      const int frames = std::max(3, args.frames);
-      FrameStats stats;
-      for (int i = 0; i < frames; ++i) {
-        if (args.frames > 0 && state.view_kind == ui::ViewKind::kMaps) {
-          ui::SetAlpha(args.alpha + 0.001 * (i % 2), &state);
-        }
-        const bool training = args.train && live.running();
-        const auto t0 = std::chrono::steady_clock::now();
-        image = renderer.RenderOffscreen(state, options, args.width, args.height);
-        const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
-        if (i > 0) stats.ms.push_back(ms);
-        Pace(t0, args.fps);
-        if (args.train && !training) break;
-      }
-      if (args.train) {
-        live.Stop();
-        live.Wait();
-        // Let the preview catch up with the final snapshot before the screenshot (a larger
-        // budget per frame: the run is over, nothing competes).
-        state.preview_options.budget_ms = std::max(state.preview_options.budget_ms, 200.0);
-        const auto c0 = std::chrono::steady_clock::now();
-        while (!(state.preview_complete && state.preview_step == live.Stats().step) &&
-               std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
-          image = renderer.RenderOffscreen(state, options, args.width, args.height);
-        }
-        state.preview_options.budget_ms = args.preview_budget_ms;
-        image = renderer.RenderOffscreen(state, options, args.width, args.height);
-        const ui::LiveTrainingStats st = live.Stats();
-        std::printf("training: %lld steps in %.1f s = %.2f it/s\n", static_cast<long long>(st.step),
-                    st.elapsed_s, StepsPerSecond(st));
-      }
-      if (args.frames > 0)
-        stats.Print(fmt::format("viewer {}x{}", args.width, args.height).c_str());
+      HeadlessFrames(args, fo, renderer, state, options, live);
     }
+    const Rgb8Image& image = renderer.last_frame();
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
       std::printf("wrote %s (%dx%d, mode %s, alpha %.3g, %s)\n", args.screenshot.c_str(),
@@ -289,7 +259,7 @@ int Run(const Args& args) {
     const auto t0 = std::chrono::steady_clock::now();
     renderer.RenderWindowFrame(state, options);
     // While training runs in-process, at most 30 frames a second: the trainer keeps the CPU.
-    if (live.running()) Pace(t0, args.fps > 0 ? args.fps : 30.0);
+    if (live.running()) ui::PaceFrame(t0, args.fps > 0 ? args.fps : 30.0);
     ++frame;
     if (args.exit_after && frame >= args.frames) break;
   }
@@ -325,7 +295,9 @@ int main(int argc, char** argv) {
                  "Snap the 3D / preview camera to camera K of poses/transforms.json");
   app.add_flag("--train", args.train,
                "Start in-process training at once (live preview and curves)");
-  app.add_option("--train-preset", args.train_preset, "In-process training preset");
+  app.add_option("--train-preset", args.train_preset,
+                 "In-process training preset (default: the one the project was trained with, else "
+                 "fast)");
   app.add_option("--train-budget", args.train_budget,
                  "In-process training time budget, seconds (0: none)");
   app.add_option("--train-iters", args.train_iters,

@@ -130,6 +130,14 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   return prepared;
 }
 
+train::SsimFunction HeldoutSsimFunction() {
+  // core/train takes SSIM as a function (it does not depend on core/eval).
+  return [](const float* a, const float* b, int w, int h) {
+    const size_t n = static_cast<size_t>(w) * h * 3;
+    return eval::Ssim({{a, n}, w, h, 3}, {{b, n}, w, h, 3});
+  };
+}
+
 Json TrainStageSummary::ToJson() const {
   Json j = train.ToJson();
   j["checkpoint"] = checkpoint.string();
@@ -156,11 +164,7 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   const train::ProjectPaths& paths = prepared.paths;
   const train::TrainingData& data = *prepared.data;
   train::Trainer trainer(prepared.config, &data);
-  // Held-out SSIM in the summary (core/eval's SSIM; core/train takes it as a function).
-  trainer.SetSsimFunction([](const float* a, const float* b, int w, int h) {
-    const size_t n = static_cast<size_t>(w) * h * 3;
-    return eval::Ssim({{a, n}, w, h, 3}, {{b, n}, w, h, 3});
-  });
+  trainer.SetSsimFunction(HeldoutSsimFunction());  // held-out SSIM in the summary
   trainer.SetCheckpointPath(paths.checkpoint);
   trainer.SetLogPath(paths.log);
   TrainStageSummary summary;

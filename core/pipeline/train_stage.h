@@ -16,6 +16,7 @@
 #include "core/train/project.h"
 #include "core/train/train_options.h"
 #include "core/train/training_data.h"
+#include "core/train/view_metrics.h"
 #include "core/util/json.h"
 
 namespace plantnerf::pipeline {
@@ -71,6 +72,10 @@ Json PresetConfig(const TrainStageOptions& options, int num_threads);
 // train::ResolveProject for how `project` and options.input combine; either may be empty).
 PreparedTraining PrepareTraining(const std::filesystem::path& project,
                                  const TrainStageOptions& options, int num_threads);
+
+// core/eval's SSIM of two RGB float images, as Trainer::SetSsimFunction takes it (the held-out
+// SSIM of the summary). The train stage and the viewer's in-process run both use this one.
+train::SsimFunction HeldoutSsimFunction();
 
 // What the train stage did: the trainer's summary plus where the model went.
 struct TrainStageSummary {
