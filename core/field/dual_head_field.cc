@@ -67,6 +67,7 @@ struct DualHeadField::Workspace : public FieldWorkspace {
   std::vector<float> color_in;                     // n×C
   std::vector<std::vector<float>> color_hidden;    // per hidden layer: n×Hc
   std::vector<float> rgb;                          // n×3 (sigmoid outputs)
+  std::vector<float> sigma, beta;                  // n: the heads (their derivatives reuse them)
   std::vector<float> d_enc;                        // n×E (hash grid backward)
   struct PerThread {
     std::vector<float> trunk_grads, color_grads, scratch;
@@ -163,6 +164,8 @@ void DualHeadField::Forward(const float* positions, const float* directions, int
   ws->color_hidden.resize(nc);
   for (auto& h : ws->color_hidden) h.resize(n * Hc);
   ws->rgb.resize(3 * n);
+  ws->sigma.resize(n);
+  ws->beta.resize(n);
   const int threads = pool_ ? pool_->num_threads() : 1;
   if (static_cast<int>(ws->threads.size()) < threads) ws->threads.resize(threads);
   std::vector<double> t_enc(threads, 0.0), t_mlp(threads, 0.0);
@@ -207,7 +210,9 @@ void DualHeadField::Forward(const float* positions, const float* directions, int
           rgb[3 * r + k] = v == v ? Sigmoid(v) : 0.5f;
           out->rgb[3 * (s0 + r) + k] = rgb[3 * r + k];
         }
-        TrunkHeads(tout + r * O, &out->sigma[s0 + r], &out->beta[s0 + r]);
+        TrunkHeads(tout + r * O, &ws->sigma[s0 + r], &ws->beta[s0 + r]);
+        out->sigma[s0 + r] = ws->sigma[s0 + r];
+        out->beta[s0 + r] = ws->beta[s0 + r];
       }
       if (measure_) {
         const double c = ThreadCpuMs();
@@ -237,7 +242,7 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
   const size_t n_trunk = trunk_->params()->values.size();
   const size_t n_color = color_->params()->values.size();
   const int64_t width = std::max({H, Hc, O, C, 3});
-  const float beta_min = config_.beta_min, beta_max = config_.beta_max;
+  const float beta_max = config_.beta_max;
   const bool trunc_exp = config_.density_activation == DensityActivation::kTruncExp;
   const float trunk_scale = ws->trunk_masks.scale, color_scale = ws->color_masks.scale;
 
@@ -274,13 +279,14 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
         const float* raw = tout + r * O;
         const int64_t s = s0 + r;
         if (d_sigma != nullptr && d_sigma[s] != 0.0f) {
-          const float dact = trunc_exp ? (raw[0] < kTruncExpMax ? std::exp(raw[0]) : 0.0f)
+          // trunc_exp: σ = exp(raw) below the cap is its own derivative.
+          const float dact = trunc_exp ? (raw[0] < kTruncExpMax ? ws->sigma[s] : 0.0f)
                                        : Sigmoid(raw[0]);
           dt[0] += d_sigma[s] * dact;
         }
         if (d_beta != nullptr && d_beta[s] != 0.0f) {
-          // Zero gradient past the clamp at beta_max.
-          if (beta_min + Softplus(raw[1]) < beta_max) dt[1] += d_beta[s] * Sigmoid(raw[1]);
+          // Zero gradient past the clamp at beta_max (β < beta_max ⇔ the clamp did not act).
+          if (ws->beta[s] < beta_max) dt[1] += d_beta[s] * Sigmoid(raw[1]);
         }
       }
       for (int l = 0; l < nt; ++l) th[l] = ws->trunk_hidden[l].data() + s0 * H;
@@ -316,8 +322,8 @@ void DualHeadField::Backward(const float* d_sigma, const float* d_rgb, const flo
 
 int64_t DualHeadField::WorkspaceBytesPerSample() const {
   // The Workspace's per-sample arrays (positions, encoding, hidden layers, trunk output, colour
-  // input, rgb, encoding gradient) and the FieldOutput (σ, rgb, β).
-  const int64_t floats = 3 + 2 * enc_dim_ +
+  // input, rgb, σ, β, encoding gradient) and the FieldOutput (σ, rgb, β).
+  const int64_t floats = 5 + 2 * enc_dim_ +
                          int64_t{config_.trunk.num_hidden_layers} * config_.trunk.hidden_dim +
                          config_.trunk.output_dim + config_.color.input_dim +
                          int64_t{config_.color.num_hidden_layers} * config_.color.hidden_dim + 3 +
