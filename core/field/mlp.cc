@@ -112,6 +112,16 @@ DropoutMasks Mlp::Prepare(const DropoutMode& mode) const {
   return masks;
 }
 
+const uint64_t* Mlp::RowMask(int layer, const DropoutMasks& masks, int64_t sample) const {
+  const int words = masks.words;
+  if (masks.mode.kind == DropoutMode::Kind::kFixedPass)
+    return masks.fixed.data() + static_cast<size_t>(layer) * words;
+  const uint64_t* pool = mask_pool_.data() + static_cast<size_t>(layer) * kMaskPoolSize * words;
+  const uint64_t salt = Mix64(masks.mode.seed ^ (0x51ed27ull * (layer + 1)));
+  const uint64_t h = Mix64(salt + static_cast<uint64_t>(sample));
+  return pool + (h & (kMaskPoolSize - 1)) * words;
+}
+
 void Mlp::ApplyHidden(int layer, float* y, int64_t m, const DropoutMasks& masks,
                       int64_t first_sample) const {
   const int out = layer_out_[layer];
@@ -126,16 +136,8 @@ void Mlp::ApplyHidden(int layer, float* y, int64_t m, const DropoutMasks& masks,
   }
   const float scale = masks.scale;
   const int words = masks.words;
-  const uint64_t* pool = mask_pool_.data() + static_cast<size_t>(layer) * kMaskPoolSize * words;
-  const uint64_t salt = Mix64(masks.mode.seed ^ (0x51ed27ull * (layer + 1)));
   for (int64_t r = 0; r < m; ++r) {
-    const uint64_t* bits;
-    if (kind == DropoutMode::Kind::kFixedPass) {
-      bits = masks.fixed.data() + static_cast<size_t>(layer) * words;
-    } else {
-      const uint64_t h = Mix64(salt + static_cast<uint64_t>(first_sample + r));
-      bits = pool + (h & (kMaskPoolSize - 1)) * words;
-    }
+    const uint64_t* bits = RowMask(layer, masks, first_sample + r);
     float* row = y + r * out;
     for (int w = 0; w < words; ++w) {
       const uint64_t word = bits[w];
@@ -153,14 +155,25 @@ void Mlp::Forward(const float* x, int64_t m, const DropoutMasks& masks, int64_t 
   const int H = shape_.num_hidden_layers;
   const float* values = params_.values.data();
   const bool fused = UsesFusedKernels();
+  std::vector<const uint64_t*> row_masks;
   for (int l = 0; l <= H; ++l) {
     const int in = layer_in_[l], out = layer_out_[l];
     float* dst = l == H ? y : hidden[l];
     if (fused) {
-      mlp_kernels::MatMul(l == 0 ? x : hidden[l - 1], m, in, values + w_offset_[l], out, dst);
+      const float* src = l == 0 ? x : hidden[l - 1];
       if (l < H) {
-        ApplyHidden(l, dst, m, masks, first_sample);
+        // Bias, ReLU and dropout fused into the product's store (same bits as ApplyHidden).
+        mlp_kernels::HiddenEpilogue ep;
+        ep.bias = values + b_offset_[l];
+        if (masks.mode.kind != DropoutMode::Kind::kOff) {
+          row_masks.resize(static_cast<size_t>(m));
+          for (int64_t r = 0; r < m; ++r) row_masks[r] = RowMask(l, masks, first_sample + r);
+          ep.row_bits = row_masks.data();
+          ep.scale = masks.scale;
+        }
+        mlp_kernels::MatMulHidden(src, m, in, values + w_offset_[l], out, ep, dst);
       } else {
+        mlp_kernels::MatMul(src, m, in, values + w_offset_[l], out, dst);
         const float* b = values + b_offset_[l];
         for (int64_t r = 0; r < m; ++r)
           for (int j = 0; j < out; ++j) dst[r * out + j] += b[j];

@@ -83,6 +83,8 @@ class Mlp {
  private:
   void ApplyHidden(int layer, float* y, int64_t m, const DropoutMasks& masks,
                    int64_t first_sample) const;
+  // The dropout mask words of sample `sample` at hidden layer `layer` (masks not kOff).
+  const uint64_t* RowMask(int layer, const DropoutMasks& masks, int64_t sample) const;
 
   MlpShape shape_;
   float p_ = 0.0f;

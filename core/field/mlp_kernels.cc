@@ -19,10 +19,11 @@ inline __mmask16 TailMask(int n, int v) {
   return left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1u);
 }
 
-// R rows × NV vectors of 16 outputs per block.
+// R rows × NV vectors of 16 outputs per block; `ep` (may be null) is applied before the store,
+// with rows row0… of its masks.
 template <int NV, int R>
 inline void MatMulBlock(const float* x, int k, const float* w, int n, const __mmask16* mask,
-                        float* y) {
+                        const HiddenEpilogue* ep, int64_t row0, float* y) {
   __m512 acc[R][NV];
   #pragma GCC unroll 16
   for (int r = 0; r < R; ++r)
@@ -39,6 +40,22 @@ inline void MatMulBlock(const float* x, int k, const float* w, int n, const __mm
       for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_fmadd_ps(xb, wv[v], acc[r][v]);
     }
   }
+  if (ep != nullptr) {
+    const __m512 zero = _mm512_setzero_ps(), scale = _mm512_set1_ps(ep->scale);
+    #pragma GCC unroll 16
+    for (int v = 0; v < NV; ++v) {
+      const __m512 b = _mm512_maskz_loadu_ps(mask[v], ep->bias + 16 * v);
+      #pragma GCC unroll 16
+      for (int r = 0; r < R; ++r) {
+        // max(0, a) keeps a NaN like std::max(a, 0.0f) does.
+        acc[r][v] = _mm512_max_ps(zero, _mm512_add_ps(acc[r][v], b));
+        if (ep->row_bits != nullptr) {
+          const __mmask16 keep = static_cast<__mmask16>(*ep->row_bits[row0 + r] >> (16 * v));
+          acc[r][v] = _mm512_mul_ps(acc[r][v], _mm512_maskz_mov_ps(keep, scale));
+        }
+      }
+    }
+  }
   #pragma GCC unroll 16
   for (int r = 0; r < R; ++r)
     #pragma GCC unroll 16
@@ -46,14 +63,26 @@ inline void MatMulBlock(const float* x, int k, const float* w, int n, const __mm
 }
 
 template <int NV>
-void MatMulNV(const float* x, int64_t m, int k, const float* w, int n, float* y) {
+void MatMulNV(const float* x, int64_t m, int k, const float* w, int n, const HiddenEpilogue* ep,
+              float* y) {
   constexpr int R = NV >= 3 ? 6 : (NV == 2 ? 8 : 12);
   __mmask16 mask[NV];
   #pragma GCC unroll 16
   for (int v = 0; v < NV; ++v) mask[v] = TailMask(n, v);
   int64_t r = 0;
-  for (; r + R <= m; r += R) MatMulBlock<NV, R>(x + r * k, k, w, n, mask, y + r * n);
-  for (; r < m; ++r) MatMulBlock<NV, 1>(x + r * k, k, w, n, mask, y + r * n);
+  for (; r + R <= m; r += R) MatMulBlock<NV, R>(x + r * k, k, w, n, mask, ep, r, y + r * n);
+  for (; r < m; ++r) MatMulBlock<NV, 1>(x + r * k, k, w, n, mask, ep, r, y + r * n);
+}
+
+void MatMulAny(const float* x, int64_t m, int k, const float* w, int n, const HiddenEpilogue* ep,
+               float* y) {
+  THROW_CHECK(n >= 1 && n <= 64 && k >= 1);
+  switch ((n + 15) / 16) {
+    case 1: MatMulNV<1>(x, m, k, w, n, ep, y); break;
+    case 2: MatMulNV<2>(x, m, k, w, n, ep, y); break;
+    case 3: MatMulNV<3>(x, m, k, w, n, ep, y); break;
+    default: MatMulNV<4>(x, m, k, w, n, ep, y); break;
+  }
 }
 
 // KB rows of G × NV vectors, summed over all m rows of X and D.
@@ -142,13 +171,12 @@ void AtBNV(const float* x, int64_t m, int k, const float* d, int n, float* g) {
 bool Available() { return true; }
 
 void MatMul(const float* x, int64_t m, int k, const float* w, int n, float* y) {
-  THROW_CHECK(n >= 1 && n <= 64 && k >= 1);
-  switch ((n + 15) / 16) {
-    case 1: MatMulNV<1>(x, m, k, w, n, y); break;
-    case 2: MatMulNV<2>(x, m, k, w, n, y); break;
-    case 3: MatMulNV<3>(x, m, k, w, n, y); break;
-    default: MatMulNV<4>(x, m, k, w, n, y); break;
-  }
+  MatMulAny(x, m, k, w, n, nullptr, y);
+}
+
+void MatMulHidden(const float* x, int64_t m, int k, const float* w, int n,
+                  const HiddenEpilogue& epilogue, float* y) {
+  MatMulAny(x, m, k, w, n, &epilogue, y);
 }
 
 void AddTransposedProduct(const float* x, int64_t m, int k, const float* d, int n, float* g) {
@@ -172,6 +200,9 @@ void AddTransposedProduct(const float* x, int64_t m, int k, const float* d, int 
 
 bool Available() { return false; }
 void MatMul(const float*, int64_t, int, const float*, int, float*) {
+  THROW_CHECK_MSG(false, "mlp_kernels built without AVX-512");
+}
+void MatMulHidden(const float*, int64_t, int, const float*, int, const HiddenEpilogue&, float*) {
   THROW_CHECK_MSG(false, "mlp_kernels built without AVX-512");
 }
 void AddTransposedProduct(const float*, int64_t, int, const float*, int, float*) {

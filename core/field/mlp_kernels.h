@@ -15,6 +15,20 @@ bool Available();
 // Y (m×N) = X (m×K) · W (K×N), row-major; N ≤ 64, any K.
 void MatMul(const float* x, int64_t m, int k, const float* w, int n, float* y);
 
+// What a hidden layer does after its product, fused into the store: y = max(x·w + bias, 0),
+// then, when `row_bits` is set, times `scale` where bit j of *row_bits[r] is set and 0 where it
+// is not (inverted dropout with a 64-bit mask word per row; N ≤ 64). Same operations, same bits
+// as the separate passes in Mlp.
+struct HiddenEpilogue {
+  const float* bias = nullptr;               // N floats
+  const uint64_t* const* row_bits = nullptr; // m pointers to a mask word, or null: no dropout
+  float scale = 1.0f;                        // 1 / (1 − p)
+};
+
+// Y (m×N) = epilogue(X (m×K) · W (K×N)), row-major; N ≤ 64, any K.
+void MatMulHidden(const float* x, int64_t m, int k, const float* w, int n,
+                  const HiddenEpilogue& epilogue, float* y);
+
 // G (K×N) += Xᵀ · D with X (m×K), D (m×N), row-major; N ≤ 64, any K.
 void AddTransposedProduct(const float* x, int64_t m, int k, const float* d, int n, float* g);
 
