@@ -18,14 +18,15 @@ namespace fs = std::filesystem;
 namespace {
 
 // Frame name → image path of the dataset the model was trained on (model/config.json
-// "dataset"), for projects whose images live outside the project (a dataset trained in place with
+// data.dataset), for projects whose images live outside the project (a dataset trained in place with
 // `plantnerf train DATASET -o P`). Empty when there is no such dataset or it does not load.
 std::map<std::string, fs::path> DatasetImages(const fs::path& plant_dir) {
   std::map<std::string, fs::path> images;
   try {
     const Json config = ReadJsonFile(plant_dir / "model" / "config.json");
-    if (!config.contains("dataset") || !config["dataset"].is_string()) return images;
-    const Dataset dataset = LoadDataset(config["dataset"].get<std::string>());
+    const Json data = config.value("data", Json::object());  // core/train/project.cc DataSectionJson
+    if (!data.contains("dataset") || !data["dataset"].is_string()) return images;
+    const Dataset dataset = LoadDataset(data["dataset"].get<std::string>());
     for (const DatasetFrame& f : dataset.frames) images[f.name] = f.image_path;
   } catch (const std::exception&) {
     images.clear();  // no dataset images: the project's own folders are all there is

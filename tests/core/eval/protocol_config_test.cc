@@ -8,6 +8,7 @@
 
 #include "core/eval/protocol.h"
 #include "core/eval/protocol_tables.h"
+#include "core/io/image.h"
 #include "core/util/check.h"
 #include "core/util/json.h"
 #include "tests/core/eval/fake_benchmark.h"
@@ -184,6 +185,41 @@ TEST(ProtocolReal, WithinSceneSplitAndSynthToReal) {
   EXPECT_TRUE(r2.real[0].within.methods.empty());
   EXPECT_FALSE(r2.real[0].within.note.empty());
   EXPECT_FALSE(r2.real[0].cross.methods.empty());
+}
+
+TEST(HeldoutImages, FindsTheTrainedDatasetsImage) {
+  // A project trained on a dataset elsewhere (plantnerf train DATASET -o P): the held-out image
+  // is found through model/config.json data.dataset.
+  testing::TempDir dir;
+  Image truth(16, 16, 3), rendered(16, 16, 3);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        truth.at(x, y, c) = static_cast<float>((x + y + c) % 7) / 7.0f;
+        rendered.at(x, y, c) = 0.9f * truth.at(x, y, c) + 0.05f;
+      }
+    }
+  }
+  SaveImage(dir / "data" / "images" / "a.png", truth);
+  WriteJsonFile(dir / "data" / "transforms.json",
+                {{"fl_x", 20.0}, {"fl_y", 20.0}, {"cx", 8.0}, {"cy", 8.0}, {"w", 16}, {"h", 16},
+                 {"frames", Json::array({{{"file_path", "images/a.png"},
+                                          {"transform_matrix", {{1, 0, 0, 0}, {0, 1, 0, 0},
+                                                                {0, 0, 1, 4}, {0, 0, 0, 1}}}}})}});
+  const auto p = dir / "project";
+  SaveImage(p / "maps" / "000_a_rgb.tiff", rendered);
+  WriteJsonFile(p / "maps" / "uncertainty.json",
+                {{"views", Json::array({{{"heldout", true}, {"stem", "000_a"}, {"name", "images/a.png"},
+                                         {"width", 16}, {"height", 16}}})}});
+  HeldoutImageMetrics m = ComputeHeldoutImageMetrics(p);
+  EXPECT_EQ(m.views, 0);  // no config: the image is nowhere in the project
+  EXPECT_FALSE(m.note.empty());
+  WriteJsonFile(p / "model" / "config.json", {{"data", {{"dataset", (dir / "data" / "transforms.json").string()}}}});
+  m = ComputeHeldoutImageMetrics(p);
+  EXPECT_EQ(m.views, 1) << m.note;
+  EXPECT_GT(m.ssim, 0.5);
+  EXPECT_LT(m.ssim, 1.0);
+  EXPECT_GT(m.psnr, 15.0);
 }
 
 }  // namespace
