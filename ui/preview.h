@@ -27,6 +27,9 @@ struct PreviewOptions {
   int chunk_rays = 128;    // most rays per RenderRays call (≥ 1); fewer when the measured cost
                            // per ray says more would overrun the budget
   int levels = 4;          // 1/2^(levels−1) … 1/1 (1–6)
+  double frame_target_ms = 30.0;  // the UI renderer shrinks budget_ms so that a whole frame (the
+                                  // rest of it as slow as its slowest of the last second) stays
+                                  // under this (0: off; never below 1 ms, so the preview goes on)
 
   // True when every field is in range; otherwise writes why to `error`.
   bool IsValid(std::string* error) const;

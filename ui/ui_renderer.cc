@@ -181,7 +181,9 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   lap.To(&timings_.snapshot);
   state.preview_ms = 0.0;
   if (snapshot && state.preview_enabled) {
-    const bool changed = preview_.Step(camera, cam_from_world, snapshot, state.preview_options);
+    PreviewOptions po = state.preview_options;
+    po.budget_ms = PreviewBudgetMs(po);
+    const bool changed = preview_.Step(camera, cam_from_world, snapshot, po);
     state.preview_ms = preview_.last_ms();
     lap.To(&timings_.preview);
     if (changed) {
@@ -264,7 +266,20 @@ void UiRenderer::RenderWindowFrame(AppState& state, UiOptions& options) {
   Lap lap;
   context_->SwapBuffers();
   lap.To(&timings_.finish);
-  timings_.total = 1000.0 * (NowSeconds() - now);
+  FinishTimings(now);
+}
+
+void UiRenderer::FinishTimings(double start_s) {
+  timings_.total = 1000.0 * (NowSeconds() - start_s);
+  rest_ms_[frame_count_ % rest_ms_.size()] = timings_.total - timings_.preview;
+  ++frame_count_;
+}
+
+double UiRenderer::PreviewBudgetMs(const PreviewOptions& options) const {
+  if (!(options.frame_target_ms > 0) || frame_count_ == 0) return options.budget_ms;
+  const size_t n = std::min(frame_count_, rest_ms_.size());
+  const double rest = *std::max_element(rest_ms_.begin(), rest_ms_.begin() + n);
+  return std::min(options.budget_ms, std::max(1.0, options.frame_target_ms - rest));
 }
 
 void UiRenderer::EnsureFramebuffer(int width, int height) {
@@ -320,7 +335,7 @@ const Rgb8Image& UiRenderer::RenderOffscreen(AppState& state, UiOptions& options
     }
   }
   lap.To(&timings_.readback);
-  timings_.total = 1000.0 * (NowSeconds() - t0);
+  FinishTimings(t0);
   return out;
 }
 

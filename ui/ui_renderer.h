@@ -4,6 +4,7 @@
 // backend compiled in ui/ with IMGUI_IMPL_OPENGL_LOADER_CUSTOM on render/gl_api.h.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -65,6 +66,11 @@ class UiRenderer {
   void Frame(AppState& state, UiOptions& options, int width, int height, float delta_s);
   void UpdateViewTexture(const AppState& state, const UiOptions& options);
   void EnsureFramebuffer(int width, int height);
+  // Ends a frame's timings: total since `start_s`, and the non-preview part into the history.
+  void FinishTimings(double start_s);
+  // The preview's budget this frame: options.budget_ms, less when the rest of recent frames
+  // leaves less than that under options.frame_target_ms.
+  double PreviewBudgetMs(const PreviewOptions& options) const;
   // The 3D scene or the live preview into scene_texture_ for a display of width × height.
   void UpdateSceneTexture(AppState& state, const UiOptions& options, int width, int height);
 
@@ -88,6 +94,8 @@ class UiRenderer {
   std::vector<uint8_t> readback_;                        // RenderOffscreen's RGBA buffer
   Rgb8Image frame_;                                      // RenderOffscreen's result
   FrameTimings timings_;                                 // of the last frame
+  std::array<double, 30> rest_ms_{};                     // non-preview ms of the last 30 frames
+  size_t frame_count_ = 0;                               // frames timed
 };
 
 // Writes an RGB picture as PNG, atomically (UserError naming the path on failure).

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <string>
@@ -24,6 +25,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include "core/pipeline/train_stage.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 #include "render/context.h"
@@ -61,6 +63,7 @@ struct Args {
   bool train_write = true;
   bool train_final_eval = true;
   bool train_resume = false;
+  std::string train_background;  // "": the project's
   double preview_budget_ms = 8.0;
   double fps = 0.0;
   double bench_train = 0.0;
@@ -77,6 +80,9 @@ ui::LiveTrainingOptions TrainOptionsFromArgs(const Args& args) {
   o.write_outputs = args.train_write;
   o.final_image_eval = args.train_final_eval;
   o.resume = args.train_resume;
+  if (!args.train_background.empty()) {
+    o.background = pipeline::ParseBackground(args.train_background, "--train-background");
+  }
   std::string error;
   if (!o.IsValid(&error)) throw UserError("--train-*", error);
   return o;
@@ -220,6 +226,11 @@ int Run(const Args& args) {
     throw UserError("--train", "needs a project", "", "--project P");
   }
 
+  // Software GL (OSMesa, or a window without a GPU) is llvmpipe, which rasterises with threads of
+  // its own, one per core by default; with training on 2 cores they compete with the trainer's
+  // threads and the UI thread waits for the slowest of them. 0 rasterises on the UI thread itself
+  // (docs/performance.md "Viewer"); an LP_NUM_THREADS the user set is kept. No effect on a GPU.
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   render::ContextOptions co;
   co.width = args.width;
   co.height = args.height;
@@ -306,6 +317,9 @@ int main(int argc, char** argv) {
   app.add_option("--train-nice", args.train_nice, "Niceness added to the training threads (0-19)");
   app.add_flag("!--no-train-write", args.train_write,
                "Do not write model/ at the end of in-process training");
+  app.add_option("--train-background", args.train_background,
+                 "In-process training: colour behind the scene, r,g,b in [0, 1] (default: the "
+                 "project's, from project.json or model/config.json, else the preset's black)");
   app.add_flag("--train-resume", args.train_resume,
                "In-process training: continue from model/checkpoint.bin when present");
   app.add_flag("!--no-final-eval", args.train_final_eval,

@@ -31,3 +31,10 @@ execute_process(COMMAND ${VIEWER} --headless --show nonsense --screenshot ${OUT}
 if(NOT rc EQUAL 2 OR NOT err MATCHES "--show" OR EXISTS ${OUT}/bad_show.png)
   message(FATAL_ERROR "bad --show: expected exit 2 naming --show, got ${rc}: ${err}")
 endif()
+# A bad in-process training background is refused before anything runs, naming the option.
+execute_process(COMMAND ${VIEWER} --headless --project ${OUT}/missing --train --train-background 1,2
+                --screenshot ${OUT}/bad_bg.png
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "--train-background" OR EXISTS ${OUT}/bad_bg.png)
+  message(FATAL_ERROR "bad --train-background: expected exit 2 naming it, got ${rc}: ${err}")
+endif()
