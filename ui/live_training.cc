@@ -117,8 +117,8 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
         // config with its "data" section), with the options the project was trained with.
         std::string source;
         const pipeline::TrainStageOptions stage = LiveStageOptions(project, options, &source);
-        LogInfo("live training: {} (options recorded in {})", stage.Overrides(options.threads).dump(),
-                source.empty() ? "none: defaults" : source);
+        LogInfo("live training: {} ({})", stage.Overrides(options.threads).dump(),
+                source.empty() ? "the project records no options" : "as recorded in " + source);
         pipeline::PreparedTraining prepared =
             pipeline::PrepareTraining(project, stage, options.threads);
         const train::ProjectPaths& paths = prepared.paths;
