@@ -224,9 +224,11 @@ void Mlp::Backward(const float* x, int64_t m, const float* const* hidden, const 
     const int in = layer_in_[l], out = layer_out_[l];
     float* dpre = (l == H) ? nullptr : buf_a;
     if (l < H) {
-      // dL/dY_l = dL/dH_l ⊙ [H_l > 0]·scale (H > 0 ⇔ ReLU active and unit kept).
+      // dL/dY_l = dL/dH_l ⊙ [H_l > 0]·scale (H > 0 ⇔ ReLU active and unit kept); on the fused
+      // path the product that wrote dL/dH_l applied it already.
       const float* h = hidden[l];
-      for (int64_t i = 0; i < m * out; ++i) dpre[i] = h[i] > 0.0f ? dpre[i] * scale : 0.0f;
+      if (!fused)
+        for (int64_t i = 0; i < m * out; ++i) dpre[i] = h[i] > 0.0f ? dpre[i] * scale : 0.0f;
       d = dpre;
     }
     Eigen::Map<const RowMat> D(d, m, out);
@@ -254,7 +256,10 @@ void Mlp::Backward(const float* x, int64_t m, const float* const* hidden, const 
       } else {
         float* next = (d == buf_a) ? buf_b : buf_a;
         Transpose(values + w_offset_[l], in, out, hin, wt);
-        mlp_kernels::MatMul(d, m, out, wt, hin, next);
+        mlp_kernels::HiddenEpilogue gate;  // dL/dH_{l−1} → dL/dY_{l−1}
+        gate.gate = hidden[l - 1];
+        gate.scale = scale;
+        mlp_kernels::MatMulHidden(d, m, out, wt, hin, gate, next);
         if (next != buf_a) std::swap(buf_a, buf_b);
       }
       continue;

@@ -40,7 +40,17 @@ inline void MatMulBlock(const float* x, int k, const float* w, int n, const __mm
       for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_fmadd_ps(xb, wv[v], acc[r][v]);
     }
   }
-  if (ep != nullptr) {
+  if (ep != nullptr && ep->gate != nullptr) {
+    const __m512 zero = _mm512_setzero_ps(), scale = _mm512_set1_ps(ep->scale);
+    #pragma GCC unroll 16
+    for (int r = 0; r < R; ++r)
+      #pragma GCC unroll 16
+      for (int v = 0; v < NV; ++v) {
+        const __m512 h = _mm512_maskz_loadu_ps(mask[v], ep->gate + (row0 + r) * n + 16 * v);
+        const __mmask16 active = _mm512_cmp_ps_mask(h, zero, _CMP_GT_OQ);
+        acc[r][v] = _mm512_maskz_mul_ps(active, acc[r][v], scale);
+      }
+  } else if (ep != nullptr) {
     const __m512 zero = _mm512_setzero_ps(), scale = _mm512_set1_ps(ep->scale);
     #pragma GCC unroll 16
     for (int v = 0; v < NV; ++v) {

@@ -19,10 +19,13 @@ void MatMul(const float* x, int64_t m, int k, const float* w, int n, float* y);
 // then, when `row_bits` is set, times `scale` where bit j of *row_bits[r] is set and 0 where it
 // is not (inverted dropout with a 64-bit mask word per row; N ≤ 64). Same operations, same bits
 // as the separate passes in Mlp.
+// For the backward instead (bias null): `gate` (m × N, a hidden layer's forward output) turns
+// the product into dL/d(pre-activation): y = gate > 0 ? y · scale : 0.
 struct HiddenEpilogue {
   const float* bias = nullptr;               // N floats
   const uint64_t* const* row_bits = nullptr; // m pointers to a mask word, or null: no dropout
   float scale = 1.0f;                        // 1 / (1 − p)
+  const float* gate = nullptr;               // backward: m × N activations, or null
 };
 
 // Y (m×N) = epilogue(X (m×K) · W (K×N)), row-major; N ≤ 64, any K.
