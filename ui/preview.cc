@@ -67,8 +67,11 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
     snapshot_ = snapshot;
     snapshot_version_ = snapshot->version;
     StartLevel(0, options);
-  } else if (snapshot->version != snapshot_version_ && (complete_ || level_ > 1)) {
-    // New parameters while resting: redo from 1/4 without flashing the coarsest level.
+  } else if (snapshot->version != snapshot_version_ && complete_) {
+    // New parameters while resting: when the pass is complete, redo it from 1/4 with them (no
+    // flash back to the coarsest level). A pass in progress finishes with its snapshot first:
+    // a fast run publishes snapshots more often than a full-resolution pass takes, and restarting
+    // at each one would never show the finer levels.
     snapshot_ = snapshot;
     snapshot_version_ = snapshot->version;
     StartLevel(std::min(1, options.levels - 1), options);

@@ -2,8 +2,8 @@
 // renders the view at 1/8 of its final size, then 1/4, 1/2 and 1/1 (the final size is the view
 // size capped at PreviewOptions::max_width), each level shown as soon as it is complete. A
 // camera move restarts at the coarsest level (so dragging stays fluid); when the camera rests
-// the pass refines. A new parameter snapshot restarts at 1/4 (no flash back to the coarsest
-// picture). Work per call is bounded by a time budget, so the UI frame stays short: the rays are
+// the pass refines. A new parameter snapshot is taken when the pass is complete, and the next
+// pass starts at 1/4 (no flash back to the coarsest picture). Work per call is bounded by a time budget, so the UI frame stays short: the rays are
 // rendered on the UI thread in small chunks with RenderRays on the snapshot (never on parameters
 // being updated).
 #pragma once

@@ -4,6 +4,7 @@ if(TARGET plantnerf_ui)
   plantnerf_add_test(MODULE ui NAME stage_runner SRCS stage_runner_test.cc DEPS plantnerf_ui TIMEOUT 60)
   plantnerf_add_test(MODULE ui NAME scene SRCS scene_test.cc DEPS plantnerf_ui TIMEOUT 120)
   plantnerf_add_test(MODULE ui NAME live_training SRCS live_training_test.cc DEPS plantnerf_ui TIMEOUT 240)
+  plantnerf_add_test(MODULE ui NAME preview SRCS preview_test.cc DEPS plantnerf_ui TIMEOUT 120)
   plantnerf_add_test(MODULE ui NAME live_project SRCS live_project_test.cc DEPS plantnerf_ui TIMEOUT 300)
   if(TARGET plantnerf-viewer)
     # The real binary: headless screenshot, a bad mode is a clear error, a GLFW window under xvfb.

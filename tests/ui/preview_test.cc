@@ -1,0 +1,89 @@
+// The progressive preview: levels refine 1/8 → 1/1 while the camera rests, a Step stays near its
+// time budget, a snapshot published mid-pass waits until the pass is complete, and a camera move
+// restarts at the coarsest level.
+#include "ui/preview.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "core/geometry/rigid3.h"
+#include "core/train/presets.h"
+#include "core/train/trainer.h"
+#include "tests/core/train/synthetic_scene.h"
+
+namespace plantnerf::ui {
+namespace {
+
+struct Model {
+  train::TrainingData data = train::TrainingData::FromImages(train::scene::MakeSphereViews(4, 16),
+                                                             train::scene::SphereBounds(), {});
+  train::Trainer trainer{train::ResolveRunConfig(train::LoadPreset("fast"),
+                                                 Json{{"threads", 1}, {"iterations", 10}}, data),
+                         &data};
+
+  // A snapshot that renders with the trainer's (untouched) model.
+  std::shared_ptr<const ModelSnapshot> Snapshot(int64_t version) {
+    auto s = std::make_shared<ModelSnapshot>();
+    s->view = trainer.View();
+    s->version = version;
+    s->step = version;
+    return s;
+  }
+};
+
+TEST(ProgressivePreview, RefinesWithinItsBudgetAndFinishesAPassBeforeANewSnapshot) {
+  Model model;
+  const Camera camera = Camera::Pinhole(128, 96, 120, 120, 64, 48);
+  const Rigid3 pose = train::scene::LookAt(Eigen::Vector3d(3, 0, 0.5), Eigen::Vector3d::Zero());
+  PreviewOptions o;
+  o.budget_ms = 8.0;
+  o.max_width = 128;
+  std::string error;
+  ASSERT_TRUE(o.IsValid(&error)) << error;
+  ProgressivePreview preview;
+  auto first = model.Snapshot(1);
+  int steps = 0;
+  std::vector<double> step_ms;
+  int last_level = -1;
+  int first_snapshot_finest = -1;  // finest level shown with snapshot 1
+  bool published_second = false;
+  while (!(preview.complete() && preview.image_step() == 2) && steps < 20000) {
+    // The second snapshot arrives while level 2 (1/2) is being rendered.
+    auto snap = first;
+    if (preview.shown_level() >= 1 || published_second) {
+      published_second = true;
+      snap = model.Snapshot(2);
+    }
+    preview.Step(camera, pose, snap, o);
+    step_ms.push_back(preview.last_ms());
+    if (preview.image_step() == 1) first_snapshot_finest = preview.shown_level();
+    // Levels only get finer within a pass (several may complete in one step).
+    if (preview.image_step() == 1) EXPECT_GE(preview.shown_level(), last_level);
+    last_level = preview.shown_level();
+    ++steps;
+  }
+  ASSERT_TRUE(preview.complete());
+  EXPECT_EQ(preview.image_step(), 2);
+  EXPECT_EQ(preview.shown_level(), o.levels - 1);
+  EXPECT_EQ(preview.image().width, 128);
+  EXPECT_EQ(preview.image().height, 96);
+  EXPECT_EQ(first_snapshot_finest, o.levels - 1)
+      << "the pass of snapshot 1 was restarted by snapshot 2 before it was complete";
+  // Steps stay near their budget: the last chunk may overrun it a little, and the budget is wall
+  // time, which a loaded machine stretches (the 90th percentile, with room for preemption).
+  std::sort(step_ms.begin(), step_ms.end());
+  const double p90 = step_ms[step_ms.size() * 9 / 10];
+  EXPECT_LT(p90, 2.5 * o.budget_ms) << "90th percentile step " << p90 << " ms of " << steps;
+
+  // A camera move restarts at the coarsest level: the first picture after it is a coarse one.
+  const Rigid3 moved = train::scene::LookAt(Eigen::Vector3d(0, 3, 0.5), Eigen::Vector3d::Zero());
+  preview.Step(camera, moved, model.Snapshot(2), o);
+  EXPECT_FALSE(preview.complete());
+  while (!preview.Step(camera, moved, model.Snapshot(2), o) && steps < 40000) ++steps;
+  EXPECT_LT(preview.shown_level(), o.levels - 1);
+}
+
+}  // namespace
+}  // namespace plantnerf::ui
