@@ -7,6 +7,7 @@
 #include <cfloat>
 #include <cmath>
 
+#include "ui/project_training.h"
 #include "ui/stage_runner.h"
 
 namespace plantnerf::ui {
@@ -102,7 +103,13 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
     for (size_t i = 0; i < 4; ++i) {
       if (i % 2 == 1) ImGui::SameLine();
       if (ImGui::Button(buttons[i].label)) {
-        runner->Start(buttons[i].label, "'" + bin + "' " + buttons[i].args);
+        std::string args = buttons[i].args;
+        try {  // train as the project was trained (its background above all)
+          if (i == 0) args += TrainDataFlags(RecordedTrainStageOptions(state.project));
+          runner->Start(buttons[i].label, "'" + bin + "' " + args);
+        } catch (const std::exception& e) {
+          state.status = e.what();
+        }
       }
     }
     ImGui::EndDisabled();

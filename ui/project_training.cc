@@ -1,5 +1,7 @@
 #include "ui/project_training.h"
 
+#include <fmt/format.h>
+
 #include <system_error>
 
 #include "core/pipeline/record_file.h"
@@ -112,6 +114,20 @@ pipeline::TrainStageOptions LiveStageOptions(const fs::path& project,
   if (live.holdout_every >= 0) o.holdout_every = live.holdout_every;
   if (!live.background.empty()) o.background = live.background;
   return o;
+}
+
+std::string TrainDataFlags(const pipeline::TrainStageOptions& o) {
+  const pipeline::TrainStageOptions defaults;
+  std::string flags;
+  if (o.background.size() == 3) {
+    flags += fmt::format(" --background {},{},{}", o.background[0], o.background[1],
+                         o.background[2]);
+  }
+  if (o.downscale != defaults.downscale) flags += fmt::format(" --downscale {}", o.downscale);
+  if (o.holdout_every != defaults.holdout_every)
+    flags += fmt::format(" --holdout-every {}", o.holdout_every);
+  if (o.max_frames != defaults.max_frames) flags += fmt::format(" --max-frames {}", o.max_frames);
+  return flags;
 }
 
 }  // namespace plantnerf::ui

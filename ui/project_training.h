@@ -35,4 +35,9 @@ pipeline::TrainStageOptions LiveStageOptions(const std::filesystem::path& projec
                                              const LiveTrainingOptions& live,
                                              std::string* source = nullptr);
 
+// The `plantnerf train` flags that give a run `o`'s background and data options, e.g.
+// " --background 1,1,1 --downscale 2" ("" when they are the defaults): what the Train button of
+// the stages panel appends, so the CLI run trains the project as it was trained.
+std::string TrainDataFlags(const pipeline::TrainStageOptions& o);
+
 }  // namespace plantnerf::ui

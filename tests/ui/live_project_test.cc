@@ -73,6 +73,9 @@ TEST(RecordedTrainStageOptions, ReadsProjectJsonThenModelConfigElseDefaults) {
   EXPECT_EQ(from_record.seed, 7);
   EXPECT_EQ(from_record.holdout_every, 4);
   EXPECT_EQ(from_record.iterations, 0);
+  // The stages panel's Train button passes them to `plantnerf train`.
+  EXPECT_EQ(TrainDataFlags(from_record), " --background 0.5,0.5,0.5 --holdout-every 4");
+  EXPECT_EQ(TrainDataFlags(pipeline::TrainStageOptions()), "");
 
   // The live options override it; another preset drops that preset's learning rate and batch.
   LiveTrainingOptions live;
