@@ -249,8 +249,10 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
     const int full = r.MethodIndex("conformal");
     auto per_plant = [&](int m, bool width) {
       std::vector<double> v;
+      // The method rows' cells are over the reference configuration's plants: pair over the same.
       for (const PlantResult& p : r.plants) {
-        if (!p.methods.empty()) v.push_back(width ? p.methods[m].width[a10] : p.methods[m].coverage[a10]);
+        if (p.methods.empty() || p.config != r.reference_config) continue;
+        v.push_back(width ? p.methods[m].width[a10] : p.methods[m].coverage[a10]);
       }
       return v;
     };
