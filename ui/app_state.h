@@ -159,7 +159,8 @@ struct AppState {
   ScreenRect scene_rect;                 // where the 3D / preview picture was drawn
   bool scene_has_colorbar = false;       // mesh colour bar (set by the renderer)
   double scene_min_value = 0.0, scene_max_value = 1.0;      // its range
-  double guidance_min_u_ep = 0.0, guidance_max_u_ep = 0.0;  // guidance arrow colour range
+  double guidance_min_score = 0.0, guidance_max_score = 0.0;  // guidance arrow colour range
+  std::string guidance_label = "guidance U_ep";                // its colour bar title
   LiveTraining* live = nullptr;      // in-process training (null: no controls)
   LiveTrainingOptions live_options;  // options of the next in-process run
   PreviewOptions preview_options;    // progressive preview budget and size

@@ -171,6 +171,7 @@ SceneData LoadSceneData(const fs::path& project, int holdout_every) {
   if (fs::exists(guidance, ec)) {
     try {
       const Json j = ReadJsonFile(guidance);
+      scene.guidance_ranking_score = j.value("ranking_score", std::string("u_ep"));
       if (j.contains("plant_center_in_world")) {
         scene.center_in_world = Vec3(j["plant_center_in_world"]);
         have_center = true;
@@ -189,6 +190,7 @@ SceneData LoadSceneData(const fs::path& project, int holdout_every) {
                                   Vec3(pose.at("translation")));
         m.u_ep = b.value("u_ep", 0.0);
         m.u_al = b.value("u_al", 0.0);
+        m.score = b.value("score", m.u_ep);
         m.rank = b.value("rank", 0);
         m.film_more = b.value("film_more", false);
         m.advice = b.value("advice", std::string());
@@ -327,16 +329,18 @@ SceneGeometry BuildSceneGeometry(const SceneData& scene, const SceneGeometryOpti
     }
   }
   if (options.show_guidance && !scene.guidance.empty()) {
-    double lo = scene.guidance[0].u_ep, hi = lo;
+    double lo = scene.guidance[0].score, hi = lo;
     for (const auto& m : scene.guidance) {
-      lo = std::min(lo, m.u_ep);
-      hi = std::max(hi, m.u_ep);
+      lo = std::min(lo, m.score);
+      hi = std::max(hi, m.score);
     }
-    g.guidance_min_u_ep = lo;
-    g.guidance_max_u_ep = hi;
+    g.guidance_min_score = lo;
+    g.guidance_max_score = hi;
+    g.guidance_label = scene.guidance_ranking_score == "coverage_deg" ? "guidance: coverage angle (deg)"
+                                                                      : "guidance U_ep";
     const Eigen::Vector3d up = scene.up_in_world;
     for (const auto& m : scene.guidance) {
-      const double t = hi > lo ? (m.u_ep - lo) / (hi - lo) : 1.0;
+      const double t = hi > lo ? (m.score - lo) / (hi - lo) : 1.0;
       // magma's dark end vanishes on a dark background: use its upper 80 %.
       const Eigen::Vector3f color = ToColor(ColormapColor(Colormap::kMagma, 0.2 + 0.8 * t));
       const Eigen::Vector3d from = m.camera_center_in_world;
@@ -344,7 +348,7 @@ SceneGeometry BuildSceneGeometry(const SceneData& scene, const SceneGeometryOpti
       const double len = dir.norm();
       if (!(len > 0)) continue;
       dir /= len;
-      const double shaft = 0.2 * len * (0.5 + 0.5 * t);  // higher U_ep: longer arrow
+      const double shaft = 0.2 * len * (0.5 + 0.5 * t);  // higher score: longer arrow
       const Eigen::Vector3d tip = from + shaft * dir;
       const uint32_t a = g.lines.Add(from.cast<float>(), color);
       const uint32_t b = g.lines.Add(tip.cast<float>(), color);

@@ -48,7 +48,9 @@ struct GuidanceMarker {
   Rigid3 cam_from_world;                                             // the bin's virtual camera
   double u_ep = 0.0;       // mean epistemic variance of its view
   double u_al = 0.0;       // mean aleatoric variance
-  int rank = 0;            // 1 = highest U_ep
+  double score = 0.0;      // its ranking score (guidance.json "score": coverage angle in degrees,
+                           // or U_ep for `--rank-by mc` and older files)
+  int rank = 0;            // 1 = the first place to film
   bool film_more = false;  // flagged "film more views from here"
   std::string advice;      // the bin's advice
 };
@@ -60,6 +62,7 @@ struct SceneData {
   std::filesystem::path mesh_path;       // where it was read from
   std::vector<SceneCamera> cameras;      // training and held-out cameras
   std::vector<GuidanceMarker> guidance;  // guidance bins
+  std::string guidance_ranking_score = "u_ep";  // guidance.json "ranking_score" ("coverage_deg" or "u_ep")
   Eigen::Vector3d center_in_world = Eigen::Vector3d::Zero();  // what the orbit looks at
   Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitZ();     // unit up axis of the orbit
   double scale = 1.0;                // a typical camera-to-plant distance (frustum size)
@@ -111,8 +114,9 @@ struct SceneGeometry {
   double min_value = 0.0;          // colour bar low end
   double max_value = 1.0;          // colour bar high end
   std::string label;               // "U_ep (epistemic)"
-  double guidance_min_u_ep = 0.0;  // guidance arrow colours: U_ep range
-  double guidance_max_u_ep = 1.0;
+  double guidance_min_score = 0.0;  // guidance arrow colours: ranking-score range
+  double guidance_max_score = 1.0;
+  std::string guidance_label = "guidance U_ep";  // the arrows' colour bar title
 };
 
 // Per-vertex colours of `mesh` for `coloring` (uncertainty: low end = min, high end = the 99th

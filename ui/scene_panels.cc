@@ -372,8 +372,8 @@ bool SceneColorBarPanel(AppState& state, UiOptions& /*options*/) {
   }
   if (guidance) {
     if (state.scene_has_colorbar) ImGui::Separator();
-    bar("guidance U_ep", "arrows", Colormap::kMagma, state.guidance_min_u_ep,
-        state.guidance_max_u_ep, 0.2);
+    bar(state.guidance_label.c_str(), "arrows", Colormap::kMagma, state.guidance_min_score,
+        state.guidance_max_score, 0.2);
   }
   ImGui::End();
   return false;

@@ -147,8 +147,9 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
       state.scene_has_colorbar = g.has_colorbar;
       state.scene_min_value = g.min_value;
       state.scene_max_value = g.max_value;
-      state.guidance_min_u_ep = g.guidance_min_u_ep;
-      state.guidance_max_u_ep = g.guidance_max_u_ep;
+      state.guidance_min_score = g.guidance_min_score;
+      state.guidance_max_score = g.guidance_max_score;
+      state.guidance_label = g.guidance_label;
       uploaded_revision_ = state.scene_revision;
     }
     // Near / far planes must hold the cameras too, not only the plant.

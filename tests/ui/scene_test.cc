@@ -50,6 +50,31 @@ TEST(SceneData, ReadsMeshCamerasAndGuidance) {
   fs::remove_all(p);
 }
 
+// Guidance arrows are coloured by the bins' ranking score (the coverage angle in current
+// guidance.json files), not by U_ep: with the two ordered oppositely the colour range is the score's.
+TEST(SceneData, GuidanceArrowsFollowTheRankingScore) {
+  const fs::path p = TempProject("score");
+  testing::WriteSceneProject(p, true, true, true);
+  Json g = ReadJsonFile(p / "guidance.json");
+  EXPECT_EQ(LoadSceneData(p).guidance_ranking_score, "u_ep");  // an older file: U_ep
+  g["ranking_score"] = "coverage_deg";
+  for (size_t i = 0; i < g["bins"].size(); ++i) g["bins"][i]["score"] = 40.0 - 10.0 * i;
+  WriteJsonFile(p / "guidance.json", g);
+  const SceneData s = LoadSceneData(p);
+  ASSERT_EQ(s.guidance.size(), 4u);
+  EXPECT_EQ(s.guidance_ranking_score, "coverage_deg");
+  EXPECT_DOUBLE_EQ(s.guidance[0].score, 40.0);
+  EXPECT_DOUBLE_EQ(s.guidance[0].u_ep, 0.001);
+  SceneGeometryOptions o;
+  o.show_mesh = o.show_cameras = false;
+  o.show_guidance = true;
+  const SceneGeometry geo = BuildSceneGeometry(s, o);
+  EXPECT_DOUBLE_EQ(geo.guidance_min_score, 10.0);
+  EXPECT_DOUBLE_EQ(geo.guidance_max_score, 40.0);
+  EXPECT_NE(geo.guidance_label.find("coverage"), std::string::npos);
+  fs::remove_all(p);
+}
+
 TEST(SceneData, MissingAndCorruptPartsAreReportedNotThrown) {
   const fs::path p = TempProject("missing");
   fs::create_directories(p);
