@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/geometry/ray.h"
 #include "core/util/check.h"
 
 namespace plantnerf::guidance {
@@ -30,15 +31,10 @@ bool CoverageOptions::IsValid(std::string* error) const {
 
 void AppendPixelRays(const Camera& camera, const Rigid3& cam_from_world, std::vector<float>* origins,
                      std::vector<float>* directions) {
-  const Eigen::Matrix3d world_from_cam = cam_from_world.rotation.conjugate().toRotationMatrix();
-  const Eigen::Vector3d center = CameraCenterInWorld(cam_from_world);
-  for (int y = 0; y < camera.height; ++y) {
-    for (int x = 0; x < camera.width; ++x) {
-      const Eigen::Vector3d d = (world_from_cam * camera.Unproject(Eigen::Vector2d(x + 0.5, y + 0.5))).normalized();
-      for (int k = 0; k < 3; ++k) {
-        origins->push_back(static_cast<float>(center[k]));
-        directions->push_back(static_cast<float>(d[k]));
-      }
+  for (const Ray& ray : GenerateRays(camera, cam_from_world, 1)) {
+    for (int k = 0; k < 3; ++k) {
+      origins->push_back(ray.origin[k]);
+      directions->push_back(ray.direction[k]);
     }
   }
 }
