@@ -7,6 +7,8 @@
 #include <numeric>
 #include <thread>
 
+#include "core/util/file.h"
+
 namespace plantnerf::ui {
 namespace {
 
@@ -14,7 +16,10 @@ constexpr int kTotal = FrameTimings::kParts - 1;
 
 }  // namespace
 
-void FrameTimeStats::Add(const FrameTimings& timings) { frames_.push_back(timings); }
+void FrameTimeStats::Add(const FrameTimings& timings, double start_s) {
+  frames_.push_back(timings);
+  starts_.push_back(start_s);
+}
 
 double FrameTimeStats::Quantile(int part, double q) const {
   if (frames_.empty()) return 0.0;
@@ -62,6 +67,19 @@ std::string FrameTimeStats::Report(const std::string& what, int slowest) const {
   return out;
 }
 
+void FrameTimeStats::WriteCsv(const std::string& path) const {
+  std::string csv = "frame,start_s";
+  const FrameTimings names;
+  for (int p = 0; p < FrameTimings::kParts; ++p) csv += fmt::format(",{}", names.Name(p));
+  csv += "\n";
+  for (size_t i = 0; i < frames_.size(); ++i) {
+    csv += fmt::format("{},{:.6f}", i, starts_[i]);
+    for (int p = 0; p < FrameTimings::kParts; ++p) csv += fmt::format(",{:.3f}", frames_[i].Value(p));
+    csv += "\n";
+  }
+  WriteFileAtomic(path, csv);
+}
+
 void PaceFrame(std::chrono::steady_clock::time_point frame_start, double fps) {
   if (!(fps > 0)) return;
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -77,7 +95,10 @@ FrameTimeStats RenderTimedFrames(UiRenderer& renderer, AppState& state, UiOption
   for (int i = 0; before_frame(i); ++i) {
     const Clock::time_point t0 = Clock::now();
     renderer.RenderOffscreen(state, ui_options, options.width, options.height);
-    if (i >= options.skip) stats.Add(renderer.last_timings());
+    if (i >= options.skip) {
+      stats.Add(renderer.last_timings(),
+                std::chrono::duration<double>(t0.time_since_epoch()).count());
+    }
     PaceFrame(t0, options.fps);
   }
   return stats;

@@ -17,8 +17,9 @@ namespace plantnerf::ui {
 // Frame times of a run of frames.
 class FrameTimeStats {
  public:
-  // Records one frame.
-  void Add(const FrameTimings& timings);
+  // Records one frame that started at `start_s` (seconds on std::chrono::steady_clock, which is
+  // CLOCK_MONOTONIC on Linux, so frames line up with other programs' timestamps).
+  void Add(const FrameTimings& timings, double start_s = 0.0);
   // Frames recorded.
   size_t size() const { return frames_.size(); }
   // Quantile q in [0, 1] of part `part` (FrameTimings::Value index; kParts − 1: the total), ms
@@ -31,9 +32,13 @@ class FrameTimeStats {
   // "<what>: N frames, frame time mean … ms, median …, p95 …, max …" and, below it, a table of
   // every part (mean, p95, max) and the parts of the slowest `slowest` frames.
   std::string Report(const std::string& what, int slowest = 3) const;
+  // Writes one CSV row per frame: "frame,start_s,<every part>,total" (ms), through a temporary
+  // file renamed into place (util::WriteFileAtomic; throws UserError naming the path).
+  void WriteCsv(const std::string& path) const;
 
  private:
   std::vector<FrameTimings> frames_;
+  std::vector<double> starts_;  // start of each frame, steady_clock seconds
 };
 
 // Sleeps until 1/fps seconds after `frame_start` (fps ≤ 0: returns at once): frames that start
