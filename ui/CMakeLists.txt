@@ -29,7 +29,7 @@ set_source_files_properties(${PLANTNERF_IMGUI_BACKENDS}/imgui_impl_glfw.cpp PROP
 target_link_libraries(plantnerf_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW3)
 
 plantnerf_add_library(NAME plantnerf_ui
-  SRCS app_state.cc exports.cc live_training.cc panels.cc preview.cc project_training.cc scene_data.cc scene_panels.cc
+  SRCS app_state.cc exports.cc live_training.cc panels.cc preview.cc preview_worker.cc project_training.cc scene_data.cc scene_panels.cc
        stage_runner.cc timed_frames.cc ui_renderer.cc view_image.cc
   DEPS plantnerf_render plantnerf_pipeline plantnerf_train plantnerf_conformal plantnerf_io plantnerf_util
        plantnerf_imgui_backends)

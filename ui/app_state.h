@@ -168,7 +168,7 @@ struct AppState {
   int preview_level = -1;            // level shown (-1: none)
   bool preview_complete = false;     // the pass reached full resolution
   int64_t preview_step = 0;          // training step of the shown preview
-  double preview_ms = 0.0;           // preview work in the last frame
+  double preview_ms = 0.0;           // the preview thread's last step, ms
   std::string export_dir;            // export folder (default <project>/export)
 };
 

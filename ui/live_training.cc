@@ -1,9 +1,6 @@
 #include "ui/live_training.h"
 
 #include <fmt/format.h>
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,20 +12,10 @@
 #include "core/util/check.h"
 #include "core/util/json.h"
 #include "core/util/logging.h"
+#include "core/util/threads.h"
 #include "ui/project_training.h"
 
 namespace plantnerf::ui {
-namespace {
-
-// Lowers the calling thread's priority; threads it creates afterwards inherit it (Linux).
-void NiceThisThread(int nice) {
-  if (nice <= 0) return;
-  const pid_t tid = static_cast<pid_t>(syscall(SYS_gettid));
-  const int current = getpriority(PRIO_PROCESS, tid);
-  setpriority(PRIO_PROCESS, tid, std::min(19, current + nice));
-}
-
-}  // namespace
 
 std::shared_ptr<const ModelSnapshot> LoadModelSnapshot(const std::filesystem::path& checkpoint) {
   train::TrainedModel trained = train::LoadTrainedModel(checkpoint, nullptr, false);

@@ -19,8 +19,6 @@ bool PreviewOptions::IsValid(std::string* error) const {
   if (!(budget_ms > 0)) return fail(fmt::format("budget_ms must be > 0, got {}", budget_ms));
   if (max_width < 16) return fail(fmt::format("max_width must be >= 16, got {}", max_width));
   if (chunk_rays < 1) return fail(fmt::format("chunk_rays must be >= 1, got {}", chunk_rays));
-  if (!(frame_target_ms >= 0))
-    return fail(fmt::format("frame_target_ms must be >= 0, got {}", frame_target_ms));
   if (levels < 1 || levels > 6)
     return fail(fmt::format("levels must be in [1, 6], got {}", levels));
   return true;

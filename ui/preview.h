@@ -3,9 +3,9 @@
 // size capped at PreviewOptions::max_width), each level shown as soon as it is complete. A
 // camera move restarts at the coarsest level (so dragging stays fluid); when the camera rests
 // the pass refines. A new parameter snapshot is taken when the pass is complete, and the next
-// pass starts at 1/4 (no flash back to the coarsest picture). Work per call is bounded by a time budget, so the UI frame stays short: the rays are
-// rendered on the UI thread in small chunks with RenderRays on the snapshot (never on parameters
-// being updated).
+// pass starts at 1/4 (no flash back to the coarsest picture). Work per call is bounded by a time
+// budget: the rays are rendered in small chunks with RenderRays on the snapshot (never on
+// parameters being updated). The viewer runs it on a thread of its own (ui/preview_worker.h).
 #pragma once
 
 #include <cstdint>
@@ -22,14 +22,13 @@ namespace plantnerf::ui {
 
 // Options of the preview.
 struct PreviewOptions {
-  double budget_ms = 8.0;  // rendering time per Step() call (> 0)
+  double budget_ms = 8.0;  // rendering time per Step() call (> 0): per UI frame, on the preview
+                           // thread (PreviewWorker), so it sets the preview's CPU share, not
+                           // the frame time
   int max_width = 480;     // final width cap, pixels (≥ 16)
   int chunk_rays = 128;    // most rays per RenderRays call (≥ 1); fewer when the measured cost
                            // per ray says more would overrun the budget
   int levels = 4;          // 1/2^(levels−1) … 1/1 (1–6)
-  double frame_target_ms = 30.0;  // the UI renderer shrinks budget_ms so that a whole frame (the
-                                  // rest of it as slow as its slowest of the last second) stays
-                                  // under this (0: off; never below 1 ms, so the preview goes on)
 
   // True when every field is in range; otherwise writes why to `error`.
   bool IsValid(std::string* error) const;

@@ -213,7 +213,7 @@ bool LiveTrainingPanel(AppState& state, UiOptions& /*options*/) {
                      FLT_MAX, ImVec2(width, 60));
   }
   if (state.preview_level >= 0) {
-    ImGui::Text("preview: level %d/%d%s, step %lld, %.1f ms this frame", state.preview_level + 1,
+    ImGui::Text("preview: level %d/%d%s, step %lld, %.1f ms last step", state.preview_level + 1,
                 state.preview_options.levels, state.preview_complete ? " (done)" : "",
                 static_cast<long long>(state.preview_step), state.preview_ms);
   }

@@ -180,42 +180,43 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
     snapshot = model_snapshot_;
   }
   lap.To(&timings_.snapshot);
-  state.preview_ms = 0.0;
+  // The rays run on the preview thread: this frame posts the view and takes a finished level.
   if (snapshot && state.preview_enabled) {
-    PreviewOptions po = state.preview_options;
-    po.budget_ms = PreviewBudgetMs(po);
-    const bool changed = preview_.Step(camera, cam_from_world, snapshot, po);
-    state.preview_ms = preview_.last_ms();
-    lap.To(&timings_.preview);
-    if (changed) {
-      // Every level goes into the corner of one texture that only grows (to the final level's
-      // size after the first pass): no reallocation per level, and the rasteriser's shader
-      // variants (llvmpipe keys them on texture state) stay the same, so no frame pays a compile.
-      const Rgb8Image& img = preview_.image();
-      if (preview_texture_ == 0) glGenTextures(1, &preview_texture_);
-      glBindTexture(GL_TEXTURE_2D, preview_texture_);
-      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-      if (img.width > preview_texture_width_ || img.height > preview_texture_height_) {
-        preview_texture_width_ = std::max(preview_texture_width_, img.width);
-        preview_texture_height_ = std::max(preview_texture_height_, img.height);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, preview_texture_width_, preview_texture_height_, 0,
-                     GL_RGB, GL_UNSIGNED_BYTE, nullptr);
-      }
-      glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGB, GL_UNSIGNED_BYTE,
-                      img.rgb.data());
-      // Half a texel in from the picture's edge: linear filtering never reads past it.
-      preview_u1_ = (img.width - 0.5f) / preview_texture_width_;
-      preview_v1_ = (img.height - 0.5f) / preview_texture_height_;
-      lap.To(&timings_.preview_upload);
-    }
+    if (!preview_) preview_ = std::make_unique<PreviewWorker>();
+    preview_->Request(camera, cam_from_world, snapshot, state.preview_options);
   }
-  state.preview_level = preview_.shown_level();
-  state.preview_complete = preview_.complete();
-  state.preview_step = preview_.image_step();
+  PreviewStatus status;
+  const bool changed = preview_ && preview_->Take(&preview_image_, &status);
+  lap.To(&timings_.preview);
+  if (changed) {
+    // Every level goes into the corner of one texture that only grows (to the final level's
+    // size after the first pass): no reallocation per level, and the rasteriser's shader
+    // variants (llvmpipe keys them on texture state) stay the same, so no frame pays a compile.
+    const Rgb8Image& img = preview_image_;
+    if (preview_texture_ == 0) glGenTextures(1, &preview_texture_);
+    glBindTexture(GL_TEXTURE_2D, preview_texture_);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    if (img.width > preview_texture_width_ || img.height > preview_texture_height_) {
+      preview_texture_width_ = std::max(preview_texture_width_, img.width);
+      preview_texture_height_ = std::max(preview_texture_height_, img.height);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, preview_texture_width_, preview_texture_height_, 0,
+                   GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+    }
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGB, GL_UNSIGNED_BYTE,
+                    img.rgb.data());
+    // Half a texel in from the picture's edge: linear filtering never reads past it.
+    preview_u1_ = (img.width - 0.5f) / preview_texture_width_;
+    preview_v1_ = (img.height - 0.5f) / preview_texture_height_;
+    lap.To(&timings_.preview_upload);
+  }
+  state.preview_ms = status.last_ms;
+  state.preview_level = status.shown_level;
+  state.preview_complete = status.complete;
+  state.preview_step = status.image_step;
   scene_texture_.texture = preview_texture_;
   scene_texture_.u1 = preview_u1_;
   scene_texture_.v1 = preview_v1_;
@@ -272,15 +273,12 @@ void UiRenderer::RenderWindowFrame(AppState& state, UiOptions& options) {
 
 void UiRenderer::FinishTimings(double start_s) {
   timings_.total = 1000.0 * (NowSeconds() - start_s);
-  rest_ms_[frame_count_ % rest_ms_.size()] = timings_.total - timings_.preview;
-  ++frame_count_;
 }
 
-double UiRenderer::PreviewBudgetMs(const PreviewOptions& options) const {
-  if (!(options.frame_target_ms > 0) || frame_count_ == 0) return options.budget_ms;
-  const size_t n = std::min(frame_count_, rest_ms_.size());
-  const double rest = *std::max_element(rest_ms_.begin(), rest_ms_.begin() + n);
-  return std::min(options.budget_ms, std::max(1.0, options.frame_target_ms - rest));
+bool UiRenderer::WaitForPreview() {
+  if (!preview_) return false;
+  preview_->WaitIdle();
+  return true;
 }
 
 void UiRenderer::EnsureFramebuffer(int width, int height) {

@@ -4,7 +4,6 @@
 // backend compiled in ui/ with IMGUI_IMPL_OPENGL_LOADER_CUSTOM on render/gl_api.h.
 #pragma once
 
-#include <array>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -15,6 +14,7 @@
 #include "render/scene_renderer.h"
 #include "ui/app_state.h"
 #include "ui/panels.h"
+#include "ui/preview_worker.h"
 #include "ui/view_image.h"
 
 namespace plantnerf::ui {
@@ -23,8 +23,8 @@ namespace plantnerf::ui {
 struct FrameTimings {
   double view_texture = 0;    // recolouring the maps view and uploading it (when it changed)
   double snapshot = 0;        // taking the live run's snapshot (or loading the project's model)
-  double preview = 0;         // preview rays (ProgressivePreview::Step, bounded by its budget)
-  double preview_upload = 0;  // uploading a finished preview level
+  double preview = 0;         // posting the view to the preview thread, taking a finished level
+  double preview_upload = 0;  // uploading a finished preview level (the rays run on that thread)
   double scene = 0;           // 3D view: geometry upload (when it changed) and its draw
   double imgui = 0;           // ImGui::NewFrame + the panels (plots, stats) + ImGui::Render
   double gl_draw = 0;         // clear + the ImGui draw lists (GL commands)
@@ -61,16 +61,16 @@ class UiRenderer {
   const Rgb8Image& last_frame() const { return frame_; }
   // Where the time of the last frame went.
   const FrameTimings& last_timings() const { return timings_; }
+  // Blocks until the preview thread has spent the work the frames so far granted it (screenshots
+  // and tests; a frame never waits). False when no frame has used the preview yet.
+  bool WaitForPreview();
 
  private:
   void Frame(AppState& state, UiOptions& options, int width, int height, float delta_s);
   void UpdateViewTexture(const AppState& state, const UiOptions& options);
   void EnsureFramebuffer(int width, int height);
-  // Ends a frame's timings: total since `start_s`, and the non-preview part into the history.
+  // Ends a frame's timings: total since `start_s`.
   void FinishTimings(double start_s);
-  // The preview's budget this frame: options.budget_ms, less when the rest of recent frames
-  // leaves less than that under options.frame_target_ms.
-  double PreviewBudgetMs(const PreviewOptions& options) const;
   // The 3D scene or the live preview into scene_texture_ for a display of width × height.
   void UpdateSceneTexture(AppState& state, const UiOptions& options, int width, int height);
 
@@ -84,7 +84,8 @@ class UiRenderer {
   double last_time_ = 0.0;
   std::unique_ptr<render::SceneRenderer> scene_;         // 3D view (made on first use)
   int64_t uploaded_revision_ = -1;                       // scene_revision of the uploaded geometry
-  ProgressivePreview preview_;                           // the live preview
+  std::unique_ptr<PreviewWorker> preview_;               // the live preview (made on first use)
+  Rgb8Image preview_image_;                              // its newest level taken
   unsigned preview_texture_ = 0;                         // its texture (levels in its corner)
   int preview_texture_width_ = 0, preview_texture_height_ = 0;  // allocated size
   float preview_u1_ = 1.0f, preview_v1_ = 1.0f;          // the shown level's corner
@@ -94,8 +95,6 @@ class UiRenderer {
   std::vector<uint8_t> readback_;                        // RenderOffscreen's RGBA buffer
   Rgb8Image frame_;                                      // RenderOffscreen's result
   FrameTimings timings_;                                 // of the last frame
-  std::array<double, 30> rest_ms_{};                     // non-preview ms of the last 30 frames
-  size_t frame_count_ = 0;                               // frames timed
 };
 
 // Writes an RGB picture as PNG, atomically (UserError naming the path on failure).

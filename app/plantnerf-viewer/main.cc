@@ -67,6 +67,7 @@ struct Args {
   double preview_budget_ms = 8.0;
   double fps = 0.0;
   double bench_train = 0.0;
+  std::string frame_log;  // "": none
   double zoom = 1.0;
 };
 
@@ -120,6 +121,7 @@ void BenchTraining(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRen
       ui::RenderTimedFrames(renderer, state, options, fo, [&](int) { return live.running(); });
   live.Wait();
   const ui::LiveTrainingStats with_ui = live.Stats();
+  if (!args.frame_log.empty()) stats.WriteCsv(args.frame_log);
   std::printf("%s", stats.Report(fmt::format("viewer ({} view, preview {} ms/frame, {} fps cap) "
                                              "with training",
                                              ui::ViewKindName(state.view_kind),
@@ -156,24 +158,28 @@ void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRe
         ended = args.train && !live.running();
         return true;
       });
-  if (args.train) {
-    live.Stop();
-    live.Wait();
-    // Let the preview catch up with the final snapshot before the screenshot (a larger budget
-    // per frame: the run is over, nothing competes).
+  if (args.train) live.Stop(), live.Wait();
+  // The preview renders on its own thread: before the screenshot, let it finish the pass (with
+  // the final snapshot after a run) with a larger budget per frame, since nothing competes now.
+  if (state.view_kind == ui::ViewKind::kPreview && state.preview_enabled) {
     state.preview_options.budget_ms = std::max(state.preview_options.budget_ms, 200.0);
     const auto c0 = std::chrono::steady_clock::now();
-    while (!(state.preview_complete && state.preview_step == live.Stats().step) &&
-           std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
+    const int64_t last_step = args.train ? live.Stats().step : -1;
+    while (std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
       renderer.RenderOffscreen(state, options, args.width, args.height);
+      if (!renderer.WaitForPreview()) break;  // nothing to preview (no model)
+      if (state.preview_complete && (last_step < 0 || state.preview_step == last_step)) break;
     }
     state.preview_options.budget_ms = args.preview_budget_ms;
     renderer.RenderOffscreen(state, options, args.width, args.height);
+  }
+  if (args.train) {
     const ui::LiveTrainingStats st = live.Stats();
     std::printf("training: %lld steps in %.1f s = %.2f it/s\n", static_cast<long long>(st.step),
                 st.elapsed_s, StepsPerSecond(st));
     if (!st.message.empty()) std::printf("%s\n", st.message.c_str());
   }
+  if (!args.frame_log.empty()) stats.WriteCsv(args.frame_log);
   if (args.frames > 0) {
     std::printf("%s", stats.Report(fmt::format("viewer {}x{}", args.width, args.height)).c_str());
   }
@@ -330,6 +336,9 @@ int main(int argc, char** argv) {
   app.add_option("--bench-train", args.bench_train,
                  "Headless: train S seconds alone, then S seconds with the viewer drawing; print "
                  "frame times and both throughputs");
+  app.add_option("--frame-log", args.frame_log,
+                 "Headless --frames / --bench-train: write every timed frame (start on "
+                 "CLOCK_MONOTONIC, each part, total; ms) to this CSV file");
   CLI11_PARSE(app, argc, argv);
   try {
     return Run(args);

@@ -1,5 +1,9 @@
 #include "core/util/threads.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <string>
@@ -12,6 +16,13 @@ int DefaultThreadCount() {
     if (n > 0) return n;
   }
   return std::max(1u, std::thread::hardware_concurrency());
+}
+
+void NiceThisThread(int nice) {
+  if (nice <= 0) return;
+  const pid_t tid = static_cast<pid_t>(syscall(SYS_gettid));
+  const int current = getpriority(PRIO_PROCESS, tid);
+  setpriority(PRIO_PROCESS, tid, std::min(19, current + nice));
 }
 
 ThreadPool::ThreadPool(int num_threads)

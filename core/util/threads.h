@@ -16,6 +16,11 @@ namespace plantnerf {
 // or PLANTNERF_THREADS from the environment when set.
 int DefaultThreadCount();
 
+// Lowers the calling thread's priority by `nice` levels (at most to 19; ≤ 0: no change). Threads it
+// creates afterwards inherit the level (Linux), so a trainer's pool made after this runs below the
+// UI thread too.
+void NiceThisThread(int nice);
+
 // A fixed set of worker threads. ParallelFor blocks until all chunks are done. Not re-entrant:
 // do not call ParallelFor from inside a task of the same pool.
 class ThreadPool {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -91,6 +92,42 @@ TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
   live.Wait();
   EXPECT_FALSE(live.running());
   EXPECT_TRUE(live.Stats().finished);
+}
+
+// The preview's rays are not part of a UI frame: with a 60 ms budget per frame the preview thread
+// spends that long per step, while the frame's own preview part (posting the view, taking a
+// level) stays at a fraction of it. A synchronous preview would put the 60 ms into the frame.
+TEST(LiveTraining, PreviewRaysRunOffTheUiThread) {
+  render::ContextOptions co;
+  co.backend = render::Backend::kOsMesa;
+  auto context = render::CreateContext(co);
+  UiRenderer renderer(context.get());
+  UiOptions options;
+  AppState state;
+  LiveTraining live;
+  state.live = &live;
+  state.view_kind = ViewKind::kPreview;
+  state.preview_options.budget_ms = 60.0;
+  state.scene.center_in_world = Eigen::Vector3d::Zero();
+  state.scene.scale = 1.5;
+  state.orbit.Frame(state.scene);
+  std::string error;
+  ASSERT_TRUE(live.StartWithData(Scene(), Config(), Options(), &error)) << error;
+  ASSERT_GT(WaitForStep(live, 2, 60.0), 0) << live.Stats().message;
+  double max_frame_preview_ms = 0.0, max_worker_step_ms = 0.0;
+  // A full-size frame: the view region is large enough (the preview's final level 480 px wide)
+  // that a pass takes many steps, so every step uses its budget.
+  for (int frame = 0; frame < 30; ++frame) {
+    renderer.RenderOffscreen(state, options, 1280, 800);
+    max_frame_preview_ms = std::max(max_frame_preview_ms, renderer.last_timings().preview);
+    max_worker_step_ms = std::max(max_worker_step_ms, state.preview_ms);
+    renderer.WaitForPreview();
+  }
+  live.Stop();
+  live.Wait();
+  EXPECT_GE(state.preview_level, 0) << "the preview never showed a level";
+  EXPECT_GT(max_worker_step_ms, 30.0) << "the preview thread never used its budget";
+  EXPECT_LT(max_frame_preview_ms, 15.0) << "the frame waited for the preview's rays";
 }
 
 TEST(LiveTraining, PauseHoldsTheStepAndResumeContinues) {

@@ -6,12 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <vector>
 
 #include "core/geometry/rigid3.h"
 #include "core/train/presets.h"
 #include "core/train/trainer.h"
 #include "tests/core/train/synthetic_scene.h"
+#include "ui/preview_worker.h"
 
 namespace plantnerf::ui {
 namespace {
@@ -83,6 +85,53 @@ TEST(ProgressivePreview, RefinesWithinItsBudgetAndFinishesAPassBeforeANewSnapsho
   EXPECT_FALSE(preview.complete());
   while (!preview.Step(camera, moved, model.Snapshot(2), o) && steps < 40000) ++steps;
   EXPECT_LT(preview.shown_level(), o.levels - 1);
+}
+
+// The worker renders on its own thread: Request returns at once however long a step takes, levels
+// are taken as they finish (coarse to fine, each once), and grants made while a step runs do not
+// pile up into a backlog of steps.
+TEST(PreviewWorker, RendersOffTheCallingThreadAndGrantsDoNotPileUp) {
+  using Clock = std::chrono::steady_clock;
+  Model model;
+  const Camera camera = Camera::Pinhole(128, 96, 120, 120, 64, 48);
+  const Rigid3 pose = train::scene::LookAt(Eigen::Vector3d(3, 0, 0.5), Eigen::Vector3d::Zero());
+  PreviewOptions o;
+  o.budget_ms = 40.0;
+  o.max_width = 128;
+  auto snap = model.Snapshot(1);
+  PreviewWorker worker;
+  Rgb8Image image;
+  PreviewStatus status;
+  EXPECT_FALSE(worker.Take(&image, &status));
+  EXPECT_EQ(status.shown_level, -1);
+
+  // 50 grants in a row while the first step (40 ms) runs: at most a few steps follow, not 50.
+  const Clock::time_point t0 = Clock::now();
+  for (int i = 0; i < 50; ++i) worker.Request(camera, pose, snap, o);
+  const double request_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  worker.WaitIdle();
+  worker.Take(&image, &status);
+  EXPECT_LT(request_ms, 20.0) << "Request waited for the rays";
+  EXPECT_GE(status.steps, 1);
+  EXPECT_LE(status.steps, 5) << "grants piled up";
+  EXPECT_GT(status.last_ms, 0.0);
+
+  // One grant per frame until the pass is complete: every level is taken once, coarse to fine.
+  std::vector<int> taken_levels;
+  if (status.shown_level >= 0) taken_levels.push_back(status.shown_level);
+  for (int frame = 0; frame < 2000 && !status.complete; ++frame) {
+    worker.Request(camera, pose, snap, o);
+    worker.WaitIdle();
+    if (worker.Take(&image, &status)) taken_levels.push_back(status.shown_level);
+  }
+  ASSERT_TRUE(status.complete);
+  EXPECT_EQ(status.image_step, 1);
+  EXPECT_EQ(image.width, 128);
+  EXPECT_EQ(image.height, 96);
+  ASSERT_FALSE(taken_levels.empty());
+  EXPECT_EQ(taken_levels.back(), o.levels - 1);
+  EXPECT_TRUE(std::is_sorted(taken_levels.begin(), taken_levels.end()));
+  EXPECT_FALSE(worker.Take(&image, &status)) << "the same level was taken twice";
 }
 
 }  // namespace
