@@ -86,6 +86,7 @@ Trainer::Trainer(const Json& config, const TrainingData* data)
   options_.UpdateFromJson(JsonGet<Json>(config_, "training", ctx, "training options"), "config: training");
   std::string error;
   if (!options_.IsValid(&error)) throw UserError("config: training", error);
+  SetAnnealingFloor(0.0);  // a fresh run (LoadCheckpoint restores a resumed run's floor)
   pool_ = std::make_unique<ThreadPool>(options_.threads);
   field_ = MakeField(JsonGet<Json>(config_, "field", ctx, "a field config"), DeriveSeed(options_.seed, 101));
   field_->SetThreadPool(pool_.get());
@@ -122,8 +123,31 @@ ModelView Trainer::View() const {
 
 void Trainer::SetIterations(int64_t iterations) {
   THROW_CHECK_GT(iterations, 0);
+  THROW_CHECK_GE(iterations, step_);
+  if (iterations == options_.iterations) return;
+  // Levels that are on now stay on under the new total's (slower) annealing.
+  if (step_ > 0) SetAnnealingFloor(AnnealingProgressAt(step_));
   options_.iterations = iterations;
   config_["training"]["iterations"] = iterations;
+}
+
+void Trainer::SetAnnealingFloor(double floor) {
+  annealing_floor_ = floor;
+  // Only a run whose total changed records it (configs of plain runs stay as they were).
+  if (floor > 0) {
+    config_["annealing_floor"] = floor;
+  } else {
+    config_.erase("annealing_floor");
+  }
+}
+
+double Trainer::LearningRateAt(int64_t step) const { return options_.Schedule().At(step); }
+
+double Trainer::AnnealingProgressAt(int64_t step) const {
+  if (!options_.frequency_annealing) return 1.0;
+  const double planned = std::min(1.0, static_cast<double>(step) /
+                                           (options_.annealing_fraction * options_.iterations));
+  return std::max(annealing_floor_, planned);
 }
 
 void Trainer::Pause() {
@@ -241,8 +265,7 @@ void Trainer::SaveCheckpoint(const std::filesystem::path& path) const {
   WriteCheckpoint(path, MakeCheckpoint());
 }
 
-void Trainer::ApplyCheckpoint(const Checkpoint& c) {
-  const std::string where = "checkpoint";
+void Trainer::ApplyCheckpoint(const Checkpoint& c, const std::string& where) {
   if (c.config.value("field", Json()) != config_["field"] ||
       c.config.value("coarse_field", Json()) != config_.value("coarse_field", Json())) {
     throw UserError(where, "the checkpoint was trained with a different field config", "",
@@ -274,10 +297,33 @@ void Trainer::ApplyCheckpoint(const Checkpoint& c) {
   }
   if (!c.grid.ema.empty()) grid_->SetState(c.grid);
   snapshot_.reset();
+  // The checkpoint's total and annealing floor, then this trainer's total (SetIterations).
+  const int64_t new_iterations = options_.iterations;
+  const int64_t old_iterations = JsonGetOr<int64_t>(c.config.value("training", Json::object()),
+                                                    "iterations", new_iterations, where,
+                                                    "an integer");
+  if (new_iterations < step_) {
+    throw UserError(where,
+                    fmt::format("the checkpoint has done {} steps of a run of {}, more than the new "
+                                "total",
+                                step_, old_iterations),
+                    std::to_string(new_iterations),
+                    fmt::format("iterations ≥ {} to continue it (or a new run without resume)",
+                                step_));
+  }
+  options_.iterations = std::max<int64_t>(1, old_iterations);
+  SetAnnealingFloor(JsonGetOr<double>(c.config, "annealing_floor", 0.0, where, "a number"));
+  SetIterations(new_iterations);
+  if (new_iterations != old_iterations) {
+    LogInfo("{}: step {} of a run of {} goes on as a run of {}: learning rate {:.3g}, annealing "
+            "{:.2f}",
+            where, step_, old_iterations, new_iterations, LearningRateAt(step_),
+            AnnealingProgressAt(step_));
+  }
 }
 
 void Trainer::LoadCheckpoint(const std::filesystem::path& path) {
-  ApplyCheckpoint(ReadCheckpoint(path));
+  ApplyCheckpoint(ReadCheckpoint(path), path.string());
   // Keep the log rows up to the checkpoint's step.
   log_rows_.clear();
   if (!log_path_.empty() && std::filesystem::exists(log_path_)) {

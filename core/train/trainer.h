@@ -11,6 +11,11 @@
 //
 // Determinism: for a fixed seed and thread count, the run is a pure function of the step; a run
 // resumed from a checkpoint at step k continues bit for bit like the uninterrupted run.
+//
+// Changing the total (a resume with another `iterations`, or SetIterations) at step k: from k on
+// the run follows the schedules of a run planned for the new total (learning rate, annealing),
+// with one exception: the frequency annealing never goes back (levels that were on at k stay
+// on; `annealing_floor` in the config records it). A total below k is refused (UserError).
 #pragma once
 
 #include <atomic>
@@ -110,14 +115,18 @@ class Trainer {
   bool IsPaused() const;
 
   // Restores a checkpoint written by a trainer with the same config (parameters, Adam, step,
-  // RNG, grid, controller state). Throws UserError when it does not match.
+  // RNG, grid, controller state). Throws UserError when it does not match. When this trainer's
+  // `iterations` differs from the checkpoint's, the run goes on as SetIterations() says; a total
+  // smaller than the checkpoint's step is a UserError naming the file, the step and both totals.
   void LoadCheckpoint(const std::filesystem::path& path);
   // Writes the current state (WriteCheckpoint) to `path`.
   void SaveCheckpoint(const std::filesystem::path& path) const;
   // The current state as a Checkpoint.
   Checkpoint MakeCheckpoint() const;
 
-  // Changes the total number of iterations (the LR schedule follows).
+  // Changes the total number of iterations (≥ step(), > 0): from the current step on, the
+  // learning rate and the annealing are those of a run planned for `iterations`, except that
+  // the annealing progress never falls below its value at the current step.
   void SetIterations(int64_t iterations);
 
   // Steps completed.
@@ -126,6 +135,10 @@ class Trainer {
   const Json& config() const { return config_; }
   // The options in use.
   const TrainOptions& options() const { return options_; }
+  // The learning rate of step `step` (before rollback halvings) and its frequency-annealing
+  // progress in [0, 1] (1: every level on), for the current total.
+  double LearningRateAt(int64_t step) const;
+  double AnnealingProgressAt(int64_t step) const;
   // The field, the coarse field (hierarchical presets; else null), the grid.
   Field& field() { return *field_; }
   Field* coarse_field() { return coarse_field_.get(); }
@@ -140,7 +153,8 @@ class Trainer {
   struct Snapshot;
   void TakeSnapshot();
   void RestoreSnapshot();
-  void ApplyCheckpoint(const Checkpoint& checkpoint);
+  void ApplyCheckpoint(const Checkpoint& checkpoint, const std::string& where);
+  void SetAnnealingFloor(double floor);
   std::vector<ParameterBlock*> AllBlocks();
   bool ParametersFinite();
   void WriteLog() const;
@@ -148,6 +162,7 @@ class Trainer {
 
   Json config_;
   TrainOptions options_;
+  double annealing_floor_ = 0.0;  // the annealing progress never falls below this
   const TrainingData* data_;
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<Field> field_;

@@ -32,7 +32,6 @@ TrainSummary Trainer::Run() {
   summary.start_iteration = step_;
   summary.best_heldout_psnr = best_heldout_psnr_;
   std::vector<std::string> notes = data_->notes();
-  const LrSchedule schedule = options_.Schedule();
   const bool has_heldout = !data_->heldout_views().empty();
   if (!has_heldout && options_.early_stop) notes.push_back("no held-out views: early stop is off");
 
@@ -86,11 +85,7 @@ TrainSummary Trainer::Run() {
       termination = Termination::kTimeBudget;
       break;
     }
-    const float progress =
-        options_.frequency_annealing
-            ? static_cast<float>(std::min(1.0, static_cast<double>(step_) /
-                                                   (options_.annealing_fraction * options_.iterations)))
-            : 1.0f;
+    const float progress = static_cast<float>(AnnealingProgressAt(step_));
     field_->SetFrequencyAnnealing(progress);
     if (coarse_field_) coarse_field_->SetFrequencyAnnealing(progress);
 
@@ -118,7 +113,7 @@ TrainSummary Trainer::Run() {
       }
       continue;
     }
-    const double lr = schedule.At(step_) * lr_scale_;
+    const double lr = LearningRateAt(step_) * lr_scale_;
     adam_->Step(MakeParamViews(AllBlocks()), lr, pool_.get());
     field_->ZeroGrad();
     if (coarse_field_) coarse_field_->ZeroGrad();
