@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include "core/train/presets.h"
 #include "core/train/trainer.h"
@@ -96,7 +97,8 @@ TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
 
 // The preview's rays are not part of a UI frame: with a 60 ms budget per frame the preview thread
 // spends that long per step, while the frame's own preview part (posting the view, taking a
-// level) stays at a fraction of it. A synchronous preview would put the 60 ms into the frame.
+// level) stays at a fraction of it (median over 30 frames). A synchronous preview would put the
+// 60 ms into the frame.
 TEST(LiveTraining, PreviewRaysRunOffTheUiThread) {
   render::ContextOptions co;
   co.backend = render::Backend::kOsMesa;
@@ -114,12 +116,13 @@ TEST(LiveTraining, PreviewRaysRunOffTheUiThread) {
   std::string error;
   ASSERT_TRUE(live.StartWithData(Scene(), Config(), Options(), &error)) << error;
   ASSERT_GT(WaitForStep(live, 2, 60.0), 0) << live.Stats().message;
-  double max_frame_preview_ms = 0.0, max_worker_step_ms = 0.0;
+  std::vector<double> frame_preview_ms;
+  double max_worker_step_ms = 0.0;
   // A full-size frame: the view region is large enough (the preview's final level 480 px wide)
   // that a pass takes many steps, so every step uses its budget.
   for (int frame = 0; frame < 30; ++frame) {
     renderer.RenderOffscreen(state, options, 1280, 800);
-    max_frame_preview_ms = std::max(max_frame_preview_ms, renderer.last_timings().preview);
+    frame_preview_ms.push_back(renderer.last_timings().preview);
     max_worker_step_ms = std::max(max_worker_step_ms, state.preview_ms);
     renderer.WaitForPreview();
   }
@@ -127,7 +130,9 @@ TEST(LiveTraining, PreviewRaysRunOffTheUiThread) {
   live.Wait();
   EXPECT_GE(state.preview_level, 0) << "the preview never showed a level";
   EXPECT_GT(max_worker_step_ms, 30.0) << "the preview thread never used its budget";
-  EXPECT_LT(max_frame_preview_ms, 15.0) << "the frame waited for the preview's rays";
+  // The median: a loaded machine may preempt the UI thread in any part of a frame now and then.
+  std::nth_element(frame_preview_ms.begin(), frame_preview_ms.begin() + 15, frame_preview_ms.end());
+  EXPECT_LT(frame_preview_ms[15], 10.0) << "the frame waited for the preview's rays";
 }
 
 TEST(LiveTraining, PauseHoldsTheStepAndResumeContinues) {
