@@ -18,32 +18,6 @@ bool Exists(const fs::path& p) {
   return fs::exists(p, ec);
 }
 
-// The background of a "training" section or overrides object ({"background": [r, g, b]}).
-void TakeBackground(const Json& section, const std::string& context,
-                    pipeline::TrainStageOptions* o) {
-  if (!section.contains("background")) return;
-  const Json& b = section["background"];
-  if (!b.is_array() || b.size() != 3) {
-    throw UserError(context, "\"background\" is not [r, g, b]", DescribeJson(b),
-                    "three numbers in [0, 1]");
-  }
-  o->background.clear();
-  for (const Json& c : b) {
-    if (!c.is_number()) {
-      throw UserError(context, "\"background\" is not [r, g, b]", DescribeJson(b),
-                      "three numbers in [0, 1]");
-    }
-    o->background.push_back(c.get<double>());
-  }
-}
-
-// The data options of a project.json record or a config's "data" section.
-void TakeDataOptions(const Json& j, const std::string& context, pipeline::TrainStageOptions* o) {
-  o->downscale = JsonGetOr<int>(j, "downscale", o->downscale, context, "an integer");
-  o->holdout_every = JsonGetOr<int>(j, "holdout_every", o->holdout_every, context, "an integer");
-  o->max_frames = JsonGetOr<int>(j, "max_frames", o->max_frames, context, "an integer");
-}
-
 // project.json's train-stage options (TrainStageOptions::ToJson). False when there are none.
 bool FromRecord(const fs::path& project, pipeline::TrainStageOptions* o) {
   const fs::path path = pipeline::ProjectRecordPath(project);
@@ -51,23 +25,13 @@ bool FromRecord(const fs::path& project, pipeline::TrainStageOptions* o) {
   const pipeline::RecordFile record(path);
   const Json* stage = record.Stage("train");
   if (!stage || !stage->contains("options")) return false;
-  const Json& options = (*stage)["options"];
-  const std::string context = path.string() + ": stages.train.options";
-  TakeDataOptions(options, context, o);
-  const std::string input = JsonGetOr<std::string>(options, "input", "", context, "a path");
-  // A dataset the stage read directly (no poses/ of its own), when it is still there.
-  if (!input.empty() && !Exists(project / "poses") && Exists(input)) o->input = input;
-  const Json overrides = options.value("overrides", Json::object());
-  const std::string octx = context + ".overrides";
-  o->preset = JsonGetOr<std::string>(overrides, "preset", o->preset, octx, "a preset name");
-  o->learning_rate = JsonGetOr<double>(overrides, "learning_rate", 0.0, octx, "a number");
-  o->batch_rays = JsonGetOr<int>(overrides, "batch_rays", 0, octx, "an integer");
-  if (overrides.contains("seed")) {
-    o->seed = static_cast<int64_t>(JsonGet<uint64_t>(overrides, "seed", octx, "an integer"));
-  }
-  o->loss = JsonGetOr<std::string>(overrides, "loss", "", octx, "nll, beta_nll or mse");
-  o->early_stop = JsonGetOr<bool>(overrides, "early_stop", true, octx, "true or false");
-  TakeBackground(overrides, octx, o);
+  *o = pipeline::TrainStageOptions::FromJson(stage->at("options"),
+                                             path.string() + ": stages.train.options");
+  const pipeline::TrainStageOptions defaults;  // iterations and budget are the new run's own
+  o->iterations = defaults.iterations;
+  o->time_budget_s = defaults.time_budget_s;
+  // Only a dataset the stage read directly (no poses/ of its own) that is still there.
+  if (!o->input.empty() && (Exists(project / "poses") || !Exists(o->input))) o->input.clear();
   return true;
 }
 
@@ -81,8 +45,8 @@ bool FromModelConfig(const fs::path& project, pipeline::TrainStageOptions* o) {
   const Json training = config.value("training", Json::object());
   o->preset = JsonGetOr<std::string>(training, "preset", o->preset, context + ": training",
                                      "a preset name");
-  TakeBackground(training, context + ": training", o);
-  if (config.contains("data")) TakeDataOptions(config["data"], context + ": data", o);
+  o->UpdateBackgroundFromJson(training, context + ": training");
+  if (config.contains("data")) o->UpdateDataOptionsFromJson(config["data"], context + ": data");
   return true;
 }
 

@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include <fmt/format.h>
 
 #include "core/eval/image_metrics.h"
 #include "core/io/dataset.h"
+#include "core/train/losses.h"
 #include "core/train/presets.h"
 #include "core/train/trainer.h"
 #include "core/util/file.h"
@@ -38,6 +40,64 @@ train::TrainOptions ResolvedTrainOptions(const Json& preset, const TrainStageOpt
   return resolved;
 }
 
+// Throws the UserError of a bad value of `key`: the value found and what was expected.
+[[noreturn]] void ThrowBadValue(const std::string& context, const std::string& key, const Json& value,
+                                const std::string& expected) {
+  throw UserError(context, "key \"" + key + "\" has a bad value", DescribeJson(value), expected);
+}
+
+// j[key], or null when it is absent or null (such keys keep the defaults).
+const Json* Present(const Json& j, const std::string& key) {
+  const auto it = j.find(key);
+  return it == j.end() || it->is_null() ? nullptr : &*it;
+}
+
+// The integer in [min, max] (min ≥ 0) at j[key]; `fallback` when absent.
+int64_t IntegerOr(const Json& j, const std::string& key, int64_t fallback, int64_t min,
+                  const std::string& context, int64_t max = std::numeric_limits<int>::max()) {
+  const Json* v = Present(j, key);
+  if (!v) return fallback;
+  if (!v->is_number_integer() || (!v->is_number_unsigned() && v->get<int64_t>() < min)) {
+    ThrowBadValue(context, key, *v, fmt::format("an integer ≥ {}", min));
+  }
+  if (v->get<uint64_t>() > static_cast<uint64_t>(max)) {  // v ≥ min ≥ 0 here
+    ThrowBadValue(context, key, *v, fmt::format("an integer in [{}, {}]", min, max));
+  }
+  return v->get<int64_t>();
+}
+
+// The finite number ≥ 0 at j[key]; `fallback` when absent.
+double NonNegativeOr(const Json& j, const std::string& key, double fallback, const std::string& context) {
+  const Json* v = Present(j, key);
+  if (!v) return fallback;
+  if (!v->is_number() || !(v->get<double>() >= 0) || !std::isfinite(v->get<double>())) {
+    ThrowBadValue(context, key, *v, "a finite number ≥ 0");
+  }
+  return v->get<double>();
+}
+
+// The string at j[key]; `fallback` when absent.
+std::string StringOr(const Json& j, const std::string& key, const std::string& fallback,
+                     const std::string& context, const std::string& expected) {
+  const Json* v = Present(j, key);
+  if (!v) return fallback;
+  if (!v->is_string()) ThrowBadValue(context, key, *v, expected);
+  return v->get<std::string>();
+}
+
+// The boolean at j[key]; `fallback` when absent.
+bool BoolOr(const Json& j, const std::string& key, bool fallback, const std::string& context) {
+  const Json* v = Present(j, key);
+  if (!v) return fallback;
+  if (!v->is_boolean()) ThrowBadValue(context, key, *v, "true or false");
+  return v->get<bool>();
+}
+
+// Throws UserError when `j` (read as `context`) is not a JSON object.
+void RequireObject(const Json& j, const std::string& context) {
+  if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object");
+}
+
 }  // namespace
 
 bool TrainStageOptions::IsValid(std::string* error) const {
@@ -64,6 +124,57 @@ Json TrainStageOptions::ToJson() const {
           {"downscale", downscale},
           {"holdout_every", holdout_every},
           {"max_frames", max_frames}};
+}
+
+TrainStageOptions TrainStageOptions::FromJson(const Json& record, const std::string& context) {
+  RequireObject(record, context);
+  TrainStageOptions o;
+  o.input = StringOr(record, "input", "", context, "a path");
+  o.UpdateDataOptionsFromJson(record, context);
+  if (const Json* overrides = Present(record, "overrides")) {
+    const Json& v = *overrides;
+    const std::string ctx = context + ": overrides";
+    RequireObject(v, ctx);
+    o.preset = StringOr(v, "preset", o.preset, ctx, "a preset name or a .json path");
+    if (o.preset.empty()) ThrowBadValue(ctx, "preset", v.at("preset"), "a preset name or a .json path");
+    o.iterations = IntegerOr(v, "iterations", o.iterations, 0, ctx, std::numeric_limits<int64_t>::max());
+    o.time_budget_s = NonNegativeOr(v, "time_budget_s", o.time_budget_s, ctx);
+    o.learning_rate = NonNegativeOr(v, "learning_rate", o.learning_rate, ctx);
+    o.batch_rays = static_cast<int>(IntegerOr(v, "batch_rays", o.batch_rays, 0, ctx));
+    o.seed = IntegerOr(v, "seed", o.seed, 0, ctx, std::numeric_limits<int64_t>::max());
+    o.loss = StringOr(v, "loss", o.loss, ctx, "nll, beta_nll or mse");
+    if (!o.loss.empty() && !train::LossKindFromName(o.loss)) {
+      ThrowBadValue(ctx, "loss", v.at("loss"), "nll, beta_nll or mse");
+    }
+    o.early_stop = BoolOr(v, "early_stop", o.early_stop, ctx);
+    o.UpdateBackgroundFromJson(v, ctx);
+  }
+  std::string error;  // a safety net: every rule of IsValid is checked per key above
+  if (!o.IsValid(&error)) throw UserError(context, error);
+  return o;
+}
+
+void TrainStageOptions::UpdateDataOptionsFromJson(const Json& j, const std::string& context) {
+  RequireObject(j, context);
+  downscale = static_cast<int>(IntegerOr(j, "downscale", downscale, 1, context));
+  holdout_every = static_cast<int>(IntegerOr(j, "holdout_every", holdout_every, 0, context));
+  max_frames = static_cast<int>(IntegerOr(j, "max_frames", max_frames, 0, context));
+}
+
+void TrainStageOptions::UpdateBackgroundFromJson(const Json& section, const std::string& context) {
+  RequireObject(section, context);
+  const Json* b = Present(section, "background");
+  if (!b) return;
+  const std::string expected = "[r, g, b], three numbers in [0, 1]";
+  if (!b->is_array() || b->size() != 3) ThrowBadValue(context, "background", *b, expected);
+  std::vector<double> rgb;
+  for (const Json& c : *b) {
+    if (!c.is_number() || !(c.get<double>() >= 0 && c.get<double>() <= 1)) {
+      ThrowBadValue(context, "background", c, expected);
+    }
+    rgb.push_back(c.get<double>());
+  }
+  background = rgb;
 }
 
 Json TrainStageOptions::Overrides(int num_threads) const {

@@ -49,6 +49,17 @@ struct TrainStageOptions {
   bool IsValid(std::string* error) const;
   // Everything but `resume`, for project.json and the resume check.
   Json ToJson() const;
+  // The inverse of ToJson: FromJson(o.ToJson(), ...) gives back every field ToJson writes (not
+  // `resume`). Missing keys (older projects) and unknown ones keep the defaults; a value of the
+  // wrong type or out of range throws UserError naming `context` (the file and where in it), the
+  // key, the value and what was expected.
+  static TrainStageOptions FromJson(const Json& record, const std::string& context);
+  // Reads "downscale", "holdout_every" and "max_frames" of `j` (ToJson's record or a model
+  // config's "data" section); absent keys keep the current values. Errors as for FromJson.
+  void UpdateDataOptionsFromJson(const Json& j, const std::string& context);
+  // Reads "background" ([r, g, b], each in [0, 1]) of `section` (ToJson's "overrides" or a model
+  // config's "training" section); absent keeps the current one. Errors as for FromJson.
+  void UpdateBackgroundFromJson(const Json& section, const std::string& context);
   // The overrides of the preset's "training" section ({"preset", "iterations", ...,
   // "threads": num_threads}).
   Json Overrides(int num_threads) const;
