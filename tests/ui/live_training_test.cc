@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -57,28 +58,48 @@ int64_t WaitForStep(const LiveTraining& live, int64_t step, double timeout_s) {
   return live.Stats().step;
 }
 
-TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
-  render::ContextOptions co;
-  co.backend = render::Backend::kOsMesa;
-  auto context = render::CreateContext(co);
-  UiRenderer renderer(context.get());
-  UiOptions options;
-  AppState state;
-  LiveTraining live;
-  state.live = &live;
-  state.view_kind = ViewKind::kPreview;
-  state.scene.center_in_world = Eigen::Vector3d::Zero();
-  state.scene.scale = 1.5;
-  state.orbit.Frame(state.scene);
-  std::string error;
-  ASSERT_TRUE(live.StartWithData(Scene(), Config(), Options(), &error)) << error;
-  ASSERT_GT(WaitForStep(live, 2, 60.0), 0) << live.Stats().message;
+// An offscreen renderer with the live preview in view of a training run (started by Start).
+class LivePreviewTest : public ::testing::Test {
+ protected:
+  LivePreviewTest() : context_(MakeContext()), renderer_(context_.get()) {
+    state_.live = &live_;
+    state_.view_kind = ViewKind::kPreview;
+    state_.scene.center_in_world = Eigen::Vector3d::Zero();
+    state_.scene.scale = 1.5;
+    state_.orbit.Frame(state_.scene);
+  }
+  static std::unique_ptr<render::Context> MakeContext() {
+    render::ContextOptions co;
+    co.backend = render::Backend::kOsMesa;
+    return render::CreateContext(co);
+  }
+  // Starts the run and waits for its second step; true when it got there.
+  bool Start() {
+    std::string error;
+    if (!live_.StartWithData(Scene(), Config(), Options(), &error)) {
+      ADD_FAILURE() << error;
+      return false;
+    }
+    return WaitForStep(live_, 2, 60.0) > 0;
+  }
+
+  std::unique_ptr<render::Context> context_;
+  UiRenderer renderer_;
+  UiOptions options_;
+  AppState state_;
+  LiveTraining live_;
+};
+
+TEST_F(LivePreviewTest, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
+  ASSERT_TRUE(Start()) << live_.Stats().message;
+  LiveTraining& live = live_;
+  AppState& state = state_;
   const int64_t first = live.Stats().step;
   int frames = 0;
   const Clock::time_point t0 = Clock::now();
   while (frames < 100000 && (frames < 10 || live.Stats().step < first + 10) &&
          std::chrono::duration<double>(Clock::now() - t0).count() < 60.0) {
-    renderer.RenderOffscreen(state, options, 480, 320);
+    renderer_.RenderOffscreen(state, options_, 480, 320);
     ++frames;
   }
   const LiveTrainingStats st = live.Stats();
@@ -99,32 +120,20 @@ TEST(LiveTraining, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
 // spends that long per step, while the frame's own preview part (posting the view, taking a
 // level) stays at a fraction of it (median over 30 frames). A synchronous preview would put the
 // 60 ms into the frame.
-TEST(LiveTraining, PreviewRaysRunOffTheUiThread) {
-  render::ContextOptions co;
-  co.backend = render::Backend::kOsMesa;
-  auto context = render::CreateContext(co);
-  UiRenderer renderer(context.get());
-  UiOptions options;
-  AppState state;
-  LiveTraining live;
-  state.live = &live;
-  state.view_kind = ViewKind::kPreview;
-  state.preview_options.budget_ms = 60.0;
-  state.scene.center_in_world = Eigen::Vector3d::Zero();
-  state.scene.scale = 1.5;
-  state.orbit.Frame(state.scene);
-  std::string error;
-  ASSERT_TRUE(live.StartWithData(Scene(), Config(), Options(), &error)) << error;
-  ASSERT_GT(WaitForStep(live, 2, 60.0), 0) << live.Stats().message;
+TEST_F(LivePreviewTest, PreviewRaysRunOffTheUiThread) {
+  state_.preview_options.budget_ms = 60.0;
+  ASSERT_TRUE(Start()) << live_.Stats().message;
+  LiveTraining& live = live_;
+  AppState& state = state_;
   std::vector<double> frame_preview_ms;
   double max_worker_step_ms = 0.0;
   // A full-size frame: the view region is large enough (the preview's final level 480 px wide)
   // that a pass takes many steps, so every step uses its budget.
   for (int frame = 0; frame < 30; ++frame) {
-    renderer.RenderOffscreen(state, options, 1280, 800);
-    frame_preview_ms.push_back(renderer.last_timings().preview);
+    renderer_.RenderOffscreen(state, options_, 1280, 800);
+    frame_preview_ms.push_back(renderer_.last_timings().preview);
     max_worker_step_ms = std::max(max_worker_step_ms, state.preview_ms);
-    renderer.WaitForPreview();
+    renderer_.WaitForPreview();
   }
   live.Stop();
   live.Wait();
