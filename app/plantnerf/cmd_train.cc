@@ -94,7 +94,9 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("--loss", args->loss, "nll, beta_nll or mse (default: the preset's)");
   app->add_option("--background", args->background,
                   "Colour behind the scene, r,g,b in [0, 1] (default: the preset's, black)");
-  app->add_flag("--resume", args->resume, "Continue from model/checkpoint.bin");
+  app->add_flag("--resume", args->resume,
+                "Continue from model/checkpoint.bin (with another --iters: that total's schedules "
+                "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
   app->add_flag("--print-config", args->print_config,
                 "Print the resolved config (preset + options; with a project also the capacity "

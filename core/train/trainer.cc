@@ -308,7 +308,7 @@ void Trainer::ApplyCheckpoint(const Checkpoint& c, const std::string& where) {
                                 "total",
                                 step_, old_iterations),
                     std::to_string(new_iterations),
-                    fmt::format("iterations ≥ {} to continue it (or a new run without resume)",
+                    fmt::format("iterations ≥ {} to continue it, or a new run that does not resume",
                                 step_));
   }
   options_.iterations = std::max<int64_t>(1, old_iterations);

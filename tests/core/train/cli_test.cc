@@ -64,6 +64,14 @@ TEST(TrainCli, TrainResumeAndRenderAProject) {
   const Json summary = ReadJsonFile(dir / "model/train_summary.json");
   EXPECT_EQ(summary["start_iteration"], 20);
   EXPECT_EQ(summary["iterations"], 30);
+  // Resuming to fewer steps than the checkpoint has is refused and leaves the model alone.
+  auto fewer = testing::RunPlantnerf("train " + dir.path().string() + " --preset " + preset +
+                                     " --iters 10 --resume --threads 2");
+  EXPECT_EQ(fewer.exit_code, 1) << fewer.output;
+  EXPECT_NE(fewer.output.find("checkpoint.bin"), std::string::npos) << fewer.output;
+  EXPECT_NE(fewer.output.find("iterations ≥ 30"), std::string::npos) << fewer.output;
+  EXPECT_EQ(ReadCheckpoint(dir / "model/checkpoint.bin").step, 30);
+  EXPECT_EQ(ReadJsonFile(dir / "model/config.json")["training"]["iterations"], 30);
   // Held-out SSIM of the full views (core/eval) in the training summary.
   ASSERT_TRUE(summary["heldout_ssim"].is_number()) << summary.dump();
   EXPECT_GE(summary["heldout_ssim"].get<double>(), 0.0);

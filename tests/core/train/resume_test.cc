@@ -162,15 +162,16 @@ int64_t EnvInt(const char* name, int64_t fallback) {
   return v ? std::atoll(v) : fallback;
 }
 
-// Exploration (not run by default): T1 K T2 in the environment; OLD=1 emulates the code before
+// Exploration (not run by default): T1 K T2 [MSE] in the environment; OLD=1 emulates the code before
 // the annealing floor (the checkpoint claims it was planned for T2: no floor).
 TEST(Resume, DISABLED_Explore) {
   const int64_t t1 = EnvInt("T1", 300), k = EnvInt("K", 150), t2 = EnvInt("T2", 600);
   testing::TempDir dir;
   const fs::path ckpt = dir / "checkpoint.bin";
-  TrainAndStopAt(FastConfig(Scene(), {{"iterations", t1}}), k, ckpt);
+  const int64_t mse = EnvInt("MSE", 100);  // MSE warm-up steps (the test config's 100)
+  TrainAndStopAt(FastConfig(Scene(), {{"iterations", t1}, {"mse_warmup_steps", mse}}), k, ckpt);
   if (EnvInt("OLD", 0)) PretendPlannedFor(ckpt, t2);
-  const Json config2 = FastConfig(Scene(), {{"iterations", t2}});
+  const Json config2 = FastConfig(Scene(), {{"iterations", t2}, {"mse_warmup_steps", mse}});
   const Outcome r = Resume(config2, ckpt), u = Uninterrupted(config2);
   std::cout << "T1 " << t1 << " K " << k << " T2 " << t2 << " old " << EnvInt("OLD", 0)
             << ": resumed PSNR " << r.heldout_psnr << " occ " << r.occupied_fraction
