@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 
 #include "core/train/trainer.h"
 #include "core/util/check.h"
@@ -38,21 +39,39 @@ void PretendPlannedFor(const fs::path& checkpoint, int64_t iterations) {
   WriteCheckpoint(checkpoint, c);
 }
 
-struct Outcome {
-  double heldout_psnr = 0, occupied_fraction = 0;
+// A run planned for `t1` steps stopped at `k`, resumed as a run of `t2`, and an uninterrupted
+// run of `t2` (both not run yet). `old`: the code before the annealing floor (no re-planning).
+struct ResumedAndFresh {
+  std::unique_ptr<Trainer> resumed, fresh;
 };
-
-Outcome Resume(const Json& config, const fs::path& checkpoint) {
-  Trainer t(config, &Scene());
-  t.LoadCheckpoint(checkpoint);
-  const TrainSummary s = t.Run();
-  return {s.heldout_psnr, s.occupied_fraction};
+ResumedAndFresh MakeResumedAndFresh(const fs::path& dir, int64_t t1, int64_t k, int64_t t2,
+                                    Json extra = Json::object(), bool old = false) {
+  const fs::path ckpt = dir / "checkpoint.bin";
+  Json first = extra, second = extra;
+  first["iterations"] = t1;
+  second["iterations"] = t2;
+  TrainAndStopAt(FastConfig(Scene(), first), k, ckpt);
+  if (old) PretendPlannedFor(ckpt, t2);
+  const Json config = FastConfig(Scene(), second);
+  ResumedAndFresh out{std::make_unique<Trainer>(config, &Scene()),
+                      std::make_unique<Trainer>(config, &Scene())};
+  out.resumed->LoadCheckpoint(ckpt);
+  return out;
 }
 
-Outcome Uninterrupted(const Json& config) {
-  Trainer t(config, &Scene());
-  const TrainSummary s = t.Run();
-  return {s.heldout_psnr, s.occupied_fraction};
+// Runs both; expects the resumed run's held-out PSNR no more than `max_deficit_db` below the
+// uninterrupted one's (and no more than `max_excess_db` above) and occupancy within a factor 2.
+void ExpectEndsLikeTheUninterruptedRun(ResumedAndFresh& runs, double max_deficit_db,
+                                       double max_excess_db) {
+  const TrainSummary r = runs.resumed->Run(), u = runs.fresh->Run();
+  std::cout << "resumed from " << r.start_iteration << " to " << r.iterations << ": held-out "
+            << r.heldout_psnr << " dB, occupancy " << r.occupied_fraction << "; uninterrupted: "
+            << u.heldout_psnr << " dB, " << u.occupied_fraction << "\n";
+  EXPECT_EQ(r.iterations, u.iterations);
+  EXPECT_GT(r.heldout_psnr, u.heldout_psnr - max_deficit_db);
+  EXPECT_LT(r.heldout_psnr, u.heldout_psnr + max_excess_db);
+  EXPECT_GT(r.occupied_fraction, 0.5 * u.occupied_fraction);
+  EXPECT_LT(r.occupied_fraction, 2.0 * u.occupied_fraction);
 }
 
 // Runs a trainer resumed from `checkpoint` with `config` until `stop_at` (a checkpoint step).
@@ -74,50 +93,30 @@ std::vector<std::vector<float>> ResumeUntil(const Json& config, const fs::path& 
 // A finished 40-step run resumed to 300 (the issue: --iters changed between start and resume).
 TEST(Resume, ToALargerTotalFollowsItsScheduleButNeverUnanneals) {
   testing::TempDir dir;
-  const fs::path ckpt = dir / "checkpoint.bin";
-  TrainAndStopAt(FastConfig(Scene(), {{"iterations", 40}}), 40, ckpt);
-  const Json config = FastConfig(Scene(), {{"iterations", 300}});
-  Trainer resumed(config, &Scene()), fresh(config, &Scene());
-  resumed.LoadCheckpoint(ckpt);
+  ResumedAndFresh runs = MakeResumedAndFresh(dir.path(), 40, 40, 300);
+  const Trainer& resumed = *runs.resumed;
   EXPECT_EQ(resumed.options().iterations, 300);
   // The learning rate is the 300-step run's at every step from the checkpoint on.
-  for (int64_t s : {40, 100, 200, 299}) EXPECT_EQ(resumed.LearningRateAt(s), fresh.LearningRateAt(s)) << s;
+  for (int64_t s : {40, 100, 200, 299}) {
+    EXPECT_EQ(resumed.LearningRateAt(s), runs.fresh->LearningRateAt(s)) << s;
+  }
   // The 300-step plan anneals until step 60 (40/60 of the levels at step 40); the checkpoint had
   // every level on, and they stay on (the old behaviour switched the finest levels off again).
-  EXPECT_LT(fresh.AnnealingProgressAt(40), 0.7);
+  EXPECT_LT(runs.fresh->AnnealingProgressAt(40), 0.7);
   for (int64_t s : {40, 50, 60, 299}) EXPECT_EQ(resumed.AnnealingProgressAt(s), 1.0) << s;
   EXPECT_EQ(resumed.config().value("annealing_floor", 0.0), 1.0);
-  // It ends like an uninterrupted run of 300 (sphere scene: the two within 1 dB).
-  const TrainSummary r = resumed.Run(), u = fresh.Run();
-  std::cout << "resumed 40→300: held-out " << r.heldout_psnr << " dB, occupancy "
-            << r.occupied_fraction << "; uninterrupted 300: " << u.heldout_psnr << " dB, "
-            << u.occupied_fraction << "\n";
-  EXPECT_EQ(r.start_iteration, 40);
-  EXPECT_EQ(r.iterations, 300);
-  EXPECT_NEAR(r.heldout_psnr, u.heldout_psnr, 1.0);
-  EXPECT_GT(r.occupied_fraction, 0.5 * u.occupied_fraction);
-  EXPECT_LT(r.occupied_fraction, 2.0 * u.occupied_fraction);
+  ExpectEndsLikeTheUninterruptedRun(runs, 1.0, 1.0);  // sphere scene: 26.33 vs 26.34 dB
 }
 
-// Step 100 of a run planned for 600, resumed to 200: no worse than an uninterrupted 200.
+// Step 100 of a run planned for 600, resumed to 200: no worse than an uninterrupted 200 (it is
+// 1 dB better here: its first 100 steps were at the peak rate).
 TEST(Resume, ToASmallerTotalEndsLikeARunOfThatTotal) {
   testing::TempDir dir;
-  const fs::path ckpt = dir / "checkpoint.bin";
-  TrainAndStopAt(FastConfig(Scene(), {{"iterations", 600}}), 100, ckpt);
-  const Json config = FastConfig(Scene(), {{"iterations", 200}});
-  Trainer resumed(config, &Scene()), fresh(config, &Scene());
-  resumed.LoadCheckpoint(ckpt);
-  EXPECT_EQ(resumed.LearningRateAt(100), fresh.LearningRateAt(100));
-  EXPECT_EQ(resumed.LearningRateAt(199), fresh.LearningRateAt(199));
-  EXPECT_EQ(resumed.AnnealingProgressAt(100), 1.0);
-  const TrainSummary r = resumed.Run(), u = fresh.Run();
-  std::cout << "resumed 600@100→200: held-out " << r.heldout_psnr << " dB, occupancy "
-            << r.occupied_fraction << "; uninterrupted 200: " << u.heldout_psnr << " dB, "
-            << u.occupied_fraction << "\n";
-  EXPECT_EQ(r.iterations, 200);
-  EXPECT_GT(r.heldout_psnr, u.heldout_psnr - 1.0);
-  EXPECT_GT(r.occupied_fraction, 0.5 * u.occupied_fraction);
-  EXPECT_LT(r.occupied_fraction, 2.0 * u.occupied_fraction);
+  ResumedAndFresh runs = MakeResumedAndFresh(dir.path(), 600, 100, 200);
+  EXPECT_EQ(runs.resumed->LearningRateAt(100), runs.fresh->LearningRateAt(100));
+  EXPECT_EQ(runs.resumed->LearningRateAt(199), runs.fresh->LearningRateAt(199));
+  EXPECT_EQ(runs.resumed->AnnealingProgressAt(100), 1.0);
+  ExpectEndsLikeTheUninterruptedRun(runs, 1.0, 2.0);
 }
 
 // 30 → 400 resumed once to step 60, or interrupted at 50 and resumed again to 400: the same bits
@@ -162,20 +161,15 @@ int64_t EnvInt(const char* name, int64_t fallback) {
   return v ? std::atoll(v) : fallback;
 }
 
-// Exploration (not run by default): T1 K T2 [MSE] in the environment; OLD=1 emulates the code before
-// the annealing floor (the checkpoint claims it was planned for T2: no floor).
+// Exploration (not run by default): T1 K T2 [MSE] in the environment; OLD=1 emulates the code
+// before the annealing floor (the checkpoint claims it was planned for T2: no floor). Prints the
+// outcomes; the PSNR bounds are wide.
 TEST(Resume, DISABLED_Explore) {
-  const int64_t t1 = EnvInt("T1", 300), k = EnvInt("K", 150), t2 = EnvInt("T2", 600);
   testing::TempDir dir;
-  const fs::path ckpt = dir / "checkpoint.bin";
-  const int64_t mse = EnvInt("MSE", 100);  // MSE warm-up steps (the test config's 100)
-  TrainAndStopAt(FastConfig(Scene(), {{"iterations", t1}, {"mse_warmup_steps", mse}}), k, ckpt);
-  if (EnvInt("OLD", 0)) PretendPlannedFor(ckpt, t2);
-  const Json config2 = FastConfig(Scene(), {{"iterations", t2}, {"mse_warmup_steps", mse}});
-  const Outcome r = Resume(config2, ckpt), u = Uninterrupted(config2);
-  std::cout << "T1 " << t1 << " K " << k << " T2 " << t2 << " old " << EnvInt("OLD", 0)
-            << ": resumed PSNR " << r.heldout_psnr << " occ " << r.occupied_fraction
-            << " | uninterrupted PSNR " << u.heldout_psnr << " occ " << u.occupied_fraction << "\n";
+  ResumedAndFresh runs = MakeResumedAndFresh(
+      dir.path(), EnvInt("T1", 300), EnvInt("K", 150), EnvInt("T2", 600),
+      Json{{"mse_warmup_steps", EnvInt("MSE", 100)}}, EnvInt("OLD", 0) != 0);
+  ExpectEndsLikeTheUninterruptedRun(runs, 100.0, 100.0);
 }
 
 }  // namespace
