@@ -76,12 +76,13 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
   }
   if (complete_) return false;
   const double budget_s = options.budget_ms * 1e-3;
-  const double sx = static_cast<double>(camera_.width) / level_w_;
-  const double sy = static_cast<double>(camera_.height) / level_h_;
-  const int64_t total = static_cast<int64_t>(level_w_) * level_h_;
   train::RenderResult result;
   bool changed = false;
   while (!complete_) {
+    // Per chunk: a level finished in this call starts the next one, of another size.
+    const double sx = static_cast<double>(camera_.width) / level_w_;
+    const double sy = static_cast<double>(camera_.height) / level_h_;
+    const int64_t total = static_cast<int64_t>(level_w_) * level_h_;
     // Chunk size from the measured cost per ray (an untrained field marches every sample of a
     // ray, a trained one a few), so a chunk never overruns the remaining budget by much.
     const double left_ms =

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <vector>
 
 #include "core/geometry/rigid3.h"
@@ -85,6 +86,44 @@ TEST(ProgressivePreview, RefinesWithinItsBudgetAndFinishesAPassBeforeANewSnapsho
   EXPECT_FALSE(preview.complete());
   while (!preview.Step(camera, moved, model.Snapshot(2), o) && steps < 40000) ++steps;
   EXPECT_LT(preview.shown_level(), o.levels - 1);
+}
+
+// A Step whose budget covers several levels renders each of them whole, with the rays of its own
+// size: the final picture equals the one that small steps build level by level (a level started
+// inside a Step once kept the previous level's pixel count and ray spacing, so the last level
+// was a strip of wrongly placed rows above black).
+TEST(ProgressivePreview, LevelsFinishedInOneStepAreWholeAndEqualSmallSteps) {
+  Model model;
+  const Camera camera = Camera::Pinhole(96, 64, 90, 90, 48, 32);
+  const Rigid3 pose = train::scene::LookAt(Eigen::Vector3d(3, 0, 0.5), Eigen::Vector3d::Zero());
+  auto snap = model.Snapshot(1);
+  PreviewOptions small;
+  small.max_width = 96;
+  small.budget_ms = 1.0;
+  ProgressivePreview stepwise;
+  for (int i = 0; i < 100000 && !stepwise.complete(); ++i) stepwise.Step(camera, pose, snap, small);
+  ASSERT_TRUE(stepwise.complete());
+  PreviewOptions big = small;
+  big.budget_ms = 1e6;  // the whole pass in one call
+  ProgressivePreview at_once;
+  at_once.Step(camera, pose, snap, big);
+  ASSERT_TRUE(at_once.complete());
+  ASSERT_EQ(at_once.image().width, 96);
+  ASSERT_EQ(at_once.image().height, 64);
+  ASSERT_EQ(at_once.image().rgb.size(), stepwise.image().rgb.size());
+  int differing = 0;
+  for (size_t i = 0; i < at_once.image().rgb.size(); ++i) {
+    differing += std::abs(at_once.image().rgb[i] - stepwise.image().rgb[i]) > 1;
+  }
+  EXPECT_EQ(differing, 0) << "of " << at_once.image().rgb.size() << " channel values";
+  // The untrained field renders a grey picture: no pixel of the last rows is left black.
+  const Rgb8Image& img = at_once.image();
+  int black = 0;
+  for (int x = 0; x < img.width; ++x) {
+    const size_t p = 3 * (static_cast<size_t>(img.height - 1) * img.width + x);
+    black += img.rgb[p] == 0 && img.rgb[p + 1] == 0 && img.rgb[p + 2] == 0;
+  }
+  EXPECT_EQ(black, 0) << "the bottom row of the last level was never rendered";
 }
 
 // The worker renders on its own thread: Request returns at once however long a step takes, levels
