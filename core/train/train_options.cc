@@ -47,6 +47,14 @@ bool TrainOptions::IsValid(std::string* error) const {
   if (!(lambda_distortion >= 0) || !std::isfinite(lambda_distortion)) {
     return Fail(error, "lambda_distortion", "must be ≥ 0", fmt::format("{}", lambda_distortion));
   }
+  if (distortion_delay_steps < 0) {
+    return Fail(error, "distortion_delay_steps", "must be ≥ 0",
+                std::to_string(distortion_delay_steps));
+  }
+  if (distortion_ramp_steps < 0) {
+    return Fail(error, "distortion_ramp_steps", "must be ≥ 0",
+                std::to_string(distortion_ramp_steps));
+  }
   if (!(coarse_loss_weight >= 0) || !std::isfinite(coarse_loss_weight)) {
     return Fail(error, "coarse_loss_weight", "must be ≥ 0", fmt::format("{}", coarse_loss_weight));
   }
@@ -109,6 +117,13 @@ LrSchedule TrainOptions::Schedule() const {
   return s;
 }
 
+double TrainOptions::DistortionWeightAt(int64_t step) const {
+  if (step < distortion_delay_steps) return 0.0;
+  const int64_t into = step - distortion_delay_steps;
+  if (into >= distortion_ramp_steps) return lambda_distortion;
+  return lambda_distortion * static_cast<double>(into) / static_cast<double>(distortion_ramp_steps);
+}
+
 Json TrainOptions::ToJson() const {
   Json j;
   j["preset"] = preset;
@@ -132,6 +147,8 @@ Json TrainOptions::ToJson() const {
   j["min_beta"] = loss.min_beta;
   j["mse_warmup_steps"] = mse_warmup_steps;
   j["lambda_distortion"] = lambda_distortion;
+  j["distortion_delay_steps"] = distortion_delay_steps;
+  j["distortion_ramp_steps"] = distortion_ramp_steps;
   j["coarse_loss_weight"] = coarse_loss_weight;
   j["frequency_annealing"] = frequency_annealing;
   j["annealing_fraction"] = annealing_fraction;
@@ -192,6 +209,8 @@ void TrainOptions::UpdateFromJson(const Json& j, const std::string& context) {
       {"min_beta", [&](const std::string& k) { loss.min_beta = num(k); }},
       {"mse_warmup_steps", [&](const std::string& k) { mse_warmup_steps = integer(k); }},
       {"lambda_distortion", [&](const std::string& k) { lambda_distortion = num(k); }},
+      {"distortion_delay_steps", [&](const std::string& k) { distortion_delay_steps = integer(k); }},
+      {"distortion_ramp_steps", [&](const std::string& k) { distortion_ramp_steps = integer(k); }},
       {"coarse_loss_weight", [&](const std::string& k) { coarse_loss_weight = num(k); }},
       {"frequency_annealing", [&](const std::string& k) { frequency_annealing = boolean(k); }},
       {"annealing_fraction", [&](const std::string& k) { annealing_fraction = num(k); }},

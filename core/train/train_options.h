@@ -35,6 +35,12 @@ struct TrainOptions {
   LossOptions loss;                // photometric loss (nll | beta_nll | mse) and its options
   int64_t mse_warmup_steps = 200;  // plain MSE for the first steps (β gets no gradient); 0: none
   double lambda_distortion = 0.01; // weight of the mip-NeRF 360 distortion loss (≥ 0)
+  int64_t distortion_delay_steps = 0;  // distortion weight 0 before this step (≥ 0): on a dark
+                                   // background an early distortion term empties the field
+                                   // before the plant has formed (docs/results.md, "Dark
+                                   // backgrounds")
+  int64_t distortion_ramp_steps = 0;   // then a linear ramp to lambda_distortion over this many
+                                   // steps (≥ 0; 0: full weight at once)
   double coarse_loss_weight = 1.0; // hierarchical presets: weight of the coarse network's MSE
 
   // Sparse-view regulariser (FreeNeRF): frequencies / hash levels switched on gradually.
@@ -89,6 +95,8 @@ struct TrainOptions {
   void UpdateFromJson(const Json& j, const std::string& context);
   // The schedule these options describe.
   LrSchedule Schedule() const;
+  // The distortion weight at `step`: lambda_distortion after the delay and the ramp.
+  double DistortionWeightAt(int64_t step) const;
 };
 
 // Whole-image scores of one rendered view (core/train/view_metrics.h computes them).

@@ -100,7 +100,7 @@ TrainSummary Trainer::Run() {
     StepLoss loss;
     loss.photometric = options_.loss;
     if (step_ < options_.mse_warmup_steps) loss.photometric.kind = LossKind::kMse;
-    loss.lambda_distortion = options_.lambda_distortion;
+    loss.lambda_distortion = options_.DistortionWeightAt(step_);
     loss.coarse_weight = options_.coarse_loss_weight;
     const StepResult result =
         step_runner_->Run(batch.origins.data(), batch.directions.data(), batch.rgb.data(),

@@ -32,9 +32,36 @@ TEST(TrainOptions, InvalidValuesNameTheField) {
   EXPECT_FALSE(o.IsValid(&error));
 }
 
+TEST(TrainOptions, DistortionWeightIsDelayedThenRamped) {
+  TrainOptions o;
+  o.lambda_distortion = 0.01;
+  EXPECT_EQ(o.DistortionWeightAt(0), 0.01);  // no delay: full weight from step 0 (the old rule)
+  o.distortion_delay_steps = 100;
+  o.distortion_ramp_steps = 100;
+  EXPECT_EQ(o.DistortionWeightAt(0), 0.0);
+  EXPECT_EQ(o.DistortionWeightAt(99), 0.0);
+  EXPECT_EQ(o.DistortionWeightAt(100), 0.0);
+  EXPECT_DOUBLE_EQ(o.DistortionWeightAt(150), 0.005);
+  EXPECT_EQ(o.DistortionWeightAt(200), 0.01);
+  EXPECT_EQ(o.DistortionWeightAt(5000), 0.01);
+  o.distortion_ramp_steps = 0;
+  EXPECT_EQ(o.DistortionWeightAt(99), 0.0);
+  EXPECT_EQ(o.DistortionWeightAt(100), 0.01);
+  std::string error;
+  o.distortion_delay_steps = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("distortion_delay_steps"), std::string::npos) << error;
+  o.distortion_delay_steps = 0;
+  o.distortion_ramp_steps = -5;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("distortion_ramp_steps"), std::string::npos) << error;
+}
+
 TEST(TrainOptions, JsonRoundTrip) {
   TrainOptions a;
   a.iterations = 1234;
+  a.distortion_delay_steps = 77;
+  a.distortion_ramp_steps = 33;
   a.loss.kind = LossKind::kBetaNll;
   a.background[2] = 1.0f;
   a.seed = 99;
