@@ -134,6 +134,16 @@ TEST(Resume, ResumingAgainToTheSameNewTotalIsBitExact) {
   EXPECT_TRUE(once == twice);
 }
 
+TEST(Resume, SameTotalAcrossTheDistortionRampIsBitExact) {
+  testing::TempDir dir;
+  // Stopped at 30, inside the ramp (delay 10, ramp 40): the weight follows the step, not the run.
+  ResumedAndFresh runs = MakeResumedAndFresh(dir.path(), 60, 30, 60,
+                                  {{"distortion_delay_steps", 10}, {"distortion_ramp_steps", 40}});
+  runs.resumed->Run();
+  runs.fresh->Run();
+  EXPECT_TRUE(Params(*runs.resumed) == Params(*runs.fresh));
+}
+
 TEST(Resume, ToFewerStepsThanTheCheckpointHasIsRefused) {
   testing::TempDir dir;
   const fs::path ckpt = dir / "checkpoint.bin";
