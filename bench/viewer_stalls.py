@@ -7,8 +7,9 @@ FRAMES.csv: `plantnerf-viewer ... --frame-log` (frame, start_s, parts..., total;
 HICCUPS.csv: `bench_hiccup --mode sleep --log` run at the same time (cpu, end_s, gap_ms): the
 intervals in which a SCHED_FIFO thread pinned to that CPU could not run. For every frame over the
 limit it prints the time that each CPU lost inside the frame; "machine-wide" is the time lost on
-every CPU at once, and "frame - machine-wide" what is left for the viewer's own work. Ends with a
-summary line; exit status 0 (a report, not a test).
+every CPU at once. The UI thread runs on one CPU at a time, so it lost at least about as much as
+the least-hit CPU: "frame - least lost" is what is left for the viewer's own work ("frame -
+machine-wide" is a stricter bound). Ends with a summary line; exit status 0 (a report, not a test).
 """
 import csv
 import sys
@@ -48,8 +49,9 @@ def main(argv):
     per_cpu = [intervals(gaps, c) for c in cpus]
     slow = [f for f in frames if float(f["total"]) > limit]
     print(f"{len(frames)} frames, {len(slow)} over {limit:g} ms; {len(gaps)} gaps on {len(cpus)} CPUs")
-    print("| frame | total ms | lost per CPU ms | machine-wide ms | frame - machine-wide ms |")
-    print("|---:|---:|---|---:|---:|")
+    print("| frame | total ms | lost per CPU ms | machine-wide ms | frame - least lost ms | "
+          "frame - machine-wide ms |")
+    print("|---:|---:|---|---:|---:|---:|")
     worst_left = 0.0
     explained = 0
     for f in slow:
@@ -58,14 +60,14 @@ def main(argv):
         a1 = a0 + total / 1e3
         lost = [overlap_ms(a0, a1, spans) for spans in per_cpu]
         common = common_ms(a0, a1, per_cpu)
-        left = total - common
+        left = total - min(lost)
         worst_left = max(worst_left, left)
         explained += left <= limit
         print(f"| {f['frame']} | {total:.1f} | {' / '.join(f'{x:.1f}' for x in lost)} | "
-              f"{common:.1f} | {left:.1f} |")
+              f"{common:.1f} | {left:.1f} | {total - common:.1f} |")
     others = [float(f["total"]) for f in frames if float(f["total"]) <= limit]
     print(f"summary: {len(slow)} frames over {limit:g} ms, {explained} of them within {limit:g} ms "
-          f"once the machine-wide pause is taken out (worst left {worst_left:.1f} ms); "
+          f"once the least-hit CPU's lost time is taken out (worst left {worst_left:.1f} ms); "
           f"the other frames' max {max(others) if others else 0:.1f} ms")
     return 0
 
