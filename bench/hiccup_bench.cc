@@ -21,11 +21,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "core/util/check.h"
+#include "core/util/file.h"
 
 namespace {
 
@@ -179,17 +181,16 @@ int main(int argc, char** argv) {
   std::printf("  machine-wide pauses: %d, %.1f ms in all\n", machine_wide, machine_wide_ms);
   if (!o.log.empty()) {
     std::sort(all.begin(), all.end(), [](const Gap& a, const Gap& b) { return a.end_s < b.end_s; });
-    const std::string tmp = o.log + ".tmp";
-    FILE* f = std::fopen(tmp.c_str(), "w");
-    if (f == nullptr) {
-      std::fprintf(stderr, "bench_hiccup: cannot write %s\n", tmp.c_str());
-      return 1;
+    std::string csv = "cpu,end_s,gap_ms\n";
+    char row[64];
+    for (const Gap& g : all) {
+      std::snprintf(row, sizeof(row), "%d,%.6f,%.3f\n", g.cpu, g.end_s, g.gap_ms);
+      csv += row;
     }
-    std::fprintf(f, "cpu,end_s,gap_ms\n");
-    for (const Gap& g : all) std::fprintf(f, "%d,%.6f,%.3f\n", g.cpu, g.end_s, g.gap_ms);
-    std::fclose(f);
-    if (std::rename(tmp.c_str(), o.log.c_str()) != 0) {
-      std::fprintf(stderr, "bench_hiccup: cannot rename %s to %s\n", tmp.c_str(), o.log.c_str());
+    try {
+      plantnerf::WriteFileAtomic(o.log, csv);
+    } catch (const plantnerf::UserError& e) {
+      std::fprintf(stderr, "bench_hiccup: %s\n", e.what());
       return 1;
     }
   }

@@ -27,7 +27,6 @@ void PreviewWorker::Request(const Camera& camera_intrinsics, const Rigid3& cam_f
     job_.snapshot = std::move(snapshot);
     job_.options = options;
     granted_ = true;
-    status_.idle = false;
   }
   wake_.notify_one();
 }
@@ -69,7 +68,6 @@ void PreviewWorker::Loop() {
     status_.last_rays = preview_.last_rays();
     ++status_.steps;
     busy_ = false;
-    status_.idle = !granted_;
     idle_.notify_all();
   }
   busy_ = false;

@@ -32,7 +32,6 @@ struct PreviewStatus {
   double last_ms = 0.0;     // duration of the worker's last Step, ms
   int64_t last_rays = 0;    // rays it rendered
   int64_t steps = 0;        // Steps run since the worker started (one per grant at most)
-  bool idle = true;         // no step running and none granted
 };
 
 // A ProgressivePreview driven from another thread. Not copyable; one per UiRenderer.

@@ -63,7 +63,9 @@ TEST(ProgressivePreview, RefinesWithinItsBudgetAndFinishesAPassBeforeANewSnapsho
     step_ms.push_back(preview.last_ms());
     if (preview.image_step() == 1) first_snapshot_finest = preview.shown_level();
     // Levels only get finer within a pass (several may complete in one step).
-    if (preview.image_step() == 1) EXPECT_GE(preview.shown_level(), last_level);
+    if (preview.image_step() == 1) {
+      EXPECT_GE(preview.shown_level(), last_level);
+    }
     last_level = preview.shown_level();
     ++steps;
   }
