@@ -76,23 +76,6 @@ double NonNegativeOr(const Json& j, const std::string& key, double fallback, con
   return v->get<double>();
 }
 
-// The string at j[key]; `fallback` when absent.
-std::string StringOr(const Json& j, const std::string& key, const std::string& fallback,
-                     const std::string& context, const std::string& expected) {
-  const Json* v = Present(j, key);
-  if (!v) return fallback;
-  if (!v->is_string()) ThrowBadValue(context, key, *v, expected);
-  return v->get<std::string>();
-}
-
-// The boolean at j[key]; `fallback` when absent.
-bool BoolOr(const Json& j, const std::string& key, bool fallback, const std::string& context) {
-  const Json* v = Present(j, key);
-  if (!v) return fallback;
-  if (!v->is_boolean()) ThrowBadValue(context, key, *v, "true or false");
-  return v->get<bool>();
-}
-
 // Throws UserError when `j` (read as `context`) is not a JSON object.
 void RequireObject(const Json& j, const std::string& context) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object");
@@ -129,24 +112,24 @@ Json TrainStageOptions::ToJson() const {
 TrainStageOptions TrainStageOptions::FromJson(const Json& record, const std::string& context) {
   RequireObject(record, context);
   TrainStageOptions o;
-  o.input = StringOr(record, "input", "", context, "a path");
+  o.input = JsonGetOr<std::string>(record, "input", "", context, "a path");
   o.UpdateDataOptionsFromJson(record, context);
   if (const Json* overrides = Present(record, "overrides")) {
     const Json& v = *overrides;
     const std::string ctx = context + ": overrides";
     RequireObject(v, ctx);
-    o.preset = StringOr(v, "preset", o.preset, ctx, "a preset name or a .json path");
+    o.preset = JsonGetOr(v, "preset", o.preset, ctx, "a preset name or a .json path");
     if (o.preset.empty()) ThrowBadValue(ctx, "preset", v.at("preset"), "a preset name or a .json path");
     o.iterations = IntegerOr(v, "iterations", o.iterations, 0, ctx, std::numeric_limits<int64_t>::max());
     o.time_budget_s = NonNegativeOr(v, "time_budget_s", o.time_budget_s, ctx);
     o.learning_rate = NonNegativeOr(v, "learning_rate", o.learning_rate, ctx);
     o.batch_rays = static_cast<int>(IntegerOr(v, "batch_rays", o.batch_rays, 0, ctx));
     o.seed = IntegerOr(v, "seed", o.seed, 0, ctx, std::numeric_limits<int64_t>::max());
-    o.loss = StringOr(v, "loss", o.loss, ctx, "nll, beta_nll or mse");
+    o.loss = JsonGetOr(v, "loss", o.loss, ctx, "nll, beta_nll or mse");
     if (!o.loss.empty() && !train::LossKindFromName(o.loss)) {
       ThrowBadValue(ctx, "loss", v.at("loss"), "nll, beta_nll or mse");
     }
-    o.early_stop = BoolOr(v, "early_stop", o.early_stop, ctx);
+    o.early_stop = JsonGetOr(v, "early_stop", o.early_stop, ctx, "true or false");
     o.UpdateBackgroundFromJson(v, ctx);
   }
   std::string error;  // a safety net: every rule of IsValid is checked per key above
