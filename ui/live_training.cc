@@ -229,12 +229,8 @@ void LiveTraining::PublishSnapshot(train::Trainer* trainer) {
   CopyParameters(trainer->field(), *target->field);
   if (trainer->coarse_field()) CopyParameters(*trainer->coarse_field(), *target->coarse_field);
   target->grid->SetState(trainer->occupancy_grid().GetState());
-  const train::TrainOptions& o = trainer->options();
-  const float progress = o.frequency_annealing
-                             ? static_cast<float>(std::min(
-                                   1.0, static_cast<double>(trainer->step()) /
-                                            std::max(1e-9, o.annealing_fraction * o.iterations)))
-                             : 1.0f;
+  // The trainer's own annealing at this step (with a resumed run's floor).
+  const float progress = static_cast<float>(trainer->AnnealingProgressAt(trainer->step()));
   target->field->SetFrequencyAnnealing(progress);
   if (target->coarse_field) target->coarse_field->SetFrequencyAnnealing(progress);
   target->view = trainer->View();
