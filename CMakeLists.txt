@@ -44,7 +44,7 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 set(PLANTNERF_CORE_MODULES
   util geometry io conformal field
   volume synth frames
-  train uncertainty
+  model train uncertainty
   mesh guidance
   eval pipeline)
 set(PLANTNERF_BIN_DIR ${PROJECT_BINARY_DIR}/bin)

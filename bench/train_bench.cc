@@ -106,7 +106,7 @@ FieldStepResult FieldStep(const Json& field_config, int64_t n, int threads, int 
 // Whole training steps of a preset on the analytic sphere scene.
 train::TrainSummary TrainerSteps(const std::string& preset_name, int iterations, int batch,
                                  int threads, int image_size, double* cpu_seconds) {
-  const train::TrainingData data = train::TrainingData::FromImages(
+  const model::TrainingData data = model::TrainingData::FromImages(
       train::scene::MakeSphereViews(16, image_size), train::scene::SphereBounds(), {});
   Json preset = train::LoadPreset(preset_name);
   const Json overrides = {{"iterations", iterations}, {"batch_rays", batch}, {"threads", threads},

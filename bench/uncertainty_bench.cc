@@ -32,7 +32,8 @@
 #include "core/conformal/residual_file.h"
 #include "core/geometry/ray.h"
 #include "core/io/dataset.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
+#include "core/model/model_loading.h"
 #include "core/train/presets.h"
 #include "core/train/losses.h"
 #include "core/train/project.h"
@@ -119,12 +120,12 @@ int Train(const Args& a) {
   train::TrainOptions options;
   options.UpdateFromJson(preset.value("training", Json::object()), "fast: training");
   options.UpdateFromJson(overrides, "command line");
-  train::TrainingDataOptions data_options;
+  model::TrainingDataOptions data_options;
   data_options.bounds_margin = options.bounds_margin;
   for (int c = 0; c < 3; ++c) data_options.background[c] = options.background[c];
-  const train::TrainingData data = train::TrainingData::FromDataset(LoadDataset(paths.dataset), data_options);
+  const model::TrainingData data = model::TrainingData::FromDataset(LoadDataset(paths.dataset), data_options);
   Json config = train::ResolveRunConfig(preset, overrides, data);
-  config["data"] = train::DataSectionJson(paths.dataset, data_options);
+  config["data"] = model::DataSectionJson(paths.dataset, data_options);
   if (a.dropout >= 0) config["field"]["dropout"] = a.dropout;
   if (a.quick) {
     // Loaded shared machine: prune empty space early (4 grid updates, every 8 steps) and march
@@ -147,19 +148,19 @@ int Train(const Args& a) {
 }
 
 struct Loaded {
-  train::LoadedModel model;
-  std::unique_ptr<train::TrainingData> data;
+  model::LoadedModel model;
+  std::unique_ptr<model::TrainingData> data;
 };
 
 Loaded Load(const fs::path& plant, const std::string& model_dir, ThreadPool* pool) {
   Loaded l;
-  l.model = train::ModelFromCheckpoint(train::ReadCheckpoint(plant / model_dir / "checkpoint.bin"));
+  l.model = model::ModelFromCheckpoint(model::ReadCheckpoint(plant / model_dir / "checkpoint.bin"));
   l.model.field->SetThreadPool(pool);
   if (l.model.coarse_field) l.model.coarse_field->SetThreadPool(pool);
   fs::path dataset;
-  train::TrainingDataOptions o = train::DataOptionsFromJson(l.model.config.at("data"), &dataset);
+  model::TrainingDataOptions o = model::DataOptionsFromJson(l.model.config.at("data"), &dataset);
   for (int c = 0; c < 3; ++c) o.background[c] = l.model.background[c];
-  l.data = std::make_unique<train::TrainingData>(train::TrainingData::FromDataset(LoadDataset(dataset), o));
+  l.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(LoadDataset(dataset), o));
   return l;
 }
 
@@ -183,7 +184,7 @@ int Residuals(const Args& a) {
   const fs::path plant = a.positional[0];
   ThreadPool pool(a.threads);
   Loaded l = Load(plant, a.model_dir, &pool);
-  train::RayBatch batch;
+  model::RayBatch batch;
   l.data->FixedRays(true, a.rays, 0x7265736964ULL, &batch);
   uncertainty::McDropoutOptions options;
   options.passes = a.passes;
@@ -198,7 +199,7 @@ int Residuals(const Args& a) {
   for (int64_t i = 0; i < batch.size(); ++i) al += u.u_al[i], ep += u.u_ep[i];
   const double n = std::max<double>(1, batch.size());
   Json j = {{"plant", plant.filename().string()}, {"K", a.passes}, {"rays", batch.size()},
-            {"psnr", train::PsnrFromMse(sq / (3 * n))}, {"mean_u_al", al / n}, {"mean_u_ep", ep / n},
+            {"psnr", model::PsnrFromMse(sq / (3 * n))}, {"mean_u_al", al / n}, {"mean_u_ep", ep / n},
             {"samples_per_ray", s.samples / n}, {"seconds", s.seconds}};
   WriteJsonFile(plant / a.maps_dir / "residuals.json", j);
   std::cout << j.dump() << std::endl;
@@ -224,7 +225,7 @@ int Timing(const Args& a) {
   Loaded l = Load(plant, a.model_dir, &pool);
   // A size×size pinhole view from the first held-out view's pose, same horizontal field of view.
   const int v = l.data->heldout_views().empty() ? 0 : l.data->heldout_views()[0];
-  const train::TrainingView& view = l.data->views()[v];
+  const model::TrainingView& view = l.data->views()[v];
   const double f = view.camera.fx * a.size / view.camera.width;
   const Camera camera = Camera::Pinhole(a.size, a.size, f, f, 0.5 * a.size, 0.5 * a.size);
   const int64_t n = int64_t{a.size} * a.size;
@@ -236,7 +237,7 @@ int Timing(const Args& a) {
       for (int c = 0; c < 3; ++c) o[3 * p + c] = ray.origin[c], d[3 * p + c] = ray.direction[c];
     }
   }
-  const train::ModelView mv = l.model.View();
+  const model::ModelView mv = l.model.View();
   Json out = {{"size", a.size}, {"K", a.passes}, {"threads", a.threads}, {"repeats", a.repeats},
               {"dropout_p", l.model.field->DropoutProbability()}};
   std::vector<bool> paths = {true};
@@ -262,10 +263,10 @@ int Timing(const Args& a) {
   }
   std::vector<double> t1, c1;
   for (int r = 0; r < a.repeats; ++r) {
-    train::RenderResult res;
+    model::RenderResult res;
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = ProcessCpuSeconds();
-    train::RenderRays(mv, o.data(), d.data(), n, DropoutMode::Off(), &res, &pool);
+    model::RenderRays(mv, o.data(), d.data(), n, DropoutMode::Off(), &res, &pool);
     c1.push_back(ProcessCpuSeconds() - c0);
     t1.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }

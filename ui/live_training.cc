@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 
+#include "core/model/model_loading.h"
 #include "core/pipeline/train_stage.h"
 #include "core/train/project.h"
 #include "core/train/trainer.h"
@@ -18,7 +19,7 @@
 namespace plantnerf::ui {
 
 std::shared_ptr<const ModelSnapshot> LoadModelSnapshot(const std::filesystem::path& checkpoint) {
-  train::TrainedModel trained = train::LoadTrainedModel(checkpoint, nullptr, false);
+  model::TrainedModel trained = model::LoadTrainedModel(checkpoint, nullptr, false);
   auto snap = std::make_shared<ModelSnapshot>();
   snap->view = trained.model.View();
   snap->field = std::move(trained.model.field);
@@ -109,7 +110,7 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
         pipeline::PreparedTraining prepared =
             pipeline::PrepareTraining(project, stage, options.threads);
         const train::ProjectPaths& paths = prepared.paths;
-        const train::TrainingData& data = *prepared.data;
+        const model::TrainingData& data = *prepared.data;
         Json& config = prepared.config;
         config["training"]["log_interval"] = options.log_interval;
         config["training"]["heldout_image_eval"] = options.final_image_eval;
@@ -131,7 +132,7 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
       error);
 }
 
-bool LiveTraining::StartWithData(std::shared_ptr<const train::TrainingData> data,
+bool LiveTraining::StartWithData(std::shared_ptr<const model::TrainingData> data,
                                  const Json& config, const LiveTrainingOptions& options,
                                  std::string* error) {
   if (!options.IsValid(error)) return false;

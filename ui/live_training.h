@@ -17,9 +17,9 @@
 
 #include "core/field/field.h"
 #include "core/field/occupancy_grid.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 #include "core/train/train_options.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 #include "core/util/json.h"
 
 namespace plantnerf::train {
@@ -60,7 +60,7 @@ struct ModelSnapshot {
   std::unique_ptr<Field> field;         // fine field (no thread pool: Forward is re-entrant)
   std::unique_ptr<Field> coarse_field;  // hierarchical presets
   std::unique_ptr<OccupancyGrid> grid;  // march presets
-  train::ModelView view;                // points at the members above
+  model::ModelView view;                // points at the members above
   int64_t step = 0;                     // steps trained when copied
   int64_t version = 0;                  // increases with every published snapshot
 };
@@ -107,7 +107,7 @@ class LiveTraining {
              std::string* error = nullptr);
   // Starts training `data` with a resolved `config` (ResolveRunConfig output): tests and
   // in-memory scenes. Nothing is written.
-  bool StartWithData(std::shared_ptr<const train::TrainingData> data, const Json& config,
+  bool StartWithData(std::shared_ptr<const model::TrainingData> data, const Json& config,
                      const LiveTrainingOptions& options, std::string* error = nullptr);
   // Pause / resume / stop the run (no-ops when none). Thread-safe.
   void Pause();

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "core/geometry/ray.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 
 namespace plantnerf::ui {
 
@@ -76,7 +76,7 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
   }
   if (complete_) return false;
   const double budget_s = options.budget_ms * 1e-3;
-  train::RenderResult result;
+  model::RenderResult result;
   bool changed = false;
   while (!complete_) {
     // Per chunk: a level finished in this call starts the next one, of another size.
@@ -106,7 +106,7 @@ bool ProgressivePreview::Step(const Camera& camera_intrinsics, const Rigid3& cam
         directions_[3 * k + a] = ray.direction[a];
       }
     }
-    train::RenderRays(snapshot_->view, origins_.data(), directions_.data(), m, DropoutMode::Off(),
+    model::RenderRays(snapshot_->view, origins_.data(), directions_.data(), m, DropoutMode::Off(),
                       &result, nullptr, m);
     const double chunk_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
     // Up at once, down slowly: a chunk is sized by the costly rays seen lately.

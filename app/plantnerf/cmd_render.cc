@@ -14,11 +14,12 @@
 #include "core/eval/image_metrics.h"
 #include "core/io/dataset.h"
 #include "core/io/image.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
+#include "core/model/model_loading.h"
 #include "core/train/losses.h"
 #include "core/train/project.h"
-#include "core/train/ray_renderer.h"
-#include "core/train/training_data.h"
+#include "core/model/ray_renderer.h"
+#include "core/model/training_data.h"
 #include "core/uncertainty/maps.h"
 #include "core/util/logging.h"
 #include "core/util/threads.h"
@@ -55,10 +56,10 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
     throw UserError("render", "say which views to render", "", "--view K or --all-test");
   }
   ThreadPool pool(flags.threads);
-  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
-  train::LoadedModel& model = trained.model;
-  const train::TrainingData data =
-      train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
+  model::TrainedModel trained = model::LoadTrainedModel(checkpoint_path, &pool);
+  model::LoadedModel& model = trained.model;
+  const model::TrainingData data =
+      model::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
   std::vector<int> views;
   if (args.all_test) {
     views = data.heldout_views();
@@ -79,16 +80,16 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
     PrintSummary(flags, summary.ToJson(), summary.message);
     return kExitOk;
   }
-  const train::ModelView view_model = model.View();
+  const model::ModelView view_model = model.View();
   Json report = Json::array();
   std::string text;
   std::vector<double> heldout_psnr, heldout_ssim;
   for (int v : views) {
-    const train::TrainingView& view = data.views()[v];
-    train::RayBatch rays;
+    const model::TrainingView& view = data.views()[v];
+    model::RayBatch rays;
     data.ViewRays(v, &rays);
-    train::RenderResult r;
-    train::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
+    model::RenderResult r;
+    model::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
                       DropoutMode::Off(), &r, &pool);
     const int w = view.camera.width, h = view.camera.height;
     Image rgb(w, h, 3), depth(w, h, 1), beta(w, h, 1);
@@ -102,7 +103,7 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
       depth.pixels[p] = r.depth[p];
       beta.pixels[p] = r.u_al[p];
     }
-    const double psnr = train::PsnrFromMse(sq / (3.0 * rays.size()));
+    const double psnr = model::PsnrFromMse(sq / (3.0 * rays.size()));
     // SSIM needs an 11×11 window inside the image; smaller views report null.
     double ssim = std::numeric_limits<double>::quiet_NaN();
     if (w >= 11 && h >= 11) {

@@ -4,11 +4,18 @@
 #include <cmath>
 #include <ctime>
 
+#include "core/field/field_math.h"
 #include "core/util/check.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
 
 namespace plantnerf {
+
+using field_math::Parallel;
+using field_math::SafeDirection;
+using field_math::Sigmoid;
+using field_math::Softplus;
+using field_math::kTruncExpMax;
 
 namespace {
 
@@ -22,36 +29,6 @@ double ProcessCpuMs() {
   timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-inline float Softplus(float x) { return x > 20.0f ? x : std::log1p(std::exp(x)); }
-inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
-constexpr float kTruncExpMax = 15.0f;
-
-// Runs fn(begin, end, thread) over [0, n) with the pool, or inline. Thread ranges are whole
-// chunks of kChunk samples, so every chunk (and so every output) is the same for any thread count.
-void Parallel(ThreadPool* pool, int64_t n, const std::function<void(int64_t, int64_t, int)>& fn) {
-  constexpr int64_t kChunk = DualHeadField::kChunk;
-  const int64_t chunks = (n + kChunk - 1) / kChunk;
-  if (pool == nullptr || pool->num_threads() == 1 || chunks < 2) {
-    fn(0, n, 0);
-  } else {
-    pool->ParallelFor(0, chunks, [&](int64_t cb, int64_t ce, int thread) {
-      fn(cb * kChunk, std::min(n, ce * kChunk), thread);
-    });
-  }
-}
-
-// Unit direction, or +z for zero / non-finite input (so the colour branch never sees NaN).
-inline void SafeDirection(const float* d, float* out) {
-  const double n2 = double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
-  if (!(n2 > 1e-30 && n2 < 1e300)) {
-    out[0] = out[1] = 0.0f;
-    out[2] = 1.0f;
-    return;
-  }
-  const double inv = 1.0 / std::sqrt(n2);
-  for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(d[a] * inv);
 }
 
 }  // namespace

@@ -30,6 +30,7 @@
 
 #include "core/field/encoding.h"
 #include "core/field/field.h"
+#include "core/field/field_math.h"
 #include "core/field/mlp.h"
 
 namespace plantnerf {
@@ -67,7 +68,7 @@ struct DualHeadConfig {
 class DualHeadField : public Field {
  public:
   // Samples per chunk processed by one thread at a time (fits L2 for the fast preset).
-  static constexpr int64_t kChunk = 512;
+  static constexpr int64_t kChunk = field_math::kChunk;
 
   // Builds and initialises the field from a resolved config.
   DualHeadField(const DualHeadConfig& config, uint64_t seed);
@@ -89,6 +90,7 @@ class DualHeadField : public Field {
   void SetFrequencyAnnealing(float progress) override;
   void SetThreadPool(ThreadPool* pool) override { pool_ = pool; }
   int64_t WorkspaceBytesPerSample() const override;
+  std::unique_ptr<MultiPassEvaluator> MakeMultiPassEvaluator(ThreadPool* pool) override;
 
   // The encodings and networks (tests and benchmarks look inside).
   const DualHeadConfig& config() const { return config_; }
@@ -111,6 +113,7 @@ class DualHeadField : public Field {
   void SetMeasureTimings(bool measure) { measure_ = measure; }
 
  private:
+  friend class DualHeadMultiPass;
   struct Workspace;
   void EncodeChunk(const float* x, int64_t m, float* enc, float* scratch) const;
   void TrunkHeads(const float* raw, float* sigma, float* beta) const;

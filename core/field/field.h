@@ -79,6 +79,18 @@ class FieldWorkspace {
   virtual ~FieldWorkspace() = default;
 };
 
+// K-pass inference over one set of samples (MC-Dropout): the position and direction encodings
+// are computed once by Encode() and each RunPass() runs only the networks, with that pass's
+// dropout masks. RunPass() gives the numbers Forward() gives for the same samples and mode.
+class MultiPassEvaluator {
+ public:
+  virtual ~MultiPassEvaluator() = default;
+  // Encodes n samples (positions in the unit box, unit directions), replacing the last ones.
+  virtual void Encode(const float* positions_in_unit_box, const float* directions, int64_t n) = 0;
+  // One pass over the encoded samples: writes out->sigma/rgb/beta (resized to n).
+  virtual void RunPass(const DropoutMode& dropout, FieldOutput* out) = 0;
+};
+
 // The abstract dual-head field.
 class Field {
  public:
@@ -109,6 +121,14 @@ class Field {
   // `beta` may be null. Same threading rules as DensityOnly.
   virtual void DensityAndBeta(const float* positions_in_unit_box, int64_t n,
                               const DropoutMode& dropout, float* sigma, float* beta) const = 0;
+
+  // An evaluator that encodes once and runs the heads K times (see MultiPassEvaluator), using
+  // `pool` (may be null) for its work; null when this field has no such path (callers then run
+  // Forward() once per pass). It reads the field's parameters: do not train while it is in use.
+  virtual std::unique_ptr<MultiPassEvaluator> MakeMultiPassEvaluator(ThreadPool* pool) {
+    (void)pool;
+    return nullptr;
+  }
 
   // Every trainable block, in a fixed order (checkpoints store them in this order).
   virtual std::vector<ParameterBlock*> Parameters() = 0;

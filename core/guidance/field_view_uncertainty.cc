@@ -19,7 +19,7 @@ bool FieldViewOptions::IsValid(std::string* error) const {
   return true;
 }
 
-ViewMaps RenderUncertaintyMaps(const train::ModelView& model, const Camera& camera,
+ViewMaps RenderUncertaintyMaps(const model::ModelView& model, const Camera& camera,
                                const Rigid3& cam_from_world, const FieldViewOptions& options,
                                ThreadPool* pool, const ViewCoverage* coverage) {
   std::string error;
@@ -36,10 +36,10 @@ ViewMaps RenderUncertaintyMaps(const train::ModelView& model, const Camera& came
   maps.opacity.assign(n, 0.0f);
   maps.distance.assign(n, 0.0f);
   std::vector<double> mean(3 * n, 0.0), m2(n, 0.0), depth(n, 0.0);
-  train::RenderResult r;
+  model::RenderResult r;
   const int K = options.mc_passes;
   for (int k = 0; k < K; ++k) {
-    train::RenderRays(model, origins.data(), directions.data(), n,
+    model::RenderRays(model, origins.data(), directions.data(), n,
                       DropoutMode::FixedPass(DeriveSeed(options.seed, k)), &r, pool);
     for (int64_t p = 0; p < n; ++p) {
       double dsq = 0.0;
@@ -71,7 +71,7 @@ ViewMaps RenderUncertaintyMaps(const train::ModelView& model, const Camera& came
   return maps;
 }
 
-ViewUncertaintyFn FieldViewUncertainty(const train::ModelView& model, const FieldViewOptions& options,
+ViewUncertaintyFn FieldViewUncertainty(const model::ModelView& model, const FieldViewOptions& options,
                                        ThreadPool* pool, const ViewCoverage* coverage) {
   return [model, options, pool, coverage](const Camera& camera, const Rigid3& cam_from_world) {
     const ViewMaps maps = RenderUncertaintyMaps(model, camera, cam_from_world, options, pool, coverage);

@@ -11,7 +11,7 @@
 
 #include "core/guidance/guidance.h"
 #include "core/guidance/view_coverage.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 
 namespace plantnerf {
 class ThreadPool;
@@ -31,7 +31,7 @@ struct FieldViewOptions {
 // Builds the function. `model` (and its field), `pool` and `coverage` must outlive it; calls are
 // sequential. `coverage` null: the coverage angle is not measured (ViewUncertainty::coverage_deg
 // stays < 0 and guidance ranks by MC U_ep).
-ViewUncertaintyFn FieldViewUncertainty(const train::ModelView& model, const FieldViewOptions& options,
+ViewUncertaintyFn FieldViewUncertainty(const model::ModelView& model, const FieldViewOptions& options,
                                        ThreadPool* pool = nullptr, const ViewCoverage* coverage = nullptr);
 
 // Per-pixel maps of one view (for region decomposition): u_al, u_ep, opacity, the surface
@@ -43,7 +43,7 @@ struct ViewMaps {
 };
 // Renders the maps of a view (same estimator as FieldViewUncertainty). θ is computed where the
 // opacity is ≥ options.min_opacity (0 elsewhere) when `coverage` is given.
-ViewMaps RenderUncertaintyMaps(const train::ModelView& model, const Camera& camera,
+ViewMaps RenderUncertaintyMaps(const model::ModelView& model, const Camera& camera,
                                const Rigid3& cam_from_world, const FieldViewOptions& options,
                                ThreadPool* pool = nullptr, const ViewCoverage* coverage = nullptr);
 

@@ -39,7 +39,7 @@ void AppendPixelRays(const Camera& camera, const Rigid3& cam_from_world, std::ve
   }
 }
 
-ViewCoverage::ViewCoverage(const train::ModelView& model, const std::vector<CoverageCamera>& cameras,
+ViewCoverage::ViewCoverage(const model::ModelView& model, const std::vector<CoverageCamera>& cameras,
                            const CoverageOptions& options, ThreadPool* pool)
     : options_(options) {
   std::string error;
@@ -57,8 +57,8 @@ ViewCoverage::ViewCoverage(const train::ModelView& model, const std::vector<Cove
     AppendPixelRays(v.camera, v.cam_from_world, &origins, &directions);
     views_.push_back(std::move(v));
   }
-  train::RenderResult r;
-  train::RenderRays(model, origins.data(), directions.data(), static_cast<int64_t>(origins.size() / 3),
+  model::RenderResult r;
+  model::RenderRays(model, origins.data(), directions.data(), static_cast<int64_t>(origins.size() / 3),
                     DropoutMode::Off(), &r, pool);
   size_t p = 0;
   for (DepthView& v : views_) {

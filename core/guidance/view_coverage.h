@@ -20,7 +20,7 @@
 
 #include "core/geometry/camera.h"
 #include "core/geometry/rigid3.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 
 namespace plantnerf {
 class ThreadPool;
@@ -54,7 +54,7 @@ class ViewCoverage {
  public:
   // Renders the depth maps of (at most options.max_cameras of) `cameras` with `model`
   // (no dropout). `cameras` must not be empty; throws UserError for invalid options.
-  ViewCoverage(const train::ModelView& model, const std::vector<CoverageCamera>& cameras,
+  ViewCoverage(const model::ModelView& model, const std::vector<CoverageCamera>& cameras,
                const CoverageOptions& options, ThreadPool* pool = nullptr);
 
   // θ(x) in degrees (see the file comment) of the surface point at distance `depth` along the

@@ -1,3 +1,4 @@
+#include "core/model/model_loading.h"
 #include "core/pipeline/guide_stage.h"
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 #include "core/guidance/plant_region.h"
 #include "core/io/dataset.h"
 #include "core/mesh/traits.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
 #include "core/train/project.h"
 
 namespace plantnerf::pipeline {
@@ -17,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 // Centre of the occupied cells' bounding box, in world (the scene box centre when none).
-Eigen::Vector3d PlantCenter(const train::LoadedModel& model) {
+Eigen::Vector3d PlantCenter(const model::LoadedModel& model) {
   const OccupancyGrid& grid = *model.grid;
   const int r = grid.resolution();
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(1.0f), hi = Eigen::Vector3f::Zero();
@@ -72,8 +73,8 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   if (!args.IsValid(&error)) throw UserError("guide", error);
   const fs::path checkpoint_path =
       args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
-  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, pool);
-  train::LoadedModel& model = trained.model;
+  model::TrainedModel trained = model::LoadTrainedModel(checkpoint_path, pool);
+  model::LoadedModel& model = trained.model;
   const fs::path& dataset_path = trained.dataset;
   LoadDatasetOptions load;
   load.check_images_exist = false;
@@ -96,7 +97,7 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   // Guidance renders integrate the plant only (the largest occupied component), not floaters or
   // background fog elsewhere in the scene box (guidance/plant_region.h).
   const OccupancyGrid plant_grid = guidance::PlantOnlyGrid(*model.grid);
-  train::ModelView view = model.View();
+  model::ModelView view = model.View();
   view.grid = &plant_grid;
   // The coverage angle tests visibility against the dataset cameras' depth maps through the same
   // plant-only field (every frame of the dataset, held-out ones included: they were filmed).

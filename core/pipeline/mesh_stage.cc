@@ -1,3 +1,4 @@
+#include "core/model/model_loading.h"
 #include "core/pipeline/mesh_stage.h"
 
 #include <cmath>
@@ -7,7 +8,7 @@
 #include "core/conformal/calibration_store.h"
 #include "core/io/dataset.h"
 #include "core/mesh/mesh_export.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
 #include "core/train/project.h"
 #include "core/util/logging.h"
 
@@ -52,8 +53,8 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   if (!args.IsValid(&error)) throw UserError("mesh", error);
   const fs::path checkpoint_path =
       args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
-  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, pool, /*require_data=*/false);
-  train::LoadedModel& model = trained.model;
+  model::TrainedModel trained = model::LoadTrainedModel(checkpoint_path, pool, /*require_data=*/false);
+  model::LoadedModel& model = trained.model;
 
   // Cameras (up axis, view directions) from the dataset the model was trained on.
   std::vector<Eigen::Vector3d> centers, ups;

@@ -1,3 +1,4 @@
+#include "core/model/model_loading.h"
 #include "core/pipeline/train_stage.h"
 
 #include <algorithm>
@@ -209,7 +210,7 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   const Json preset = train::LoadPreset(options.preset);
   // Options that shape the data come from the preset and the CLI too.
   const train::TrainOptions resolved = ResolvedTrainOptions(preset, options, num_threads);
-  train::TrainingDataOptions data_options;
+  model::TrainingDataOptions data_options;
   data_options.downscale = options.downscale;
   data_options.holdout_every = options.holdout_every;
   data_options.max_frames = options.max_frames;
@@ -218,9 +219,9 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   const Dataset dataset = LoadDataset(prepared.paths.dataset);
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
           prepared.paths.dataset.string(), options.downscale);
-  prepared.data = std::make_unique<train::TrainingData>(train::TrainingData::FromDataset(dataset, data_options));
+  prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));
   prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
-  prepared.config["data"] = train::DataSectionJson(prepared.paths.dataset, data_options);
+  prepared.config["data"] = model::DataSectionJson(prepared.paths.dataset, data_options);
   return prepared;
 }
 
@@ -256,7 +257,7 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   }
   PreparedTraining prepared = PrepareTraining(project, run_options, context.num_threads);
   const train::ProjectPaths& paths = prepared.paths;
-  const train::TrainingData& data = *prepared.data;
+  const model::TrainingData& data = *prepared.data;
   train::Trainer trainer(prepared.config, &data);
   trainer.SetSsimFunction(HeldoutSsimFunction());  // held-out SSIM in the summary
   trainer.SetCheckpointPath(paths.checkpoint);

@@ -15,7 +15,7 @@
 #include "core/pipeline/stage.h"
 #include "core/train/project.h"
 #include "core/train/train_options.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 #include "core/train/view_metrics.h"
 #include "core/util/json.h"
 
@@ -71,7 +71,7 @@ std::vector<double> ParseBackground(const std::string& text, const std::string& 
 // A run set up but not started: paths, the training views and the resolved config.
 struct PreparedTraining {
   train::ProjectPaths paths;
-  std::unique_ptr<train::TrainingData> data;
+  std::unique_ptr<model::TrainingData> data;
   Json config;  // ResolveRunConfig + the "data" section
 };
 

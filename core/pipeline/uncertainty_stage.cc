@@ -1,12 +1,13 @@
+#include "core/model/model_loading.h"
 #include "core/pipeline/uncertainty_stage.h"
 
 #include <fmt/format.h>
 
 #include "core/io/dataset.h"
 #include "core/synth/region_rays.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
 #include "core/train/project.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 #include "core/util/logging.h"
 #include "core/util/threads.h"
 
@@ -73,9 +74,9 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
     throw UserError("--K", error, std::to_string(options.maps.mc.passes), "K ≥ 2");
   }
   ThreadPool pool(context.num_threads);
-  train::TrainedModel trained = train::LoadTrainedModel(CheckpointOf(project, options), &pool);
+  model::TrainedModel trained = model::LoadTrainedModel(CheckpointOf(project, options), &pool);
   const Dataset dataset = LoadDataset(trained.dataset);
-  const train::TrainingData data = train::TrainingData::FromDataset(dataset, trained.data_options);
+  const model::TrainingData data = model::TrainingData::FromDataset(dataset, trained.data_options);
   std::vector<int> views = options.views;
   if (options.all_views) {
     views.clear();
@@ -99,7 +100,7 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
     }
   }
   if (labeler) {
-    regions = [labeler](int, const train::RayBatch& rays) {
+    regions = [labeler](int, const model::RayBatch& rays) {
       return labeler->Label(rays.origins.data(), rays.directions.data(), rays.size());
     };
   }

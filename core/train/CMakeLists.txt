@@ -1,8 +1,9 @@
-# plantnerf_train: losses, Adam (dense + lazy/sparse), LR schedule, presets, training data,
-# the Trainer controller, checkpoints and view rendering. Depends on field, volume, io, geometry.
+# plantnerf_train: losses, Adam (dense + lazy/sparse), LR schedule, presets, the training step,
+# the Trainer controller and view metrics. Depends on model (checkpoints, renderer, training
+# data), field, volume, io, geometry.
 file(GLOB PLANTNERF_TRAIN_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 set(plantnerf_train_deps plantnerf_util)
-foreach(dep geometry io field volume)
+foreach(dep geometry io field volume model)
   if(TARGET plantnerf_${dep})
     list(APPEND plantnerf_train_deps plantnerf_${dep})
   endif()

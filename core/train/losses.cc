@@ -97,10 +97,4 @@ template LossResult<double> EvaluateLoss<double>(const LossOptions&, std::span<c
                                                  std::span<const double>, std::span<double>,
                                                  std::span<double>);
 
-double PsnrFromMse(double mse) {
-  if (std::isnan(mse)) return std::numeric_limits<double>::quiet_NaN();
-  if (mse <= 0.0) return std::numeric_limits<double>::infinity();
-  return -10.0 * std::log10(mse);
-}
-
 }  // namespace plantnerf::train

@@ -54,8 +54,4 @@ LossResult<Scalar> EvaluateLoss(const LossOptions& options, std::span<const Scal
                                 std::span<const Scalar> target, std::span<const Scalar> beta,
                                 std::span<Scalar> d_pred, std::span<Scalar> d_beta);
 
-// PSNR in dB of a mean squared error over values in [0, 1]: −10 log10(mse). Returns +∞ for
-// mse ≤ 0 (a perfect fit) and NaN for a NaN input.
-double PsnrFromMse(double mse);
-
 }  // namespace plantnerf::train

@@ -5,15 +5,14 @@
 //   <project>/model/train_log.csv     one row per log interval
 //   <project>/model/train_summary.json the TrainSummary of the last run
 //   <project>/maps/                   renders (plantnerf render)
-// Also the small parsers the CLI shares with the pipeline.
+// Also the small parsers the CLI shares with the pipeline. Loading the trained model is
+// core/model/model_loading.h.
 #pragma once
 
 #include <filesystem>
 #include <string>
 
 #include "core/io/dataset.h"
-#include "core/train/checkpoint.h"
-#include "core/train/training_data.h"
 #include "core/util/json.h"
 
 namespace plantnerf::train {
@@ -39,25 +38,5 @@ ProjectPaths ResolveProject(const std::filesystem::path& input, const std::files
 // Parses a duration: "90" or "90s" (seconds), "10m", "1.5h". Throws UserError naming `option`
 // for anything else or a negative value.
 double ParseDuration(const std::string& text, const std::string& option);
-
-// The "data" section saved in the config: how the training data was made, so `render` can
-// rebuild the same views: {"dataset", "downscale", "holdout_every", "max_frames"}.
-Json DataSectionJson(const std::filesystem::path& dataset, const TrainingDataOptions& options);
-// Reads it back (background from the training section is applied by the caller).
-TrainingDataOptions DataOptionsFromJson(const Json& data, std::filesystem::path* dataset);
-
-// A trained model and the dataset it was trained on: what every command that uses a model needs.
-struct TrainedModel {
-  LoadedModel model;                 // fields, occupancy grid, scene box, sampling
-  std::filesystem::path dataset;     // the dataset named in config["data"] (empty when absent)
-  TrainingDataOptions data_options;  // how the views were made, the training background included
-  bool has_data = false;             // config["data"] was present
-};
-
-// Reads `checkpoint_path`, rebuilds the model, attaches `pool` (may be null) to its fields, and
-// reads which dataset it was trained on. With `require_data`, a checkpoint that does not name its
-// dataset is a UserError naming the file.
-TrainedModel LoadTrainedModel(const std::filesystem::path& checkpoint_path, ThreadPool* pool,
-                              bool require_data = true);
 
 }  // namespace plantnerf::train

@@ -1,3 +1,4 @@
+#include "core/train/train_step.h"
 #include "core/train/trainer.h"
 
 #include <algorithm>
@@ -24,7 +25,7 @@ constexpr const char* kLogHeader =
 
 }  // namespace
 
-Json ApplyCapacityRule(const Json& field_config, const TrainingData& data) {
+Json ApplyCapacityRule(const Json& field_config, const model::TrainingData& data) {
   Json out = field_config;
   if (out.value("otype", std::string("HashGridField")) != "HashGridField") return out;
   const double footprint = data.MedianPixelFootprintInUnitBox();
@@ -39,7 +40,7 @@ Json ApplyCapacityRule(const Json& field_config, const TrainingData& data) {
   return out;
 }
 
-Json ResolveRunConfig(const Json& preset, const Json& overrides, const TrainingData& data) {
+Json ResolveRunConfig(const Json& preset, const Json& overrides, const model::TrainingData& data) {
   const std::string name = preset.value("name", std::string("preset"));
   Json config = preset;
   TrainOptions options;
@@ -49,8 +50,8 @@ Json ResolveRunConfig(const Json& preset, const Json& overrides, const TrainingD
   std::string error;
   if (!options.IsValid(&error)) throw UserError(name + ": training", error);
   config["training"] = options.ToJson();
-  const SamplingOptions sampling =
-      SamplingOptions::FromJson(preset.value("sampling", Json::object()), name + ": sampling");
+  const model::SamplingOptions sampling =
+      model::SamplingOptions::FromJson(preset.value("sampling", Json::object()), name + ": sampling");
   config["sampling"] = sampling.ToJson();
   config["occupancy"] =
       OccupancyGridOptions::FromJson(preset.value("occupancy", Json::object()), name + ": occupancy")
@@ -65,7 +66,7 @@ Json ResolveRunConfig(const Json& preset, const Json& overrides, const TrainingD
   } else {
     config.erase("coarse_field");
   }
-  config["scene_box"] = SceneBoxToJson(data.scene_box());
+  config["scene_box"] = model::SceneBoxToJson(data.scene_box());
   return config;
 }
 
@@ -79,7 +80,7 @@ struct Trainer::Snapshot {
   int evals_since_best = 0;
 };
 
-Trainer::Trainer(const Json& config, const TrainingData* data)
+Trainer::Trainer(const Json& config, const model::TrainingData* data)
     : config_(config), data_(data), best_heldout_psnr_(kNaN), last_heldout_psnr_(kNaN) {
   THROW_CHECK(data_ != nullptr);
   const std::string ctx = "config";
@@ -91,7 +92,7 @@ Trainer::Trainer(const Json& config, const TrainingData* data)
   field_ = MakeField(JsonGet<Json>(config_, "field", ctx, "a field config"), DeriveSeed(options_.seed, 101));
   field_->SetThreadPool(pool_.get());
   config_["field"] = field_->Config();
-  sampling_ = SamplingOptions::FromJson(config_.value("sampling", Json::object()), "config: sampling");
+  sampling_ = model::SamplingOptions::FromJson(config_.value("sampling", Json::object()), "config: sampling");
   if (sampling_.Hierarchical()) {
     coarse_field_ = MakeField(JsonGet<Json>(config_, "coarse_field", ctx, "a field config"),
                               DeriveSeed(options_.seed, 102));
@@ -101,7 +102,7 @@ Trainer::Trainer(const Json& config, const TrainingData* data)
   grid_ = std::make_unique<OccupancyGrid>(
       OccupancyGridOptions::FromJson(config_.value("occupancy", Json::object()), "config: occupancy"));
   adam_ = std::make_unique<Adam>(options_.adam);
-  box_ = SceneBoxFromJson(JsonGet<Json>(config_, "scene_box", ctx, "a scene box"), "config: scene_box");
+  box_ = model::SceneBoxFromJson(JsonGet<Json>(config_, "scene_box", ctx, "a scene box"), "config: scene_box");
   beta_min_ = JsonGetOr<float>(config_["field"], "beta_min", 1e-3f, "config: field", "a number");
   rng_ = Rng(options_.seed, 7);
   step_runner_ = std::make_unique<TrainStep>(View());
@@ -109,8 +110,8 @@ Trainer::Trainer(const Json& config, const TrainingData* data)
 
 Trainer::~Trainer() = default;
 
-ModelView Trainer::View() const {
-  ModelView v;
+model::ModelView Trainer::View() const {
+  model::ModelView v;
   v.field = field_.get();
   v.coarse_field = coarse_field_.get();
   v.grid = sampling_.Hierarchical() ? nullptr : grid_.get();
@@ -226,22 +227,22 @@ void Trainer::RestoreSnapshot() {
 }
 
 double Trainer::EvaluatePsnr(bool heldout, int64_t n) {
-  RayBatch rays;
+  model::RayBatch rays;
   data_->FixedRays(heldout, n, DeriveSeed(options_.seed, heldout ? 9001 : 9002), &rays);
   if (rays.size() == 0) return kNaN;
-  RenderResult result;
-  RenderRays(View(), rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
+  model::RenderResult result;
+  model::RenderRays(View(), rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
              &result, pool_.get());
   double sq = 0;
   for (size_t i = 0; i < rays.rgb.size(); ++i) {
     const double d = static_cast<double>(result.rgb[i]) - rays.rgb[i];
     sq += d * d;
   }
-  return PsnrFromMse(sq / static_cast<double>(rays.rgb.size()));
+  return model::PsnrFromMse(sq / static_cast<double>(rays.rgb.size()));
 }
 
-Checkpoint Trainer::MakeCheckpoint() const {
-  Checkpoint c;
+model::Checkpoint Trainer::MakeCheckpoint() const {
+  model::Checkpoint c;
   c.config = config_;
   c.step = step_;
   c.rng = rng_.GetState();
@@ -262,10 +263,10 @@ Checkpoint Trainer::MakeCheckpoint() const {
 }
 
 void Trainer::SaveCheckpoint(const std::filesystem::path& path) const {
-  WriteCheckpoint(path, MakeCheckpoint());
+  model::WriteCheckpoint(path, MakeCheckpoint());
 }
 
-void Trainer::ApplyCheckpoint(const Checkpoint& c, const std::string& where) {
+void Trainer::ApplyCheckpoint(const model::Checkpoint& c, const std::string& where) {
   if (c.config.value("field", Json()) != config_["field"] ||
       c.config.value("coarse_field", Json()) != config_.value("coarse_field", Json())) {
     throw UserError(where, "the checkpoint was trained with a different field config", "",
@@ -323,7 +324,7 @@ void Trainer::ApplyCheckpoint(const Checkpoint& c, const std::string& where) {
 }
 
 void Trainer::LoadCheckpoint(const std::filesystem::path& path) {
-  ApplyCheckpoint(ReadCheckpoint(path), path.string());
+  ApplyCheckpoint(model::ReadCheckpoint(path), path.string());
   // Keep the log rows up to the checkpoint's step.
   log_rows_.clear();
   if (!log_path_.empty() && std::filesystem::exists(log_path_)) {

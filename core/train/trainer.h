@@ -30,10 +30,11 @@
 #include "core/field/field.h"
 #include "core/field/occupancy_grid.h"
 #include "core/train/adam.h"
-#include "core/train/checkpoint.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/checkpoint.h"
+#include "core/model/ray_renderer.h"
 #include "core/train/train_options.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
+#include "core/train/train_step.h"
 #include "core/train/view_metrics.h"
 #include "core/util/json.h"
 #include "core/util/rng.h"
@@ -67,12 +68,12 @@ struct CheckpointInfo {
 // (one grid cell per pixel), and table size T = 2^clamp(ceil(log2(2·N_max²)), 15, 20) (a
 // surface-sized table at the finest level: about 2 N² entries). Returns the field config with
 // encoding.max_resolution and encoding.log2_hashmap_size set; other otypes are unchanged.
-Json ApplyCapacityRule(const Json& field_config, const TrainingData& data);
+Json ApplyCapacityRule(const Json& field_config, const model::TrainingData& data);
 
 // Resolves the full config of a run: the preset (LoadPreset output) with training options from
 // its "training" section overridden by `overrides` (the CLI's), the capacity rule applied and the
 // scene box recorded. Throws UserError for invalid options.
-Json ResolveRunConfig(const Json& preset, const Json& overrides, const TrainingData& data);
+Json ResolveRunConfig(const Json& preset, const Json& overrides, const model::TrainingData& data);
 
 // The controller.
 class Trainer {
@@ -80,7 +81,7 @@ class Trainer {
   // `config` is ResolveRunConfig's output; `data` must outlive the trainer. Builds the field(s)
   // from the config (parameters initialised from the seed), the occupancy grid and the optimiser.
   // Throws UserError for invalid options.
-  Trainer(const Json& config, const TrainingData* data);
+  Trainer(const Json& config, const model::TrainingData* data);
   ~Trainer();
   Trainer(const Trainer&) = delete;
   Trainer& operator=(const Trainer&) = delete;
@@ -122,7 +123,7 @@ class Trainer {
   // Writes the current state (WriteCheckpoint) to `path`.
   void SaveCheckpoint(const std::filesystem::path& path) const;
   // The current state as a Checkpoint.
-  Checkpoint MakeCheckpoint() const;
+  model::Checkpoint MakeCheckpoint() const;
 
   // Changes the total number of iterations (≥ step(), > 0): from the current step on, the
   // learning rate and the annealing are those of a run planned for `iterations`, except that
@@ -144,7 +145,7 @@ class Trainer {
   Field* coarse_field() { return coarse_field_.get(); }
   const OccupancyGrid& occupancy_grid() const { return *grid_; }
   // What RenderRays needs.
-  ModelView View() const;
+  model::ModelView View() const;
   // PSNR of a deterministic render (no dropout) of a fixed subset of n rays of the training or
   // held-out views; NaN when there are none.
   double EvaluatePsnr(bool heldout, int64_t n);
@@ -153,7 +154,7 @@ class Trainer {
   struct Snapshot;
   void TakeSnapshot();
   void RestoreSnapshot();
-  void ApplyCheckpoint(const Checkpoint& checkpoint, const std::string& where);
+  void ApplyCheckpoint(const model::Checkpoint& checkpoint, const std::string& where);
   void SetAnnealingFloor(double floor);
   std::vector<ParameterBlock*> AllBlocks();
   bool ParametersFinite();
@@ -163,14 +164,14 @@ class Trainer {
   Json config_;
   TrainOptions options_;
   double annealing_floor_ = 0.0;  // the annealing progress never falls below this
-  const TrainingData* data_;
+  const model::TrainingData* data_;
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<Field> field_;
   std::unique_ptr<Field> coarse_field_;
   std::unique_ptr<OccupancyGrid> grid_;
   std::unique_ptr<Adam> adam_;
   std::unique_ptr<TrainStep> step_runner_;
-  SamplingOptions sampling_;
+  model::SamplingOptions sampling_;
   SceneBox box_;
   float beta_min_ = 1e-3f;
   Rng rng_;

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "core/train/train_step.h"
 #include "core/train/trainer.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
@@ -40,7 +41,7 @@ TrainSummary Trainer::Run() {
   auto active_s = [&] { return Seconds(Clock::now() - start - paused); };
   int64_t total_samples = 0;
   Window window;
-  RayBatch batch;
+  model::RayBatch batch;
   TakeSnapshot();
   Termination termination = Termination::kIterations;
 
@@ -162,7 +163,7 @@ TrainSummary Trainer::Run() {
       info.total_steps = options_.iterations;
       info.elapsed_s = now_s;
       info.loss = window.steps > 0 ? window.loss / window.steps : 0.0;
-      info.train_psnr = PsnrFromMse(window.steps > 0 ? window.mse / window.steps : kNaN);
+      info.train_psnr = model::PsnrFromMse(window.steps > 0 ? window.mse / window.steps : kNaN);
       info.heldout_psnr = last_heldout_psnr_;
       info.learning_rate = lr;
       const double dt = std::max(1e-9, now_s - window.start_s);

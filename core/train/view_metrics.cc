@@ -22,21 +22,21 @@ double MeanOf(const std::vector<ViewMetrics>& metrics, double ViewMetrics::*memb
 
 }  // namespace
 
-std::vector<ViewMetrics> EvaluateViews(const ModelView& model, const TrainingData& data,
+std::vector<ViewMetrics> EvaluateViews(const model::ModelView& model, const model::TrainingData& data,
                                        const std::vector<int>& views, const SsimFunction& ssim,
-                                       ThreadPool* pool, std::vector<RenderResult>* renders) {
+                                       ThreadPool* pool, std::vector<model::RenderResult>* renders) {
   std::vector<ViewMetrics> out;
   if (renders) renders->clear();
-  RayBatch rays;
+  model::RayBatch rays;
   for (int v : views) {
     THROW_CHECK_MSG(v >= 0 && v < static_cast<int>(data.views().size()), "view {}", v);
-    const TrainingView& view = data.views()[v];
+    const model::TrainingView& view = data.views()[v];
     data.ViewRays(v, &rays);
-    RenderResult r;
+    model::RenderResult r;
     // Hierarchical (paper) models keep 192 samples × ~2.5k activations per ray: small chunks
     // (8192 rays would hold ~16 GB of activations).
     const int64_t chunk_rays = model.sampling.Hierarchical() ? 512 : 8192;
-    RenderRays(model, rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
+    model::RenderRays(model, rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
                &r, pool, chunk_rays);
     ViewMetrics m;
     m.view = v;
@@ -47,7 +47,7 @@ std::vector<ViewMetrics> EvaluateViews(const ModelView& model, const TrainingDat
       const double d = static_cast<double>(r.rgb[i]) - rays.rgb[i];
       sq += d * d;
     }
-    m.psnr = PsnrFromMse(sq / static_cast<double>(std::max<size_t>(1, rays.rgb.size())));
+    m.psnr = model::PsnrFromMse(sq / static_cast<double>(std::max<size_t>(1, rays.rgb.size())));
     const int w = view.camera.width, h = view.camera.height;
     constexpr int kSsimWindow = 11;  // eval::SsimOptions' default window
     if (ssim && w >= kSsimWindow && h >= kSsimWindow) {

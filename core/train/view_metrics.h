@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 #include "core/train/train_options.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 #include "core/util/threads.h"
 
 namespace plantnerf::train {
@@ -25,10 +25,10 @@ using SsimFunction = std::function<double(const float* a, const float* b, int wi
 // PSNR and, when `ssim` is set, SSIM against the view's image. `renders`, if not null, receives
 // the render of each view (same order). Views smaller than the SSIM window get NaN SSIM (and no
 // exception) so that tiny test scenes still report PSNR.
-std::vector<ViewMetrics> EvaluateViews(const ModelView& model, const TrainingData& data,
+std::vector<ViewMetrics> EvaluateViews(const model::ModelView& model, const model::TrainingData& data,
                                        const std::vector<int>& views, const SsimFunction& ssim,
                                        ThreadPool* pool,
-                                       std::vector<RenderResult>* renders = nullptr);
+                                       std::vector<model::RenderResult>* renders = nullptr);
 
 // Mean PSNR and mean SSIM over `metrics` (NaN when empty / when no view has that metric).
 double MeanPsnr(const std::vector<ViewMetrics>& metrics);

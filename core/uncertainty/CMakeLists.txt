@@ -1,8 +1,8 @@
 # plantnerf_uncertainty: K-pass MC-Dropout inference (shared-encoding fast path), per-view
 # uncertainty maps (float TIFFs, heatmaps) and the per-plant residual file for calibration.
-# Depends on train (model, renderer, data), field, volume, io and conformal (residual file).
+# Depends on model (checkpoint, renderer, views), field, volume, io and conformal (residual file).
 file(GLOB PLANTNERF_UNCERTAINTY_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 plantnerf_add_library(NAME plantnerf_uncertainty
   SRCS ${PLANTNERF_UNCERTAINTY_SRCS}
-  DEPS plantnerf_train plantnerf_conformal plantnerf_field plantnerf_volume plantnerf_io
+  DEPS plantnerf_model plantnerf_conformal plantnerf_field plantnerf_volume plantnerf_io
        plantnerf_util Eigen3::Eigen)

@@ -8,7 +8,6 @@
 
 #include "core/conformal/residual_file.h"
 #include "core/io/image.h"
-#include "core/train/losses.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 
@@ -83,7 +82,7 @@ void WriteHeatmap(const std::filesystem::path& path, const std::vector<float>& v
 
 }  // namespace
 
-MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::TrainingData& data,
+MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::TrainingData& data,
                                  const std::vector<int>& views,
                                  const std::filesystem::path& maps_dir, const MapsOptions& options,
                                  ThreadPool* pool, const RayRegionFn& regions) {
@@ -101,7 +100,7 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
   }
   const auto t0 = std::chrono::steady_clock::now();
   fs::create_directories(maps_dir);
-  const train::ModelView view_model = model.View();
+  const model::ModelView view_model = model.View();
   MapsSummary summary;
   summary.passes = options.mc.passes;
   summary.dropout_p = model.field->DropoutProbability();
@@ -109,8 +108,8 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
   std::vector<uint8_t> res_region;
   bool all_labelled = static_cast<bool>(regions);
   for (int v : views) {
-    const train::TrainingView& view = data.views()[v];
-    train::RayBatch rays;
+    const model::TrainingView& view = data.views()[v];
+    model::RayBatch rays;
     data.ViewRays(v, &rays);
     UncertaintyRays u;
     const McDropoutSummary mc = RenderUncertainty(view_model, rays.origins.data(),
@@ -131,7 +130,7 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
       const double d = double(u.rgb[i]) - rays.rgb[i];
       sq += d * d;
     }
-    s.psnr = train::PsnrFromMse(sq / std::max<double>(1.0, 3.0 * rays.size()));
+    s.psnr = model::PsnrFromMse(sq / std::max<double>(1.0, 3.0 * rays.size()));
     s.mean_u_al = Mean(u.u_al);
     s.mean_u_ep = Mean(u.u_ep);
     s.mean_u_total = Mean(u.u_total);

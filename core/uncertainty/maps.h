@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "core/io/heatmap.h"
-#include "core/train/checkpoint.h"
-#include "core/train/training_data.h"
+#include "core/model/checkpoint.h"
+#include "core/model/training_data.h"
 #include "core/uncertainty/mc_dropout.h"
 #include "core/util/json.h"
 
@@ -81,7 +81,7 @@ struct MapsSummary {
 
 // Region label of each ray of a view (`rays` as TrainingData::ViewRays gives them, one label per
 // ray), or an empty vector when the view has none.
-using RayRegionFn = std::function<std::vector<uint8_t>(int view, const train::RayBatch& rays)>;
+using RayRegionFn = std::function<std::vector<uint8_t>(int view, const model::RayBatch& rays)>;
 
 // Renders `views` (indices into data.views()) with K-pass MC-Dropout and writes the files of the
 // header comment into `maps_dir` (created when missing), atomically. The residual file is
@@ -89,7 +89,7 @@ using RayRegionFn = std::function<std::vector<uint8_t>(int view, const train::Ra
 // `regions` is given and labels every held-out view, the file carries a region label per ray
 // (residual file version 2). Throws UserError for invalid options, an out-of-range view, or no
 // views.
-MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::TrainingData& data,
+MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::TrainingData& data,
                                  const std::vector<int>& views,
                                  const std::filesystem::path& maps_dir, const MapsOptions& options,
                                  ThreadPool* pool = nullptr, const RayRegionFn& regions = nullptr);

@@ -7,9 +7,6 @@
 
 #include <fmt/format.h>
 
-#include "core/field/dual_head_field.h"
-#include "core/field/encoding.h"
-#include "core/field/mlp.h"
 #include "core/util/check.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
@@ -57,9 +54,9 @@ Json McDropoutSummary::ToJson() const {
               {"message", message}};
 }
 
-bool CanShareEncoding(const train::ModelView& model) {
+bool CanShareEncoding(const model::ModelView& model) {
   return model.field != nullptr && !model.sampling.Hierarchical() &&
-         dynamic_cast<DualHeadField*>(model.field) != nullptr;
+         model.field->MakeMultiPassEvaluator(nullptr) != nullptr;
 }
 
 namespace {
@@ -116,179 +113,43 @@ struct Accumulator {
   }
 };
 
-inline float Softplus(float x) { return x > 20.0f ? x : std::log1p(std::exp(x)); }
-inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
-constexpr float kTruncExpMax = 15.0f;  // DualHeadField's trunc_exp clamp
-
-// Unit direction, or +z for zero / non-finite input (as DualHeadField does).
-inline void SafeDirection(const float* d, float* out) {
-  const double n2 = double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
-  if (!(n2 > 1e-30 && n2 < 1e300)) {
-    out[0] = out[1] = 0.0f;
-    out[2] = 1.0f;
-    return;
-  }
-  const double inv = 1.0 / std::sqrt(n2);
-  for (int a = 0; a < 3; ++a) out[a] = static_cast<float>(d[a] * inv);
-}
-
-// Runs fn(chunk_begin, chunk_end, thread) over whole chunks of kChunk samples of [0, n).
-void ParallelChunks(ThreadPool* pool, int64_t n,
-                    const std::function<void(int64_t, int64_t, int)>& fn) {
-  constexpr int64_t kChunk = DualHeadField::kChunk;
-  const int64_t chunks = (n + kChunk - 1) / kChunk;
-  if (chunks == 0) return;
-  if (pool == nullptr || pool->num_threads() == 1 || chunks < 2) {
-    fn(0, n, 0);
-    return;
-  }
-  pool->ParallelFor(0, chunks, [&](int64_t cb, int64_t ce, int thread) {
-    fn(cb * kChunk, std::min(n, ce * kChunk), thread);
-  });
-}
-
-// The shared-encoding renderer of a DualHeadField (see the header comment).
+// The shared-encoding renderer: marches a tile once, has the field encode its samples once
+// (Field::MakeMultiPassEvaluator), then runs each pass's networks and composites.
 class SharedEncodingRenderer {
  public:
-  SharedEncodingRenderer(const train::ModelView& model, ThreadPool* pool)
-      : model_(model), field_(dynamic_cast<DualHeadField*>(model.field)), pool_(pool) {
-    THROW_CHECK(field_ != nullptr);
-    const DualHeadConfig& cfg = field_->config();
-    enc_dim_ = field_->EncodingDim();
-    if (!cfg.direction_sh) {
-      dir_freq_ = std::make_unique<FrequencyEncoding>(3, cfg.direction_frequencies, true);
-      dir_dim_ = dir_freq_->OutputDim();
-    } else {
-      dir_dim_ = 16;
-    }
-    out_dim_ = cfg.trunk.output_dim;
-    geo_begin_ = cfg.feed_heads_to_color ? 0 : 2;
-    geo_dim_ = out_dim_ - geo_begin_;
-    color_in_ = cfg.color.input_dim;
-    THROW_CHECK_EQ(color_in_, geo_dim_ + dir_dim_);
-    threads_ = pool_ ? pool_->num_threads() : 1;
-    scratch_.resize(threads_);
+  SharedEncodingRenderer(const model::ModelView& model, ThreadPool* pool)
+      : model_(model), pool_(pool), evaluator_(model.field->MakeMultiPassEvaluator(pool)) {
+    THROW_CHECK(evaluator_ != nullptr);
   }
 
   // Marches and encodes a tile of m rays (once for all passes).
   int64_t PrepareTile(const float* o, const float* d, int64_t m) {
-    train::SamplingOptions sampling = model_.sampling;
-    MarchOptions march = sampling.march;
+    MarchOptions march = model_.sampling.march;
     march.jitter = false;
     MarchRays(o, d, m, model_.box, model_.grid, march, 0, &samples_, pool_);
     const int64_t ns = samples_.NumSamples();
-    enc_.resize(ns * enc_dim_);
-    dir_enc_.resize(ns * dir_dim_);
-    ParallelChunks(pool_, ns, [&](int64_t begin, int64_t end, int thread) {
-      constexpr int64_t kChunk = DualHeadField::kChunk;
-      std::vector<float>& pos = scratch_[thread].pos;
-      std::vector<float>& dirs = scratch_[thread].dirs;
-      pos.resize(3 * kChunk);
-      dirs.resize(3 * kChunk);
-      for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
-        const int64_t c = std::min(kChunk, end - s0);
-        for (int64_t i = 0; i < 3 * c; ++i) {
-          const float v = samples_.positions[3 * s0 + i];
-          pos[i] = v >= 0.0f ? (v <= 1.0f ? v : 1.0f) : 0.0f;  // NaN → 0, as the field
-        }
-        float* enc = enc_.data() + s0 * enc_dim_;
-        if (field_->hash_grid() != nullptr) {
-          field_->hash_grid()->Forward(pos.data(), c, enc);
-        } else {
-          for (int64_t i = 0; i < 3 * c; ++i) pos[i] = 2.0f * pos[i] - 1.0f;
-          field_->position_encoding()->Forward(pos.data(), c, enc);
-        }
-        for (int64_t r = 0; r < c; ++r) {
-          SafeDirection(samples_.directions.data() + 3 * (s0 + r), dirs.data() + 3 * r);
-        }
-        float* de = dir_enc_.data() + s0 * dir_dim_;
-        if (dir_freq_) {
-          dir_freq_->Forward(dirs.data(), c, de);
-        } else {
-          SphericalHarmonics16(dirs.data(), c, de);
-        }
-      }
-    });
+    evaluator_->Encode(samples_.positions.data(), samples_.directions.data(), ns);
     return ns;
   }
 
-  // One pass over the prepared tile: MLPs with the pass's masks, then compositing.
+  // One pass over the prepared tile: the networks with the pass's masks, then compositing.
   void RunPass(const DropoutMode& mode, RayOutput* ray_out) {
-    const DualHeadConfig& cfg = field_->config();
-    const DropoutMasks trunk_masks = field_->trunk().Prepare(mode);
-    const DropoutMasks color_masks = field_->color_mlp().Prepare(mode);
-    const int64_t ns = samples_.NumSamples();
-    out_.Resize(ns);
-    const int nt = cfg.trunk.num_hidden_layers, nc = cfg.color.num_hidden_layers;
-    const int H = cfg.trunk.hidden_dim, Hc = cfg.color.hidden_dim;
-    const bool trunc_exp = cfg.density_activation == DensityActivation::kTruncExp;
-    ParallelChunks(pool_, ns, [&](int64_t begin, int64_t end, int thread) {
-      constexpr int64_t kChunk = DualHeadField::kChunk;
-      Scratch& s = scratch_[thread];
-      s.trunk_hidden.resize(nt);
-      s.color_hidden.resize(nc);
-      std::vector<float*> th(nt), ch(nc);
-      for (int l = 0; l < nt; ++l) s.trunk_hidden[l].resize(kChunk * H), th[l] = s.trunk_hidden[l].data();
-      for (int l = 0; l < nc; ++l) s.color_hidden[l].resize(kChunk * Hc), ch[l] = s.color_hidden[l].data();
-      s.tout.resize(kChunk * out_dim_);
-      s.cin.resize(kChunk * color_in_);
-      s.rgb.resize(kChunk * 3);
-      for (int64_t s0 = begin; s0 < end; s0 += kChunk) {
-        const int64_t c = std::min(kChunk, end - s0);
-        field_->trunk().Forward(enc_.data() + s0 * enc_dim_, c, trunk_masks, s0, th.data(),
-                                s.tout.data());
-        for (int64_t r = 0; r < c; ++r) {
-          std::copy_n(s.tout.data() + r * out_dim_ + geo_begin_, geo_dim_,
-                      s.cin.data() + r * color_in_);
-          std::copy_n(dir_enc_.data() + (s0 + r) * dir_dim_, dir_dim_,
-                      s.cin.data() + r * color_in_ + geo_dim_);
-        }
-        field_->color_mlp().Forward(s.cin.data(), c, color_masks, s0, ch.data(), s.rgb.data());
-        for (int64_t r = 0; r < c; ++r) {
-          for (int k = 0; k < 3; ++k) {
-            const float v = s.rgb[3 * r + k];
-            out_.rgb[3 * (s0 + r) + k] = v == v ? Sigmoid(v) : 0.5f;
-          }
-          const float* raw = s.tout.data() + r * out_dim_;
-          out_.sigma[s0 + r] = trunc_exp ? std::exp(std::min(raw[0], kTruncExpMax)) : Softplus(raw[0]);
-          out_.beta[s0 + r] = std::min(cfg.beta_min + Softplus(raw[1]), cfg.beta_max);
-        }
-      }
-    });
-    CompositeInput in;
-    in.offsets = samples_.offsets.data();
-    in.n_rays = samples_.NumRays();
-    in.sigma = out_.sigma.data();
-    in.rgb = out_.rgb.data();
-    in.beta = out_.beta.data();
-    in.t_start = samples_.t_start.data();
-    in.t_end = samples_.t_end.data();
-    for (int c = 0; c < 3; ++c) in.background[c] = model_.background[c];
-    in.beta_min = model_.beta_min;
-    CompositeForward(in, ray_out, pool_);
+    evaluator_->RunPass(mode, &out_);
+    CompositeForward(model::MakeCompositeInput(model_, samples_, out_), ray_out, pool_);
     for (float& t : ray_out->depth) t *= model_.box.scale;
   }
 
  private:
-  struct Scratch {
-    std::vector<float> pos, dirs, tout, cin, rgb;
-    std::vector<std::vector<float>> trunk_hidden, color_hidden;
-  };
-  train::ModelView model_;
-  DualHeadField* field_;
+  model::ModelView model_;
   ThreadPool* pool_;
-  std::unique_ptr<FrequencyEncoding> dir_freq_;
-  int enc_dim_ = 0, dir_dim_ = 0, out_dim_ = 0, geo_begin_ = 0, geo_dim_ = 0, color_in_ = 0;
-  int threads_ = 1;
-  std::vector<Scratch> scratch_;
+  std::unique_ptr<MultiPassEvaluator> evaluator_;
   RaySamples samples_;
-  std::vector<float> enc_, dir_enc_;
   FieldOutput out_;
 };
 
 }  // namespace
 
-McDropoutSummary RenderUncertainty(const train::ModelView& model, const float* origins_in_world,
+McDropoutSummary RenderUncertainty(const model::ModelView& model, const float* origins_in_world,
                                    const float* directions_in_world, int64_t n,
                                    const McDropoutOptions& options, UncertaintyRays* out,
                                    ThreadPool* pool) {
@@ -309,7 +170,7 @@ McDropoutSummary RenderUncertainty(const train::ModelView& model, const float* o
   std::unique_ptr<SharedEncodingRenderer> shared;
   if (summary.shared_encoding) shared = std::make_unique<SharedEncodingRenderer>(model, pool);
   RayOutput ray_out;
-  train::RenderResult result;
+  model::RenderResult result;
   for (int64_t begin = 0; begin < n; begin += options.tile_rays) {
     const int64_t m = std::min(options.tile_rays, n - begin);
     const float* o = origins_in_world + 3 * begin;
@@ -323,7 +184,7 @@ McDropoutSummary RenderUncertainty(const train::ModelView& model, const float* o
         acc.Add(ray_out.rgb.data(), ray_out.u_al.data(), ray_out.depth.data(),
                 ray_out.opacity.data(), m);
       } else {
-        train::RenderRays(model, o, d, m, mode, &result, pool, m);
+        model::RenderRays(model, o, d, m, mode, &result, pool, m);
         if (k == 0) summary.samples += result.num_samples;
         acc.Add(result.rgb.data(), result.u_al.data(), result.depth.data(), result.opacity.data(),
                 m);

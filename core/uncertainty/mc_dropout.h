@@ -19,7 +19,7 @@
 // encoding (hash grid or frequency) and the direction encoding. Each pass then runs only the
 // trunk and colour MLPs (dropout sits after every hidden layer of BOTH MLPs, density included, so
 // the trunk cannot be shared) and compositing. Any other field or the hierarchical sampler goes
-// through train::RenderRays K times (the generic path). Both paths give the same numbers up to
+// through model::RenderRays K times (the generic path). Both paths give the same numbers up to
 // float rounding (a test checks it); see docs/performance.md "MC-Dropout uncertainty" for timings.
 #pragma once
 
@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 #include "core/util/json.h"
 
 namespace plantnerf {
@@ -84,13 +84,13 @@ struct McDropoutSummary {
 // (the calling thread only); the field's own pool is used by the generic path. The result is
 // deterministic for a fixed seed, K, tile size and thread count. Throws UserError for invalid
 // options (e.g. K < 2: "MC-Dropout needs at least 2 passes").
-McDropoutSummary RenderUncertainty(const train::ModelView& model, const float* origins_in_world,
+McDropoutSummary RenderUncertainty(const model::ModelView& model, const float* origins_in_world,
                                    const float* directions_in_world, int64_t n,
                                    const McDropoutOptions& options, UncertaintyRays* out,
                                    ThreadPool* pool = nullptr);
 
 // True when RenderUncertainty can share marching and encodings between passes for this model
-// (a DualHeadField in "march" sampling mode).
-bool CanShareEncoding(const train::ModelView& model);
+// (a field with a MultiPassEvaluator, e.g. DualHeadField, in "march" sampling mode).
+bool CanShareEncoding(const model::ModelView& model);
 
 }  // namespace plantnerf::uncertainty

@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 inline fs::path MakeSphereDataset(const fs::path& dir, int n = 12, int size = 24) {
   Dataset dataset;
   int v = 0;
-  for (train::ViewInput& view : train::scene::MakeSphereViews(n, size)) {
+  for (model::ViewInput& view : train::scene::MakeSphereViews(n, size)) {
     const std::string name = fmt::format("view_{:02d}", v);
     const fs::path image = dir / "images" / (name + ".png");
     SaveImage(image, view.image);

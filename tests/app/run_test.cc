@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
 #include "core/util/json.h"
 #include "tests/app/run_helpers.h"
 #include "tests/testing.h"
@@ -15,7 +15,7 @@ namespace plantnerf {
 namespace {
 namespace fs = std::filesystem;
 using namespace testing::run;
-using train::ReadCheckpoint;
+using model::ReadCheckpoint;
 
 class RunCli : public ::testing::Test {
  protected:

@@ -23,9 +23,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::shared_ptr<const train::TrainingData> Scene() {
+std::shared_ptr<const model::TrainingData> Scene() {
   static const auto data =
-      std::make_shared<const train::TrainingData>(train::TrainingData::FromImages(
+      std::make_shared<const model::TrainingData>(model::TrainingData::FromImages(
           train::scene::MakeSphereViews(8, 24), train::scene::SphereBounds(), {}));
   return data;
 }

@@ -20,7 +20,7 @@ namespace plantnerf::ui {
 namespace {
 
 struct Model {
-  train::TrainingData data = train::TrainingData::FromImages(train::scene::MakeSphereViews(4, 16),
+  model::TrainingData data = model::TrainingData::FromImages(train::scene::MakeSphereViews(4, 16),
                                                              train::scene::SphereBounds(), {});
   train::Trainer trainer{train::ResolveRunConfig(train::LoadPreset("fast"),
                                                  Json{{"threads", 1}, {"iterations", 10}}, data),

@@ -24,14 +24,14 @@
 namespace plantnerf::guidance {
 namespace {
 
-std::vector<train::ViewInput> RingWithGap(int size) {
+std::vector<model::ViewInput> RingWithGap(int size) {
   const auto spheres = train::scene::DefaultSpheres();
-  std::vector<train::ViewInput> views;
+  std::vector<model::ViewInput> views;
   for (int a = 0; a < 360; a += 15) {
     if (a >= 90 && a < 180) continue;  // the gap
     const double angle = (a + 7.5) * std::numbers::pi / 180.0;
     const Eigen::Vector3d center(3.0 * std::cos(angle), 3.0 * std::sin(angle), (a / 15) % 2 ? 0.9 : 0.3);
-    train::ViewInput in;
+    model::ViewInput in;
     in.name = "az" + std::to_string(a);
     in.camera = Camera::Pinhole(size, size, 1.1 * size, 1.1 * size, 0.5 * size, 0.5 * size);
     in.cam_from_world = train::scene::LookAt(center, Eigen::Vector3d::Zero());
@@ -49,10 +49,10 @@ std::vector<train::ViewInput> RingWithGap(int size) {
 }
 
 TEST(FieldGuidance, TrainedFieldGuidanceRanksTheGapFirst) {
-  train::TrainingDataOptions data_options;
+  model::TrainingDataOptions data_options;
   data_options.holdout_every = 0;
-  const train::TrainingData data =
-      train::TrainingData::FromImages(RingWithGap(48), train::scene::SphereBounds(), data_options);
+  const model::TrainingData data =
+      model::TrainingData::FromImages(RingWithGap(48), train::scene::SphereBounds(), data_options);
   Json preset = train::LoadPreset("fast");
   preset["occupancy"]["warmup_updates"] = 2;
   preset["sampling"]["step_size"] = 0.015;
@@ -81,7 +81,7 @@ TEST(FieldGuidance, TrainedFieldGuidanceRanksTheGapFirst) {
   view.mc_passes = 8;
   ThreadPool pool(2);
   trainer.field().SetThreadPool(&pool);
-  const std::vector<train::ViewInput> views = RingWithGap(48);
+  const std::vector<model::ViewInput> views = RingWithGap(48);
   std::vector<CoverageCamera> cameras;
   for (const auto& v : views) cameras.push_back({v.camera, v.cam_from_world});
   const ViewCoverage coverage(trainer.View(), cameras, CoverageOptions{}, &pool);

@@ -59,10 +59,10 @@ struct TrainedPlant {
   Eigen::Vector3d centre, up = Eigen::Vector3d::UnitZ();
   double distance = 0;
   GuidanceScene scene;
-  std::unique_ptr<train::TrainingData> data;
+  std::unique_ptr<model::TrainingData> data;
   std::unique_ptr<train::Trainer> trainer;
   std::unique_ptr<ThreadPool> pool;
-  std::vector<train::ViewInput> calibration_views;  // copies of a few training views (for q̂)
+  std::vector<model::ViewInput> calibration_views;  // copies of a few training views (for q̂)
   std::vector<CoverageCamera> cameras;               // the training cameras
 };
 
@@ -84,13 +84,13 @@ TrainedPlant* Shared() {
     const Camera camera = Camera::Pinhole(size, size, f, f, 0.5 * size, 0.5 * size);
     synth::RaycastOptions ro;
     ro.num_threads = 2;
-    std::vector<train::ViewInput> views;
+    std::vector<model::ViewInput> views;
     s->scene.plant_center_in_world = s->centre;
     for (int i = 0; i < 36; ++i) {
       const double az = i * 10.0 + 5.0;
       if (InGap(az)) continue;
       const Eigen::Vector3d c = s->centre + s->distance * BinDirection(s->up, az, i % 2 ? 15.0 : 35.0);
-      train::ViewInput in;
+      model::ViewInput in;
       in.name = fmt::format("v{}", i);
       in.camera = camera;
       in.cam_from_world = LookAtCamFromWorld(c, s->centre, s->up);
@@ -104,9 +104,9 @@ TrainedPlant* Shared() {
       views.push_back(std::move(in));
       s->scene.training_centers_in_world.push_back(c);
     }
-    train::TrainingDataOptions data_options;
+    model::TrainingDataOptions data_options;
     data_options.holdout_every = 0;
-    s->data = std::make_unique<train::TrainingData>(train::TrainingData::FromImages(
+    s->data = std::make_unique<model::TrainingData>(model::TrainingData::FromImages(
         views, AlignedBox(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)), data_options));
     Json preset = train::LoadPreset("fast");
     preset["occupancy"]["warmup_updates"] = 2;
@@ -125,11 +125,11 @@ TrainedPlant* Shared() {
 }
 
 // Mean squared colour error of the deterministic render of a view against the ray-cast truth.
-double ViewMse(const TrainedPlant& t, const train::ModelView& view, const Camera& camera, const Rigid3& cam_from_world) {
+double ViewMse(const TrainedPlant& t, const model::ModelView& view, const Camera& camera, const Rigid3& cam_from_world) {
   std::vector<float> o, d;
   AppendPixelRays(camera, cam_from_world, &o, &d);
-  train::RenderResult r;
-  train::RenderRays(view, o.data(), d.data(), camera.width * camera.height, DropoutMode::Off(), &r, t.pool.get());
+  model::RenderResult r;
+  model::RenderRays(view, o.data(), d.data(), camera.width * camera.height, DropoutMode::Off(), &r, t.pool.get());
   synth::RaycastOptions ro;
   ro.num_threads = 2;
   const synth::RaycastImage truth = synth::RaycastRender(t.plant, *t.bvh, camera, cam_from_world, ro);
@@ -174,7 +174,7 @@ std::vector<int> Ranks(const std::vector<double>& value) {
 TEST(PlantGapGuidance, CoverageRanksTheGapFirstOnATrainedPlant) {
   TrainedPlant& t = *Shared();
   const OccupancyGrid plant_grid = PlantOnlyGrid(*t.trainer->View().grid);
-  train::ModelView view = t.trainer->View();
+  model::ModelView view = t.trainer->View();
   view.grid = &plant_grid;
   GuidanceOptions options;
   options.azimuth_bins = 12;
@@ -242,7 +242,7 @@ TEST(PlantGapGuidance, CoverageRanksTheGapFirstOnATrainedPlant) {
 
 TEST(PlantGapGuidance, FilterRemovesHighUncertaintyAndKeepsThePlant) {
   TrainedPlant& t = *Shared();
-  const train::ModelView view = t.trainer->View();
+  const model::ModelView view = t.trainer->View();
   // q̂(0.1) of this model: the 90 % quantile of s = ‖c − ĉ‖ / sqrt(U_total + ε) over the plant
   // rays (opacity ≥ 0.5) of a few of its views (a stand-in for a calibration plant; the model is far from converged, so its
   // U_total and its q̂ are not those of a bench plant).
@@ -254,8 +254,8 @@ TEST(PlantGapGuidance, FilterRemovesHighUncertaintyAndKeepsThePlant) {
     const int w = v.camera.width, h = v.camera.height;
     std::vector<float> o, d;
     AppendPixelRays(v.camera, v.cam_from_world, &o, &d);
-    train::RenderResult rr;
-    train::RenderRays(view, o.data(), d.data(), w * h, DropoutMode::Off(), &rr, t.pool.get());
+    model::RenderResult rr;
+    model::RenderRays(view, o.data(), d.data(), w * h, DropoutMode::Off(), &rr, t.pool.get());
     for (int p = 0; p < w * h; ++p) {
       if (maps.opacity[p] < 0.5f) continue;  // background rays: exact white, score 0
       double e = 0;

@@ -24,7 +24,7 @@ Camera TestCamera() { return Camera::Pinhole(64, 64, 80, 80, 32, 32); }
 
 struct Scene {
   testing::AnalyticField field;
-  train::ModelView view;
+  model::ModelView view;
   std::vector<CoverageCamera> cameras;
   Scene() {
     view.field = &field;

@@ -7,7 +7,7 @@
 #include "core/io/dataset.h"
 #include "core/io/image.h"
 #include "core/io/transforms_json.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
 #include "core/util/file.h"
 #include "core/util/json.h"
 #include "tests/core/train/synthetic_scene.h"
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 void MakeProject(const fs::path& dir) {
   Dataset dataset;
   int v = 0;
-  for (ViewInput& view : scene::MakeSphereViews(8, 24)) {
+  for (model::ViewInput& view : scene::MakeSphereViews(8, 24)) {
     const fs::path image = dir / "poses" / "images" / (view.name + ".png");
     SaveImage(image, view.image);
     if (v == 0) dataset.cameras.push_back(view.camera);
@@ -60,7 +60,7 @@ TEST(TrainCli, TrainResumeAndRenderAProject) {
   r = testing::RunPlantnerf("--json train " + dir.path().string() + " --preset " + preset +
                             " --iters 30 --resume --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(ReadCheckpoint(dir / "model/checkpoint.bin").step, 30);
+  EXPECT_EQ(model::ReadCheckpoint(dir / "model/checkpoint.bin").step, 30);
   const Json summary = ReadJsonFile(dir / "model/train_summary.json");
   EXPECT_EQ(summary["start_iteration"], 20);
   EXPECT_EQ(summary["iterations"], 30);
@@ -70,7 +70,7 @@ TEST(TrainCli, TrainResumeAndRenderAProject) {
   EXPECT_EQ(fewer.exit_code, 1) << fewer.output;
   EXPECT_NE(fewer.output.find("checkpoint.bin"), std::string::npos) << fewer.output;
   EXPECT_NE(fewer.output.find("iterations ≥ 30"), std::string::npos) << fewer.output;
-  EXPECT_EQ(ReadCheckpoint(dir / "model/checkpoint.bin").step, 30);
+  EXPECT_EQ(model::ReadCheckpoint(dir / "model/checkpoint.bin").step, 30);
   EXPECT_EQ(ReadJsonFile(dir / "model/config.json")["training"]["iterations"], 30);
   // Held-out SSIM of the full views (core/eval) in the training summary.
   ASSERT_TRUE(summary["heldout_ssim"].is_number()) << summary.dump();

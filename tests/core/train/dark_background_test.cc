@@ -22,7 +22,7 @@ namespace plantnerf::train {
 namespace {
 
 // `n` views of a synth rosette (seed 7) on a ring around it, `size`² pixels, black background.
-TrainingData DarkPlant(int n, int size) {
+model::TrainingData DarkPlant(int n, int size) {
   synth::PlantOptions po;
   po.seed = 7;
   po.texture_size = 128;
@@ -36,9 +36,9 @@ TrainingData DarkPlant(int n, int size) {
   synth::RaycastOptions ro;
   ro.background = Eigen::Vector3f::Zero();
   ro.num_threads = 2;
-  std::vector<ViewInput> views;
+  std::vector<model::ViewInput> views;
   for (int i = 0; i < n; ++i) {
-    ViewInput in;
+    model::ViewInput in;
     in.name = "v" + std::to_string(i);
     in.camera = camera;
     in.cam_from_world = synth::LookAtCamFromWorld(centre, distance, 2.0 * std::numbers::pi * i / n,
@@ -48,21 +48,21 @@ TrainingData DarkPlant(int n, int size) {
     in.image.pixels = img.rgb;
     views.push_back(std::move(in));
   }
-  return TrainingData::FromImages(views, AlignedBox(lo, hi), {});
+  return model::TrainingData::FromImages(views, AlignedBox(lo, hi), {});
 }
 
 // Mean PSNR of the all-background (black) image against the held-out views.
-double BlackImagePsnr(const TrainingData& data) {
+double BlackImagePsnr(const model::TrainingData& data) {
   double se = 0.0, n = 0.0;
   for (int v : data.heldout_views()) {
     for (uint16_t q : data.views()[v].rgb) se += (q / 65535.0) * (q / 65535.0);
     n += double(data.views()[v].rgb.size());
   }
-  return PsnrFromMse(se / n);
+  return model::PsnrFromMse(se / n);
 }
 
 TEST(DarkBackground, PlantOnBlackTrainsToAFieldNotToTheBackground) {
-  const TrainingData data = DarkPlant(16, 64);
+  const model::TrainingData data = DarkPlant(16, 64);
   // (With {"distortion_delay_steps", 0}, {"distortion_ramp_steps", 0} added to these overrides,
   // the old behaviour, this ended at 23.02 dB against 23.42 dB for the all-black image.)
   const Json overrides = {{"iterations", 300}, {"eval_interval", 0}, {"threads", 2},

@@ -140,9 +140,9 @@ TEST(Losses, NamesRoundTripAndDefaultsAreValid) {
 }
 
 TEST(Losses, Psnr) {
-  EXPECT_NEAR(PsnrFromMse(1e-3), 30.0, 1e-12);
-  EXPECT_TRUE(std::isinf(PsnrFromMse(0.0)));
-  EXPECT_TRUE(std::isnan(PsnrFromMse(std::nan(""))));
+  EXPECT_NEAR(model::PsnrFromMse(1e-3), 30.0, 1e-12);
+  EXPECT_TRUE(std::isinf(model::PsnrFromMse(0.0)));
+  EXPECT_TRUE(std::isnan(model::PsnrFromMse(std::nan(""))));
 }
 
 }  // namespace

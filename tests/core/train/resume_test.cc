@@ -34,9 +34,9 @@ void TrainAndStopAt(const Json& config, int64_t stop_at, const fs::path& checkpo
 
 // The old behaviour (no re-plan): the checkpoint claims it was planned for `iterations`.
 void PretendPlannedFor(const fs::path& checkpoint, int64_t iterations) {
-  Checkpoint c = ReadCheckpoint(checkpoint);
+  model::Checkpoint c = model::ReadCheckpoint(checkpoint);
   c.config["training"]["iterations"] = iterations;
-  WriteCheckpoint(checkpoint, c);
+  model::WriteCheckpoint(checkpoint, c);
 }
 
 // A run planned for `t1` steps stopped at `k`, resumed as a run of `t2`, and an uninterrupted
@@ -129,7 +129,7 @@ TEST(Resume, ResumingAgainToTheSameNewTotalIsBitExact) {
   const Json config = FastConfig(Scene(), {{"iterations", 400}});
   const auto once = ResumeUntil(config, a, 60);
   ResumeUntil(config, b, 50);
-  EXPECT_EQ(ReadCheckpoint(b).config.value("annealing_floor", 0.0), 1.0);
+  EXPECT_EQ(model::ReadCheckpoint(b).config.value("annealing_floor", 0.0), 1.0);
   const auto twice = ResumeUntil(config, b, 60);
   EXPECT_TRUE(once == twice);
 }

@@ -12,7 +12,7 @@
 #include "core/geometry/camera.h"
 #include "core/geometry/ray.h"
 #include "core/geometry/rigid3.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 
 namespace plantnerf::train::scene {
 
@@ -63,14 +63,14 @@ inline Eigen::Vector3d CastRay(const std::vector<Sphere>& spheres, const Ray& ra
 
 // `num_views` cameras on a ring of radius 3 (alternating elevation), `size`×`size` pixels.
 // `black` renders everything black. Bounds: [-1, 1]^3.
-inline std::vector<ViewInput> MakeSphereViews(int num_views, int size, bool black = false) {
+inline std::vector<model::ViewInput> MakeSphereViews(int num_views, int size, bool black = false) {
   const auto spheres = DefaultSpheres();
-  std::vector<ViewInput> views;
+  std::vector<model::ViewInput> views;
   for (int v = 0; v < num_views; ++v) {
     const double angle = 2.0 * std::numbers::pi * v / num_views;
     const double height = (v % 2 == 0) ? 0.8 : -0.4;
     const Eigen::Vector3d center(3.0 * std::cos(angle), 3.0 * std::sin(angle), height);
-    ViewInput in;
+    model::ViewInput in;
     in.name = "view" + std::to_string(v);
     in.camera = Camera::Pinhole(size, size, 1.1 * size, 1.1 * size, 0.5 * size, 0.5 * size);
     in.cam_from_world = LookAt(center, Eigen::Vector3d::Zero());

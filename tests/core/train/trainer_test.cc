@@ -38,8 +38,8 @@ TEST(Trainer, PresetsResolveAndBuild) {
 }
 
 TEST(Trainer, CapacityRuleFollowsResolution) {
-  const TrainingData small = TrainingData::FromImages(scene::MakeSphereViews(2, 32), scene::SphereBounds(), {});
-  const TrainingData large = TrainingData::FromImages(scene::MakeSphereViews(2, 256), scene::SphereBounds(), {});
+  const model::TrainingData small = model::TrainingData::FromImages(scene::MakeSphereViews(2, 32), scene::SphereBounds(), {});
+  const model::TrainingData large = model::TrainingData::FromImages(scene::MakeSphereViews(2, 256), scene::SphereBounds(), {});
   const Json f = LoadPreset("fast")["field"];
   const Json a = ApplyCapacityRule(f, small), b = ApplyCapacityRule(f, large);
   EXPECT_LT(a["encoding"]["max_resolution"].get<int>(), b["encoding"]["max_resolution"].get<int>());
@@ -106,10 +106,10 @@ TEST(Trainer, CheckpointRoundTripAndCorruptFiles) {
   t.SetCheckpointPath(dir / "model/checkpoint.bin");
   t.SetLogPath(dir / "model/train_log.csv");
   t.Run();
-  const Checkpoint c = ReadCheckpoint(dir / "model/checkpoint.bin");
+  const model::Checkpoint c = model::ReadCheckpoint(dir / "model/checkpoint.bin");
   EXPECT_EQ(c.step, 5);
   EXPECT_EQ(c.config["field"], t.config()["field"]);
-  const LoadedModel model = ModelFromCheckpoint(c);
+  const model::LoadedModel model = model::ModelFromCheckpoint(c);
   std::vector<std::vector<float>> loaded;
   for (ParameterBlock* b : model.field->Parameters()) loaded.push_back(b->values);
   EXPECT_TRUE(loaded == Params(t));
@@ -117,21 +117,21 @@ TEST(Trainer, CheckpointRoundTripAndCorruptFiles) {
   // Truncated, flipped and foreign files are UserErrors.
   std::string bytes = ReadFileToString(dir / "model/checkpoint.bin");
   WriteFileAtomic(dir / "truncated.bin", bytes.substr(0, bytes.size() / 2));
-  EXPECT_THROW(ReadCheckpoint(dir / "truncated.bin"), UserError);
+  EXPECT_THROW(model::ReadCheckpoint(dir / "truncated.bin"), UserError);
   bytes[bytes.size() / 2] ^= 0x5a;
   WriteFileAtomic(dir / "flipped.bin", bytes);
-  EXPECT_THROW(ReadCheckpoint(dir / "flipped.bin"), UserError);
+  EXPECT_THROW(model::ReadCheckpoint(dir / "flipped.bin"), UserError);
   WriteFileAtomic(dir / "foreign.bin", "hello");
-  EXPECT_THROW(ReadCheckpoint(dir / "foreign.bin"), UserError);
-  EXPECT_THROW(ReadCheckpoint(dir / "missing.bin"), UserError);
+  EXPECT_THROW(model::ReadCheckpoint(dir / "foreign.bin"), UserError);
+  EXPECT_THROW(model::ReadCheckpoint(dir / "missing.bin"), UserError);
   // A checkpoint of another config does not load.
   Trainer other(FastConfig(Scene(), {{"iterations", 5}, {"auto_capacity", false}}), &Scene());
   EXPECT_THROW(other.LoadCheckpoint(dir / "model/checkpoint.bin"), UserError);
 }
 
 TEST(Trainer, AllBlackImagesTrainToBlackAndSaySo) {
-  const TrainingData black =
-      TrainingData::FromImages(scene::MakeSphereViews(4, 16, true), scene::SphereBounds(), {});
+  const model::TrainingData black =
+      model::TrainingData::FromImages(scene::MakeSphereViews(4, 16, true), scene::SphereBounds(), {});
   Trainer t(FastConfig(black, {{"iterations", 60}}), &black);
   const TrainSummary s = t.Run();
   EXPECT_EQ(s.termination, Termination::kIterations);
@@ -140,8 +140,8 @@ TEST(Trainer, AllBlackImagesTrainToBlackAndSaySo) {
 }
 
 TEST(Trainer, SingleViewTrainsWithoutHeldOutPsnr) {
-  const TrainingData one =
-      TrainingData::FromImages(scene::MakeSphereViews(1, 16), scene::SphereBounds(), {});
+  const model::TrainingData one =
+      model::TrainingData::FromImages(scene::MakeSphereViews(1, 16), scene::SphereBounds(), {});
   Trainer t(FastConfig(one, {{"iterations", 40}, {"eval_interval", 10}}), &one);
   const TrainSummary s = t.Run();
   EXPECT_EQ(s.termination, Termination::kIterations);
@@ -153,9 +153,9 @@ TEST(Trainer, SingleViewTrainsWithoutHeldOutPsnr) {
 TEST(Trainer, RaysThatMissTheBoxSeeTheBackground) {
   // A box around the central sphere only: rays past it have no samples and get the background.
   const AlignedBox small(Eigen::Vector3d::Constant(-0.2), Eigen::Vector3d::Constant(0.2));
-  TrainingDataOptions o;
+  model::TrainingDataOptions o;
   o.bounds_margin = 0.0;
-  const TrainingData data = TrainingData::FromImages(scene::MakeSphereViews(4, 16), small, o);
+  const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(4, 16), small, o);
   EXPECT_LT(data.TrainRayHitFraction(), 0.5);
   Trainer t(FastConfig(data, {{"iterations", 30}}), &data);
   const TrainSummary s = t.Run();
@@ -164,8 +164,8 @@ TEST(Trainer, RaysThatMissTheBoxSeeTheBackground) {
   EXPECT_NE(s.message.find("pass through the scene box"), std::string::npos) << s.message;
   // A render of a ray that misses is exactly the background.
   const float origin[3] = {10, 10, 10}, direction[3] = {1, 0, 0};
-  RenderResult r;
-  RenderRays(t.View(), origin, direction, 1, DropoutMode::Off(), &r);
+  model::RenderResult r;
+  model::RenderRays(t.View(), origin, direction, 1, DropoutMode::Off(), &r);
   EXPECT_EQ(r.rgb[0], 0.0f);
   EXPECT_EQ(r.opacity[0], 0.0f);
 }
@@ -221,8 +221,8 @@ TEST(Trainer, TimeBudgetStopsTheRun) {
 
 TEST(Trainer, PaperPresetTakesHierarchicalSteps) {
   Json preset = LoadPreset("paper");
-  const TrainingData tiny =
-      TrainingData::FromImages(scene::MakeSphereViews(2, 8), scene::SphereBounds(), {});
+  const model::TrainingData tiny =
+      model::TrainingData::FromImages(scene::MakeSphereViews(2, 8), scene::SphereBounds(), {});
   Trainer t(ResolveRunConfig(preset, Json{{"iterations", 3}, {"batch_rays", 64}, {"threads", 2}}, tiny), &tiny);
   const TrainSummary s = t.Run();
   EXPECT_EQ(s.termination, Termination::kIterations);
@@ -235,19 +235,19 @@ TEST(Trainer, PaperPresetTakesHierarchicalSteps) {
 // ray, ~10 KB of activations per sample) gets a few hundred rays per chunk instead of 8192 (≈16
 // GB of activations).
 TEST(Trainer, RenderChunksAreBoundedByMemoryAtEveryPreset) {
-  const TrainingData tiny =
-      TrainingData::FromImages(scene::MakeSphereViews(2, 8), scene::SphereBounds(), {});
+  const model::TrainingData tiny =
+      model::TrainingData::FromImages(scene::MakeSphereViews(2, 8), scene::SphereBounds(), {});
   for (const char* name : {"fast", "balanced", "paper"}) {
     Trainer t(ResolveRunConfig(LoadPreset(name), Json{{"iterations", 1}, {"threads", 1}}, tiny),
               &tiny);
-    const ModelView view = t.View();
-    const int64_t chunk = RenderChunkRays(view, 8192);
+    const model::ModelView view = t.View();
+    const int64_t chunk = model::RenderChunkRays(view, 8192);
     const int64_t per_ray = view.sampling.Hierarchical()
                                 ? view.sampling.coarse_samples + view.sampling.fine_samples
                                 : view.sampling.march.max_samples_per_ray;
     EXPECT_GE(chunk, 1) << name;
     std::printf("%s: %lld rays per render chunk\n", name, static_cast<long long>(chunk));
-    EXPECT_LE(chunk * per_ray * view.field->WorkspaceBytesPerSample(), kRenderChunkBytes) << name;
+    EXPECT_LE(chunk * per_ray * view.field->WorkspaceBytesPerSample(), model::kRenderChunkBytes) << name;
     if (view.sampling.Hierarchical()) {
       EXPECT_LT(chunk, 2048) << name;
       EXPECT_GT(view.field->WorkspaceBytesPerSample(), 8000) << name;  // the 8×256 MLP

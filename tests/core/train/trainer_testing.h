@@ -10,14 +10,14 @@
 namespace plantnerf::train {
 
 // A scene shared by the tests: 8 views of three spheres at 32×32 (view 0 held out).
-inline const TrainingData& Scene() {
-  static const TrainingData data =
-      TrainingData::FromImages(scene::MakeSphereViews(8, 32), scene::SphereBounds(), {});
+inline const model::TrainingData& Scene() {
+  static const model::TrainingData data =
+      model::TrainingData::FromImages(scene::MakeSphereViews(8, 32), scene::SphereBounds(), {});
   return data;
 }
 
 // The fast preset made cheaper for tests: a coarser march and a short occupancy warm-up.
-inline Json FastConfig(const TrainingData& data, Json overrides) {
+inline Json FastConfig(const model::TrainingData& data, Json overrides) {
   Json preset = LoadPreset("fast");
   preset["occupancy"]["warmup_updates"] = 2;
   preset["sampling"]["step_size"] = 0.015;

@@ -1,4 +1,4 @@
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 
 #include <gtest/gtest.h>
 
@@ -9,14 +9,14 @@
 namespace plantnerf::train {
 namespace {
 
-TEST(TrainingData, DefaultOptionsAreValid) {
+TEST(model::TrainingData, DefaultOptionsAreValid) {
   std::string error;
-  EXPECT_TRUE(TrainingDataOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(model::TrainingDataOptions().IsValid(&error)) << error;
 }
 
-TEST(TrainingData, SplitBoxAndRays) {
-  TrainingDataOptions o;
-  const TrainingData data = TrainingData::FromImages(scene::MakeSphereViews(9, 16),
+TEST(model::TrainingData, SplitBoxAndRays) {
+  model::TrainingDataOptions o;
+  const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(9, 16),
                                                      scene::SphereBounds(), o);
   EXPECT_EQ(data.heldout_views(), (std::vector<int>{0, 8}));
   EXPECT_EQ(data.train_views().size(), 7u);
@@ -31,7 +31,7 @@ TEST(TrainingData, SplitBoxAndRays) {
   const Eigen::Vector3d c = scene::CastRay(scene::DefaultSpheres(), ray, Eigen::Vector3d::Zero());
   EXPECT_NEAR(data.views()[3].Color(8, 8, 0), c[0], 1e-4);
   // Sampling is deterministic for a seed.
-  RayBatch a, b;
+  model::RayBatch a, b;
   Rng r1(1), r2(1);
   data.SampleTrainBatch(100, &r1, &a);
   data.SampleTrainBatch(100, &r2, &b);
@@ -40,30 +40,30 @@ TEST(TrainingData, SplitBoxAndRays) {
   for (int64_t i = 0; i < a.size(); ++i) {
     EXPECT_NEAR(Eigen::Map<const Eigen::Vector3f>(&a.directions[3 * i]).norm(), 1.0f, 1e-5f);
   }
-  RayBatch all;
+  model::RayBatch all;
   data.FixedRays(true, 1 << 20, 5, &all);
   EXPECT_EQ(all.size(), 2 * 256);  // every held-out pixel when fewer than asked
 }
 
-TEST(TrainingData, DownscaleHalvesTheImages) {
-  TrainingDataOptions o;
+TEST(model::TrainingData, DownscaleHalvesTheImages) {
+  model::TrainingDataOptions o;
   o.downscale = 2;
-  const TrainingData data = TrainingData::FromImages(scene::MakeSphereViews(2, 16),
+  const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(2, 16),
                                                      scene::SphereBounds(), o);
   EXPECT_EQ(data.views()[0].camera.width, 8);
   EXPECT_NEAR(data.views()[0].camera.fx, 1.1 * 8, 1e-9);
 }
 
-TEST(TrainingData, SingleViewHoldsNothingOut) {
-  const TrainingData data = TrainingData::FromImages(scene::MakeSphereViews(1, 8),
+TEST(model::TrainingData, SingleViewHoldsNothingOut) {
+  const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(1, 8),
                                                      scene::SphereBounds(), {});
   EXPECT_TRUE(data.heldout_views().empty());
   ASSERT_FALSE(data.notes().empty());
   EXPECT_NE(data.notes()[0].find("one view"), std::string::npos);
 }
 
-TEST(TrainingData, AllBlackImagesAreNoted) {
-  const TrainingData data = TrainingData::FromImages(scene::MakeSphereViews(3, 8, true),
+TEST(model::TrainingData, AllBlackImagesAreNoted) {
+  const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(3, 8, true),
                                                      scene::SphereBounds(), {});
   EXPECT_EQ(data.MeanTrainColor(), 0.0);
   bool noted = false;
@@ -71,17 +71,17 @@ TEST(TrainingData, AllBlackImagesAreNoted) {
   EXPECT_TRUE(noted);
 }
 
-TEST(TrainingData, BoundsThatNoRaySeesAreAUserError) {
+TEST(model::TrainingData, BoundsThatNoRaySeesAreAUserError) {
   // A box far behind every camera.
   const AlignedBox away(Eigen::Vector3d(100, 100, 100), Eigen::Vector3d(101, 101, 101));
-  EXPECT_THROW(TrainingData::FromImages(scene::MakeSphereViews(3, 8), away, {}), UserError);
-  EXPECT_THROW(TrainingData::FromImages(scene::MakeSphereViews(3, 8), AlignedBox(), {}), UserError);
+  EXPECT_THROW(model::TrainingData::FromImages(scene::MakeSphereViews(3, 8), away, {}), UserError);
+  EXPECT_THROW(model::TrainingData::FromImages(scene::MakeSphereViews(3, 8), AlignedBox(), {}), UserError);
 }
 
-TEST(TrainingData, ImageCameraSizeMismatchIsAUserError) {
+TEST(model::TrainingData, ImageCameraSizeMismatchIsAUserError) {
   auto views = scene::MakeSphereViews(2, 8);
   views[1].camera.width = 9;
-  EXPECT_THROW(TrainingData::FromImages(std::move(views), scene::SphereBounds(), {}), UserError);
+  EXPECT_THROW(model::TrainingData::FromImages(std::move(views), scene::SphereBounds(), {}), UserError);
 }
 
 }  // namespace

@@ -19,9 +19,9 @@ double EvalSsim(const float* a, const float* b, int w, int h) {
   return eval::Ssim({{a, n}, w, h, 3}, {{b, n}, w, h, 3});
 }
 
-const TrainingData& Scene() {
-  static const TrainingData data =
-      TrainingData::FromImages(scene::MakeSphereViews(8, 32), scene::SphereBounds(), {});
+const model::TrainingData& Scene() {
+  static const model::TrainingData data =
+      model::TrainingData::FromImages(scene::MakeSphereViews(8, 32), scene::SphereBounds(), {});
   return data;
 }
 
@@ -46,7 +46,7 @@ TEST(ViewMetrics, TrainedSceneHasSsimInUnitRangeAndBetterThanUntrained) {
   Trainer trainer(TinyConfig(200), &Scene());
   trainer.SetSsimFunction(EvalSsim);
   const TrainSummary summary = trainer.Run();
-  std::vector<RenderResult> renders;
+  std::vector<model::RenderResult> renders;
   const auto after = EvaluateViews(trainer.View(), Scene(), views, EvalSsim, &pool, &renders);
   ASSERT_EQ(after.size(), 2u);
   ASSERT_EQ(renders.size(), 2u);
@@ -59,14 +59,14 @@ TEST(ViewMetrics, TrainedSceneHasSsimInUnitRangeAndBetterThanUntrained) {
     EXPECT_GT(after[i].ssim, before[i].ssim);  // training improves the structure, not only PSNR
     EXPECT_GT(after[i].psnr, before[i].psnr);
     // The PSNR is the one of the render against the view's image.
-    RayBatch rays;
+    model::RayBatch rays;
     Scene().ViewRays(views[i], &rays);
     double sq = 0;
     for (size_t k = 0; k < rays.rgb.size(); ++k) {
       const double d = double(renders[i].rgb[k]) - rays.rgb[k];
       sq += d * d;
     }
-    EXPECT_NEAR(after[i].psnr, PsnrFromMse(sq / rays.rgb.size()), 1e-9);
+    EXPECT_NEAR(after[i].psnr, model::PsnrFromMse(sq / rays.rgb.size()), 1e-9);
     // Identical images: SSIM 1 (the render against itself).
     EXPECT_NEAR(EvalSsim(renders[i].rgb.data(), renders[i].rgb.data(), 32, 32), 1.0, 1e-9);
   }
@@ -89,8 +89,8 @@ TEST(ViewMetrics, NoSsimFunctionOrTinyViewGivesNaN) {
   ASSERT_EQ(m.size(), 1u);
   EXPECT_TRUE(std::isnan(m[0].ssim));
   EXPECT_TRUE(std::isfinite(m[0].psnr));
-  const TrainingData tiny =
-      TrainingData::FromImages(scene::MakeSphereViews(3, 8), scene::SphereBounds(), {});
+  const model::TrainingData tiny =
+      model::TrainingData::FromImages(scene::MakeSphereViews(3, 8), scene::SphereBounds(), {});
   const auto t = EvaluateViews(trainer.View(), tiny, {0}, EvalSsim, &pool);
   EXPECT_TRUE(std::isnan(t[0].ssim));  // 8×8 is smaller than the 11×11 window
   EXPECT_TRUE(std::isnan(MeanSsim(t)));

@@ -16,14 +16,14 @@ namespace plantnerf::uncertainty {
 namespace {
 
 struct Scene {
-  train::TrainingData data;
-  train::LoadedModel model;
+  model::TrainingData data;
+  model::LoadedModel model;
 };
 
 Scene MakeScene() {
-  train::TrainingDataOptions options;
+  model::TrainingDataOptions options;
   options.holdout_every = 2;  // views 0 and 2 held out
-  Scene s{train::TrainingData::FromImages(train::scene::MakeSphereViews(4, 12),
+  Scene s{model::TrainingData::FromImages(train::scene::MakeSphereViews(4, 12),
                                           train::scene::SphereBounds(), options),
           {}};
   const Json field = {{"otype", "HashGridField"},

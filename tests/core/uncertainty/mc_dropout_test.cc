@@ -8,7 +8,7 @@
 
 #include "core/field/dual_head_field.h"
 #include "core/field/field.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 #include "core/uncertainty/mc_dropout.h"
 #include "core/util/check.h"
 #include "core/util/rng.h"
@@ -75,8 +75,8 @@ void MakeRays(int side, std::vector<float>* o, std::vector<float>* d) {
   }
 }
 
-train::ModelView MakeView(Field* field) {
-  train::ModelView v;
+model::ModelView MakeView(Field* field) {
+  model::ModelView v;
   v.field = field;
   v.grid = nullptr;  // every cell occupied
   v.box.min_in_world = Eigen::Vector3f::Zero();
@@ -114,7 +114,7 @@ TEST(McDropout, DefaultOptionsValid) {
 
 TEST(McDropout, EstimatorMatchesSampleVarianceOfPassColours) {
   PassColorField field;
-  const train::ModelView view = MakeView(&field);
+  const model::ModelView view = MakeView(&field);
   std::vector<float> o, d;
   MakeRays(4, &o, &d);
   McDropoutOptions options;
@@ -143,7 +143,7 @@ TEST(McDropout, EstimatorMatchesSampleVarianceOfPassColours) {
 
 TEST(McDropout, FewerThanTwoPassesRejected) {
   PassColorField field;
-  const train::ModelView view = MakeView(&field);
+  const model::ModelView view = MakeView(&field);
   std::vector<float> o, d;
   MakeRays(2, &o, &d);
   UncertaintyRays u;
@@ -159,7 +159,7 @@ TEST(McDropout, FewerThanTwoPassesRejected) {
 
 TEST(McDropout, NoDropoutGivesZeroEpistemic) {
   auto field = SmallHashField(0.0);
-  const train::ModelView view = MakeView(field.get());
+  const model::ModelView view = MakeView(field.get());
   std::vector<float> o, d;
   MakeRays(8, &o, &d);
   McDropoutOptions options;
@@ -171,8 +171,8 @@ TEST(McDropout, NoDropoutGivesZeroEpistemic) {
     EXPECT_EQ(s.shared_encoding, share);
     for (float x : u.u_ep) EXPECT_EQ(x, 0.0f);
     // The mean colour is the deterministic render.
-    train::RenderResult r;
-    train::RenderRays(view, o.data(), d.data(), 64, DropoutMode::Off(), &r);
+    model::RenderResult r;
+    model::RenderRays(view, o.data(), d.data(), 64, DropoutMode::Off(), &r);
     EXPECT_LT(MaxAbsDiff(u.rgb, r.rgb), 1e-5f);
     EXPECT_LT(MaxAbsDiff(u.u_al, r.u_al), 1e-6f);
   }
@@ -180,7 +180,7 @@ TEST(McDropout, NoDropoutGivesZeroEpistemic) {
 
 TEST(McDropout, DropoutGivesPositiveEpistemicAndIsReproducible) {
   auto field = SmallHashField(0.2);
-  const train::ModelView view = MakeView(field.get());
+  const model::ModelView view = MakeView(field.get());
   std::vector<float> o, d;
   MakeRays(8, &o, &d);
   McDropoutOptions options;
@@ -207,7 +207,7 @@ TEST(McDropout, DropoutGivesPositiveEpistemicAndIsReproducible) {
 
 TEST(McDropout, SharedEncodingMatchesGenericPath) {
   auto field = SmallHashField(0.1);
-  const train::ModelView view = MakeView(field.get());
+  const model::ModelView view = MakeView(field.get());
   std::vector<float> o, d;
   MakeRays(12, &o, &d);
   const int64_t n = 144;
@@ -229,7 +229,7 @@ TEST(McDropout, SharedEncodingMatchesGenericPath) {
 
 TEST(McDropout, RaysThatMissGiveBackgroundAndZeroEpistemic) {
   auto field = SmallHashField(0.3);
-  const train::ModelView view = MakeView(field.get());
+  const model::ModelView view = MakeView(field.get());
   // Origins beside the box, pointing away from it.
   std::vector<float> o, d;
   for (int i = 0; i < 10; ++i) {

@@ -21,7 +21,7 @@
 #include "core/util/rng.h"
 #include "core/volume/sampling.h"
 
-namespace plantnerf::train {
+namespace plantnerf::model {
 
 // How a dataset becomes training data.
 struct TrainingDataOptions {
@@ -137,4 +137,4 @@ class TrainingData {
   std::vector<std::string> notes_;
 };
 
-}  // namespace plantnerf::train
+}  // namespace plantnerf::model

@@ -1,4 +1,4 @@
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "core/util/check.h"
 #include "core/util/logging.h"
 
-namespace plantnerf::train {
+namespace plantnerf::model {
 
 bool TrainingDataOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
@@ -257,4 +257,4 @@ Ray TrainingData::PixelWorldRay(int view_index, int col, int row) const {
   return ray;
 }
 
-}  // namespace plantnerf::train
+}  // namespace plantnerf::model

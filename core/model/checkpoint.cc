@@ -1,4 +1,4 @@
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
 
 #include <cmath>
 #include <cstring>
@@ -8,7 +8,7 @@
 #include "core/util/check.h"
 #include "core/util/file.h"
 
-namespace plantnerf::train {
+namespace plantnerf::model {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'N', 'C', 'K', 'P', 'T', '\0', '\1'};
@@ -244,4 +244,4 @@ LoadedModel ModelFromCheckpoint(const Checkpoint& checkpoint) {
   return m;
 }
 
-}  // namespace plantnerf::train
+}  // namespace plantnerf::model

@@ -1,5 +1,6 @@
-// Renders batches of world rays with a trained field (sampling → field → compositing), and runs
-// the forward + backward pass of one training step on a batch. Both presets go through here:
+// Renders batches of world rays with a trained field (sampling → field → compositing). Both
+// presets go through here (the training step in core/train/train_step.h builds on the same
+// helpers):
 //  * "march" (fast, balanced): occupancy-guided marching with a fixed step (core/volume);
 //  * "hierarchical" (paper): 64 stratified coarse samples through the coarse field, 128
 //    importance samples from the coarse weights, the union through the fine field (NeRF §5.2).
@@ -11,13 +12,12 @@
 
 #include "core/field/field.h"
 #include "core/field/occupancy_grid.h"
-#include "core/train/losses.h"
 #include "core/volume/compositing.h"
 #include "core/volume/sampling.h"
 #include "core/util/json.h"
 #include "core/util/threads.h"
 
-namespace plantnerf::train {
+namespace plantnerf::model {
 
 // How rays are sampled (the "sampling" section of a preset).
 struct SamplingOptions {
@@ -71,56 +71,17 @@ inline constexpr int64_t kRenderChunkBytes = int64_t{1} << 30;
 // sampler's per-ray maximum) fits kRenderChunkBytes; at least 1.
 int64_t RenderChunkRays(const ModelView& model, int64_t chunk_rays);
 
-// Loss settings of one step.
-struct StepLoss {
-  LossOptions photometric;          // the loss of the (fine) colour
-  double lambda_distortion = 0.0;   // weight of the distortion loss
-  double coarse_weight = 1.0;       // hierarchical: weight of the coarse network's MSE
-};
+// The compositing input of `samples` evaluated by the field into `out`, with the model's
+// background and β floor.
+CompositeInput MakeCompositeInput(const ModelView& model, const RaySamples& samples,
+                                  const FieldOutput& out);
 
-// What one step measured.
-struct StepResult {
-  double loss = 0;          // photometric + λ·distortion (+ coarse)
-  double mse = 0;           // of the fine colour, for the training PSNR
-  double distortion = 0;    // the distortion loss (before λ)
-  int64_t num_samples = 0;  // field samples (fine + coarse)
-  bool finite = true;       // loss and every per-sample gradient finite
-};
+// Field forward over the samples; an empty batch gives empty outputs without calling the field.
+void ForwardSamples(Field* field, const RaySamples& samples, const DropoutMode& dropout,
+                    FieldOutput* out, FieldWorkspace* ws);
 
-// Buffers of the training step, reused across steps (they grow and never shrink).
-class TrainStep {
- public:
-  explicit TrainStep(const ModelView& model);
+// PSNR in dB of a mean squared error over values in [0, 1]: −10 log10(mse). Returns +∞ for
+// mse ≤ 0 (a perfect fit) and NaN for a NaN input.
+double PsnrFromMse(double mse);
 
-  // Forward + backward of one batch: ACCUMULATES parameter gradients into the field(s) (the
-  // caller zeroes them and runs the optimiser). Sampling jitter and dropout masks come from
-  // `step_seed`. When the result is not finite the field's gradients must be discarded.
-  StepResult Run(const float* origins_in_world, const float* directions_in_world,
-                 const float* target_rgb, int64_t n, const StepLoss& loss, uint64_t step_seed,
-                 ThreadPool* pool);
-
-  // Mean samples per ray of the last step.
-  double SamplesPerRay() const { return samples_per_ray_; }
-
-  // March step of the next steps = the model's step_size × scale (≥ 1; max_step_size grows with
-  // it when smaller). 1 restores the model's sampling. March mode only.
-  void SetMarchStepScale(float scale);
-
- private:
-  double RunStage(Field* field, const RaySamples& samples, const float* target_rgb, int64_t n,
-                  const LossOptions& loss, double lambda_distortion, double weight,
-                  uint64_t dropout_seed, ThreadPool* pool, StepResult* result,
-                  std::vector<float>* weights_out);
-
-  ModelView model_;
-  RaySamples coarse_samples_, samples_;
-  std::unique_ptr<FieldWorkspace> ws_, coarse_ws_;
-  FieldOutput field_out_;
-  RayOutput ray_out_;
-  SampleGrad sample_grad_;
-  std::vector<float> d_rgb_, d_u_al_, d_weights_, coarse_weights_;
-  double samples_per_ray_ = 0;
-  MarchOptions base_march_{.step_size = 0.0f};  // the model's march options (SetMarchStepScale)
-};
-
-}  // namespace plantnerf::train
+}  // namespace plantnerf::model

@@ -16,11 +16,11 @@
 
 #include "core/field/field.h"
 #include "core/field/occupancy_grid.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 #include "core/util/json.h"
 #include "core/util/rng.h"
 
-namespace plantnerf::train {
+namespace plantnerf::model {
 
 // The saved state of a training run.
 struct Checkpoint {
@@ -71,4 +71,4 @@ LoadedModel ModelFromCheckpoint(const Checkpoint& checkpoint);
 Json SceneBoxToJson(const SceneBox& box);
 SceneBox SceneBoxFromJson(const Json& j, const std::string& context);
 
-}  // namespace plantnerf::train
+}  // namespace plantnerf::model
