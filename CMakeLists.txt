@@ -44,8 +44,8 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 set(PLANTNERF_CORE_MODULES
   util geometry io conformal field
   volume synth frames
-  model train uncertainty
-  mesh guidance
+  model mesh project
+  train uncertainty guidance
   eval pipeline)
 set(PLANTNERF_BIN_DIR ${PROJECT_BINARY_DIR}/bin)
 

@@ -36,7 +36,8 @@
 #include "core/model/model_loading.h"
 #include "core/train/presets.h"
 #include "core/train/losses.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
+#include "core/project/project_files.h"
 #include "core/train/trainer.h"
 #include "core/uncertainty/maps.h"
 #include "core/uncertainty/mc_dropout.h"
@@ -108,7 +109,7 @@ Args Parse(int argc, char** argv) {
 int Train(const Args& a) {
   if (a.positional.size() != 1) throw UserError("train", "one plant folder expected");
   const fs::path plant = a.positional[0];
-  const train::ProjectPaths paths = train::ResolveProject(plant, plant);
+  const project::ProjectPaths paths = project::ResolveProject(plant, plant);
   const Json preset = train::LoadPreset("fast");
   Json overrides = {{"preset", "fast"}, {"time_budget_s", a.budget}, {"threads", a.threads}};
   if (a.iterations > 0) overrides["iterations"] = a.iterations;
@@ -136,9 +137,9 @@ int Train(const Args& a) {
   const fs::path model_dir = plant / a.model_dir;
   fs::create_directories(model_dir);
   train::Trainer trainer(config, &data);
-  trainer.SetCheckpointPath(model_dir / "checkpoint.bin");
+  trainer.SetCheckpointPath(project::CheckpointFileIn(model_dir));
   trainer.SetLogPath(model_dir / "train_log.csv");
-  WriteJsonFile(model_dir / "config.json", trainer.config());
+  project::WriteModelConfig(model_dir, trainer.config());
   const train::TrainSummary summary = trainer.Run();
   Json s = summary.ToJson();
   s["dropout"] = trainer.field().DropoutProbability();
@@ -154,7 +155,7 @@ struct Loaded {
 
 Loaded Load(const fs::path& plant, const std::string& model_dir, ThreadPool* pool) {
   Loaded l;
-  l.model = model::ModelFromCheckpoint(model::ReadCheckpoint(plant / model_dir / "checkpoint.bin"));
+  l.model = model::ModelFromCheckpoint(model::ReadCheckpoint(project::CheckpointFileIn(plant / model_dir)));
   l.model.field->SetThreadPool(pool);
   if (l.model.coarse_field) l.model.coarse_field->SetThreadPool(pool);
   fs::path dataset;

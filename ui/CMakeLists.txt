@@ -31,5 +31,5 @@ target_link_libraries(plantnerf_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig
 plantnerf_add_library(NAME plantnerf_ui
   SRCS app_state.cc exports.cc live_training.cc panels.cc preview.cc preview_worker.cc project_training.cc scene_data.cc scene_panels.cc
        stage_runner.cc timed_frames.cc ui_renderer.cc view_image.cc
-  DEPS plantnerf_render plantnerf_pipeline plantnerf_train plantnerf_conformal plantnerf_io plantnerf_util
+  DEPS plantnerf_render plantnerf_pipeline plantnerf_project plantnerf_train plantnerf_conformal plantnerf_io plantnerf_util
        plantnerf_imgui_backends)

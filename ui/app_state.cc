@@ -10,6 +10,7 @@
 #include "core/conformal/interval.h"
 #include "core/conformal/metrics.h"
 #include "core/io/image.h"
+#include "core/project/project_files.h"
 #include "core/util/json.h"
 
 namespace plantnerf::ui {
@@ -86,61 +87,21 @@ fs::path GtPath(const fs::path& maps_dir, const std::string& stem) {
   return {};
 }
 
-// The transforms.json of the dataset the model was trained on (config "data.dataset"), else of the
-// project (poses/transforms.json, transforms.json); empty when none.
-fs::path TransformsPath(const fs::path& project, int* downscale) {
-  *downscale = 1;
-  std::vector<fs::path> candidates;
-  const fs::path config = project / "model" / "config.json";
-  if (Exists(config)) {
-    try {
-      const Json json = ReadJsonFile(config);
-      if (json.contains("data")) {
-        const Json& data = json["data"];
-        *downscale = std::max(1, data.value("downscale", 1));
-        const fs::path dataset = data.value("dataset", std::string());
-        if (!dataset.empty()) {
-          candidates.push_back(dataset.extension() == ".json" ? dataset
-                                                              : dataset / "transforms.json");
-        }
-      }
-    } catch (const std::exception&) {
-    }
-  }
-  candidates.push_back(project / "poses" / "transforms.json");
-  candidates.push_back(project / "transforms.json");
-  for (const fs::path& p : candidates) {
-    if (Exists(p)) return p;
-  }
-  return {};
-}
-
-// Fills gt_image of held-out views from the frames of transforms.json (matched by file stem).
+// Fills gt_image of held-out views without a <stem>_gt map from the project's photographs
+// (project::GroundTruthFinder: the same rules as eval).
 void FindDatasetGroundTruth(const fs::path& project, std::vector<ViewEntry>* views) {
-  int downscale = 1;
-  const fs::path transforms = TransformsPath(project, &downscale);
-  if (transforms.empty()) return;
-  try {
-    const Json json = ReadJsonFile(transforms);
-    if (!json.contains("frames")) return;
-    for (ViewEntry& v : *views) {
-      if (!v.heldout || v.has_gt || v.name.empty()) continue;
-      const std::string want = fs::path(v.name).stem().string();
-      for (const Json& frame : json["frames"]) {
-        const fs::path file = frame.value("file_path", std::string());
-        if (file.stem().string() != want) continue;
-        fs::path image = transforms.parent_path() / file;
-        if (!Exists(image) && !image.has_extension()) image += ".png";
-        if (Exists(image)) {
-          v.gt_image = image;
-          v.gt_downscale = downscale;
-          v.has_gt = true;
-        }
-        break;
+  project::GroundTruthFinder finder{project::ProjectLayout(project)};
+  for (ViewEntry& v : *views) {
+    if (!v.heldout || v.has_gt || v.name.empty()) continue;
+    try {
+      if (const auto truth = finder.Find(v.name)) {
+        v.gt_image = truth->path;
+        v.gt_downscale = truth->downscale;
+        v.has_gt = true;
       }
+    } catch (const std::exception& e) {
+      LogWarning("viewer: ground truth of {}: {}", v.name, e.what());
     }
-  } catch (const std::exception& e) {
-    LogWarning("viewer: ground truth from {}: {}", transforms.string(), e.what());
   }
 }
 
@@ -193,7 +154,7 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.stages.poses = Exists(project / "poses" / "transforms.json") ||
                    Exists(project / "poses" / "cameras.txt") ||
                    Exists(project / "poses" / "cameras.bin") || Exists(project / "transforms.json");
-  s.stages.model = Exists(project / "model" / "checkpoint.bin");
+  s.stages.model = Exists(project::ProjectLayout(project).CheckpointFile());
   s.stages.mesh = Exists(project / "mesh" / "plant.ply") || Exists(project / "mesh" / "plant.glb");
   s.stages.guidance = Exists(project / "guidance.json");
 
@@ -213,18 +174,13 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
     }
     std::sort(s.views.begin(), s.views.end(),
               [](const ViewEntry& a, const ViewEntry& b) { return a.stem < b.stem; });
-    const fs::path report = maps_dir / "uncertainty.json";
-    if (Exists(report)) {
+    if (Exists(project::MapsIndexFileIn(maps_dir))) {
       try {
-        const Json json = ReadJsonFile(report);
-        if (json.contains("views")) {
-          for (const auto& v : json["views"]) {
-            const std::string stem = v.value("stem", std::string());
-            for (auto& e : s.views) {
-              if (e.stem == stem) {
-                e.heldout = v.value("heldout", false);
-                e.name = v.value("name", std::string());
-              }
+        for (const project::MapsIndexView& v : project::ReadMapsIndexIn(maps_dir).views) {
+          for (auto& e : s.views) {
+            if (e.stem == v.stem) {
+              e.heldout = v.heldout;
+              e.name = v.name;
             }
           }
         }

@@ -8,7 +8,7 @@
 
 #include "core/model/model_loading.h"
 #include "core/pipeline/train_stage.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
 #include "core/train/trainer.h"
 #include "core/util/check.h"
 #include "core/util/json.h"
@@ -109,7 +109,7 @@ bool LiveTraining::Start(const std::filesystem::path& project, const LiveTrainin
                 source.empty() ? "the project records no options" : "as recorded in " + source);
         pipeline::PreparedTraining prepared =
             pipeline::PrepareTraining(project, stage, options.threads);
-        const train::ProjectPaths& paths = prepared.paths;
+        const project::ProjectPaths& paths = prepared.paths;
         const model::TrainingData& data = *prepared.data;
         Json& config = prepared.config;
         config["training"]["log_interval"] = options.log_interval;

@@ -6,6 +6,7 @@
 
 #include "core/pipeline/record_file.h"
 #include "core/pipeline/runner.h"
+#include "core/project/project_files.h"
 #include "core/util/check.h"
 #include "core/util/json.h"
 
@@ -37,9 +38,11 @@ bool FromRecord(const fs::path& project, pipeline::TrainStageOptions* o) {
 
 // model/config.json: preset, background, data options. False when there is none.
 bool FromModelConfig(const fs::path& project, pipeline::TrainStageOptions* o) {
-  const fs::path path = project / "model" / "config.json";
-  if (!Exists(path)) return false;
-  const Json config = ReadJsonFile(path);
+  const project::ProjectLayout layout(project);
+  const fs::path path = layout.ModelConfigFile();
+  const auto read = project::TryReadModelConfig(layout);
+  if (!read) return false;
+  const Json& config = *read;
   const std::string context = path.string();
   if (!config.is_object()) throw UserError(context, "not a JSON object", DescribeJson(config), "a config");
   const Json training = config.value("training", Json::object());
@@ -59,7 +62,7 @@ pipeline::TrainStageOptions RecordedTrainStageOptions(const fs::path& project, s
   if (FromRecord(project, &o)) {
     if (source) *source = pipeline::ProjectRecordPath(project).string();
   } else if (FromModelConfig(project, &o)) {
-    if (source) *source = (project / "model" / "config.json").string();
+    if (source) *source = project::ProjectLayout(project).ModelConfigFile().string();
   }
   return o;
 }

@@ -11,6 +11,7 @@
 #include "core/io/gltf_io.h"
 #include "core/io/mesh_io.h"
 #include "core/io/transforms_json.h"
+#include "core/project/project_files.h"
 #include "core/util/json.h"
 
 namespace plantnerf::ui {
@@ -120,12 +121,11 @@ SceneData LoadSceneData(const fs::path& project, int holdout_every) {
   SceneData scene;
   std::error_code ec;
   // Held-out split of the trained model when it says so.
-  const fs::path config = project / "model" / "config.json";
-  if (fs::exists(config, ec)) {
+  {
     try {
-      const Json j = ReadJsonFile(config);
-      if (j.contains("data") && j["data"].contains("holdout_every")) {
-        holdout_every = j["data"]["holdout_every"].get<int>();
+      const auto j = project::TryReadModelConfig(project::ProjectLayout(project));
+      if (j && j->contains("data") && (*j)["data"].contains("holdout_every")) {
+        holdout_every = (*j)["data"]["holdout_every"].get<int>();
       }
     } catch (const std::exception&) {
       // The 2D view reports an unreadable config; the default split is fine for drawing.

@@ -1,5 +1,6 @@
 #include "ui/ui_renderer.h"
 
+#include "core/project/layout.h"
 #include "render/gl_api.h"  // before GLFW: its GL/gl.h would hide glcorearb's typedefs
 
 #define GLFW_INCLUDE_NONE
@@ -172,7 +173,7 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
       model_snapshot_project_ = state.project.string();
       model_snapshot_.reset();
       try {
-        model_snapshot_ = LoadModelSnapshot(state.project / "model" / "checkpoint.bin");
+        model_snapshot_ = LoadModelSnapshot(project::ProjectLayout(state.project).CheckpointFile());
       } catch (const std::exception& e) {
         state.status = e.what();
       }

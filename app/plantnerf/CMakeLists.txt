@@ -1,7 +1,7 @@
 # The `plantnerf` CLI. Each subcommand lives in its own cmd_<name>.cc and registers itself with
 # PLANTNERF_REGISTER_COMMAND, so adding a command never touches main.cc or this file.
 file(GLOB PLANTNERF_COMMAND_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cc)
-add_executable(plantnerf main.cc command.cc ${PLANTNERF_COMMAND_SRCS})
+add_executable(plantnerf main.cc command.cc option_flags.cc ${PLANTNERF_COMMAND_SRCS})
 set(plantnerf_cli_deps "")
 foreach(module ${PLANTNERF_CORE_MODULES})
   if(TARGET plantnerf_${module})

@@ -37,7 +37,7 @@ int RunMesh(const MeshArgs& args, const GlobalFlags& flags) {
 CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<MeshArgs>();
   pipeline::MeshStageOptions& o = args->options;
-  app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
+  app->add_option("project", args->project, "Project folder with a trained model (plantnerf train)")->required();
   app->add_option("--alpha", o.alpha, "Miscoverage level α of q̂(α)")->capture_default_str();
   app->add_option("--factor", o.factor, "Factor on q̂ in the filter rule (the paper's 1.5)")->capture_default_str();
   app->add_option("--filter-rule", o.filter_rule,
@@ -50,7 +50,7 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("--passes", o.passes, "MC-dropout passes per point")->capture_default_str();
   app->add_option("--cal", o.cal, "Calibration store (default: <project>/calibration)");
   app->add_option("--units", o.units, "Length unit of the world (default: mm for ROMI, else unknown)");
-  app->add_option("--checkpoint", o.checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
+  app->add_option("--checkpoint", o.checkpoint, "Checkpoint file (default: the project's model)");
   return [args, &flags]() { return RunMesh(*args, flags); };
 }
 

@@ -17,7 +17,7 @@
 #include "core/model/checkpoint.h"
 #include "core/model/model_loading.h"
 #include "core/train/losses.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
 #include "core/model/ray_renderer.h"
 #include "core/model/training_data.h"
 #include "core/uncertainty/maps.h"
@@ -50,7 +50,7 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
   namespace fs = std::filesystem;
   const fs::path project(args.project);
   const fs::path checkpoint_path =
-      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
+      args.checkpoint.empty() ? project::ProjectLayout(project).CheckpointFile() : fs::path(args.checkpoint);
   const fs::path maps_dir = args.output.empty() ? project / "maps" : fs::path(args.output);
   if (args.view < 0 && !args.all_test) {
     throw UserError("render", "say which views to render", "", "--view K or --all-test");
@@ -150,10 +150,10 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
 
 CommandRunner SetupRender(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<RenderArgs>();
-  app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
+  app->add_option("project", args->project, "Project folder with a trained model (plantnerf train)")->required();
   app->add_option("--view", args->view, "Render view K (index over all frames, dataset order)");
   app->add_flag("--all-test", args->all_test, "Render every held-out view");
-  app->add_option("--checkpoint", args->checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
+  app->add_option("--checkpoint", args->checkpoint, "Checkpoint file (default: the project's model)");
   app->add_option("-o,--output", args->output, "Folder for the maps (default: <project>/maps)");
   app->add_flag("--uncertainty", args->uncertainty,
                 "K-pass MC-Dropout maps (rgb, U_al, U_ep, U_total, depth, opacity as float TIFFs, "

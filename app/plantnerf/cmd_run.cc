@@ -8,10 +8,13 @@
 #include <iostream>
 
 #include "app/plantnerf/command.h"
+#include "app/plantnerf/option_flags.h"
 #include "core/pipeline/interrupt.h"
 #include "core/pipeline/runner.h"
 #include "core/pipeline/train_stage.h"
-#include "core/train/project.h"
+#include "core/train/train_options.h"
+#include "core/project/layout.h"
+#include "core/util/duration.h"
 
 namespace plantnerf::cli {
 namespace {
@@ -32,7 +35,7 @@ int RunRun(const RunArgs& args, const GlobalFlags& flags) {
   options.input = args.input;
   options.poses_from = args.poses_from;
   options.calibration = args.calibration;
-  if (!args.time_budget.empty()) options.time_budget_s = train::ParseDuration(args.time_budget, "--time-budget");
+  if (!args.time_budget.empty()) options.time_budget_s = ParseDuration(args.time_budget, "--time-budget");
   if (!args.background.empty()) options.background = pipeline::ParseBackground(args.background, "--background");
   const fs::path project = fs::absolute(args.project).lexically_normal();
   const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
@@ -76,6 +79,7 @@ CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
                                           "uncertainty, calibration, mesh, guide, report)");
   app->add_option("--to", o.to_stage, "Stop after this stage");
   app->add_flag("--force", o.force, "Rerun every stage, even those that are up to date");
+  AddTableFlags(app, train::TrainOptions::Table(), &o.training);
   return [args, &flags]() { return RunRun(*args, flags); };
 }
 

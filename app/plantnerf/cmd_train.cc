@@ -6,9 +6,12 @@
 #include <iostream>
 
 #include "app/plantnerf/command.h"
+#include "app/plantnerf/option_flags.h"
 #include "core/pipeline/interrupt.h"
 #include "core/pipeline/train_stage.h"
-#include "core/train/project.h"
+#include "core/train/train_options.h"
+#include "core/project/layout.h"
+#include "core/util/duration.h"
 
 namespace plantnerf::cli {
 namespace {
@@ -30,6 +33,7 @@ struct TrainArgs {
   bool print_config = false;
   bool no_early_stop = false;
   std::string background;
+  Json training = Json::object();  // flags made from TrainOptions::Table()
 };
 
 // The stage options the flags ask for.
@@ -38,7 +42,7 @@ pipeline::TrainStageOptions StageOptions(const TrainArgs& a) {
   o.input = a.input;
   o.preset = a.preset;
   o.iterations = a.iterations;
-  if (!a.time_budget.empty()) o.time_budget_s = train::ParseDuration(a.time_budget, "--time-budget");
+  if (!a.time_budget.empty()) o.time_budget_s = ParseDuration(a.time_budget, "--time-budget");
   o.learning_rate = a.learning_rate;
   o.batch_rays = a.batch_rays;
   o.seed = a.seed;
@@ -48,6 +52,7 @@ pipeline::TrainStageOptions StageOptions(const TrainArgs& a) {
   o.downscale = a.downscale;
   o.holdout_every = a.holdout_every;
   o.max_frames = a.max_frames;
+  o.training = a.training;
   o.resume = a.resume ? pipeline::TrainResume::kRequired : pipeline::TrainResume::kNever;
   return o;
 }
@@ -98,6 +103,7 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
                 "Continue from model/checkpoint.bin (with another --iters: that total's schedules "
                 "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
+  AddTableFlags(app, train::TrainOptions::Table(), &args->training);
   app->add_flag("--print-config", args->print_config,
                 "Print the resolved config (preset + options; with a project also the capacity "
                 "rule and scene box) and exit");

@@ -7,4 +7,4 @@
 file(GLOB PLANTNERF_EVAL_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 plantnerf_add_library(NAME plantnerf_eval
   SRCS ${PLANTNERF_EVAL_SRCS}
-  DEPS plantnerf_conformal plantnerf_synth plantnerf_io plantnerf_util Eigen3::Eigen ${OpenCV_LIBS})
+  DEPS plantnerf_project plantnerf_conformal plantnerf_synth plantnerf_io plantnerf_util Eigen3::Eigen ${OpenCV_LIBS})

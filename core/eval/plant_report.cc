@@ -14,6 +14,7 @@
 #include "core/eval/html_writer.h"
 #include "core/eval/protocol_report.h"
 #include "core/eval/svg_plot.h"
+#include "core/project/layout.h"
 #include "core/util/json.h"
 
 namespace plantnerf::eval {
@@ -126,7 +127,8 @@ class Builder {
     // No project.json: what the stage outputs say.
     const std::vector<std::pair<std::string, std::string>> outputs = {
         {"select", "frames/selection.json"},  {"pose", "poses/transforms.json"},
-        {"train", "model/train_summary.json"}, {"uncertainty", "maps/uncertainty.json"},
+        {"train", "model/train_summary.json"},
+        {"uncertainty", project::ProjectLayout().MapsIndexFile().string()},
         {"calibration", "calibration/calibration.json"}, {"mesh", "mesh/traits.json"},
         {"guide", "guidance.json"}};
     for (const auto& [stage, file] : outputs) {
@@ -191,9 +193,10 @@ class Builder {
 
   std::string Maps() {
     std::string why;
-    const Json u = TryJson(P("maps/uncertainty.json"), &why);
+    const fs::path index = project::ProjectLayout(in_.project).MapsIndexFile();
+    const Json u = TryJson(index, &why);
     if (u.is_null()) return why;
-    if (!u.contains("views") || !u["views"].is_array()) return "maps/uncertainty.json has no views";
+    if (!u.contains("views") || !u["views"].is_array()) return index.string() + " has no views";
     std::vector<std::vector<std::string>> rows;
     int shown = 0;
     for (const Json& v : u["views"]) {

@@ -10,6 +10,7 @@
 #include "core/conformal/residual_file.h"
 #include "core/eval/protocol.h"
 #include "core/eval/protocol_internal.h"
+#include "core/project/project_files.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
 #include "core/util/json.h"
@@ -20,14 +21,11 @@ namespace {
 
 // Rays of each held-out view in the residual file, in file order (maps/uncertainty.json).
 std::vector<int64_t> HeldoutViewRays(const fs::path& dir, std::string* note) {
-  const fs::path path = dir / "maps" / "uncertainty.json";
+  const fs::path path = project::ProjectLayout(dir).MapsIndexFile();
   std::vector<int64_t> rays;
   try {
-    const Json j = ReadJsonFile(path);
-    for (const Json& v : j.at("views")) {
-      if (v.value("heldout", false)) {
-        rays.push_back(v.at("width").get<int64_t>() * v.at("height").get<int64_t>());
-      }
+    for (const project::MapsIndexView& v : project::ReadMapsIndex(project::ProjectLayout(dir)).HeldoutViews()) {
+      rays.push_back(v.width * v.height);
     }
   } catch (const std::exception& e) {
     *note = fmt::format("{}: {}", path.string(), e.what());
@@ -109,7 +107,7 @@ RealPlantResult EvaluateRealProject(const BenchmarkPlant& plant,
   if (!note.empty()) {
     r.within.note = note;
   } else if (total != r.rays) {
-    r.within.note = fmt::format("maps/uncertainty.json lists {} held-out pixels, the residual file "
+    r.within.note = fmt::format("the maps index lists {} held-out pixels, the residual file "
                                 "has {} rays: cannot split by view", total, r.rays);
   } else if (view_rays.size() < 2) {
     r.within.note = "fewer than 2 held-out views: no within-scene split";

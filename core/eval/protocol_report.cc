@@ -7,6 +7,7 @@
 #include "core/conformal/metrics.h"
 #include "core/eval/html_writer.h"
 #include "core/eval/svg_plot.h"
+#include "core/project/project_files.h"
 #include "core/util/json.h"
 
 namespace plantnerf::eval {
@@ -66,14 +67,13 @@ void Heatmaps(HtmlDocument& doc, const ProtocolResult& r, int max_plants) {
   int shown = 0;
   for (const PlantResult& p : r.plants) {
     if (shown >= max_plants) break;
-    const std::filesystem::path maps = r.benchmark_dir / p.name / "maps";
+    const project::ProjectLayout layout(r.benchmark_dir / p.name);
+    const std::filesystem::path maps = layout.MapsDir();
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(maps / "uncertainty.json", ec)) continue;
+    if (!std::filesystem::is_regular_file(layout.MapsIndexFile(), ec)) continue;
     try {
-      const Json u = ReadJsonFile(maps / "uncertainty.json");
-      for (const Json& v : u.value("views", Json::array())) {
-        if (!v.value("heldout", false)) continue;
-        const std::string stem = v.value("stem", "");
+      for (const project::MapsIndexView& v : project::ReadMapsIndex(layout).HeldoutViews()) {
+        const std::string& stem = v.stem;
         std::vector<Figure> figs;
         for (const char* suffix : {"_rgb.png", "_u_al.png", "_u_ep.png", "_u_total.png"}) {
           Figure f;
@@ -89,7 +89,10 @@ void Heatmaps(HtmlDocument& doc, const ProtocolResult& r, int max_plants) {
       doc.Note(p.name + ": " + e.what());
     }
   }
-  if (shown == 0) doc.Note("not run: no plant has maps/uncertainty.json with a held-out view");
+  if (shown == 0) {
+    doc.Note("not run: no plant has a maps index (" + project::ProjectLayout().MapsIndexFile().string() +
+             ") with a held-out view");
+  }
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ class Reader {
   }
   [[noreturn]] void Truncated() {
     throw UserError(where_, "checkpoint is truncated or corrupt", fmt::format("{} bytes", bytes_.size()),
-                    "a complete checkpoint.bin written by plantnerf train");
+                    "a complete checkpoint written by plantnerf train");
   }
   const std::string& bytes_;
   std::string where_;
@@ -132,7 +132,7 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path) {
   const std::string where = path.string();
   if (bytes.size() < sizeof(kMagic) + 12 || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
     throw UserError(where, "not a plantnerf checkpoint (wrong magic)", "",
-                    "a checkpoint.bin written by plantnerf train");
+                    "a checkpoint written by plantnerf train");
   }
   uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);

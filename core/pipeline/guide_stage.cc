@@ -1,4 +1,3 @@
-#include "core/model/model_loading.h"
 #include "core/pipeline/guide_stage.h"
 
 #include <algorithm>
@@ -11,7 +10,9 @@
 #include "core/io/dataset.h"
 #include "core/mesh/traits.h"
 #include "core/model/checkpoint.h"
-#include "core/train/project.h"
+#include "core/model/model_loading.h"
+#include "core/project/layout.h"
+#include "core/project/project_model.h"
 
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
@@ -71,29 +72,25 @@ Json GuideStageSummary::ToJson() const { return report; }
 GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions& args, ThreadPool* pool) {
   std::string error;
   if (!args.IsValid(&error)) throw UserError("guide", error);
-  const fs::path checkpoint_path =
-      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
-  model::TrainedModel trained = model::LoadTrainedModel(checkpoint_path, pool);
-  model::LoadedModel& model = trained.model;
-  const fs::path& dataset_path = trained.dataset;
-  LoadDatasetOptions load;
-  load.check_images_exist = false;
-  load.check_image_size = false;
-  const Dataset dataset = LoadDataset(dataset_path, load);
+  const project::ProjectLayout layout(project);
+  project::ProjectModelOptions load;
+  load.checkpoint = args.checkpoint;
+  load.pool = pool;
+  project::ProjectModel loaded = project::LoadProjectModel(layout, load);
+  const fs::path& checkpoint_path = loaded.checkpoint;
+  model::LoadedModel& model = loaded.trained.model;
+  const Dataset& dataset = *loaded.dataset;
   GuideStageSummary s;
   guidance::GuidanceScene& scene = s.scene;
-  std::vector<Eigen::Vector3d> ups;
   std::vector<guidance::CoverageCamera> cameras;
   for (size_t i = 0; i < dataset.frames.size(); ++i) {
-    const DatasetFrame& frame = dataset.frames[i];
-    cameras.push_back({dataset.camera(i), frame.cam_from_world});
-    scene.training_centers_in_world.push_back(CameraCenterInWorld(frame.cam_from_world));
-    ups.push_back(frame.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, -1, 0));
+    cameras.push_back({dataset.camera(i), dataset.frames[i].cam_from_world});
   }
-  const mesh::UpAxis up = mesh::EstimateUpAxis(scene.training_centers_in_world, ups);
+  scene.training_centers_in_world = loaded.camera_centers_in_world;
+  const mesh::UpAxis& up = loaded.up;
   scene.up_in_world = up.up_in_world;
   scene.plant_center_in_world = PlantCenter(model);
-  scene.units = DetectDatasetFormat(dataset_path) == "romi" ? "mm" : "unknown";
+  scene.units = loaded.units;
   // Guidance renders integrate the plant only (the largest occupied component), not floaters or
   // background fog elsewhere in the scene box (guidance/plant_region.h).
   const OccupancyGrid plant_grid = guidance::PlantOnlyGrid(*model.grid);
@@ -111,8 +108,8 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   json["mc_passes"] = args.view.mc_passes;
   json["image_size"] = args.guidance.image_size;
   json["coverage_cameras"] = coverage.NumCameras();
-  s.json_path = project / "guidance.json";
-  s.map_path = project / "guidance.png";
+  s.json_path = layout.GuidanceFile();
+  s.map_path = layout.GuidanceImageFile();
   WriteJsonFile(s.json_path, json);
   guidance::WriteGuidanceMap(s.map_path, g, scene, args.guidance);
   s.report = std::move(json);

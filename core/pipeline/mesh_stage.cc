@@ -1,4 +1,3 @@
-#include "core/model/model_loading.h"
 #include "core/pipeline/mesh_stage.h"
 
 #include <cmath>
@@ -9,33 +8,31 @@
 #include "core/io/dataset.h"
 #include "core/mesh/mesh_export.h"
 #include "core/model/checkpoint.h"
-#include "core/train/project.h"
+#include "core/model/model_loading.h"
+#include "core/project/layout.h"
+#include "core/project/project_model.h"
 #include "core/util/logging.h"
 
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
-bool Fail(std::string* error, std::string message) {
-  if (error) *error = std::move(message);
-  return false;
-}
 Json FiniteOrInf(double v) { return std::isfinite(v) ? Json(v) : Json("inf"); }
 }  // namespace
 
 bool MeshStageOptions::IsValid(std::string* error) const {
-  if (!(alpha > 0 && alpha < 1)) return Fail(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
-  if (!(factor > 0) || !std::isfinite(factor)) return Fail(error, fmt::format("--factor {} must be a finite number > 0", factor));
+  if (!(alpha > 0 && alpha < 1)) return FailValidation(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
+  if (!(factor > 0) || !std::isfinite(factor)) return FailValidation(error, fmt::format("--factor {} must be a finite number > 0", factor));
   mesh::FilterRule rule;
   if (!mesh::ParseFilterRule(filter_rule, &rule)) {
-    return Fail(error, fmt::format("--filter-rule \"{}\" unknown, expected halfwidth or paper", filter_rule));
+    return FailValidation(error, fmt::format("--filter-rule \"{}\" unknown, expected halfwidth or paper", filter_rule));
   }
   if (!(color_tolerance > 0) || !std::isfinite(color_tolerance)) {
-    return Fail(error, fmt::format("--tau {} must be a finite number > 0", color_tolerance));
+    return FailValidation(error, fmt::format("--tau {} must be a finite number > 0", color_tolerance));
   }
-  if (resolution < 16 || resolution > 1024) return Fail(error, fmt::format("--resolution {} out of range, expected 16…1024", resolution));
-  if (!(iso >= 0) || !std::isfinite(iso)) return Fail(error, fmt::format("--iso {} must be ≥ 0", iso));
-  if (passes < 2) return Fail(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
+  if (resolution < 16 || resolution > 1024) return FailValidation(error, fmt::format("--resolution {} out of range, expected 16…1024", resolution));
+  if (!(iso >= 0) || !std::isfinite(iso)) return FailValidation(error, fmt::format("--iso {} must be ≥ 0", iso));
+  if (passes < 2) return FailValidation(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
   return true;
 }
 
@@ -51,28 +48,19 @@ Json MeshStageSummary::ToJson() const { return report; }
 MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& args, ThreadPool* pool) {
   std::string error;
   if (!args.IsValid(&error)) throw UserError("mesh", error);
-  const fs::path checkpoint_path =
-      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
-  model::TrainedModel trained = model::LoadTrainedModel(checkpoint_path, pool, /*require_data=*/false);
-  model::LoadedModel& model = trained.model;
-
+  const project::ProjectLayout layout(project);
+  project::ProjectModelOptions load;
+  load.checkpoint = args.checkpoint;
+  load.pool = pool;
+  load.require_data = false;
+  load.units = args.units;
+  project::ProjectModel loaded = project::LoadProjectModel(layout, load);
+  const fs::path& checkpoint_path = loaded.checkpoint;
+  model::LoadedModel& model = loaded.trained.model;
   // Cameras (up axis, view directions) from the dataset the model was trained on.
-  std::vector<Eigen::Vector3d> centers, ups;
-  std::string units = args.units;
-  if (trained.has_data) {
-    const fs::path& dataset_path = trained.dataset;
-    LoadDatasetOptions load;
-    load.check_images_exist = false;
-    load.check_image_size = false;
-    const Dataset dataset = LoadDataset(dataset_path, load);
-    for (const auto& frame : dataset.frames) {
-      centers.push_back(CameraCenterInWorld(frame.cam_from_world));
-      ups.push_back(frame.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, -1, 0));
-    }
-    if (units.empty() && DetectDatasetFormat(dataset_path) == "romi") units = "mm";
-  }
-  if (units.empty()) units = "unknown";
-  const mesh::UpAxis up = mesh::EstimateUpAxis(centers, ups);
+  const std::vector<Eigen::Vector3d>& centers = loaded.camera_centers_in_world;
+  const std::string& units = loaded.units;
+  const mesh::UpAxis& up = loaded.up;
 
   mesh::MeshOptions options;
   options.resolution = args.resolution;
@@ -90,7 +78,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   }
   std::string q_source = "none";
   if (options.filter) {
-    const fs::path cal = args.cal.empty() ? project / "calibration" : fs::path(args.cal);
+    const fs::path cal = args.cal.empty() ? layout.CalibrationDir() : fs::path(args.cal);
     if (fs::exists(cal / "calibration.json") || !args.cal.empty()) {
       const conformal::CalibrationStore store = conformal::LoadCalibrationStore(cal);
       options.q_hat = store.Quantile().Quantile(args.alpha);
@@ -112,7 +100,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   s.units = units;
   s.q_hat = options.q_hat;
   s.q_hat_source = q_source;
-  s.out_dir = project / "mesh";
+  s.out_dir = layout.MeshDir();
   mesh::MeshExportOptions exp;
   exp.units = units;
   exp.up_axis = fmt::format("[{:.4f}, {:.4f}, {:.4f}] ({})", up.up_in_world.x(), up.up_in_world.y(),
@@ -130,7 +118,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   traits["options"] = options.ToJson();
   traits["summary"] = result.summary.ToJson();
   traits["checkpoint"] = checkpoint_path.string();
-  WriteJsonFile(s.out_dir / "traits.json", traits);
+  WriteJsonFile(layout.TraitsFile(), traits);
   s.report = std::move(traits);
   s.message = fmt::format(
       "{}\nheight {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"

@@ -16,8 +16,10 @@
 #include "core/pipeline/report_stage.h"
 #include "core/pipeline/select_stage.h"
 #include "core/pipeline/train_stage.h"
+#include "core/train/train_options.h"
 #include "core/pipeline/uncertainty_stage.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
+#include "core/util/duration.h"
 #include "core/util/threads.h"
 
 namespace plantnerf::pipeline {
@@ -115,7 +117,7 @@ bool RunOptions::IsValid(std::string* error) const {
 }
 
 Json RunOptions::ToJson() const {
-  return {{"input", input.string()},
+  Json j = {{"input", input.string()},
           {"preset", preset},
           {"n", num_frames},
           {"strategy", strategy},
@@ -134,13 +136,16 @@ Json RunOptions::ToJson() const {
           {"from", from_stage},
           {"to", to_stage},
           {"force", force}};
+  if (!training.empty()) j["training"] = training;  // absent: the record of older runs
+  return j;
 }
 
 void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const fs::path& base_dir) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object of run options");
   static const std::vector<std::string> kKeys = {
       "input", "preset", "n", "strategy", "time_budget", "iters", "poses_from", "calibration", "alpha",
-      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size"};
+      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size",
+      "training"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
       throw UserError(context, "unknown option \"" + key + "\"", DescribeJson(value),
@@ -159,7 +164,7 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
     if (t.is_number()) {
       time_budget_s = t.get<double>();
     } else if (t.is_string()) {
-      time_budget_s = train::ParseDuration(t.get<std::string>(), context + ": time_budget");
+      time_budget_s = ParseDuration(t.get<std::string>(), context + ": time_budget");
     } else {
       throw UserError(context, "key \"time_budget\" has the wrong type", DescribeJson(t), "seconds or \"3m\"");
     }
@@ -179,6 +184,11 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
   mesh_resolution = JsonGetOr<int>(j, "mesh_resolution", mesh_resolution, context, "an integer");
   guide_passes = JsonGetOr<int>(j, "guide_passes", guide_passes, context, "an integer ≥ 2");
   guide_size = JsonGetOr<int>(j, "guide_size", guide_size, context, "an integer ≥ 4");
+  if (j.contains("training")) {
+    train::TrainOptions scratch;  // checks every key and value now, naming the manifest
+    scratch.UpdateFromJson(j["training"], context + ": training");
+    for (const auto& [key, value] : j["training"].items()) training[key] = value;
+  }
 }
 
 std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOptions& options) {
@@ -191,7 +201,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   }
   const int last = options.to_stage.empty() ? static_cast<int>(PlantStageNames().size()) - 1
                                             : PlantStageIndex(options.to_stage, "--to");
-  const fs::path checkpoint = project / "model" / "checkpoint.bin";
+  const fs::path checkpoint = project::ProjectLayout(project).CheckpointFile();
   const fs::path calibration_dir = ProjectCalibrationDir(project);
   std::vector<StageSpec> stages;
   const auto wanted = [&](const char* name) { return PlantStageIndex(name, "stage") <= last; };
@@ -217,6 +227,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   train.iterations = options.iterations;
   train.time_budget_s = options.time_budget_s;
   train.background = options.background;
+  train.training = options.training;
   train.downscale = options.downscale;
   train.holdout_every = options.holdout_every;
   if (wanted("train")) stages.push_back(MakeTrainStage(project, train));
@@ -251,7 +262,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   if (wanted("report")) {
     stages.push_back(MakeStage(
         "report", report,
-        {project / "model" / "train_summary.json", project / "maps" / "uncertainty.json",
+        {project::ProjectLayout(project).TrainSummaryFile(), project::ProjectLayout(project).MapsIndexFile(),
          project / "mesh" / "traits.json", project / "guidance.json", calibration_dir},
         {project / "report.html"},
         [project, report](const StageContext&) { return RunReportStage(project, report); }));

@@ -49,6 +49,7 @@ struct RunOptions {
   std::string from_stage;            // rerun this stage and all later ones; empty: only what changed
   std::string to_stage;              // stop after this stage; empty: run to the report
   bool force = false;                // rerun every stage
+  Json training = Json::object();    // further training overrides by TrainOptions key ("training")
 
   // Ranges of every option; writes the first problem to `error`.
   bool IsValid(std::string* error) const;
@@ -56,7 +57,7 @@ struct RunOptions {
   Json ToJson() const;
   // Sets the options named in `j` (keys: preset, n, strategy, time_budget (seconds or "3m"), iters, input,
   // poses_from, calibration, alpha, background, downscale, holdout_every, K, mesh_resolution,
-  // guide_passes, guide_size). Relative paths are taken relative to `base_dir`. Throws UserError
+  // guide_passes, guide_size, training). Relative paths are taken relative to `base_dir`. Throws UserError
   // naming `context` and the key for an unknown key or a value of the wrong type.
   void UpdateFromJson(const Json& j, const std::string& context,
                       const std::filesystem::path& base_dir);

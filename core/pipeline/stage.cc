@@ -21,11 +21,6 @@ std::string StageStatusName(StageStatus status) {
   return "failed";
 }
 
-bool FailValidation(std::string* error, std::string message) {
-  if (error) *error = std::move(message);
-  return false;
-}
-
 const std::vector<std::string>& PlantStageNames() {
   static const std::vector<std::string> names = {"select", "pose",        "train", "uncertainty",
                                                  "calibration", "mesh", "guide", "report"};

@@ -130,9 +130,6 @@ StageSpec MakeStage(std::string name, const Options& options,
   return spec;
 }
 
-// Writes `message` to `error` (when not null) and returns false: the tail of every IsValid.
-bool FailValidation(std::string* error, std::string message);
-
 // The stages of one plant, in pipeline order.
 const std::vector<std::string>& PlantStageNames();
 // Index of `name` in PlantStageNames(); throws UserError naming `option` and listing the stages

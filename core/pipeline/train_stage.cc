@@ -1,4 +1,3 @@
-#include "core/model/model_loading.h"
 #include "core/pipeline/train_stage.h"
 
 #include <algorithm>
@@ -6,11 +5,13 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <set>
 
 #include <fmt/format.h>
 
 #include "core/eval/image_metrics.h"
 #include "core/io/dataset.h"
+#include "core/model/model_loading.h"
 #include "core/train/losses.h"
 #include "core/train/presets.h"
 #include "core/train/trainer.h"
@@ -77,6 +78,12 @@ double NonNegativeOr(const Json& j, const std::string& key, double fallback, con
   return v->get<double>();
 }
 
+// The keys of a record's "overrides" that TrainStageOptions keeps in fields of its own; the rest
+// go to TrainStageOptions::training.
+const std::set<std::string> kRecordedOverrideKeys = {
+    "preset", "iterations", "time_budget_s", "learning_rate", "batch_rays", "seed",
+    "loss",   "early_stop", "background",    "threads"};
+
 // Throws UserError when `j` (read as `context`) is not a JSON object.
 void RequireObject(const Json& j, const std::string& context) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object");
@@ -99,6 +106,13 @@ bool TrainStageOptions::IsValid(std::string* error) const {
   if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
   if (holdout_every < 0) return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
   if (max_frames < 0) return FailValidation(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
+  if (!training.is_object()) return FailValidation(error, "training overrides must be a JSON object");
+  try {
+    train::TrainOptions scratch;
+    scratch.UpdateFromJson(training, "training overrides");
+  } catch (const UserError& e) {
+    return FailValidation(error, e.what());
+  }
   return true;
 }
 
@@ -132,6 +146,9 @@ TrainStageOptions TrainStageOptions::FromJson(const Json& record, const std::str
     }
     o.early_stop = JsonGetOr(v, "early_stop", o.early_stop, ctx, "true or false");
     o.UpdateBackgroundFromJson(v, ctx);
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      if (!kRecordedOverrideKeys.contains(it.key())) o.training[it.key()] = it.value();
+    }
   }
   std::string error;  // a safety net: every rule of IsValid is checked per key above
   if (!o.IsValid(&error)) throw UserError(context, error);
@@ -172,6 +189,7 @@ Json TrainStageOptions::Overrides(int num_threads) const {
   if (!loss.empty()) o["loss"] = loss;
   if (!early_stop) o["early_stop"] = false;
   if (!background.empty()) o["background"] = background;
+  for (auto it = training.begin(); it != training.end(); ++it) o[it.key()] = it.value();
   o["threads"] = num_threads;
   return o;
 }
@@ -206,7 +224,7 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   const fs::path input = options.input.empty() ? project : options.input;
   if (input.empty()) throw UserError("train", "no project or dataset given", "", "plantnerf train <project>");
   PreparedTraining prepared;
-  prepared.paths = train::ResolveProject(input, options.input.empty() ? fs::path() : project);
+  prepared.paths = project::ResolveProject(input, options.input.empty() ? fs::path() : project);
   const Json preset = train::LoadPreset(options.preset);
   // Options that shape the data come from the preset and the CLI too.
   const train::TrainOptions resolved = ResolvedTrainOptions(preset, options, num_threads);
@@ -256,7 +274,7 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
     run_options.time_budget_s = std::max(1e-3, options.time_budget_s - previous_active_s);
   }
   PreparedTraining prepared = PrepareTraining(project, run_options, context.num_threads);
-  const train::ProjectPaths& paths = prepared.paths;
+  const project::ProjectPaths& paths = prepared.paths;
   const model::TrainingData& data = *prepared.data;
   train::Trainer trainer(prepared.config, &data);
   trainer.SetSsimFunction(HeldoutSsimFunction());  // held-out SSIM in the summary
@@ -320,7 +338,7 @@ StageSpec MakeTrainStage(const fs::path& project, const TrainStageOptions& optio
     inputs = {options.input};
   }
   return MakeStage("train", options, inputs,
-                   {project / "model" / "checkpoint.bin", project / "model" / "train_summary.json"},
+                   {project::ProjectLayout(project).CheckpointFile(), project::ProjectLayout(project).TrainSummaryFile()},
                    [project, options](const StageContext& context) {
                      TrainStageOptions run = options;
                      if (context.resume) run.resume = TrainResume::kIfPresent;

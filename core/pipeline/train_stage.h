@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/pipeline/stage.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
 #include "core/train/train_options.h"
 #include "core/model/training_data.h"
 #include "core/train/view_metrics.h"
@@ -43,6 +43,8 @@ struct TrainStageOptions {
   int downscale = 1;                // downscale images by this integer factor (≥ 1)
   int holdout_every = 8;            // hold out frame i when i % N == 0 (0: none)
   int max_frames = 0;               // use at most N frames, evenly spaced (0: all)
+  Json training = Json::object();   // further overrides of the preset's "training" section, by
+                                    // TrainOptions key (the CLI's flags from TrainOptions::Table())
   TrainResume resume = TrainResume::kNever;  // not part of ToJson (does not change the result)
 
   // Ranges of the overrides; the preset itself is checked when it is loaded.
@@ -70,7 +72,7 @@ std::vector<double> ParseBackground(const std::string& text, const std::string& 
 
 // A run set up but not started: paths, the training views and the resolved config.
 struct PreparedTraining {
-  train::ProjectPaths paths;
+  project::ProjectPaths paths;
   std::unique_ptr<model::TrainingData> data;
   Json config;  // ResolveRunConfig + the "data" section
 };
@@ -80,7 +82,7 @@ struct PreparedTraining {
 Json PresetConfig(const TrainStageOptions& options, int num_threads);
 
 // Loads the dataset of `project` / options.input and resolves the config (see
-// train::ResolveProject for how `project` and options.input combine; either may be empty).
+// project::ResolveProject for how `project` and options.input combine; either may be empty).
 PreparedTraining PrepareTraining(const std::filesystem::path& project,
                                  const TrainStageOptions& options, int num_threads);
 

@@ -1,12 +1,12 @@
-#include "core/model/model_loading.h"
 #include "core/pipeline/uncertainty_stage.h"
 
 #include <fmt/format.h>
 
 #include "core/io/dataset.h"
+#include "core/model/model_loading.h"
 #include "core/synth/region_rays.h"
 #include "core/model/checkpoint.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
 #include "core/model/training_data.h"
 #include "core/util/logging.h"
 #include "core/util/threads.h"
@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path CheckpointOf(const fs::path& project, const UncertaintyStageOptions& options) {
-  return options.checkpoint.empty() ? project / "model" / "checkpoint.bin" : options.checkpoint;
+  return options.checkpoint.empty() ? project::ProjectLayout(project).CheckpointFile() : options.checkpoint;
 }
 
 fs::path MapsDirOf(const fs::path& project, const UncertaintyStageOptions& options) {
@@ -111,7 +111,7 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
 StageSpec MakeUncertaintyStage(const fs::path& project, const UncertaintyStageOptions& options) {
   const fs::path maps = MapsDirOf(project, options);
   return MakeStage("uncertainty", options, {CheckpointOf(project, options)},
-                   {maps / "uncertainty.json"},
+                   {project::MapsIndexFileIn(maps)},
                    [project, options](const StageContext& context) {
                      return RunUncertaintyStage(project, options, context);
                    });

@@ -10,11 +10,6 @@
 namespace plantnerf::train {
 namespace {
 
-bool Fail(std::string* error, const std::string& why) {
-  if (error) *error = why;
-  return false;
-}
-
 // The scalar Adam update of one element, shared by the dense and the sparse path so both give
 // identical bits.
 struct ElementUpdate {
@@ -37,11 +32,11 @@ struct ElementUpdate {
 }  // namespace
 
 bool AdamOptions::IsValid(std::string* error) const {
-  if (!(beta1 >= 0 && beta1 < 1)) return Fail(error, "adam beta1 must lie in [0, 1)");
-  if (!(beta2 >= 0 && beta2 < 1)) return Fail(error, "adam beta2 must lie in [0, 1)");
-  if (!(epsilon > 0) || !std::isfinite(epsilon)) return Fail(error, "adam epsilon must be > 0");
+  if (!(beta1 >= 0 && beta1 < 1)) return FailValidation(error, "adam beta1 must lie in [0, 1)");
+  if (!(beta2 >= 0 && beta2 < 1)) return FailValidation(error, "adam beta2 must lie in [0, 1)");
+  if (!(epsilon > 0) || !std::isfinite(epsilon)) return FailValidation(error, "adam epsilon must be > 0");
   if (!(weight_decay >= 0) || !std::isfinite(weight_decay)) {
-    return Fail(error, "adam weight_decay must be ≥ 0");
+    return FailValidation(error, "adam weight_decay must be ≥ 0");
   }
   return true;
 }
@@ -177,16 +172,16 @@ double LrSchedule::At(int64_t step) const {
 }
 
 bool LrSchedule::IsValid(std::string* error) const {
-  if (!(base > 0) || !std::isfinite(base)) return Fail(error, "learning rate must be > 0");
-  if (warmup_steps < 0) return Fail(error, "lr warm-up steps must be ≥ 0");
+  if (!(base > 0) || !std::isfinite(base)) return FailValidation(error, "learning rate must be > 0");
+  if (warmup_steps < 0) return FailValidation(error, "lr warm-up steps must be ≥ 0");
   if (!(warmup_start_factor > 0 && warmup_start_factor <= 1)) {
-    return Fail(error, "lr warm-up start factor must lie in (0, 1]");
+    return FailValidation(error, "lr warm-up start factor must lie in (0, 1]");
   }
   if (!(final_factor > 0 && final_factor <= 1)) {
-    return Fail(error, "lr final factor must lie in (0, 1]");
+    return FailValidation(error, "lr final factor must lie in (0, 1]");
   }
   if (decay_start < 0 || decay_end <= decay_start) {
-    return Fail(error, "lr decay needs 0 ≤ decay_start < decay_end");
+    return FailValidation(error, "lr decay needs 0 ≤ decay_start < decay_end");
   }
   return true;
 }

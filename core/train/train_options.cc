@@ -1,8 +1,8 @@
 #include "core/train/train_options.h"
 
 #include <cmath>
-#include <functional>
-#include <map>
+#include <algorithm>
+#include <array>
 
 #include <fmt/format.h>
 
@@ -11,100 +11,131 @@
 namespace plantnerf::train {
 namespace {
 
-bool Fail(std::string* error, const std::string& field, const std::string& why,
-          const std::string& value) {
-  if (error) *error = fmt::format("{}: {} (got {})", field, why, value);
-  return false;
+using T = TrainOptions;
+
+// Counts are bounded so that a typo cannot ask for days of work or terabytes of memory.
+constexpr int64_t kMaxSteps = 100'000'000;
+
+OptionTable<TrainOptions> MakeTable() {
+  namespace r = rules;
+  return OptionTable<T>()
+      .Add("preset", &T::preset, {[](const std::string& v) { return !v.empty(); }, "must name a preset"},
+           "preset name or path the run was configured from")
+      .Add("iterations", &T::iterations, r::Positive<int64_t>(kMaxSteps), "optimisation steps in all")
+      .Add("time_budget_s", &T::time_budget_s, r::InRange(0.0, 1e7),
+           "wall-clock limit in seconds; 0: none")
+      .Add("batch_rays", &T::batch_rays, r::Positive(1 << 22), "rays per step")
+      .Add("seed", &T::seed, r::Any<uint64_t>(),
+           "seeds parameters, batches, dropout masks, jitter")
+      .Add("threads", &T::threads, r::NonNegative(4096), "worker threads; 0: DefaultThreadCount()")
+      .Add("learning_rate", &T::learning_rate,
+           {[](double v) { return v > 0 && std::isfinite(v); }, "must be > 0"}, "peak learning rate")
+      .Add("lr_warmup_steps", &T::lr_warmup_steps, r::NonNegative<int64_t>(kMaxSteps),
+           "linear warm-up steps")
+      .Add("lr_decay", &T::lr_decay, r::OneOf({"constant", "exponential", "cosine"}),
+           "learning-rate decay after the warm-up")
+      .Add("lr_decay_start_fraction", &T::lr_decay_start_fraction, r::InRightOpenRange(0.0, 1.0),
+           "the decay starts at this fraction of the iterations")
+      .Add("lr_final_factor", &T::lr_final_factor, r::Any<double>(),
+           "the rate at the end as a fraction of the peak")
+      .AddWith<double>("adam_beta1", [](T& o) -> double& { return o.adam.beta1; }, r::Any<double>(),
+                       "Adam's first-moment decay")
+      .AddWith<double>("adam_beta2", [](T& o) -> double& { return o.adam.beta2; }, r::Any<double>(),
+                       "Adam's second-moment decay")
+      .AddWith<double>("adam_epsilon", [](T& o) -> double& { return o.adam.epsilon; },
+                       r::Any<double>(), "added to sqrt(v̂)")
+      .AddWith<double>("weight_decay", [](T& o) -> double& { return o.adam.weight_decay; },
+                       r::Any<double>(), "weight decay λ for blocks that set none")
+      .AddWith<bool>("decoupled_weight_decay",
+                     [](T& o) -> bool& { return o.adam.decoupled_weight_decay; }, r::Any<bool>(),
+                     "true: AdamW; false: L2 added to the gradient")
+      .AddConverted<std::string>(
+          "loss", [](const T& o) { return std::string(LossKindName(o.loss.kind)); },
+          [](T* o, const std::string& name) {
+            const auto kind = LossKindFromName(name);
+            if (!kind) throw UserError("loss", "unknown loss", name, "nll, beta_nll or mse");
+            o->loss.kind = *kind;
+          },
+          r::Any<std::string>(), "photometric loss: nll, beta_nll or mse")
+      .AddWith<double>("beta_nll_exponent", [](T& o) -> double& { return o.loss.beta_nll_exponent; },
+                       r::Any<double>(), "γ of β-NLL")
+      .AddWith<double>("min_beta", [](T& o) -> double& { return o.loss.min_beta; }, r::Any<double>(),
+                       "β_ray is clamped to at least this")
+      .Add("mse_warmup_steps", &T::mse_warmup_steps, r::NonNegative<int64_t>(kMaxSteps),
+           "plain MSE for the first steps (β gets no gradient)", "--mse-warmup-steps")
+      .Add("lambda_distortion", &T::lambda_distortion, r::InRange(0.0, 1e6),
+           "weight of the distortion loss", "--lambda-distortion")
+      .Add("distortion_delay_steps", &T::distortion_delay_steps, r::NonNegative<int64_t>(kMaxSteps),
+           "distortion weight 0 before this step")
+      .Add("distortion_ramp_steps", &T::distortion_ramp_steps, r::NonNegative<int64_t>(kMaxSteps),
+           "then a linear ramp to lambda_distortion over this many steps")
+      .Add("coarse_loss_weight", &T::coarse_loss_weight, r::InRange(0.0, 1e6),
+           "hierarchical presets: weight of the coarse network's MSE")
+      .Add("frequency_annealing", &T::frequency_annealing, r::Any<bool>(),
+           "FreeNeRF-style frequency annealing on/off")
+      .Add("annealing_fraction", &T::annealing_fraction, r::InHalfOpenRange(0.0, 1.0),
+           "all frequencies on after this fraction of the iterations", "--annealing-fraction")
+      .Add("occupancy_update_interval", &T::occupancy_update_interval, r::Positive(1 << 30),
+           "steps between occupancy-grid updates")
+      .Add("occupancy_warmup_interval", &T::occupancy_warmup_interval,
+           {[](int v) { return v >= 0 && v <= (1 << 30); },
+            "must be ≥ 0 (0: occupancy_update_interval)"},
+           "steps between grid updates during its warm-up; 0: occupancy_update_interval")
+      .Add("warmup_march_step_factor", &T::warmup_march_step_factor, r::InRange(1.0, 64.0),
+           "march step × this while the grid is in its warm-up")
+      .Add("bounds_margin", &T::bounds_margin, r::InRange(0.0, 2.0),
+           "the scene box is grown by this fraction of its size")
+      .Add("auto_capacity", &T::auto_capacity, r::Any<bool>(),
+           "choose hash-table size and finest resolution from the scene and images")
+      .AddConverted<std::array<float, 3>>(
+          "background",
+          [](const T& o) { return std::array<float, 3>{o.background[0], o.background[1], o.background[2]}; },
+          [](T* o, const std::array<float, 3>& v) { std::copy(v.begin(), v.end(), o->background); },
+          {[](const std::array<float, 3>& v) {
+             for (float c : v) {
+               if (!(c >= 0 && c <= 1)) return false;
+             }
+             return true;
+           },
+           "each channel must lie in [0, 1]"},
+          "colour behind the scene, r,g,b in [0, 1]")
+      .Add("eval_interval", &T::eval_interval, r::NonNegative<int64_t>(kMaxSteps),
+           "steps between held-out evaluations; 0: never", "--eval-interval")
+      .Add("eval_rays", &T::eval_rays, r::Positive(1 << 24), "held-out rays per evaluation")
+      .Add("early_stop", &T::early_stop, r::Any<bool>(), "stop when held-out PSNR plateaus")
+      .Add("early_stop_patience", &T::early_stop_patience, r::Positive(1 << 20),
+           "evaluations without improvement before stopping", "--early-stop-patience")
+      .Add("early_stop_min_delta_db", &T::early_stop_min_delta_db, r::InRange(0.0, 100.0),
+           "improvement smaller than this does not count")
+      .Add("heldout_image_eval", &T::heldout_image_eval, r::Any<bool>(),
+           "render every held-out view in full at the end")
+      .Add("heldout_image_eval_max_samples", &T::heldout_image_eval_max_samples,
+           r::InRange(0.0, 1e15), "skip that render when it would take more field samples")
+      .Add("snapshot_interval", &T::snapshot_interval, r::Positive<int64_t>(kMaxSteps),
+           "steps between in-memory good states (rollback)")
+      .Add("max_rollbacks", &T::max_rollbacks, r::NonNegative(1 << 20),
+           "NaN/Inf rollbacks before the run is declared diverged")
+      .Add("checkpoint_interval", &T::checkpoint_interval, r::NonNegative<int64_t>(kMaxSteps),
+           "steps between checkpoints; 0: end only", "--checkpoint-interval")
+      .Add("log_interval", &T::log_interval, r::Positive<int64_t>(kMaxSteps),
+           "steps between training-log rows / iteration callbacks")
+      .AddCheck([](const T& o, std::string* error) {
+        std::string sub;
+        if (!o.Schedule().IsValid(&sub)) return FailValidation(error, "learning_rate schedule: " + sub);
+        if (!o.adam.IsValid(&sub)) return FailValidation(error, "adam: " + sub);
+        if (!o.loss.IsValid(&sub)) return FailValidation(error, "loss: " + sub);
+        return true;
+      });
 }
 
 }  // namespace
 
-bool TrainOptions::IsValid(std::string* error) const {
-  if (preset.empty()) return Fail(error, "preset", "must name a preset", "\"\"");
-  if (iterations <= 0) return Fail(error, "iterations", "must be > 0", std::to_string(iterations));
-  if (!(time_budget_s >= 0) || !std::isfinite(time_budget_s)) {
-    return Fail(error, "time_budget_s", "must be ≥ 0 seconds", fmt::format("{}", time_budget_s));
-  }
-  if (batch_rays <= 0 || batch_rays > (1 << 22)) {
-    return Fail(error, "batch_rays", "must lie in [1, 4194304]", std::to_string(batch_rays));
-  }
-  if (threads < 0) return Fail(error, "threads", "must be ≥ 0", std::to_string(threads));
-  std::string sub;
-  if (!Schedule().IsValid(&sub)) return Fail(error, "learning_rate schedule", sub, "");
-  LrDecay decay;
-  if (!LrDecayFromName(lr_decay, &decay)) {
-    return Fail(error, "lr_decay", "must be constant, exponential or cosine", lr_decay);
-  }
-  if (!(lr_decay_start_fraction >= 0 && lr_decay_start_fraction < 1)) {
-    return Fail(error, "lr_decay_start_fraction", "must lie in [0, 1)",
-                fmt::format("{}", lr_decay_start_fraction));
-  }
-  if (!adam.IsValid(&sub)) return Fail(error, "adam", sub, "");
-  if (!loss.IsValid(&sub)) return Fail(error, "loss", sub, "");
-  if (mse_warmup_steps < 0) {
-    return Fail(error, "mse_warmup_steps", "must be ≥ 0", std::to_string(mse_warmup_steps));
-  }
-  if (!(lambda_distortion >= 0) || !std::isfinite(lambda_distortion)) {
-    return Fail(error, "lambda_distortion", "must be ≥ 0", fmt::format("{}", lambda_distortion));
-  }
-  if (distortion_delay_steps < 0) {
-    return Fail(error, "distortion_delay_steps", "must be ≥ 0",
-                std::to_string(distortion_delay_steps));
-  }
-  if (distortion_ramp_steps < 0) {
-    return Fail(error, "distortion_ramp_steps", "must be ≥ 0",
-                std::to_string(distortion_ramp_steps));
-  }
-  if (!(coarse_loss_weight >= 0) || !std::isfinite(coarse_loss_weight)) {
-    return Fail(error, "coarse_loss_weight", "must be ≥ 0", fmt::format("{}", coarse_loss_weight));
-  }
-  if (!(annealing_fraction > 0 && annealing_fraction <= 1)) {
-    return Fail(error, "annealing_fraction", "must lie in (0, 1]",
-                fmt::format("{}", annealing_fraction));
-  }
-  if (occupancy_update_interval <= 0) {
-    return Fail(error, "occupancy_update_interval", "must be > 0",
-                std::to_string(occupancy_update_interval));
-  }
-  if (occupancy_warmup_interval < 0) {
-    return Fail(error, "occupancy_warmup_interval", "must be ≥ 0 (0: occupancy_update_interval)",
-                std::to_string(occupancy_warmup_interval));
-  }
-  if (!(warmup_march_step_factor >= 1 && warmup_march_step_factor <= 64)) {
-    return Fail(error, "warmup_march_step_factor", "must lie in [1, 64]",
-                fmt::format("{}", warmup_march_step_factor));
-  }
-  if (!(bounds_margin >= 0 && bounds_margin <= 2)) {
-    return Fail(error, "bounds_margin", "must lie in [0, 2]", fmt::format("{}", bounds_margin));
-  }
-  for (float c : background) {
-    if (!(c >= 0 && c <= 1)) {
-      return Fail(error, "background", "each channel must lie in [0, 1]", fmt::format("{}", c));
-    }
-  }
-  if (eval_interval < 0) return Fail(error, "eval_interval", "must be ≥ 0", std::to_string(eval_interval));
-  if (eval_rays <= 0) return Fail(error, "eval_rays", "must be > 0", std::to_string(eval_rays));
-  if (early_stop_patience <= 0) {
-    return Fail(error, "early_stop_patience", "must be > 0", std::to_string(early_stop_patience));
-  }
-  if (!(early_stop_min_delta_db >= 0)) {
-    return Fail(error, "early_stop_min_delta_db", "must be ≥ 0",
-                fmt::format("{}", early_stop_min_delta_db));
-  }
-  if (!(heldout_image_eval_max_samples >= 0)) {
-    return Fail(error, "heldout_image_eval_max_samples", "must be ≥ 0",
-                fmt::format("{}", heldout_image_eval_max_samples));
-  }
-  if (snapshot_interval <= 0) {
-    return Fail(error, "snapshot_interval", "must be > 0", std::to_string(snapshot_interval));
-  }
-  if (max_rollbacks < 0) return Fail(error, "max_rollbacks", "must be ≥ 0", std::to_string(max_rollbacks));
-  if (checkpoint_interval < 0) {
-    return Fail(error, "checkpoint_interval", "must be ≥ 0", std::to_string(checkpoint_interval));
-  }
-  if (log_interval <= 0) return Fail(error, "log_interval", "must be > 0", std::to_string(log_interval));
-  return true;
+const OptionTable<TrainOptions>& TrainOptions::Table() {
+  static const OptionTable<TrainOptions> table = MakeTable();
+  return table;
 }
+
+bool TrainOptions::IsValid(std::string* error) const { return Table().IsValid(*this, error); }
 
 LrSchedule TrainOptions::Schedule() const {
   LrSchedule s;
@@ -124,128 +155,10 @@ double TrainOptions::DistortionWeightAt(int64_t step) const {
   return lambda_distortion * static_cast<double>(into) / static_cast<double>(distortion_ramp_steps);
 }
 
-Json TrainOptions::ToJson() const {
-  Json j;
-  j["preset"] = preset;
-  j["iterations"] = iterations;
-  j["time_budget_s"] = time_budget_s;
-  j["batch_rays"] = batch_rays;
-  j["seed"] = seed;
-  j["threads"] = threads;
-  j["learning_rate"] = learning_rate;
-  j["lr_warmup_steps"] = lr_warmup_steps;
-  j["lr_decay"] = lr_decay;
-  j["lr_decay_start_fraction"] = lr_decay_start_fraction;
-  j["lr_final_factor"] = lr_final_factor;
-  j["adam_beta1"] = adam.beta1;
-  j["adam_beta2"] = adam.beta2;
-  j["adam_epsilon"] = adam.epsilon;
-  j["weight_decay"] = adam.weight_decay;
-  j["decoupled_weight_decay"] = adam.decoupled_weight_decay;
-  j["loss"] = std::string(LossKindName(loss.kind));
-  j["beta_nll_exponent"] = loss.beta_nll_exponent;
-  j["min_beta"] = loss.min_beta;
-  j["mse_warmup_steps"] = mse_warmup_steps;
-  j["lambda_distortion"] = lambda_distortion;
-  j["distortion_delay_steps"] = distortion_delay_steps;
-  j["distortion_ramp_steps"] = distortion_ramp_steps;
-  j["coarse_loss_weight"] = coarse_loss_weight;
-  j["frequency_annealing"] = frequency_annealing;
-  j["annealing_fraction"] = annealing_fraction;
-  j["occupancy_update_interval"] = occupancy_update_interval;
-  j["occupancy_warmup_interval"] = occupancy_warmup_interval;
-  j["warmup_march_step_factor"] = warmup_march_step_factor;
-  j["bounds_margin"] = bounds_margin;
-  j["auto_capacity"] = auto_capacity;
-  j["background"] = {background[0], background[1], background[2]};
-  j["eval_interval"] = eval_interval;
-  j["eval_rays"] = eval_rays;
-  j["early_stop"] = early_stop;
-  j["early_stop_patience"] = early_stop_patience;
-  j["early_stop_min_delta_db"] = early_stop_min_delta_db;
-  j["heldout_image_eval"] = heldout_image_eval;
-  j["heldout_image_eval_max_samples"] = heldout_image_eval_max_samples;
-  j["snapshot_interval"] = snapshot_interval;
-  j["max_rollbacks"] = max_rollbacks;
-  j["checkpoint_interval"] = checkpoint_interval;
-  j["log_interval"] = log_interval;
-  return j;
-}
+Json TrainOptions::ToJson() const { return Table().ToJson(*this); }
 
 void TrainOptions::UpdateFromJson(const Json& j, const std::string& context) {
-  if (j.is_null()) return;
-  if (!j.is_object()) throw UserError(context, "must be a JSON object", DescribeJson(j), "an object");
-  using Setter = std::function<void(const std::string& key)>;
-  auto num = [&](const std::string& key) { return JsonGetFinite(j, key, context); };
-  auto integer = [&](const std::string& key) {
-    return JsonGet<int64_t>(j, key, context, "an integer");
-  };
-  auto boolean = [&](const std::string& key) { return JsonGet<bool>(j, key, context, "true or false"); };
-  auto str = [&](const std::string& key) { return JsonGet<std::string>(j, key, context, "a string"); };
-  const std::map<std::string, Setter> setters = {
-      {"preset", [&](const std::string& k) { preset = str(k); }},
-      {"iterations", [&](const std::string& k) { iterations = integer(k); }},
-      {"time_budget_s", [&](const std::string& k) { time_budget_s = num(k); }},
-      {"batch_rays", [&](const std::string& k) { batch_rays = static_cast<int>(integer(k)); }},
-      {"seed", [&](const std::string& k) { seed = JsonGet<uint64_t>(j, k, context, "an unsigned integer"); }},
-      {"threads", [&](const std::string& k) { threads = static_cast<int>(integer(k)); }},
-      {"learning_rate", [&](const std::string& k) { learning_rate = num(k); }},
-      {"lr_warmup_steps", [&](const std::string& k) { lr_warmup_steps = integer(k); }},
-      {"lr_decay", [&](const std::string& k) { lr_decay = str(k); }},
-      {"lr_decay_start_fraction", [&](const std::string& k) { lr_decay_start_fraction = num(k); }},
-      {"lr_final_factor", [&](const std::string& k) { lr_final_factor = num(k); }},
-      {"adam_beta1", [&](const std::string& k) { adam.beta1 = num(k); }},
-      {"adam_beta2", [&](const std::string& k) { adam.beta2 = num(k); }},
-      {"adam_epsilon", [&](const std::string& k) { adam.epsilon = num(k); }},
-      {"weight_decay", [&](const std::string& k) { adam.weight_decay = num(k); }},
-      {"decoupled_weight_decay", [&](const std::string& k) { adam.decoupled_weight_decay = boolean(k); }},
-      {"loss", [&](const std::string& k) {
-         const std::string name = str(k);
-         const auto kind = LossKindFromName(name);
-         if (!kind) throw UserError(context + ": loss", "unknown loss", name, "nll, beta_nll or mse");
-         loss.kind = *kind;
-       }},
-      {"beta_nll_exponent", [&](const std::string& k) { loss.beta_nll_exponent = num(k); }},
-      {"min_beta", [&](const std::string& k) { loss.min_beta = num(k); }},
-      {"mse_warmup_steps", [&](const std::string& k) { mse_warmup_steps = integer(k); }},
-      {"lambda_distortion", [&](const std::string& k) { lambda_distortion = num(k); }},
-      {"distortion_delay_steps", [&](const std::string& k) { distortion_delay_steps = integer(k); }},
-      {"distortion_ramp_steps", [&](const std::string& k) { distortion_ramp_steps = integer(k); }},
-      {"coarse_loss_weight", [&](const std::string& k) { coarse_loss_weight = num(k); }},
-      {"frequency_annealing", [&](const std::string& k) { frequency_annealing = boolean(k); }},
-      {"annealing_fraction", [&](const std::string& k) { annealing_fraction = num(k); }},
-      {"occupancy_update_interval", [&](const std::string& k) { occupancy_update_interval = static_cast<int>(integer(k)); }},
-      {"occupancy_warmup_interval", [&](const std::string& k) { occupancy_warmup_interval = static_cast<int>(integer(k)); }},
-      {"warmup_march_step_factor", [&](const std::string& k) { warmup_march_step_factor = num(k); }},
-      {"bounds_margin", [&](const std::string& k) { bounds_margin = num(k); }},
-      {"auto_capacity", [&](const std::string& k) { auto_capacity = boolean(k); }},
-      {"background", [&](const std::string& k) {
-         const auto v = JsonGet<std::vector<double>>(j, k, context, "an array of 3 numbers");
-         if (v.size() != 3) {
-           throw UserError(context + ": background", "wrong length", std::to_string(v.size()), "3 numbers");
-         }
-         for (int c = 0; c < 3; ++c) background[c] = static_cast<float>(v[c]);
-       }},
-      {"eval_interval", [&](const std::string& k) { eval_interval = integer(k); }},
-      {"eval_rays", [&](const std::string& k) { eval_rays = static_cast<int>(integer(k)); }},
-      {"early_stop", [&](const std::string& k) { early_stop = boolean(k); }},
-      {"early_stop_patience", [&](const std::string& k) { early_stop_patience = static_cast<int>(integer(k)); }},
-      {"early_stop_min_delta_db", [&](const std::string& k) { early_stop_min_delta_db = num(k); }},
-      {"heldout_image_eval", [&](const std::string& k) { heldout_image_eval = boolean(k); }},
-      {"heldout_image_eval_max_samples", [&](const std::string& k) { heldout_image_eval_max_samples = num(k); }},
-      {"snapshot_interval", [&](const std::string& k) { snapshot_interval = integer(k); }},
-      {"max_rollbacks", [&](const std::string& k) { max_rollbacks = static_cast<int>(integer(k)); }},
-      {"checkpoint_interval", [&](const std::string& k) { checkpoint_interval = integer(k); }},
-      {"log_interval", [&](const std::string& k) { log_interval = integer(k); }},
-  };
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const auto setter = setters.find(it.key());
-    if (setter == setters.end()) {
-      throw UserError(context, "unknown training option \"" + it.key() + "\"", DescribeJson(it.value()),
-                      "a TrainOptions field (see core/train/train_options.h)");
-    }
-    setter->second(it.key());
-  }
+  Table().UpdateFromJson(this, j, context, "training option");
 }
 
 std::string TerminationName(Termination t) {

@@ -10,6 +10,7 @@
 #include "core/train/adam.h"
 #include "core/train/losses.h"
 #include "core/util/json.h"
+#include "core/util/options.h"
 
 namespace plantnerf::train {
 
@@ -85,6 +86,9 @@ struct TrainOptions {
   int64_t checkpoint_interval = 1000;      // steps between checkpoints when a path is set; 0: end only
   int64_t log_interval = 50;               // steps between training-log rows / iteration callbacks
 
+  // The fields of these options: key, rule, help and CLI flag, declared once (core/util/options.h).
+  // IsValid, ToJson and UpdateFromJson below are the table's.
+  static const OptionTable<TrainOptions>& Table();
   // Checks every field; on failure writes "<field>: <why> (got <value>)" to *error.
   bool IsValid(std::string* error) const;
 

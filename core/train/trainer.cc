@@ -1,4 +1,3 @@
-#include "core/train/train_step.h"
 #include "core/train/trainer.h"
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/train/train_step.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
 #include "core/util/logging.h"

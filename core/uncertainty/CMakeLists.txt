@@ -4,5 +4,5 @@
 file(GLOB PLANTNERF_UNCERTAINTY_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 plantnerf_add_library(NAME plantnerf_uncertainty
   SRCS ${PLANTNERF_UNCERTAINTY_SRCS}
-  DEPS plantnerf_model plantnerf_conformal plantnerf_field plantnerf_volume plantnerf_io
+  DEPS plantnerf_model plantnerf_project plantnerf_conformal plantnerf_field plantnerf_volume plantnerf_io
        plantnerf_util Eigen3::Eigen)

@@ -8,6 +8,7 @@
 
 #include "core/conformal/residual_file.h"
 #include "core/io/image.h"
+#include "core/project/project_files.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 
@@ -200,7 +201,7 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
   Json report = summary.ToJson();
   report["options"] = options.ToJson();
   report["step"] = model.step;
-  WriteJsonFile(maps_dir / "uncertainty.json", report);
+  project::WriteMapsIndex(maps_dir, report);
   return summary;
 }
 

@@ -22,6 +22,17 @@ UserError::UserError(std::string where, std::string problem, std::string value,
     : std::runtime_error(FormatUserError(where, problem, value, expected)),
       where_(std::move(where)) {}
 
+bool FailValidation(std::string* error, std::string message) {
+  if (error) *error = std::move(message);
+  return false;
+}
+
+bool FailValidation(std::string* error, const std::string& field, const std::string& why,
+                    const std::string& value) {
+  return FailValidation(error, value.empty() ? fmt::format("{}: {}", field, why)
+                                             : fmt::format("{}: {} (got {})", field, why, value));
+}
+
 namespace internal {
 void ThrowCheckFailure(const char* file, int line, const char* expr, const std::string& message) {
   std::string msg = fmt::format("{}:{}: Check failed: {}", file, line, expr);

@@ -40,6 +40,13 @@ class UserError : public std::runtime_error {
   std::string where_;
 };
 
+// Writes `message` to `error` (when not null) and returns false: the tail of every IsValid.
+bool FailValidation(std::string* error, std::string message);
+
+// The same with the message "<field>: <why> (got <value>)" (the value is left out when empty).
+bool FailValidation(std::string* error, const std::string& field, const std::string& why,
+                    const std::string& value);
+
 namespace internal {
 [[noreturn]] void ThrowCheckFailure(const char* file, int line, const char* expr,
                                     const std::string& message);
