@@ -15,3 +15,10 @@ foreach(src ${PLANTNERF_BENCH_SRCS})
   target_link_libraries(bench_${name} PRIVATE ${plantnerf_bench_deps})
   set_target_properties(bench_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLANTNERF_BIN_DIR})
 endforeach()
+
+# The viewer's α slider (needs the ui library, so it is not one of the globbed benches above).
+if(TARGET plantnerf_ui)
+  add_executable(bench_alpha_slider alpha_slider.cc)
+  target_link_libraries(bench_alpha_slider PRIVATE plantnerf_ui)
+  set_target_properties(bench_alpha_slider PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLANTNERF_BIN_DIR})
+endif()

@@ -140,6 +140,7 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.views.clear();
   s.current_view = -1;
   s.maps = {};
+  ++s.maps_revision;
   s.quantile = {};
   s.status.clear();
   s.scene = SceneData();
@@ -269,6 +270,7 @@ bool SelectView(int index, AppState* state) {
     if (m.u_ep.empty()) m.u_ep.assign(n, 0.0f);
     if (m.rgb.empty()) m.rgb.assign(n * 3, 0.0f);
     s.maps = std::move(m);
+    ++s.maps_revision;
     s.current_view = index;
     s.camera = {};
   } catch (const std::exception& e) {
@@ -311,18 +313,31 @@ void UpdateInterval(AppState* state) {
     s.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", s.q_hat, n,
                                100.0 * s.quantile.ExpectedCoverage(s.alpha));
   }
-  s.half_width.clear();
-  s.view_scores.clear();
   s.coverage = -1.0;
-  if (s.maps.empty()) return;
+  if (s.maps.empty()) {
+    s.half_width.clear();
+    s.view_scores.clear();
+    s.score_cache = {};
+    return;
+  }
   const std::vector<float>& u = IntervalUncertainty(s);
   s.half_width.resize(u.size());
   conformal::FillHalfWidthMap(u, s.q_hat, s.epsilon, s.half_width);
-  if (!s.maps.gt.empty()) {
-    s.view_scores = conformal::ComputeScores(s.maps.rgb, s.maps.gt, u, s.epsilon, "view");
-    const conformal::CoverageCurve curve(s.view_scores, "view scores");
-    s.coverage = curve.At(s.q_hat);
+  if (s.maps.gt.empty()) {
+    s.view_scores.clear();
+    s.score_cache = {};
+    return;
   }
+  AppState::ScoreCache& cache = s.score_cache;
+  if (!cache.curve || cache.maps_revision != s.maps_revision ||
+      cache.source != static_cast<int>(s.source) || cache.epsilon != s.epsilon) {
+    s.view_scores = conformal::ComputeScores(s.maps.rgb, s.maps.gt, u, s.epsilon, "view");
+    cache.curve.emplace(s.view_scores, "view scores");
+    cache.maps_revision = s.maps_revision;
+    cache.source = static_cast<int>(s.source);
+    cache.epsilon = s.epsilon;
+  }
+  s.coverage = cache.curve->At(s.q_hat);
 }
 
 std::string ViewKindName(ViewKind kind) {

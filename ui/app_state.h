@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/conformal/metrics.h"
 #include "core/conformal/quantile.h"
 #include "core/conformal/scores.h"
 #include "core/util/logging.h"
@@ -127,6 +128,7 @@ struct AppState {
   std::vector<ViewEntry> views;                 // views in the maps folder
   int current_view = -1;                        // index into `views` (-1: none)
   ViewMaps maps;                                // the current view's maps
+  uint64_t maps_revision = 0;                   // incremented whenever `maps` is replaced
   DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
   double alpha = 0.1;                           // miscoverage level of the α slider, (0, 1)
   conformal::ConformalQuantile quantile;        // calibration scores (n = 0: none loaded)
@@ -137,6 +139,15 @@ struct AppState {
   std::string q_hat_text;          // what the α panel shows about q̂
   std::vector<float> half_width;   // interval half-width map of the current view
   std::vector<float> view_scores;  // current view's scores ‖ĉ−c‖/sqrt(U+ε) (needs GT)
+  // The scores above sorted (their coverage curve) and what they were computed from: an α
+  // change reuses them (they do not depend on α) and costs only the half-width map and a
+  // binary search; a new view, U source or ε recomputes them.
+  struct ScoreCache {
+    uint64_t maps_revision = 0;    // AppState::maps_revision of the scores
+    int source = -1;               // the UncertaintySource they used (-1: none cached)
+    double epsilon = 0.0;          // the ε they used
+    std::optional<conformal::CoverageCurve> curve;  // sorted view_scores
+  } score_cache;
   double coverage = -1.0;          // empirical coverage of the current view (-1: no GT)
   ViewCamera camera;               // zoom / pan of the view image
   ScreenRect view_rect;            // where the view image was drawn in the last frame

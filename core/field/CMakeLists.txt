@@ -4,6 +4,7 @@ plantnerf_add_library(NAME plantnerf_field
   SRCS
     dual_head_field.cc
     dual_head_field_config.cc
+    dual_head_multipass.cc
     encoding.cc
     huge_pages.cc
     mlp.cc

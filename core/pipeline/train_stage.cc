@@ -147,7 +147,10 @@ TrainStageOptions TrainStageOptions::FromJson(const Json& record, const std::str
     o.early_stop = JsonGetOr(v, "early_stop", o.early_stop, ctx, "true or false");
     o.UpdateBackgroundFromJson(v, ctx);
     for (auto it = v.begin(); it != v.end(); ++it) {
-      if (!kRecordedOverrideKeys.contains(it.key())) o.training[it.key()] = it.value();
+      // Further training options; keys of no TrainOptions (a newer version's) keep the defaults.
+      if (!kRecordedOverrideKeys.contains(it.key()) && train::TrainOptions::Table().Find(it.key())) {
+        o.training[it.key()] = it.value();
+      }
     }
   }
   std::string error;  // a safety net: every rule of IsValid is checked per key above

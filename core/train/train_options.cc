@@ -79,7 +79,7 @@ OptionTable<TrainOptions> MakeTable() {
            "steps between occupancy-grid updates")
       .Add("occupancy_warmup_interval", &T::occupancy_warmup_interval,
            {[](int v) { return v >= 0 && v <= (1 << 30); },
-            "must be ≥ 0 (0: occupancy_update_interval)"},
+            "must lie in [0, 1073741824] (0: occupancy_update_interval)"},
            "steps between grid updates during its warm-up; 0: occupancy_update_interval")
       .Add("warmup_march_step_factor", &T::warmup_march_step_factor, r::InRange(1.0, 64.0),
            "march step × this while the grid is in its warm-up")

@@ -1,6 +1,7 @@
 plantnerf_add_library(NAME plantnerf_util
   SRCS
     check.cc
+    duration.cc
     file.cc
     json.cc
     logging.cc

@@ -1,6 +1,9 @@
 // AppState logic without a GL context: stages, views, α → q̂ / interval / coverage, infinite q̂.
 #include "ui/app_state.h"
 
+#include "core/conformal/metrics.h"
+#include "core/conformal/scores.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,6 +66,35 @@ TEST(AppState, AlphaMovesQuantileIntervalAndCoverage) {
   ASSERT_EQ(hw_01.size(), state.half_width.size());
   EXPECT_GT(hw_01[10], state.half_width[10]);
   EXPECT_GE(cov_01, state.coverage);
+}
+
+// An α change reuses the view's cached scores (they do not depend on α) and gives the coverage a
+// fresh computation gives; a new U source or new maps rebuild the cache.
+TEST(AppState, AlphaReusesCachedScoresAndMatchesAFreshComputation) {
+  plantnerf::testing::TempDir dir;
+  ui::testing::WriteFakeProject(dir.path(), 99);
+  AppState state;
+  ASSERT_TRUE(OpenProject(dir.path(), &state));
+  SetAlpha(0.1, &state);
+  ASSERT_TRUE(state.score_cache.curve.has_value());
+  const float* scores_before = state.view_scores.data();
+  for (double alpha : {0.05, 0.2, 0.5, 0.9}) {
+    SetAlpha(alpha, &state);
+    EXPECT_EQ(state.view_scores.data(), scores_before) << "scores recomputed on an α change";
+    const std::vector<float> fresh = conformal::ComputeScores(
+        state.maps.rgb, state.maps.gt, IntervalUncertainty(state), state.epsilon, "test");
+    const conformal::CoverageCurve curve(fresh);
+    EXPECT_EQ(state.coverage, curve.At(state.q_hat)) << alpha;
+  }
+  state.source = conformal::UncertaintySource::kAleatoric;
+  SetAlpha(0.1, &state);
+  EXPECT_EQ(state.score_cache.source, static_cast<int>(conformal::UncertaintySource::kAleatoric));
+  const std::vector<float> fresh = conformal::ComputeScores(state.maps.rgb, state.maps.gt,
+                                                            state.maps.u_al, state.epsilon, "test");
+  EXPECT_EQ(state.view_scores, fresh);
+  const uint64_t revision = state.score_cache.maps_revision;
+  ASSERT_TRUE(SelectView(state.current_view, &state));
+  EXPECT_GT(state.score_cache.maps_revision, revision);
 }
 
 TEST(AppState, TooFewScoresGivesInfiniteQuantileWithMessage) {

@@ -313,5 +313,34 @@ TEST(DualHeadField, FrequencyAnnealingChangesOutputs) {
   EXPECT_EQ(full.rgb, annealed.rgb);
 }
 
+// The multi-pass evaluator (encode once, run the heads per pass) gives exactly Forward()'s
+// numbers for every pass, both backbones, with and without a thread pool, including NaN
+// positions and zero directions.
+TEST(DualHeadField, MultiPassEvaluatorMatchesForward) {
+  for (const Json& config : {SmallHashConfig(), SmallNerfConfig()}) {
+    auto field = MakeField(config, 11);
+    Batch b = RandomBatch(1300, 3);
+    b.x[0] = std::nanf("");
+    b.d[3] = b.d[4] = b.d[5] = 0.0f;
+    ThreadPool pool(2);
+    for (ThreadPool* p : {static_cast<ThreadPool*>(nullptr), &pool}) {
+      field->SetThreadPool(p);
+      auto evaluator = field->MakeMultiPassEvaluator(p);
+      ASSERT_NE(evaluator, nullptr);
+      evaluator->Encode(b.x.data(), b.d.data(), b.n);
+      auto ws = field->MakeWorkspace();
+      for (uint64_t seed : {1u, 2u, 3u}) {
+        FieldOutput want, got;
+        field->Forward(b.x.data(), b.d.data(), b.n, DropoutMode::FixedPass(seed), &want, ws.get());
+        evaluator->RunPass(DropoutMode::FixedPass(seed), &got);
+        EXPECT_EQ(got.sigma, want.sigma) << config.dump();
+        EXPECT_EQ(got.rgb, want.rgb) << config.dump();
+        EXPECT_EQ(got.beta, want.beta) << config.dump();
+      }
+      field->SetThreadPool(nullptr);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace plantnerf

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <fstream>
 
@@ -30,7 +32,11 @@ TriangleMesh Octahedron() {
 }
 
 std::filesystem::path ToolsDir() {
-  // tests/core/io/gltf_io_test.cc → tests/tools
+  // ctest gives the source tree (PLANTNERF_SOURCE_DIR); else tests/core/io/gltf_io_test.cc →
+  // tests/tools (__FILE__ is relative when the compiler ran from the build folder).
+  if (const char* source = std::getenv("PLANTNERF_SOURCE_DIR")) {
+    return std::filesystem::path(source) / "tests" / "tools";
+  }
   return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "tools";
 }
 

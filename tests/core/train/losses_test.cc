@@ -1,5 +1,7 @@
 #include "core/train/losses.h"
 
+#include "core/model/ray_renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -83,6 +83,39 @@ TEST(TrainOptions, UnknownKeyAndWrongTypeAreUserErrors) {
   }
 }
 
+// The table declares every training option once: the JSON keys are the ones presets, configs
+// and checkpoints have always used, and every count states its upper bound.
+TEST(TrainOptions, TableKeysAndBounds) {
+  const std::vector<std::string> keys = {
+      "preset", "iterations", "time_budget_s", "batch_rays", "seed", "threads", "learning_rate",
+      "lr_warmup_steps", "lr_decay", "lr_decay_start_fraction", "lr_final_factor", "adam_beta1",
+      "adam_beta2", "adam_epsilon", "weight_decay", "decoupled_weight_decay", "loss",
+      "beta_nll_exponent", "min_beta", "mse_warmup_steps", "lambda_distortion",
+      "distortion_delay_steps", "distortion_ramp_steps", "coarse_loss_weight",
+      "frequency_annealing", "annealing_fraction", "occupancy_update_interval",
+      "occupancy_warmup_interval", "warmup_march_step_factor", "bounds_margin", "auto_capacity",
+      "background", "eval_interval", "eval_rays", "early_stop", "early_stop_patience",
+      "early_stop_min_delta_db", "heldout_image_eval", "heldout_image_eval_max_samples",
+      "snapshot_interval", "max_rollbacks", "checkpoint_interval", "log_interval"};
+  const Json j = TrainOptions().ToJson();
+  EXPECT_EQ(j.size(), keys.size());
+  for (const std::string& k : keys) EXPECT_TRUE(j.contains(k)) << k;
+  for (const auto& f : TrainOptions::Table().fields()) {
+    if (f.type == std::string("an integer") && f.key != "seed") {  // any seed is a seed
+      EXPECT_NE(f.expected.find(", "), std::string::npos) << f.key << " states no upper bound";
+    }
+  }
+  TrainOptions o;
+  o.batch_rays = 0;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "batch_rays: must lie in (0, 4194304] (got 0)");
+  o = TrainOptions();
+  o.iterations = int64_t{1} << 40;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("iterations: must lie in (0, 100000000]"), std::string::npos) << error;
+}
+
 TEST(Presets, MergeJsonIsRecursive) {
   const Json base = {{"a", 1}, {"o", {{"x", 1}, {"y", 2}}}, {"arr", {1, 2}}};
   const Json over = {{"o", {{"y", 3}}}, {"arr", {5}}, {"b", true}};

@@ -105,7 +105,10 @@ TEST(Resume, ToALargerTotalFollowsItsScheduleButNeverUnanneals) {
   EXPECT_LT(runs.fresh->AnnealingProgressAt(40), 0.7);
   for (int64_t s : {40, 50, 60, 299}) EXPECT_EQ(resumed.AnnealingProgressAt(s), 1.0) << s;
   EXPECT_EQ(resumed.config().value("annealing_floor", 0.0), 1.0);
-  ExpectEndsLikeTheUninterruptedRun(runs, 1.0, 1.0);  // sphere scene: 26.33 vs 26.34 dB
+  // Sphere scene: 26.33 vs 26.34 dB with the AVX-512 kernels, 25.95 vs 27.26 dB with the AVX2
+  // ones (an AMD EPYC without AVX-512: the GEMM paths agree to rounding, not bits, and 300 steps
+  // from a different step-40 state spread that out). A collapse after resuming costs > 5 dB.
+  ExpectEndsLikeTheUninterruptedRun(runs, 1.5, 1.0);
 }
 
 // Step 100 of a run planned for 600, resumed to 200: no worse than an uninterrupted 200 (it is

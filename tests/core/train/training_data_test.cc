@@ -9,12 +9,12 @@
 namespace plantnerf::train {
 namespace {
 
-TEST(model::TrainingData, DefaultOptionsAreValid) {
+TEST(TrainingData, DefaultOptionsAreValid) {
   std::string error;
   EXPECT_TRUE(model::TrainingDataOptions().IsValid(&error)) << error;
 }
 
-TEST(model::TrainingData, SplitBoxAndRays) {
+TEST(TrainingData, SplitBoxAndRays) {
   model::TrainingDataOptions o;
   const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(9, 16),
                                                      scene::SphereBounds(), o);
@@ -45,7 +45,7 @@ TEST(model::TrainingData, SplitBoxAndRays) {
   EXPECT_EQ(all.size(), 2 * 256);  // every held-out pixel when fewer than asked
 }
 
-TEST(model::TrainingData, DownscaleHalvesTheImages) {
+TEST(TrainingData, DownscaleHalvesTheImages) {
   model::TrainingDataOptions o;
   o.downscale = 2;
   const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(2, 16),
@@ -54,7 +54,7 @@ TEST(model::TrainingData, DownscaleHalvesTheImages) {
   EXPECT_NEAR(data.views()[0].camera.fx, 1.1 * 8, 1e-9);
 }
 
-TEST(model::TrainingData, SingleViewHoldsNothingOut) {
+TEST(TrainingData, SingleViewHoldsNothingOut) {
   const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(1, 8),
                                                      scene::SphereBounds(), {});
   EXPECT_TRUE(data.heldout_views().empty());
@@ -62,7 +62,7 @@ TEST(model::TrainingData, SingleViewHoldsNothingOut) {
   EXPECT_NE(data.notes()[0].find("one view"), std::string::npos);
 }
 
-TEST(model::TrainingData, AllBlackImagesAreNoted) {
+TEST(TrainingData, AllBlackImagesAreNoted) {
   const model::TrainingData data = model::TrainingData::FromImages(scene::MakeSphereViews(3, 8, true),
                                                      scene::SphereBounds(), {});
   EXPECT_EQ(data.MeanTrainColor(), 0.0);
@@ -71,14 +71,14 @@ TEST(model::TrainingData, AllBlackImagesAreNoted) {
   EXPECT_TRUE(noted);
 }
 
-TEST(model::TrainingData, BoundsThatNoRaySeesAreAUserError) {
+TEST(TrainingData, BoundsThatNoRaySeesAreAUserError) {
   // A box far behind every camera.
   const AlignedBox away(Eigen::Vector3d(100, 100, 100), Eigen::Vector3d(101, 101, 101));
   EXPECT_THROW(model::TrainingData::FromImages(scene::MakeSphereViews(3, 8), away, {}), UserError);
   EXPECT_THROW(model::TrainingData::FromImages(scene::MakeSphereViews(3, 8), AlignedBox(), {}), UserError);
 }
 
-TEST(model::TrainingData, ImageCameraSizeMismatchIsAUserError) {
+TEST(TrainingData, ImageCameraSizeMismatchIsAUserError) {
   auto views = scene::MakeSphereViews(2, 8);
   views[1].camera.width = 9;
   EXPECT_THROW(model::TrainingData::FromImages(std::move(views), scene::SphereBounds(), {}), UserError);

@@ -1,0 +1,1 @@
+plantnerf_add_test(MODULE project NAME layout SRCS layout_test.cc DEPS plantnerf_project)
