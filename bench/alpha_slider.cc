@@ -63,21 +63,27 @@ int main(int argc, char** argv) {
   const auto a = Clock::now();
   ui::SetAlpha(0.1, &state);  // builds the score cache of the view
   const auto b = Clock::now();
-  std::vector<double> times;
-  double checksum = 0.0;
-  for (int r = 0; r < repeats; ++r) {
-    const double alpha = 0.01 + 0.98 * r / std::max(1, repeats - 1);
-    const auto t0 = Clock::now();
-    ui::SetAlpha(alpha, &state);
-    const auto t1 = Clock::now();
-    times.push_back(Ms(t0, t1));
-    checksum += state.coverage + state.half_width[r % n];
-  }
-  std::sort(times.begin(), times.end());
   std::printf("view %dx%d with ground truth, %d calibration scores\n", size, size, calibration);
   std::printf("first SetAlpha after a view change (scores + sort): %8.2f ms\n", Ms(a, b));
-  std::printf("slider move (q̂ + half-width map + view coverage): median %6.3f ms, max %6.3f ms "
-              "over %d moves (checksum %.4g)\n",
-              Median(times), times.back(), repeats, checksum);
+  // Without the cache every move recomputes and re-sorts the view's scores (the viewer before the
+  // cache): the same moves, timed in the same run.
+  for (const bool cached : {false, true}) {
+    std::vector<double> times;
+    double checksum = 0.0;
+    for (int r = 0; r < repeats; ++r) {
+      const double alpha = 0.01 + 0.98 * r / std::max(1, repeats - 1);
+      if (!cached) state.score_cache = {};
+      const auto t0 = Clock::now();
+      ui::SetAlpha(alpha, &state);
+      const auto t1 = Clock::now();
+      times.push_back(Ms(t0, t1));
+      checksum += state.coverage + state.half_width[r % n];
+    }
+    std::sort(times.begin(), times.end());
+    std::printf("slider move, %s (q̂ + half-width map + view coverage): median %7.3f ms, "
+                "max %7.3f ms over %d moves (checksum %.4g)\n",
+                cached ? "scores cached  " : "scores re-sorted", Median(times), times.back(),
+                repeats, checksum);
+  }
   return 0;
 }
