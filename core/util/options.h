@@ -235,6 +235,8 @@ struct OptionField {
   std::function<void(S*, const Json&, const std::string& where)> from_json;   // JSON → member
   std::function<bool(const S&, std::string* error)> check;                    // the rule
   std::function<std::string(const S&)> print;                                 // value for messages
+  bool written_when_set = false;  // ToJson leaves it out while it has its default value
+  Json default_json;              // its default (for written_when_set)
 };
 
 // The fields of an options struct (see the file comment).
@@ -284,6 +286,14 @@ class OptionTable {
     fields_.push_back(std::move(f));
     return std::move(*this);
   }
+  // The field added last is written by ToJson only when it differs from its default: an option
+  // added after configs, checkpoints and records were written leaves their JSON unchanged.
+  OptionTable&& WrittenWhenSet() && {
+    THROW_CHECK(!fields_.empty());
+    fields_.back().written_when_set = true;
+    fields_.back().default_json = fields_.back().to_json(S{});
+    return std::move(*this);
+  }
   // A rule over the whole struct (several fields together), checked after the fields' rules.
   OptionTable&& AddCheck(std::function<bool(const S&, std::string* error)> check) && {
     checks_.push_back(std::move(check));
@@ -303,7 +313,11 @@ class OptionTable {
   // Every field under its key.
   Json ToJson(const S& s) const {
     Json j = Json::object();
-    for (const auto& f : fields_) j[f.key] = f.to_json(s);
+    for (const auto& f : fields_) {
+      Json v = f.to_json(s);
+      if (f.written_when_set && v == f.default_json) continue;
+      j[f.key] = std::move(v);
+    }
     return j;
   }
   // Overrides the fields present in `j`. Throws UserError naming `context` and the key for a

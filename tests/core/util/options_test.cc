@@ -116,6 +116,24 @@ TEST(OptionTable, BadJsonNamesContextAndKey) {
   EXPECT_EQ(d.steps, 10);
 }
 
+// An option added later is written only when set, so the JSON of older runs does not change.
+TEST(OptionTable, WrittenWhenSetKeepsOlderJsonUnchanged) {
+  struct Later {
+    int a = 1;
+    int added = 0;
+  };
+  const auto table = OptionTable<Later>()
+                         .Add("a", &Later::a, rules::Any<int>(), "a")
+                         .Add("added", &Later::added, rules::NonNegative(10), "added later")
+                         .WrittenWhenSet();
+  Later l;
+  EXPECT_EQ(table.ToJson(l), Json({{"a", 1}}));
+  l.added = 3;
+  EXPECT_EQ(table.ToJson(l), Json({{"a", 1}, {"added", 3}}));
+  EXPECT_EQ(table.FromJson(table.ToJson(l), "ctx").added, 3);
+  EXPECT_EQ(table.FromJson(Json{{"a", 2}}, "ctx").added, 0);
+}
+
 TEST(OptionTable, FieldsCarryHelpFlagAndRule) {
   const OptionField<Demo>* steps = DemoTable().Find("steps");
   ASSERT_NE(steps, nullptr);
