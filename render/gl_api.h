@@ -1,7 +1,7 @@
 // The project's own OpenGL loader. No code links against libGL/libOpenGL: every GL call goes
 // through function pointers loaded from the current context's GetProcAddress
 // (OSMesaGetProcAddress, eglGetProcAddress or glfwGetProcAddress), so one binary can use any
-// backend and the "-lOpenGL before -lOSMesa segfaults" trap (DESIGN.md §5) cannot happen.
+// backend and the "-lOpenGL before -lOSMesa segfaults" trap cannot happen.
 //
 // Include this header instead of <GL/gl.h>. glFoo(...) names are macros for the loaded pointers
 // (pn_glFoo), so ordinary GL code — including Dear ImGui's imgui_impl_opengl3.cpp compiled with

@@ -1,4 +1,4 @@
-// OSMesa backend, loaded with dlopen (never linked: see DESIGN.md §5 on link order).
+// OSMesa backend, loaded with dlopen (never linked: linking -lOpenGL before -lOSMesa segfaults).
 #include <dlfcn.h>
 
 #include <fmt/format.h>

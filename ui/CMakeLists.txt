@@ -5,7 +5,7 @@
 # OpenGL3 backend cannot load GL under OSMesa, so the backends are compiled here from
 # /usr/share/doc/libimgui-dev/examples/backends with IMGUI_IMPL_OPENGL_LOADER_CUSTOM and
 # render/gl_api.h force-included: every GL call goes through the project's loader and nothing
-# links libGL/libOpenGL (DESIGN.md §5). Our objects define the backend symbols, so the archive's
+# links libGL/libOpenGL. Our objects define the backend symbols, so the archive's
 # copies are never pulled in.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI IMPORTED_TARGET imgui)

@@ -57,7 +57,7 @@ std::string ViewKindName(ViewKind kind);
 // Inverse of ViewKindName; nullopt for anything else.
 std::optional<ViewKind> ViewKindFromName(const std::string& name);
 
-// Which stages of a project exist on disk (DESIGN.md §1).
+// Which stages of a project exist on disk.
 struct ProjectStages {
   bool poses = false;        // poses/transforms.json (or a COLMAP model in poses/)
   bool model = false;        // model/checkpoint.bin

@@ -1,5 +1,5 @@
 // Dear ImGui panels of the viewer, each a pure function of (AppState&, UiOptions&) that returns
-// whether it changed something (after polyscope / Dear ImGui habits; STYLE.md). No widget state
+// whether it changed something (after polyscope / Dear ImGui habits). No widget state
 // is copied into core; the view picture itself is drawn on the background draw list, so
 // io.WantCaptureMouse tells whether the mouse is over a panel or over the view (zoom / pan).
 #pragma once

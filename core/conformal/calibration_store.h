@@ -1,6 +1,6 @@
 // The calibration store: the sorted non-conformity scores of the calibration plants, on disk, so
 // that any later session (the CLI, the viewer's α slider, a batch) can load q̂(α) without the
-// calibration plants. A store is a folder (DESIGN.md §1: `calibration/`) with two files:
+// calibration plants. A store is a folder (`calibration/` in a project) with two files:
 //
 //   scores.bin        little-endian binary; 32-byte header then two arrays:
 //                       char[8]  magic "PNCALSC1"

@@ -1,4 +1,4 @@
-// Calibration metrics (DESIGN.md §3.4; the same definitions are in docs/metrics.md).
+// Calibration metrics (the same definitions are in docs/metrics.md).
 //
 // Conventions: an interval at scale q for a ray with colour error e = ‖ĉ − c‖ and uncertainty U
 // covers the truth when e ≤ q·sqrt(U + ε), i.e. when the ray's score s = e/sqrt(U + ε) is ≤ q.

@@ -1,6 +1,6 @@
 # plantnerf_eval: evaluation metrics (PSNR, SSIM, Chamfer / F-score, bootstrap intervals, Wilcoxon
-# signed-rank). The metric sources depend on util alone (DESIGN.md §2: pure maths); the KD-tree is
-# Debian's header-only nanoflann. Protocols and the report (issue 9) may add sources here; they
+# signed-rank). The metric sources depend on util alone; the KD-tree is
+# Debian's header-only nanoflann. Protocols and the report may add sources here; they
 # are globbed. The report writer (html_writer.cc) encodes images with OpenCV; the protocol reads
 # residual files and calibrates through plantnerf_conformal; SSIM inputs are loaded by plantnerf_io;
 # region names (Table 11) come from plantnerf_synth.

@@ -1,4 +1,4 @@
-// The dual-head MC-Dropout field behind both presets (DESIGN.md §3.3):
+// The dual-head MC-Dropout field behind both presets:
 //
 //   position x ∈ [0,1]^3 ─ encoding ─► trunk MLP ─► [raw σ, raw β, geometry features]
 //   [geometry features, direction encoding] ─► colour MLP ─► sigmoid ─► c(x, d)

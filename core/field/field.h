@@ -1,4 +1,4 @@
-// The radiance field interface (DESIGN.md §3.3): a dual-head MC-Dropout field that maps a point in
+// The radiance field interface: a dual-head MC-Dropout field that maps a point in
 // the unit box and a view direction to density σ, colour c (sigmoid) and aleatoric variance β.
 // Two backbones implement it: HashGridField (fast / balanced presets) and NerfMlpField (paper).
 //

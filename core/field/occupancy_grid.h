@@ -1,7 +1,7 @@
 // Occupancy grid over the unit box (instant-ngp style): a dense R³ grid of density EMAs and a
 // bitfield of occupied cells that ray marching uses to skip empty space.
 //
-// Update policy (DESIGN.md §3.3: grids can collapse, so this is conservative):
+// Update policy (grids can collapse, so this is conservative):
 //  - warm-up: for the first `warmup_updates` updates every cell stays occupied and every cell is
 //    sampled; afterwards `cells_per_update` random cells plus the same number of random occupied
 //    cells are re-sampled per update;

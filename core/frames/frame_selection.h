@@ -1,4 +1,4 @@
-// VISAR frame selection (paper §3.3, DESIGN.md §3.1): from three raw per-frame scores to the N
+// VISAR frame selection (paper §3.3): from three raw per-frame scores to the N
 // frames that are kept, with the reason every other frame was dropped.
 //
 //   s = α1·ψ_sharp + α2·ψ_motion + α3·ψ_coverage   (defaults 0.4 / 0.3 / 0.3)

@@ -1,5 +1,5 @@
 # plantnerf_guidance: re-capture guidance (direction bins, virtual views, ranking, polar map PNG)
-# and the per-region uncertainty decomposition (DESIGN.md §3.5, paper §6.4 / Table 11).
+# and the per-region uncertainty decomposition (paper §6.4 / Table 11).
 file(GLOB PLANTNERF_GUIDANCE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 plantnerf_add_library(NAME plantnerf_guidance
   SRCS ${PLANTNERF_GUIDANCE_SRCS}

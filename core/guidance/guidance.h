@@ -1,4 +1,4 @@
-// Re-capture guidance (DESIGN.md §3.5, paper §6.4): where to film again, and why.
+// Re-capture guidance (paper §6.4): where to film again, and why.
 // Viewing directions around the plant are binned (azimuth × elevation about the up axis); each
 // bin gets a virtual camera on a sphere around the plant centre (radius: the mean distance of the
 // training cameras) looking at the centre; a ViewUncertaintyFn renders that view and returns its

@@ -1,4 +1,4 @@
-// Uncertainty-filtered mesh extraction from a trained field (DESIGN.md §3.5, paper §3.5):
+// Uncertainty-filtered mesh extraction from a trained field (paper §3.5):
 //  1. the grid covers the bounding box of the occupancy grid's occupied cells (plus one cell),
 //     `resolution` points along its longest side; density σ is sampled only in blocks that
 //     overlap occupied cells (the rest is empty) and the outer layer is set to 0 so every surface

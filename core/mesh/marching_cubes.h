@@ -1,4 +1,4 @@
-// Marching cubes over a scalar grid (DESIGN.md §3.5), written here rather than taken from OpenVDB
+// Marching cubes over a scalar grid, written here rather than taken from OpenVDB
 // so the output is deterministic, welded and provably closed:
 //  - inside ⇔ value > iso (a density field); faces are wound counter-clockwise seen from outside,
 //    so normals point from inside to outside and a closed surface has positive signed volume;

@@ -1,5 +1,5 @@
 // Writes a plant mesh as glTF binary (tinygltf) and binary PLY with the per-vertex uncertainty
-// scalars (DESIGN.md §3.5). PLY: float vertex properties `uncertainty_al` and `uncertainty_ep`
+// scalars. PLY: float vertex properties `uncertainty_al` and `uncertainty_ep`
 // next to x y z, nx ny nz, red green blue (uchar) — CloudCompare lists them as scalar fields and
 // MeshLab as per-vertex quality/attributes. glb: attributes `_UNCERTAINTY_AL`, `_UNCERTAINTY_EP`
 // (SCALAR float), COLOR_0, NORMAL. Units and the up axis are in PLY `comment` lines and in the

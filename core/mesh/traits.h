@@ -1,4 +1,4 @@
-// Plant traits from a mesh (DESIGN.md §3.5, issue 7): height along the up axis, convex-hull
+// Plant traits from a mesh: height along the up axis, convex-hull
 // (canopy) volume, surface (leaf) area, bounding box, in the dataset's length unit (mm for ROMI
 // scans, metres for synth plants; "unknown" otherwise), and the range between the filtered and
 // the unfiltered mesh as a rough error bar.

@@ -1,6 +1,6 @@
 # plantnerf_pipeline: one plant end to end (select → pose → train → uncertainty → calibration →
-# mesh → guidance → report), resumable through project.json, and a batch of plants (DESIGN.md §1,
-# issue 9). One source per stage (<stage>_stage.cc) plus the runner; they are globbed.
+# mesh → guidance → report), resumable through project.json, and a batch of plants.
+# One source per stage (<stage>_stage.cc) plus the runner; they are globbed.
 file(GLOB PLANTNERF_PIPELINE_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 if(PLANTNERF_PIPELINE_SRCS)
   plantnerf_add_library(NAME plantnerf_pipeline

@@ -1,4 +1,4 @@
-// A batch of plants (DESIGN.md §1, issue 9; manifest schema in docs/formats.md "Batch manifest").
+// A batch of plants (manifest schema in docs/formats.md "Batch manifest").
 // Layout: <batch>/manifest.json, <batch>/<plant name>/ = a plant project, <batch>/calibration/ =
 // the store built from the calibration plants, <batch>/batch.json = what ran.
 //

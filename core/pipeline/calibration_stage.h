@@ -1,4 +1,4 @@
-// Calibration in the pipeline (DESIGN.md §3.4):
+// Calibration in the pipeline:
 //  * the calibration stage of one plant applies a calibration store built elsewhere (from other,
 //    held-out calibration plants): it copies the store given with `--calibration DIR` into
 //    <project>/calibration/, where mesh and report find it; with none it removes that folder, so a

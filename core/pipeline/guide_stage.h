@@ -1,4 +1,4 @@
-// The guidance stage (DESIGN.md §3.5, paper §6.4, issue 7): re-capture guidance from a trained
+// The guidance stage (paper §6.4): re-capture guidance from a trained
 // project's model. Renders U_ep, U_al and the coverage angle (against the dataset's cameras,
 // guidance/view_coverage.h) from a virtual camera per direction bin, ranks the bins by the
 // coverage angle by default (options.guidance.rank_by) and writes

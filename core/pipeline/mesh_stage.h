@@ -1,4 +1,4 @@
-// The mesh stage (DESIGN.md §3.5, issue 7): uncertainty-filtered marching cubes of a trained
+// The mesh stage: uncertainty-filtered marching cubes of a trained
 // project's model, exports and traits. Writes
 //   <project>/mesh/plant.glb, plant.ply                       (filtered, see MeshOptions)
 //   <project>/mesh/plant_unfiltered.glb, plant_unfiltered.ply

@@ -1,4 +1,4 @@
-// The report stage of one plant project (DESIGN.md §1, issue 9): writes `<project>/report.html`,
+// The report stage of one plant project: writes `<project>/report.html`,
 // one self-contained HTML file (inline SVG plots, images as base64 PNG data URIs, no external
 // reference) with the summary of every stage, the training curves, heatmaps of a few held-out
 // views, the reliability diagram and coverage table when a calibration is used, the AUSE curve,

@@ -1,4 +1,4 @@
-// One plant end to end (DESIGN.md §1, issue 9): select → pose → train → uncertainty →
+// One plant end to end: select → pose → train → uncertainty →
 // calibration → mesh → guide → report, into a project folder, resumable through
 // <project>/project.json (stage_runner.h has the resume rule). `plantnerf run` is a thin wrapper.
 //

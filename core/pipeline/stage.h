@@ -1,4 +1,4 @@
-// The stage abstraction of the pipeline (DESIGN.md §1, issue 9). A stage has a name, an options
+// The stage abstraction of the pipeline. A stage has a name, an options
 // struct (`IsValid`, `ToJson`), a run function taking the project folder, the options and a
 // StageContext (threads, progress, stop), and a summary (`ToJson`). The concrete stages live in
 // <name>_stage.h; the runner (runner.h) sees each one as a StageSpec: its resolved options (hashed

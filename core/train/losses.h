@@ -1,5 +1,5 @@
 // Photometric losses of the trainer, each with its value and its gradient with respect to the
-// composited ray colour ĉ and the composited ray variance β (DESIGN.md §3.3, paper Eq. 5).
+// composited ray colour ĉ and the composited ray variance β (paper Eq. 5).
 //
 // All losses are means over the rays of a batch. The gradients are of that mean, so they already
 // carry the 1/|B| factor. They are templated on the scalar type so the tests can check them by

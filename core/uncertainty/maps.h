@@ -1,4 +1,4 @@
-// Uncertainty maps of the views of a trained plant (DESIGN.md §1 "maps/"): for each view, K-pass
+// Uncertainty maps of the views of a trained plant: for each view, K-pass
 // MC-Dropout (core/uncertainty/mc_dropout.h) over every pixel, written to the maps folder as
 //   <stem>_rgb.tiff      mean colour ĉ, 3 × float32 (linear RGB in [0, 1])
 //   <stem>_rgb.png       the same, 8-bit, for viewing

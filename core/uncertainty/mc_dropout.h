@@ -1,4 +1,4 @@
-// K-pass MC-Dropout inference of per-ray uncertainty (DESIGN.md §3.3, paper §3.4.2–3.4.3).
+// K-pass MC-Dropout inference of per-ray uncertainty (paper §3.4.2–3.4.3).
 //
 // Pass k (k = 0 … K−1) renders every ray with ONE dropout mask for the whole render,
 // DropoutMode::FixedPass(DeriveSeed(seed, k)): a sampled network in Gal's sense. Per ray:

@@ -53,7 +53,7 @@ TEST(OccupancyGrid, StartsFullAndWarmsUpDensely) {
   }
 }
 
-// DESIGN.md §3.3: a collapsing grid stalled training. With zero density everywhere the grid
+// A collapsing grid stalled training. With zero density everywhere the grid
 // must keep at least min_occupied_fraction of its cells, forever.
 TEST(OccupancyGrid, NeverEmpties) {
   OccupancyGridOptions o;
