@@ -11,24 +11,13 @@
 #include "core/conformal/metrics.h"
 #include "core/io/image.h"
 #include "core/project/project_files.h"
+#include "ui/view_image.h"
 #include "core/util/json.h"
 
 namespace plantnerf::ui {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr const char* kModeNames[kNumDisplayModes] = {
-    "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split"};
-constexpr const char* kModeLabels[kNumDisplayModes] = {"RGB (mean colour)",
-                                                       "Depth",
-                                                       "U_al (aleatoric)",
-                                                       "U_ep (epistemic)",
-                                                       "U_total",
-                                                       "Interval half-width",
-                                                       "Error vs ground truth",
-                                                       "Miss mask (GT outside interval)",
-                                                       "Split U_al | U_ep"};
 
 bool Exists(const fs::path& p) {
   std::error_code ec;
@@ -107,12 +96,12 @@ void FindDatasetGroundTruth(const fs::path& project, std::vector<ViewEntry>* vie
 
 }  // namespace
 
-std::string DisplayModeName(DisplayMode mode) { return kModeNames[static_cast<int>(mode)]; }
-std::string DisplayModeLabel(DisplayMode mode) { return kModeLabels[static_cast<int>(mode)]; }
+std::string DisplayModeName(DisplayMode mode) { return DisplayModeEntry(mode).name; }
+std::string DisplayModeLabel(DisplayMode mode) { return DisplayModeEntry(mode).label; }
 
 std::optional<DisplayMode> DisplayModeFromName(const std::string& name) {
-  for (int i = 0; i < kNumDisplayModes; ++i) {
-    if (name == kModeNames[i]) return static_cast<DisplayMode>(i);
+  for (const DisplayModeInfo& m : DisplayModes()) {
+    if (name == m.name) return m.mode;
   }
   return std::nullopt;
 }

@@ -37,10 +37,11 @@ enum class DisplayMode {
   kHalfWidth,  // conformal interval half-width q̂·sqrt(U + ε)
   kError,      // ‖ĉ − c‖ against the ground truth (held-out views)
   kMissMask,   // pixels whose ground truth lies outside the interval
-  kSplitAlEp,  // U_al | U_ep side by side, one shared colour range
+  kSplitAlEp,  // U_al | U_ep side by side, each with its own colour range
+  kCount,      // not a mode: the number of modes
 };
-// Number of display modes.
-inline constexpr int kNumDisplayModes = 9;
+// Number of display modes (each has one entry in DisplayModes(), ui/view_image.h).
+inline constexpr int kNumDisplayModes = static_cast<int>(DisplayMode::kCount);
 
 // "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split".
 std::string DisplayModeName(DisplayMode mode);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/io/heatmap.h"
 #include "ui/app_state.h"
@@ -31,6 +32,22 @@ struct ViewImage {
   double second_max_value = 1.0;           // split view: right half (U_ep) high end
   std::string notice;                      // why the view is empty or striped ("" when fine)
 };
+
+// One display mode (after polyscope's quantities): its name (for --mode and exports), its label
+// in the UI, and how its picture is made. A new mode is an enum value in app_state.h plus one
+// entry in DisplayModes().
+struct DisplayModeInfo {
+  DisplayMode mode;    // the enum value
+  const char* name;    // "u_ep"
+  const char* label;   // "U_ep (epistemic)"
+  // Fills the picture, colour bar and notice of the current (non-empty) maps of `state`.
+  void (*fill)(const AppState& state, Colormap colormap, ViewImage* out);
+};
+
+// Every display mode, in enum order.
+const std::vector<DisplayModeInfo>& DisplayModes();
+// The entry of `mode`.
+const DisplayModeInfo& DisplayModeEntry(DisplayMode mode);
 
 // Split view: U_al (left) and U_ep (right) each get their own colour range (one shared range
 // hides the smaller of the two when their magnitudes differ by orders, as after short training);
