@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   ++state.maps_revision;
   std::vector<float> scores(calibration);
   for (float& s : scores) s = static_cast<float>(std::abs(rng.Normal()) * 1.5);
-  state.quantile = conformal::ConformalQuantile(scores);
+  state.interval.quantile = conformal::ConformalQuantile(scores);
 
   const auto a = Clock::now();
   ui::SetAlpha(0.1, &state);  // builds the score cache of the view
@@ -72,12 +72,12 @@ int main(int argc, char** argv) {
     double checksum = 0.0;
     for (int r = 0; r < repeats; ++r) {
       const double alpha = 0.01 + 0.98 * r / std::max(1, repeats - 1);
-      if (!cached) state.score_cache = {};
+      if (!cached) state.interval.score_cache = {};
       const auto t0 = Clock::now();
       ui::SetAlpha(alpha, &state);
       const auto t1 = Clock::now();
       times.push_back(Ms(t0, t1));
-      checksum += state.coverage + state.half_width[r % n];
+      checksum += state.interval.coverage + state.interval.half_width[r % n];
     }
     std::sort(times.begin(), times.end());
     std::printf("slider move, %s (q̂ + half-width map + view coverage): median %7.3f ms, "

@@ -130,7 +130,7 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.current_view = -1;
   s.maps = {};
   ++s.maps_revision;
-  s.quantile = {};
+  s.interval.quantile = {};
   s.status.clear();
   s.scene = SceneData();
   ++s.scene_revision;
@@ -188,11 +188,11 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   if (Exists(cal / "scores.bin")) {
     try {
       const conformal::CalibrationStore store = conformal::LoadCalibrationStore(cal);
-      s.quantile = store.Quantile();
-      s.epsilon = store.metadata.epsilon;
-      s.source = store.metadata.source;
+      s.interval.quantile = store.Quantile();
+      s.interval.epsilon = store.metadata.epsilon;
+      s.interval.source = store.metadata.source;
       s.stages.calibration = true;
-      LogInfo("viewer: calibration {} ({} scores)", cal.string(), s.quantile.n());
+      LogInfo("viewer: calibration {} ({} scores)", cal.string(), s.interval.quantile.n());
     } catch (const std::exception& e) {
       s.status = e.what();
     }
@@ -272,12 +272,12 @@ bool SelectView(int index, AppState* state) {
 }
 
 void SetAlpha(double alpha, AppState* state) {
-  state->alpha = std::clamp(alpha, 0.001, 0.999);
+  state->interval.alpha = std::clamp(alpha, 0.001, 0.999);
   UpdateInterval(state);
 }
 
 const std::vector<float>& IntervalUncertainty(const AppState& state) {
-  switch (state.source) {
+  switch (state.interval.source) {
     case conformal::UncertaintySource::kAleatoric:
       return state.maps.u_al;
     case conformal::UncertaintySource::kEpistemic:
@@ -288,45 +288,46 @@ const std::vector<float>& IntervalUncertainty(const AppState& state) {
 }
 
 void UpdateInterval(AppState* state) {
-  AppState& s = *state;
-  const int64_t n = s.quantile.n();
-  s.q_hat = s.quantile.Quantile(s.alpha);
-  s.q_hat_infinite = !std::isfinite(s.q_hat);
+  const ViewMaps& maps = state->maps;
+  IntervalState& in = state->interval;
+  const int64_t n = in.quantile.n();
+  in.q_hat = in.quantile.Quantile(in.alpha);
+  in.q_hat_infinite = !std::isfinite(in.q_hat);
   if (n == 0) {
-    s.q_hat_text = "q̂ = ∞ (no calibration loaded: run `plantnerf calibrate`)";
-  } else if (s.q_hat_infinite) {
-    s.q_hat_text =
+    in.q_hat_text = "q̂ = ∞ (no calibration loaded: run `plantnerf calibrate`)";
+  } else if (in.q_hat_infinite) {
+    in.q_hat_text =
         fmt::format("q̂ = ∞ (too few calibration scores for this α: n = {}, needs α ≥ {:.3g})", n,
-                    s.quantile.SmallestAlphaWithFiniteQuantile());
+                    in.quantile.SmallestAlphaWithFiniteQuantile());
   } else {
-    s.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", s.q_hat, n,
-                               100.0 * s.quantile.ExpectedCoverage(s.alpha));
+    in.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", in.q_hat, n,
+                                100.0 * in.quantile.ExpectedCoverage(in.alpha));
   }
-  s.coverage = -1.0;
-  if (s.maps.empty()) {
-    s.half_width.clear();
-    s.view_scores.clear();
-    s.score_cache = {};
+  in.coverage = -1.0;
+  if (maps.empty()) {
+    in.half_width.clear();
+    in.view_scores.clear();
+    in.score_cache = {};
     return;
   }
-  const std::vector<float>& u = IntervalUncertainty(s);
-  s.half_width.resize(u.size());
-  conformal::FillHalfWidthMap(u, s.q_hat, s.epsilon, s.half_width);
-  if (s.maps.gt.empty()) {
-    s.view_scores.clear();
-    s.score_cache = {};
+  const std::vector<float>& u = IntervalUncertainty(*state);
+  in.half_width.resize(u.size());
+  conformal::FillHalfWidthMap(u, in.q_hat, in.epsilon, in.half_width);
+  if (maps.gt.empty()) {
+    in.view_scores.clear();
+    in.score_cache = {};
     return;
   }
-  AppState::ScoreCache& cache = s.score_cache;
-  if (!cache.curve || cache.maps_revision != s.maps_revision ||
-      cache.source != static_cast<int>(s.source) || cache.epsilon != s.epsilon) {
-    s.view_scores = conformal::ComputeScores(s.maps.rgb, s.maps.gt, u, s.epsilon, "view");
-    cache.curve.emplace(s.view_scores, "view scores");
-    cache.maps_revision = s.maps_revision;
-    cache.source = static_cast<int>(s.source);
-    cache.epsilon = s.epsilon;
+  IntervalState::ScoreCache& cache = in.score_cache;
+  if (!cache.curve || cache.maps_revision != state->maps_revision ||
+      cache.source != static_cast<int>(in.source) || cache.epsilon != in.epsilon) {
+    in.view_scores = conformal::ComputeScores(maps.rgb, maps.gt, u, in.epsilon, "view");
+    cache.curve.emplace(in.view_scores, "view scores");
+    cache.maps_revision = state->maps_revision;
+    cache.source = static_cast<int>(in.source);
+    cache.epsilon = in.epsilon;
   }
-  s.coverage = cache.curve->At(s.q_hat);
+  in.coverage = cache.curve->At(in.q_hat);
 }
 
 std::string ViewKindName(ViewKind kind) {

@@ -121,16 +121,9 @@ struct ScreenRect {
   bool empty() const { return max_x <= min_x || max_y <= min_y; }
 };
 
-// All of the viewer's state.
-struct AppState {
-  std::filesystem::path project;                // the project folder (empty: none open)
-  ProjectStages stages;                         // which stages exist
-  std::vector<std::string> missing;             // human-readable lines for missing stages
-  std::vector<ViewEntry> views;                 // views in the maps folder
-  int current_view = -1;                        // index into `views` (-1: none)
-  ViewMaps maps;                                // the current view's maps
-  uint64_t maps_revision = 0;                   // incremented whenever `maps` is replaced
-  DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
+// The conformal interval of the current view: α, the calibration, q̂(α), the half-width map
+// and the view's empirical coverage (with the scores cached across α changes).
+struct IntervalState {
   double alpha = 0.1;                           // miscoverage level of the α slider, (0, 1)
   conformal::ConformalQuantile quantile;        // calibration scores (n = 0: none loaded)
   double epsilon = conformal::kDefaultEpsilon;  // ε of the calibration
@@ -144,12 +137,25 @@ struct AppState {
   // change reuses them (they do not depend on α) and costs only the half-width map and a
   // binary search; a new view, U source or ε recomputes them.
   struct ScoreCache {
-    uint64_t maps_revision = 0;    // AppState::maps_revision of the scores
+    uint64_t maps_revision = 0;    // the AppState::maps_revision they were computed from
     int source = -1;               // the UncertaintySource they used (-1: none cached)
     double epsilon = 0.0;          // the ε they used
     std::optional<conformal::CoverageCurve> curve;  // sorted view_scores
   } score_cache;
   double coverage = -1.0;          // empirical coverage of the current view (-1: no GT)
+};
+
+// All of the viewer's state.
+struct AppState {
+  std::filesystem::path project;                // the project folder (empty: none open)
+  ProjectStages stages;                         // which stages exist
+  std::vector<std::string> missing;             // human-readable lines for missing stages
+  std::vector<ViewEntry> views;                 // views in the maps folder
+  int current_view = -1;                        // index into `views` (-1: none)
+  ViewMaps maps;                                // the current view's maps
+  uint64_t maps_revision = 0;                   // incremented whenever `maps` is replaced
+  DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
+  IntervalState interval;                       // α, q̂ and the current view's interval
   ViewCamera camera;               // zoom / pan of the view image
   ScreenRect view_rect;            // where the view image was drawn in the last frame
   std::string status;              // last error or notice (shown in the project panel)
@@ -207,7 +213,7 @@ void SetAlpha(double alpha, AppState* state);
 // current maps and α. Called by SetAlpha and SelectView.
 void UpdateInterval(AppState* state);
 
-// The uncertainty map the scores and intervals use (per state->source): U_total, U_al or U_ep.
+// The uncertainty map the scores and intervals use (per state->interval.source): U_total, U_al or U_ep.
 const std::vector<float>& IntervalUncertainty(const AppState& state);
 
 }  // namespace plantnerf::ui

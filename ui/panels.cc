@@ -171,20 +171,20 @@ bool DisplayPanel(AppState& state, UiOptions& options) {
 
 bool AlphaPanel(AppState& state, UiOptions& /*options*/) {
   if (!ImGui::CollapsingHeader("Conformal interval", ImGuiTreeNodeFlags_DefaultOpen)) return false;
-  float alpha = static_cast<float>(state.alpha);
+  float alpha = static_cast<float>(state.interval.alpha);
   bool changed =
       ImGui::SliderFloat("alpha", &alpha, 0.001f, 0.5f, "%.3f", ImGuiSliderFlags_Logarithmic);
   if (changed) SetAlpha(alpha, &state);
-  ImGui::Text("target coverage 1 - alpha = %.1f %%", 100.0 * (1.0 - state.alpha));
-  if (state.q_hat_infinite) {
+  ImGui::Text("target coverage 1 - alpha = %.1f %%", 100.0 * (1.0 - state.interval.alpha));
+  if (state.interval.q_hat_infinite) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.8f, 1.0f));
-    ImGui::TextWrapped("%s", state.q_hat_text.c_str());
+    ImGui::TextWrapped("%s", state.interval.q_hat_text.c_str());
     ImGui::PopStyleColor();
   } else {
-    ImGui::TextWrapped("%s", state.q_hat_text.c_str());
+    ImGui::TextWrapped("%s", state.interval.q_hat_text.c_str());
   }
-  if (state.coverage >= 0.0) {
-    ImGui::Text("empirical coverage of this view: %.1f %%", 100.0 * state.coverage);
+  if (state.interval.coverage >= 0.0) {
+    ImGui::Text("empirical coverage of this view: %.1f %%", 100.0 * state.interval.coverage);
   } else {
     ImGui::TextDisabled("empirical coverage: needs a held-out view with ground truth");
   }
@@ -325,11 +325,11 @@ bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
     changed |= SelectView((state.current_view + n - 1) % n, &state);
   }
   if (ImGui::IsKeyPressed('[')) {
-    SetAlpha(state.alpha - 0.01, &state);
+    SetAlpha(state.interval.alpha - 0.01, &state);
     changed = true;
   }
   if (ImGui::IsKeyPressed(']')) {
-    SetAlpha(state.alpha + 0.01, &state);
+    SetAlpha(state.interval.alpha + 0.01, &state);
     changed = true;
   }
   if (ImGui::IsKeyPressed('H', false)) state.show_help = !state.show_help;

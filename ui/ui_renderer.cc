@@ -98,8 +98,8 @@ UiRenderer::~UiRenderer() {
 
 void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& options) {
   const std::string key = fmt::format("{}|{}|{}|{}|{}|{}", state.project.string(),
-                                      state.current_view, static_cast<int>(state.mode), state.alpha,
-                                      static_cast<int>(options.colormap), state.q_hat);
+                                      state.current_view, static_cast<int>(state.mode), state.interval.alpha,
+                                      static_cast<int>(options.colormap), state.interval.q_hat);
   if (key == view_key_ && texture_.texture != 0) return;
   view_key_ = key;
   view_ = ComposeViewImage(state, options.colormap);

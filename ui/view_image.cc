@@ -95,13 +95,13 @@ void FillUTotal(const AppState& state, Colormap colormap, ViewImage* out) {
 
 void FillHalfWidth(const AppState& state, Colormap, ViewImage* out) {
   const ViewMaps& m = state.maps;
-  if (state.q_hat_infinite || state.half_width.size() != static_cast<size_t>(m.width) * m.height) {
+  if (state.interval.q_hat_infinite || state.interval.half_width.size() != static_cast<size_t>(m.width) * m.height) {
     out->image = InfiniteStripes(m.width, m.height);
     out->label = "half-width";
-    out->notice = state.q_hat_text;
+    out->notice = state.interval.q_hat_text;
     return;
   }
-  Heat(state.half_width, state, Colormap::kTurbo, "half-width", "colour units", out);
+  Heat(state.interval.half_width, state, Colormap::kTurbo, "half-width", "colour units", out);
 }
 
 void FillError(const AppState& state, Colormap, ViewImage* out) {
@@ -121,14 +121,14 @@ void FillError(const AppState& state, Colormap, ViewImage* out) {
 void FillMissMask(const AppState& state, Colormap, ViewImage* out) {
   const ViewMaps& m = state.maps;
   if (m.gt.empty()) return Missing(m, kNoGroundTruth, out);
-  if (state.q_hat_infinite) {
+  if (state.interval.q_hat_infinite) {
     out->image = InfiniteStripes(m.width, m.height);
-    out->notice = state.q_hat_text;
+    out->notice = state.interval.q_hat_text;
     return;
   }
   out->image = Filled(m.width, m.height, kCoveredColor);
-  for (size_t i = 0; i < state.view_scores.size(); ++i) {
-    if (state.view_scores[i] > state.q_hat) {
+  for (size_t i = 0; i < state.interval.view_scores.size(); ++i) {
+    if (state.interval.view_scores[i] > state.interval.q_hat) {
       std::copy(kMissedColor.begin(), kMissedColor.end(), out->image.rgb.begin() + 3 * i);
     }
   }

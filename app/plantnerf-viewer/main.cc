@@ -261,8 +261,8 @@ int Run(const Args& args) {
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
       std::printf("wrote %s (%dx%d, mode %s, alpha %.3g, %s)\n", args.screenshot.c_str(),
-                  image.width, image.height, args.mode.c_str(), state.alpha,
-                  state.q_hat_text.c_str());
+                  image.width, image.height, args.mode.c_str(), state.interval.alpha,
+                  state.interval.q_hat_text.c_str());
     }
     return 0;
   }

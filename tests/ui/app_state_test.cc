@@ -30,8 +30,8 @@ TEST(AppState, OpensFakeProjectAndPrefersHeldOutViewWithGroundTruth) {
   EXPECT_TRUE(state.views[1].heldout);
   EXPECT_TRUE(state.views[1].has_gt);
   EXPECT_EQ(state.maps.width, ui::testing::kFakeWidth);
-  EXPECT_EQ(state.quantile.n(), 99);
-  EXPECT_GE(state.coverage, 0.0);
+  EXPECT_EQ(state.interval.quantile.n(), 99);
+  EXPECT_GE(state.interval.coverage, 0.0);
 }
 
 TEST(AppState, HeldOutGroundTruthComesFromTheDatasetImage) {
@@ -47,7 +47,7 @@ TEST(AppState, HeldOutGroundTruthComesFromTheDatasetImage) {
   // 8-bit PNG: within half a level of the float ground truth.
   const float want = state.maps.rgb[0] + 0.05f * std::sin(0.0f);
   EXPECT_NEAR(state.maps.gt[0], want, 1.0f / 255.0f);
-  EXPECT_GE(state.coverage, 0.0);
+  EXPECT_GE(state.interval.coverage, 0.0);
 }
 
 TEST(AppState, AlphaMovesQuantileIntervalAndCoverage) {
@@ -56,16 +56,16 @@ TEST(AppState, AlphaMovesQuantileIntervalAndCoverage) {
   AppState state;
   ASSERT_TRUE(OpenProject(dir.path(), &state));
   SetAlpha(0.1, &state);
-  ASSERT_FALSE(state.q_hat_infinite);
+  ASSERT_FALSE(state.interval.q_hat_infinite);
   // n = 99, α = 0.1: k = ⌈100·0.9⌉ = 90 → score 9.0.
-  EXPECT_NEAR(state.q_hat, 9.0, 1e-5);
-  const std::vector<float> hw_01 = state.half_width;
-  const double cov_01 = state.coverage;
+  EXPECT_NEAR(state.interval.q_hat, 9.0, 1e-5);
+  const std::vector<float> hw_01 = state.interval.half_width;
+  const double cov_01 = state.interval.coverage;
   SetAlpha(0.5, &state);
-  EXPECT_NEAR(state.q_hat, 5.0, 1e-5);
-  ASSERT_EQ(hw_01.size(), state.half_width.size());
-  EXPECT_GT(hw_01[10], state.half_width[10]);
-  EXPECT_GE(cov_01, state.coverage);
+  EXPECT_NEAR(state.interval.q_hat, 5.0, 1e-5);
+  ASSERT_EQ(hw_01.size(), state.interval.half_width.size());
+  EXPECT_GT(hw_01[10], state.interval.half_width[10]);
+  EXPECT_GE(cov_01, state.interval.coverage);
 }
 
 // An α change reuses the view's cached scores (they do not depend on α) and gives the coverage a
@@ -76,25 +76,25 @@ TEST(AppState, AlphaReusesCachedScoresAndMatchesAFreshComputation) {
   AppState state;
   ASSERT_TRUE(OpenProject(dir.path(), &state));
   SetAlpha(0.1, &state);
-  ASSERT_TRUE(state.score_cache.curve.has_value());
-  const float* scores_before = state.view_scores.data();
+  ASSERT_TRUE(state.interval.score_cache.curve.has_value());
+  const float* scores_before = state.interval.view_scores.data();
   for (double alpha : {0.05, 0.2, 0.5, 0.9}) {
     SetAlpha(alpha, &state);
-    EXPECT_EQ(state.view_scores.data(), scores_before) << "scores recomputed on an α change";
+    EXPECT_EQ(state.interval.view_scores.data(), scores_before) << "scores recomputed on an α change";
     const std::vector<float> fresh = conformal::ComputeScores(
-        state.maps.rgb, state.maps.gt, IntervalUncertainty(state), state.epsilon, "test");
+        state.maps.rgb, state.maps.gt, IntervalUncertainty(state), state.interval.epsilon, "test");
     const conformal::CoverageCurve curve(fresh);
-    EXPECT_EQ(state.coverage, curve.At(state.q_hat)) << alpha;
+    EXPECT_EQ(state.interval.coverage, curve.At(state.interval.q_hat)) << alpha;
   }
-  state.source = conformal::UncertaintySource::kAleatoric;
+  state.interval.source = conformal::UncertaintySource::kAleatoric;
   SetAlpha(0.1, &state);
-  EXPECT_EQ(state.score_cache.source, static_cast<int>(conformal::UncertaintySource::kAleatoric));
+  EXPECT_EQ(state.interval.score_cache.source, static_cast<int>(conformal::UncertaintySource::kAleatoric));
   const std::vector<float> fresh = conformal::ComputeScores(state.maps.rgb, state.maps.gt,
-                                                            state.maps.u_al, state.epsilon, "test");
-  EXPECT_EQ(state.view_scores, fresh);
-  const uint64_t revision = state.score_cache.maps_revision;
+                                                            state.maps.u_al, state.interval.epsilon, "test");
+  EXPECT_EQ(state.interval.view_scores, fresh);
+  const uint64_t revision = state.interval.score_cache.maps_revision;
   ASSERT_TRUE(SelectView(state.current_view, &state));
-  EXPECT_GT(state.score_cache.maps_revision, revision);
+  EXPECT_GT(state.interval.score_cache.maps_revision, revision);
 }
 
 TEST(AppState, TooFewScoresGivesInfiniteQuantileWithMessage) {
@@ -103,16 +103,16 @@ TEST(AppState, TooFewScoresGivesInfiniteQuantileWithMessage) {
   AppState state;
   ASSERT_TRUE(OpenProject(dir.path(), &state));
   SetAlpha(0.05, &state);  // needs α ≥ 1/10
-  EXPECT_TRUE(state.q_hat_infinite);
-  EXPECT_NE(state.q_hat_text.find("too few calibration scores"), std::string::npos);
-  EXPECT_TRUE(std::isinf(state.half_width[0]));
-  EXPECT_EQ(state.coverage, 1.0);
+  EXPECT_TRUE(state.interval.q_hat_infinite);
+  EXPECT_NE(state.interval.q_hat_text.find("too few calibration scores"), std::string::npos);
+  EXPECT_TRUE(std::isinf(state.interval.half_width[0]));
+  EXPECT_EQ(state.interval.coverage, 1.0);
   state.mode = DisplayMode::kHalfWidth;
   const ViewImage view = ComposeViewImage(state);
   EXPECT_FALSE(view.has_colorbar);
   EXPECT_FALSE(view.notice.empty());
   SetAlpha(0.2, &state);
-  EXPECT_FALSE(state.q_hat_infinite);
+  EXPECT_FALSE(state.interval.q_hat_infinite);
 }
 
 TEST(AppState, MissingProjectAndStagesAreListedNotFatal) {
@@ -123,7 +123,7 @@ TEST(AppState, MissingProjectAndStagesAreListedNotFatal) {
   ASSERT_TRUE(OpenProject(dir.path(), &state));  // empty folder: every stage missing
   EXPECT_EQ(state.missing.size(), 6u);
   EXPECT_TRUE(state.views.empty());
-  EXPECT_TRUE(state.q_hat_infinite);
+  EXPECT_TRUE(state.interval.q_hat_infinite);
   for (int i = 0; i < kNumDisplayModes; ++i) {
     state.mode = static_cast<DisplayMode>(i);
     const ViewImage view = ComposeViewImage(state);

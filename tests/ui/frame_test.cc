@@ -115,7 +115,7 @@ TEST_F(UiFrameTest, InfiniteQuantileIsDrawnAsStripes) {
   ASSERT_TRUE(OpenProject(dir.path(), &state));
   state.mode = DisplayMode::kHalfWidth;
   SetAlpha(0.05, &state);
-  ASSERT_TRUE(state.q_hat_infinite);
+  ASSERT_TRUE(state.interval.q_hat_infinite);
   const Rgb8Image frame = Render(state);
   int stripe_a = 0, stripe_b = 0;
   const ScreenRect& r = state.view_rect;
