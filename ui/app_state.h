@@ -145,6 +145,23 @@ struct IntervalState {
   double coverage = -1.0;          // empirical coverage of the current view (-1: no GT)
 };
 
+// In-process training: the run, the options of the next one, and the curves shown.
+struct TrainingPane {
+  LiveTraining* live = nullptr;   // in-process training (null: no controls)
+  LiveTrainingOptions options;    // options of the next in-process run
+  std::vector<float> curve_step, curve_loss, curve_psnr;  // model/train_log.csv (live)
+};
+
+// The live preview of the field being trained: its options and what it shows now.
+struct PreviewPane {
+  PreviewOptions options;  // progressive preview budget and size
+  bool enabled = true;     // render the preview while training
+  int level = -1;          // level shown (-1: none)
+  bool complete = false;   // the pass reached full resolution
+  int64_t step = 0;        // training step of the shown preview
+  double ms = 0.0;         // the preview thread's last step, ms
+};
+
 // All of the viewer's state.
 struct AppState {
   std::filesystem::path project;                // the project folder (empty: none open)
@@ -163,7 +180,6 @@ struct AppState {
   bool show_help = true;           // help panel visible
   StageRunner* runner = nullptr;   // runs stages as child processes (null: no buttons)
   std::filesystem::path plantnerf_binary;  // the `plantnerf` CLI the run buttons call
-  std::vector<float> curve_step, curve_loss, curve_psnr;  // model/train_log.csv (live)
   bool runner_was_running = false;                        // to reload the project when a stage ends
   int64_t frame = 0;                                      // frames drawn
   double last_frame_ms = 0.0;                             // CPU time of the last UI frame
@@ -179,14 +195,8 @@ struct AppState {
   double scene_min_value = 0.0, scene_max_value = 1.0;      // its range
   double guidance_min_score = 0.0, guidance_max_score = 0.0;  // guidance arrow colour range
   std::string guidance_label = "guidance U_ep";                // its colour bar title
-  LiveTraining* live = nullptr;      // in-process training (null: no controls)
-  LiveTrainingOptions live_options;  // options of the next in-process run
-  PreviewOptions preview_options;    // progressive preview budget and size
-  bool preview_enabled = true;       // render the preview while training
-  int preview_level = -1;            // level shown (-1: none)
-  bool preview_complete = false;     // the pass reached full resolution
-  int64_t preview_step = 0;          // training step of the shown preview
-  double preview_ms = 0.0;           // the preview thread's last step, ms
+  TrainingPane training;             // in-process training and its curves
+  PreviewPane preview;               // the live preview's options and what it shows
   std::string export_dir;            // export folder (default <project>/export)
 };
 

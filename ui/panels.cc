@@ -124,9 +124,9 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   if (!state.project.empty() &&
       ((running && state.frame % 30 == 0) || ended || (state.frame == 0))) {
     const TrainingCurve curve = ReadTrainingCurve(state.project / "model" / "train_log.csv");
-    state.curve_step = curve.step;
-    state.curve_loss = curve.loss;
-    state.curve_psnr = curve.train_psnr;
+    state.training.curve_step = curve.step;
+    state.training.curve_loss = curve.loss;
+    state.training.curve_psnr = curve.train_psnr;
   }
   if (ended) {
     const int view = state.current_view;
@@ -135,15 +135,15 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
     changed = true;
   }
   state.runner_was_running = running;
-  if (!state.curve_loss.empty()) {
+  if (!state.training.curve_loss.empty()) {
     const float width = ImGui::GetContentRegionAvail().x;
-    ImGui::PlotLines("##loss", state.curve_loss.data(), static_cast<int>(state.curve_loss.size()),
-                     0, fmt::format("loss {:.4g}", state.curve_loss.back()).c_str(), 0.0f, FLT_MAX,
+    ImGui::PlotLines("##loss", state.training.curve_loss.data(), static_cast<int>(state.training.curve_loss.size()),
+                     0, fmt::format("loss {:.4g}", state.training.curve_loss.back()).c_str(), 0.0f, FLT_MAX,
                      ImVec2(width, 50));
-    ImGui::PlotLines("##psnr", state.curve_psnr.data(), static_cast<int>(state.curve_psnr.size()),
-                     0, fmt::format("train PSNR {:.2f} dB", state.curve_psnr.back()).c_str(),
+    ImGui::PlotLines("##psnr", state.training.curve_psnr.data(), static_cast<int>(state.training.curve_psnr.size()),
+                     0, fmt::format("train PSNR {:.2f} dB", state.training.curve_psnr.back()).c_str(),
                      FLT_MAX, FLT_MAX, ImVec2(width, 50));
-    ImGui::Text("step %.0f", state.curve_step.back());
+    ImGui::Text("step %.0f", state.training.curve_step.back());
   } else {
     ImGui::TextDisabled("no training log yet");
   }

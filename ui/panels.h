@@ -67,7 +67,7 @@ ScreenRect ViewRegionRect(const UiOptions& options, float width, float height);
 // (U_al, U_ep, U_total, colour), mesh / frusta / guidance toggles, snap to any training or
 // held-out camera, frame all, the top guidance bins. Returns true when something changed.
 bool SceneViewPanel(AppState& state, UiOptions& options);
-// In-process training panel (state.live): preset, time budget, start / pause / resume / stop,
+// In-process training panel (state.training.live): preset, time budget, start / pause / resume / stop,
 // loss and PSNR plots, iterations/s, preview on/off and its budget. Returns true when a run
 // started or stopped.
 bool LiveTrainingPanel(AppState& state, UiOptions& options);

@@ -29,20 +29,20 @@ void Notice(ImDrawList* draw, ImVec2 pos, const std::string& text) {
 
 // Starts, pauses or resumes the in-process run (the T key and the panel's button).
 void ToggleTraining(AppState& state) {
-  if (!state.live || state.project.empty()) return;
-  const LiveTrainingStats st = state.live->Stats();
+  if (!state.training.live || state.project.empty()) return;
+  const LiveTrainingStats st = state.training.live->Stats();
   if (!st.running) {
     std::string error;
-    if (!state.live->Start(state.project, state.live_options, &error)) {
+    if (!state.training.live->Start(state.project, state.training.options, &error)) {
       state.status = "training: " + error;
     } else {
       state.status.clear();
       if (state.view_kind == ViewKind::kMaps) state.view_kind = ViewKind::kPreview;
     }
   } else if (st.paused) {
-    state.live->Resume();
+    state.training.live->Resume();
   } else {
-    state.live->Pause();
+    state.training.live->Pause();
   }
 }
 
@@ -83,8 +83,8 @@ bool HandleSceneShortcuts(AppState& state) {
     changed |= SnapToSceneCamera((std::max(state.orbit.snapped_camera, 0) - 1 + n) % n, &state);
   }
   if (ImGui::IsKeyPressed('T', false)) ToggleTraining(state);
-  if (state.live && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))
-    state.live->Stop();
+  if (state.training.live && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))
+    state.training.live->Stop();
   return changed;
 }
 
@@ -157,27 +157,27 @@ bool SceneViewPanel(AppState& state, UiOptions& options) {
 
 bool LiveTrainingPanel(AppState& state, UiOptions& /*options*/) {
   if (!ImGui::CollapsingHeader("Live training (in-process)")) return false;
-  if (!state.live) {
+  if (!state.training.live) {
     ImGui::TextDisabled("not available");
     return false;
   }
   bool changed = false;
-  const LiveTrainingStats st = state.live->Stats();
+  const LiveTrainingStats st = state.training.live->Stats();
   ImGui::BeginDisabled(st.running);
   // "(project's)": the preset the project was trained with (ui/project_training.h), else fast.
   static const char* kPresets[] = {"(project's)", "fast", "balanced", "paper"};
   int preset = 0;
   for (int i = 1; i < 4; ++i) {
-    if (state.live_options.preset == kPresets[i]) preset = i;
+    if (state.training.options.preset == kPresets[i]) preset = i;
   }
   ImGui::SetNextItemWidth(110);
   if (ImGui::Combo("preset", &preset, kPresets, 4))
-    state.live_options.preset = preset == 0 ? std::string() : kPresets[preset];
+    state.training.options.preset = preset == 0 ? std::string() : kPresets[preset];
   ImGui::SameLine();
-  float budget = static_cast<float>(state.live_options.time_budget_s);
+  float budget = static_cast<float>(state.training.options.time_budget_s);
   ImGui::SetNextItemWidth(110);
   if (ImGui::DragFloat("budget s", &budget, 5.0f, 0.0f, 3600.0f, budget > 0 ? "%.0f" : "none")) {
-    state.live_options.time_budget_s = std::max(0.0f, budget);
+    state.training.options.time_budget_s = std::max(0.0f, budget);
   }
   ImGui::EndDisabled();
   const bool has_project = !state.project.empty() && state.stages.poses;
@@ -191,12 +191,12 @@ bool LiveTrainingPanel(AppState& state, UiOptions& /*options*/) {
   ImGui::SameLine();
   ImGui::BeginDisabled(!st.running);
   if (ImGui::Button("Stop (Esc)")) {
-    state.live->Stop();
+    state.training.live->Stop();
     changed = true;
   }
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::Checkbox("preview", &state.preview_enabled);
+  ImGui::Checkbox("preview", &state.preview.enabled);
   if (st.loading) ImGui::TextUnformatted("loading the dataset ...");
   if (st.step > 0 || st.running) {
     ImGui::Text("step %lld / %lld   %.1f it/s   %.0f s", static_cast<long long>(st.step),
@@ -212,15 +212,15 @@ bool LiveTrainingPanel(AppState& state, UiOptions& /*options*/) {
                      fmt::format("train PSNR {:.2f} dB", st.curve_psnr.back()).c_str(), FLT_MAX,
                      FLT_MAX, ImVec2(width, 60));
   }
-  if (state.preview_level >= 0) {
-    ImGui::Text("preview: level %d/%d%s, step %lld, %.1f ms last step", state.preview_level + 1,
-                state.preview_options.levels, state.preview_complete ? " (done)" : "",
-                static_cast<long long>(state.preview_step), state.preview_ms);
+  if (state.preview.level >= 0) {
+    ImGui::Text("preview: level %d/%d%s, step %lld, %.1f ms last step", state.preview.level + 1,
+                state.preview.options.levels, state.preview.complete ? " (done)" : "",
+                static_cast<long long>(state.preview.step), state.preview.ms);
   }
-  float preview_budget = static_cast<float>(state.preview_options.budget_ms);
+  float preview_budget = static_cast<float>(state.preview.options.budget_ms);
   ImGui::SetNextItemWidth(150);
   if (ImGui::SliderFloat("preview ms/frame", &preview_budget, 1.0f, 30.0f, "%.0f")) {
-    state.preview_options.budget_ms = preview_budget;
+    state.preview.options.budget_ms = preview_budget;
   }
   if (!st.message.empty() && !st.running) ImGui::TextWrapped("%s", st.message.c_str());
   return changed;
@@ -322,17 +322,17 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
     std::vector<std::string> parts = state.scene.missing;
     for (const auto& e : state.scene.errors) parts.push_back(e);
     for (size_t i = 0; i < parts.size(); ++i) notice += (i ? "; " : "") + parts[i];
-  } else if (state.preview_level < 0) {
-    const bool live = state.live && state.live->running();
+  } else if (state.preview.level < 0) {
+    const bool live = state.training.live && state.training.live->running();
     notice = live                 ? "live preview: waiting for the first snapshot"
              : state.stages.model ? "live preview of the trained model"
                                   : "live preview: start training (T) or train the project first";
   } else {
-    notice = fmt::format("live preview, step {}, {}", state.preview_step,
-                         state.preview_complete
+    notice = fmt::format("live preview, step {}, {}", state.preview.step,
+                         state.preview.complete
                              ? "full resolution"
-                             : fmt::format("refining (level {}/{})", state.preview_level + 1,
-                                           state.preview_options.levels));
+                             : fmt::format("refining (level {}/{})", state.preview.level + 1,
+                                           state.preview.options.levels));
   }
   if (!notice.empty()) Notice(draw, pos, notice);
   return changed;

@@ -167,7 +167,7 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   }
   if (state.view_kind != ViewKind::kPreview) return;
   // The snapshot: the live run's, else the project's trained model (loaded once).
-  std::shared_ptr<const ModelSnapshot> snapshot = state.live ? state.live->Snapshot() : nullptr;
+  std::shared_ptr<const ModelSnapshot> snapshot = state.training.live ? state.training.live->Snapshot() : nullptr;
   if (!snapshot && state.stages.model) {
     if (model_snapshot_project_ != state.project.string()) {
       model_snapshot_project_ = state.project.string();
@@ -182,9 +182,9 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   }
   lap.To(&timings_.snapshot);
   // The rays run on the preview thread: this frame posts the view and takes a finished level.
-  if (snapshot && state.preview_enabled) {
+  if (snapshot && state.preview.enabled) {
     if (!preview_) preview_ = std::make_unique<PreviewWorker>();
-    preview_->Request(camera, cam_from_world, snapshot, state.preview_options);
+    preview_->Request(camera, cam_from_world, snapshot, state.preview.options);
   }
   PreviewStatus status;
   const bool changed = preview_ && preview_->Take(&preview_image_, &status);
@@ -214,10 +214,10 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
     preview_v1_ = (img.height - 0.5f) / preview_texture_height_;
     lap.To(&timings_.preview_upload);
   }
-  state.preview_ms = status.last_ms;
-  state.preview_level = status.shown_level;
-  state.preview_complete = status.complete;
-  state.preview_step = status.image_step;
+  state.preview.ms = status.last_ms;
+  state.preview.level = status.shown_level;
+  state.preview.complete = status.complete;
+  state.preview.step = status.image_step;
   scene_texture_.texture = preview_texture_;
   scene_texture_.u1 = preview_u1_;
   scene_texture_.v1 = preview_v1_;

@@ -106,7 +106,7 @@ double StepsPerSecond(const ui::LiveTrainingStats& st) {
 // UI frames and once with the viewer drawing frames (preview on, paced at --fps).
 void BenchTraining(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRenderer& renderer,
                    ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
-  ui::LiveTrainingOptions o = state.live_options;
+  ui::LiveTrainingOptions o = state.training.options;
   o.time_budget_s = args.bench_train;
   o.write_outputs = false;
   o.final_image_eval = false;
@@ -144,7 +144,7 @@ void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRe
                     ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
   if (args.train) {
     std::string error;
-    if (!live.Start(state.project, state.live_options, &error)) throw UserError("--train", error);
+    if (!live.Start(state.project, state.training.options, &error)) throw UserError("--train", error);
     WaitForTrainingStart(live);
   }
   const int frames = std::max(3, args.frames);
@@ -161,16 +161,16 @@ void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRe
   if (args.train) live.Stop(), live.Wait();
   // The preview renders on its own thread: before the screenshot, let it finish the pass (with
   // the final snapshot after a run) with a larger budget per frame, since nothing competes now.
-  if (state.view_kind == ui::ViewKind::kPreview && state.preview_enabled) {
-    state.preview_options.budget_ms = std::max(state.preview_options.budget_ms, 200.0);
+  if (state.view_kind == ui::ViewKind::kPreview && state.preview.enabled) {
+    state.preview.options.budget_ms = std::max(state.preview.options.budget_ms, 200.0);
     const auto c0 = std::chrono::steady_clock::now();
     const int64_t last_step = args.train ? live.Stats().step : -1;
     while (std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
       renderer.RenderOffscreen(state, options, args.width, args.height);
       if (!renderer.WaitForPreview()) break;  // nothing to preview (no model)
-      if (state.preview_complete && (last_step < 0 || state.preview_step == last_step)) break;
+      if (state.preview.complete && (last_step < 0 || state.preview.step == last_step)) break;
     }
-    state.preview_options.budget_ms = args.preview_budget_ms;
+    state.preview.options.budget_ms = args.preview_budget_ms;
     renderer.RenderOffscreen(state, options, args.width, args.height);
   }
   if (args.train) {
@@ -224,10 +224,10 @@ int Run(const Args& args) {
     throw UserError("--preview-budget-ms", "must be positive",
                     std::to_string(args.preview_budget_ms), "> 0");
   }
-  state.preview_options.budget_ms = args.preview_budget_ms;
+  state.preview.options.budget_ms = args.preview_budget_ms;
   ui::LiveTraining live(&state.log);
-  state.live = &live;
-  state.live_options = TrainOptionsFromArgs(args);
+  state.training.live = &live;
+  state.training.options = TrainOptionsFromArgs(args);
   if ((args.train || args.bench_train > 0) && args.project.empty()) {
     throw UserError("--train", "needs a project", "", "--project P");
   }

@@ -62,7 +62,7 @@ int64_t WaitForStep(const LiveTraining& live, int64_t step, double timeout_s) {
 class LivePreviewTest : public ::testing::Test {
  protected:
   LivePreviewTest() : context_(MakeContext()), renderer_(context_.get()) {
-    state_.live = &live_;
+    state_.training.live = &live_;
     state_.view_kind = ViewKind::kPreview;
     state_.scene.center_in_world = Eigen::Vector3d::Zero();
     state_.scene.scale = 1.5;
@@ -106,7 +106,7 @@ TEST_F(LivePreviewTest, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
   EXPECT_GE(st.step, first + 10) << "training did not advance while " << frames
                                  << " frames were drawn";
   EXPECT_GE(frames, 10);
-  EXPECT_GE(state.preview_level, 0) << "the preview never showed a level";
+  EXPECT_GE(state.preview.level, 0) << "the preview never showed a level";
   EXPECT_GT(st.snapshot_version, 1);
   EXPECT_EQ(st.curve_loss.size(), st.curve_step.size());
   EXPECT_FALSE(st.curve_loss.empty());
@@ -121,7 +121,7 @@ TEST_F(LivePreviewTest, IterationsAdvanceWhileFramesWithThePreviewAreRendered) {
 // level) stays at a fraction of it (median over 30 frames). A synchronous preview would put the
 // 60 ms into the frame.
 TEST_F(LivePreviewTest, PreviewRaysRunOffTheUiThread) {
-  state_.preview_options.budget_ms = 60.0;
+  state_.preview.options.budget_ms = 60.0;
   ASSERT_TRUE(Start()) << live_.Stats().message;
   LiveTraining& live = live_;
   AppState& state = state_;
@@ -132,12 +132,12 @@ TEST_F(LivePreviewTest, PreviewRaysRunOffTheUiThread) {
   for (int frame = 0; frame < 30; ++frame) {
     renderer_.RenderOffscreen(state, options_, 1280, 800);
     frame_preview_ms.push_back(renderer_.last_timings().preview);
-    max_worker_step_ms = std::max(max_worker_step_ms, state.preview_ms);
+    max_worker_step_ms = std::max(max_worker_step_ms, state.preview.ms);
     renderer_.WaitForPreview();
   }
   live.Stop();
   live.Wait();
-  EXPECT_GE(state.preview_level, 0) << "the preview never showed a level";
+  EXPECT_GE(state.preview.level, 0) << "the preview never showed a level";
   EXPECT_GT(max_worker_step_ms, 30.0) << "the preview thread never used its budget";
   // The median: a loaded machine may preempt the UI thread in any part of a frame now and then.
   std::nth_element(frame_preview_ms.begin(), frame_preview_ms.begin() + 15, frame_preview_ms.end());

@@ -318,7 +318,7 @@ TEST(SceneFrame, FullFrameShowsTheSceneAndSurvivesMissingStages) {
     EXPECT_NO_THROW(frame = renderer.RenderOffscreen(state, options, 800, 500));
   }
   EXPECT_FALSE(state.scene.missing.empty());
-  EXPECT_EQ(state.preview_level, -1);
+  EXPECT_EQ(state.preview.level, -1);
   fs::remove_all(full);
   fs::remove_all(empty);
 }
