@@ -132,8 +132,8 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   ++s.maps_revision;
   s.interval.quantile = {};
   s.status.clear();
-  s.scene = SceneData();
-  ++s.scene_revision;
+  s.scene.data = SceneData();
+  ++s.scene.revision;
   std::error_code ec;
   if (!fs::is_directory(project, ec)) {
     s.status = fmt::format("{}: not a project folder", project.string());
@@ -206,10 +206,10 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   if (!s.stages.guidance) s.missing.push_back("guidance: run `plantnerf guide`");
 
   // 3D scene: mesh, cameras, guidance (whatever exists).
-  s.scene = LoadSceneData(project);
-  for (const std::string& e : s.scene.errors) LogWarning("viewer: {}", e);
-  s.orbit.Frame(s.scene);
-  ++s.scene_revision;
+  s.scene.data = LoadSceneData(project);
+  for (const std::string& e : s.scene.data.errors) LogWarning("viewer: {}", e);
+  s.scene.orbit.Frame(s.scene.data);
+  ++s.scene.revision;
   s.export_dir = (project / "export").string();
 
   // First view: a held-out one with ground truth, else the first.
@@ -350,12 +350,12 @@ std::optional<ViewKind> ViewKindFromName(const std::string& name) {
 }
 
 bool SnapToSceneCamera(int index, AppState* state) {
-  if (index < 0 || index >= static_cast<int>(state->scene.cameras.size())) return false;
-  const SceneCamera& c = state->scene.cameras[index];
-  state->orbit.SnapTo(c.camera, c.cam_from_world, state->scene.center_in_world);
-  state->orbit.snapped_camera = index;
-  state->scene_options.highlight_camera = index;
-  ++state->scene_revision;
+  if (index < 0 || index >= static_cast<int>(state->scene.data.cameras.size())) return false;
+  const SceneCamera& c = state->scene.data.cameras[index];
+  state->scene.orbit.SnapTo(c.camera, c.cam_from_world, state->scene.data.center_in_world);
+  state->scene.orbit.snapped_camera = index;
+  state->scene.options.highlight_camera = index;
+  ++state->scene.revision;
   if (state->view_kind == ViewKind::kMaps) state->view_kind = ViewKind::kScene;
   return true;
 }

@@ -145,6 +145,20 @@ struct IntervalState {
   double coverage = -1.0;          // empirical coverage of the current view (-1: no GT)
 };
 
+// The 3D view: the project's mesh, cameras and guidance, the orbit camera, what is shown, and
+// the colour bars the renderer set.
+struct ScenePane {
+  SceneData data;                  // mesh, cameras, guidance of the project
+  OrbitCamera orbit;               // the 3D / preview camera
+  SceneGeometryOptions options;    // colouring and what is shown
+  int64_t revision = 0;            // bumped when the GPU geometry must be rebuilt
+  ScreenRect rect;                 // where the 3D / preview picture was drawn
+  bool has_colorbar = false;       // mesh colour bar (set by the renderer)
+  double min_value = 0.0, max_value = 1.0;                    // its range
+  double guidance_min_score = 0.0, guidance_max_score = 0.0;  // guidance arrow colour range
+  std::string guidance_label = "guidance U_ep";               // its colour bar title
+};
+
 // In-process training: the run, the options of the next one, and the curves shown.
 struct TrainingPane {
   LiveTraining* live = nullptr;   // in-process training (null: no controls)
@@ -186,15 +200,7 @@ struct AppState {
 
   // 3D view and live training.
   ViewKind view_kind = ViewKind::kMaps;  // what the view region shows
-  SceneData scene;                       // mesh, cameras, guidance of the project
-  OrbitCamera orbit;                     // the 3D / preview camera
-  SceneGeometryOptions scene_options;    // colouring and what is shown
-  int64_t scene_revision = 0;            // bumped when the GPU geometry must be rebuilt
-  ScreenRect scene_rect;                 // where the 3D / preview picture was drawn
-  bool scene_has_colorbar = false;       // mesh colour bar (set by the renderer)
-  double scene_min_value = 0.0, scene_max_value = 1.0;      // its range
-  double guidance_min_score = 0.0, guidance_max_score = 0.0;  // guidance arrow colour range
-  std::string guidance_label = "guidance U_ep";                // its colour bar title
+  ScenePane scene;                       // the 3D view: data, camera, colouring
   TrainingPane training;             // in-process training and its curves
   PreviewPane preview;               // the live preview's options and what it shows
   std::string export_dir;            // export folder (default <project>/export)

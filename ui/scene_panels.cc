@@ -64,23 +64,23 @@ bool HandleSceneShortcuts(AppState& state) {
     changed = true;
   }
   if (ImGui::IsKeyPressed('C', false)) {
-    state.scene_options.coloring = static_cast<MeshColoring>(
-        (static_cast<int>(state.scene_options.coloring) + 1) % kNumMeshColorings);
-    ++state.scene_revision;
+    state.scene.options.coloring = static_cast<MeshColoring>(
+        (static_cast<int>(state.scene.options.coloring) + 1) % kNumMeshColorings);
+    ++state.scene.revision;
     changed = true;
   }
   if (ImGui::IsKeyPressed('F', false)) {
-    state.orbit.Frame(state.scene);
-    state.scene_options.highlight_camera = -1;
-    ++state.scene_revision;
+    state.scene.orbit.Frame(state.scene.data);
+    state.scene.options.highlight_camera = -1;
+    ++state.scene.revision;
     changed = true;
   }
-  const int n = static_cast<int>(state.scene.cameras.size());
+  const int n = static_cast<int>(state.scene.data.cameras.size());
   if (n > 0 && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_PageDown))) {
-    changed |= SnapToSceneCamera((state.orbit.snapped_camera + 1 + n) % n, &state);
+    changed |= SnapToSceneCamera((state.scene.orbit.snapped_camera + 1 + n) % n, &state);
   }
   if (n > 0 && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_PageUp))) {
-    changed |= SnapToSceneCamera((std::max(state.orbit.snapped_camera, 0) - 1 + n) % n, &state);
+    changed |= SnapToSceneCamera((std::max(state.scene.orbit.snapped_camera, 0) - 1 + n) % n, &state);
   }
   if (ImGui::IsKeyPressed('T', false)) ToggleTraining(state);
   if (state.training.live && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))
@@ -98,34 +98,34 @@ bool SceneViewPanel(AppState& state, UiOptions& options) {
   ImGui::SameLine();
   changed |= ImGui::RadioButton("live preview  (V)", &kind, 2);
   state.view_kind = static_cast<ViewKind>(kind);
-  int coloring = static_cast<int>(state.scene_options.coloring);
+  int coloring = static_cast<int>(state.scene.options.coloring);
   ImGui::TextUnformatted("mesh colour (C):");
   for (int i = 0; i < kNumMeshColorings; ++i) {
     if (i > 0) ImGui::SameLine();
     const std::string label = MeshColoringName(static_cast<MeshColoring>(i));
     if (ImGui::RadioButton(label.c_str(), &coloring, i)) {
-      state.scene_options.coloring = static_cast<MeshColoring>(i);
-      ++state.scene_revision;
+      state.scene.options.coloring = static_cast<MeshColoring>(i);
+      ++state.scene.revision;
       changed = true;
     }
   }
-  bool rebuild = ImGui::Checkbox("mesh", &state.scene_options.show_mesh);
+  bool rebuild = ImGui::Checkbox("mesh", &state.scene.options.show_mesh);
   ImGui::SameLine();
-  rebuild |= ImGui::Checkbox("cameras", &state.scene_options.show_cameras);
+  rebuild |= ImGui::Checkbox("cameras", &state.scene.options.show_cameras);
   ImGui::SameLine();
-  rebuild |= ImGui::Checkbox("guidance", &state.scene_options.show_guidance);
+  rebuild |= ImGui::Checkbox("guidance", &state.scene.options.show_guidance);
   if (rebuild) {
-    ++state.scene_revision;
+    ++state.scene.revision;
     changed = true;
   }
-  const int n = static_cast<int>(state.scene.cameras.size());
+  const int n = static_cast<int>(state.scene.data.cameras.size());
   if (n > 0) {
-    const int cur = state.orbit.snapped_camera;
+    const int cur = state.scene.orbit.snapped_camera;
     const std::string preview =
-        cur >= 0 && cur < n ? state.scene.cameras[cur].name : std::string("(free orbit)");
+        cur >= 0 && cur < n ? state.scene.data.cameras[cur].name : std::string("(free orbit)");
     if (ImGui::BeginCombo("snap to", preview.c_str())) {
       for (int i = 0; i < n; ++i) {
-        const SceneCamera& c = state.scene.cameras[i];
+        const SceneCamera& c = state.scene.data.cameras[i];
         const std::string label =
             fmt::format("{:3d} {}{}", i, c.name, c.heldout ? "  [held-out]" : "");
         if (ImGui::Selectable(label.c_str(), i == cur)) changed |= SnapToSceneCamera(i, &state);
@@ -134,16 +134,16 @@ bool SceneViewPanel(AppState& state, UiOptions& options) {
     }
   }
   if (ImGui::Button("Frame plant (F)")) {
-    state.orbit.Frame(state.scene);
-    state.scene_options.highlight_camera = -1;
-    ++state.scene_revision;
+    state.scene.orbit.Frame(state.scene.data);
+    state.scene.options.highlight_camera = -1;
+    ++state.scene.revision;
     changed = true;
   }
   ImGui::SameLine();
-  ImGui::TextDisabled("%d cameras, %zu guidance bins", n, state.scene.guidance.size());
-  if (!state.scene.guidance.empty()) {
+  ImGui::TextDisabled("%d cameras, %zu guidance bins", n, state.scene.data.guidance.size());
+  if (!state.scene.data.guidance.empty()) {
     std::vector<const GuidanceMarker*> ranked;
-    for (const auto& m : state.scene.guidance) ranked.push_back(&m);
+    for (const auto& m : state.scene.data.guidance) ranked.push_back(&m);
     std::sort(ranked.begin(), ranked.end(),
               [](const GuidanceMarker* a, const GuidanceMarker* b) { return a->rank < b->rank; });
     for (size_t i = 0; i < std::min<size_t>(3, ranked.size()); ++i) {
@@ -246,12 +246,12 @@ bool ExportPanel(AppState& state, UiOptions& /*options*/, const ViewImage& view)
     }
   };
   const std::filesystem::path dir = state.export_dir;
-  ImGui::BeginDisabled(!state.scene.has_mesh);
+  ImGui::BeginDisabled(!state.scene.data.has_mesh);
   if (ImGui::Button("mesh .glb"))
-    run("mesh", [&] { return ExportMesh(state.scene, dir, true).string(); });
+    run("mesh", [&] { return ExportMesh(state.scene.data, dir, true).string(); });
   ImGui::SameLine();
   if (ImGui::Button("mesh .ply"))
-    run("mesh", [&] { return ExportMesh(state.scene, dir, false).string(); });
+    run("mesh", [&] { return ExportMesh(state.scene.data, dir, false).string(); });
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!state.stages.guidance);
@@ -284,43 +284,43 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
   if (!io.WantCaptureMouse && over) {
     const int h = static_cast<int>(region.max_y - region.min_y);
     if (io.MouseWheel != 0.0f) {
-      state.orbit.Zoom(io.MouseWheel);
+      state.scene.orbit.Zoom(io.MouseWheel);
       changed = true;
     }
     const bool pan = ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
                      ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
                      (io.KeyShift && ImGui::IsMouseDragging(ImGuiMouseButton_Left));
     if (pan && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
-      state.orbit.Pan(io.MouseDelta.x, io.MouseDelta.y, h);
+      state.scene.orbit.Pan(io.MouseDelta.x, io.MouseDelta.y, h);
       changed = true;
     } else if (ImGui::IsMouseDragging(ImGuiMouseButton_Left) &&
                (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
-      state.orbit.Orbit(io.MouseDelta.x, io.MouseDelta.y);
+      state.scene.orbit.Orbit(io.MouseDelta.x, io.MouseDelta.y);
       changed = true;
     }
-    if (changed && state.scene_options.highlight_camera >= 0 && state.orbit.snapped_camera < 0) {
-      state.scene_options.highlight_camera = -1;
-      ++state.scene_revision;
+    if (changed && state.scene.options.highlight_camera >= 0 && state.scene.orbit.snapped_camera < 0) {
+      state.scene.options.highlight_camera = -1;
+      ++state.scene.revision;
     }
   }
-  state.scene_rect = {};
+  state.scene.rect = {};
   if (texture.texture != 0 && texture.width > 0 && texture.height > 0) {
     const float rw = region.max_x - region.min_x, rh = region.max_y - region.min_y;
     const float fit = std::min(rw / texture.width, rh / texture.height);
     const float w = texture.width * fit, h = texture.height * fit;
     const float cx = 0.5f * (region.min_x + region.max_x),
                 cy = 0.5f * (region.min_y + region.max_y);
-    state.scene_rect = {cx - 0.5f * w, cy - 0.5f * h, cx + 0.5f * w, cy + 0.5f * h};
+    state.scene.rect = {cx - 0.5f * w, cy - 0.5f * h, cx + 0.5f * w, cy + 0.5f * h};
     draw->AddImage(reinterpret_cast<ImTextureID>(texture.texture),
-                   ImVec2(state.scene_rect.min_x, state.scene_rect.min_y),
-                   ImVec2(state.scene_rect.max_x, state.scene_rect.max_y), ImVec2(0, 0),
+                   ImVec2(state.scene.rect.min_x, state.scene.rect.min_y),
+                   ImVec2(state.scene.rect.max_x, state.scene.rect.max_y), ImVec2(0, 0),
                    ImVec2(texture.u1, texture.v1));
   }
   std::string notice;
   const ImVec2 pos(region.min_x + 12, region.min_y + 12);
   if (state.view_kind == ViewKind::kScene) {
-    std::vector<std::string> parts = state.scene.missing;
-    for (const auto& e : state.scene.errors) parts.push_back(e);
+    std::vector<std::string> parts = state.scene.data.missing;
+    for (const auto& e : state.scene.data.errors) parts.push_back(e);
     for (size_t i = 0; i < parts.size(); ++i) notice += (i ? "; " : "") + parts[i];
   } else if (state.preview.level < 0) {
     const bool live = state.training.live && state.training.live->running();
@@ -340,12 +340,12 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
 
 bool SceneColorBarPanel(AppState& state, UiOptions& /*options*/) {
   if (state.view_kind != ViewKind::kScene) return false;
-  const bool guidance = state.scene_options.show_guidance && !state.scene.guidance.empty();
-  if (!state.scene_has_colorbar && !guidance) return false;
+  const bool guidance = state.scene.options.show_guidance && !state.scene.data.guidance.empty();
+  if (!state.scene.has_colorbar && !guidance) return false;
   ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x - kColorBarStrip + 10, 12),
                           ImGuiCond_Always);
   ImGui::SetNextWindowSize(
-      ImVec2(kColorBarStrip - 16, guidance && state.scene_has_colorbar ? 470 : 240),
+      ImVec2(kColorBarStrip - 16, guidance && state.scene.has_colorbar ? 470 : 240),
       ImGuiCond_Always);
   ImGui::SetNextWindowBgAlpha(0.8f);
   ImGui::Begin("Scene colour bar", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
@@ -366,14 +366,14 @@ bool SceneColorBarPanel(AppState& state, UiOptions& /*options*/) {
     ImGui::Dummy(ImVec2(bar_w, bar_h));
     ImGui::Text("%.3g", lo);
   };
-  if (state.scene_has_colorbar) {
-    bar(MeshColoringLabel(state.scene_options.coloring).c_str(), "colour units²",
-        state.scene_options.colormap, state.scene_min_value, state.scene_max_value, 0.0);
+  if (state.scene.has_colorbar) {
+    bar(MeshColoringLabel(state.scene.options.coloring).c_str(), "colour units²",
+        state.scene.options.colormap, state.scene.min_value, state.scene.max_value, 0.0);
   }
   if (guidance) {
-    if (state.scene_has_colorbar) ImGui::Separator();
-    bar(state.guidance_label.c_str(), "arrows", Colormap::kMagma, state.guidance_min_score,
-        state.guidance_max_score, 0.2);
+    if (state.scene.has_colorbar) ImGui::Separator();
+    bar(state.scene.guidance_label.c_str(), "arrows", Colormap::kMagma, state.scene.guidance_min_score,
+        state.scene.guidance_max_score, 0.2);
   }
   ImGui::End();
   return false;

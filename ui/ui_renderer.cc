@@ -132,33 +132,33 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
       ViewRegionRect(options, static_cast<float>(width), static_cast<float>(height));
   const int rw = std::max(16, static_cast<int>(region.max_x - region.min_x));
   const int rh = std::max(16, static_cast<int>(region.max_y - region.min_y));
-  const Camera camera = state.orbit.Intrinsics(rw, rh);
-  const Rigid3 cam_from_world = state.orbit.CamFromWorld();
+  const Camera camera = state.scene.orbit.Intrinsics(rw, rh);
+  const Rigid3 cam_from_world = state.scene.orbit.CamFromWorld();
   Lap lap;
   if (state.view_kind == ViewKind::kScene) {
     if (!scene_) scene_ = std::make_unique<render::SceneRenderer>(context_);
-    if (uploaded_revision_ != state.scene_revision) {
-      const SceneGeometry g = BuildSceneGeometry(state.scene, state.scene_options);
+    if (uploaded_revision_ != state.scene.revision) {
+      const SceneGeometry g = BuildSceneGeometry(state.scene.data, state.scene.options);
       scene_->Upload(render::SceneSlot::kLitTriangles,
                      {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
       scene_->Upload(render::SceneSlot::kUnlitTriangles,
                      {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
       scene_->Upload(render::SceneSlot::kLines,
                      {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
-      state.scene_has_colorbar = g.has_colorbar;
-      state.scene_min_value = g.min_value;
-      state.scene_max_value = g.max_value;
-      state.guidance_min_score = g.guidance_min_score;
-      state.guidance_max_score = g.guidance_max_score;
-      state.guidance_label = g.guidance_label;
-      uploaded_revision_ = state.scene_revision;
+      state.scene.has_colorbar = g.has_colorbar;
+      state.scene.min_value = g.min_value;
+      state.scene.max_value = g.max_value;
+      state.scene.guidance_min_score = g.guidance_min_score;
+      state.scene.guidance_max_score = g.guidance_max_score;
+      state.scene.guidance_label = g.guidance_label;
+      uploaded_revision_ = state.scene.revision;
     }
     // Near / far planes must hold the cameras too, not only the plant.
     const double radius =
-        1.5 * state.scene.scale + (state.orbit.Eye() - state.scene.center_in_world).norm();
+        1.5 * state.scene.data.scale + (state.scene.orbit.Eye() - state.scene.data.center_in_world).norm();
     scene_texture_.texture =
         scene_->Render(camera, cam_from_world, Eigen::Vector3f(0.1f, 0.1f, 0.12f),
-                       state.scene.center_in_world, radius);
+                       state.scene.data.center_in_world, radius);
     scene_texture_.width = rw;
     scene_texture_.height = rh;
     scene_texture_.u1 = scene_texture_.v1 = 1.0f;

@@ -209,17 +209,17 @@ int Run(const Args& args) {
   const auto kind = ui::ViewKindFromName(args.view_kind);
   if (!kind) throw UserError("--show", "unknown view", args.view_kind, "maps, scene or preview");
   state.view_kind = *kind;
-  if (!ui::MeshColoringFromName(args.color, &state.scene_options.coloring)) {
+  if (!ui::MeshColoringFromName(args.color, &state.scene.options.coloring)) {
     throw UserError("--color", "unknown mesh colouring", args.color, "al, ep, total or color");
   }
   if (args.snap >= 0 && !ui::SnapToSceneCamera(args.snap, &state)) {
     throw UserError("--snap", "no such camera", std::to_string(args.snap),
-                    fmt::format("0 … {}", static_cast<int>(state.scene.cameras.size()) - 1));
+                    fmt::format("0 … {}", static_cast<int>(state.scene.data.cameras.size()) - 1));
   }
   state.view_kind = *kind;  // snapping switches maps to the scene; --show wins
   if (!(args.zoom > 0))
     throw UserError("--zoom", "must be positive", std::to_string(args.zoom), "> 0");
-  state.orbit.distance /= args.zoom;
+  state.scene.orbit.distance /= args.zoom;
   if (!(args.preview_budget_ms > 0)) {
     throw UserError("--preview-budget-ms", "must be positive",
                     std::to_string(args.preview_budget_ms), "> 0");

@@ -64,9 +64,9 @@ class LivePreviewTest : public ::testing::Test {
   LivePreviewTest() : context_(MakeContext()), renderer_(context_.get()) {
     state_.training.live = &live_;
     state_.view_kind = ViewKind::kPreview;
-    state_.scene.center_in_world = Eigen::Vector3d::Zero();
-    state_.scene.scale = 1.5;
-    state_.orbit.Frame(state_.scene);
+    state_.scene.data.center_in_world = Eigen::Vector3d::Zero();
+    state_.scene.data.scale = 1.5;
+    state_.scene.orbit.Frame(state_.scene.data);
   }
   static std::unique_ptr<render::Context> MakeContext() {
     render::ContextOptions co;

@@ -285,8 +285,8 @@ TEST(SceneFrame, FullFrameShowsTheSceneAndSurvivesMissingStages) {
   state.view_kind = ViewKind::kScene;
   Rgb8Image frame;
   for (int i = 0; i < 2; ++i) frame = renderer.RenderOffscreen(state, options, 800, 500);
-  ASSERT_FALSE(state.scene_rect.empty());
-  const ScreenRect& r = state.scene_rect;
+  ASSERT_FALSE(state.scene.rect.empty());
+  const ScreenRect& r = state.scene.rect;
   auto count_non_bg = [&](const Rgb8Image& f) {
     int n = 0;
     for (int y = static_cast<int>(r.min_y) + 40; y < static_cast<int>(r.max_y) - 4; y += 2) {
@@ -299,10 +299,10 @@ TEST(SceneFrame, FullFrameShowsTheSceneAndSurvivesMissingStages) {
     return n;
   };
   EXPECT_GT(count_non_bg(frame), 500);
-  EXPECT_TRUE(state.scene_has_colorbar);
+  EXPECT_TRUE(state.scene.has_colorbar);
   // Another channel changes the picture.
-  state.scene_options.coloring = MeshColoring::kUAl;
-  ++state.scene_revision;
+  state.scene.options.coloring = MeshColoring::kUAl;
+  ++state.scene.revision;
   const Rgb8Image al = renderer.RenderOffscreen(state, options, 800, 500);
   int differ = 0;
   for (size_t i = 0; i < al.rgb.size(); i += 3) {
@@ -317,7 +317,7 @@ TEST(SceneFrame, FullFrameShowsTheSceneAndSurvivesMissingStages) {
     state.view_kind = k;
     EXPECT_NO_THROW(frame = renderer.RenderOffscreen(state, options, 800, 500));
   }
-  EXPECT_FALSE(state.scene.missing.empty());
+  EXPECT_FALSE(state.scene.data.missing.empty());
   EXPECT_EQ(state.preview.level, -1);
   fs::remove_all(full);
   fs::remove_all(empty);
