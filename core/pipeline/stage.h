@@ -5,8 +5,9 @@
 // for the resume check), the files it reads (fingerprinted), the outputs that must exist for it to
 // count as done, and a type-erased run function.
 //
-//   StageSpec spec = MakeStage("uncertainty", options, {project / "model/checkpoint.bin"},
-//                              {project / "maps/uncertainty.json"}, [&](const StageContext& c) {
+//   const project::ProjectLayout layout(project);
+//   StageSpec spec = MakeStage("uncertainty", options, {layout.CheckpointFile()},
+//                              {layout.MapsIndexFile()}, [&](const StageContext& c) {
 //                                return RunUncertaintyStage(project, options, c);
 //                              });
 #pragma once
