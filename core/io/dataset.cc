@@ -133,7 +133,12 @@ Dataset LoadDataset(const fs::path& path, const LoadDatasetOptions& options) {
                     "(metadata/images/*.json)");
   }
   CheckDataset(dataset, options, where);
-  if (dataset.bounds.IsEmpty()) dataset.bounds = ComputeSceneBounds(dataset, options);
+  if (dataset.bounds.IsEmpty()) {
+    dataset.bounds = ComputeSceneBounds(dataset, options);
+    dataset.bounds_source = dataset.points_in_world.size() >= 8
+                                ? "computed from the SfM points (trimmed, with a margin)"
+                                : "computed from the cameras (what they see around their look-at point)";
+  }
   return dataset;
 }
 

@@ -32,6 +32,13 @@ struct Dataset {
   std::string source_format;    // "transforms.json" | "colmap" | "romi" | "" (built in memory)
   std::string convention;       // how the source stored poses, e.g. "world_from_cam, OpenGL axes"
   std::string units;            // "mm", "m" or "unknown"
+  // What the reader learnt about where the data came from, for people (`plantnerf info`); each
+  // is "" when the format does not say.
+  std::string layout;           // the format's variant: ROMI "plantdb" or "plant-imager-2019"
+  std::string layout_note;      // that variant in words (file names, angle units)
+  std::string pose_source;      // how the poses were obtained, e.g. "COLMAP (colmap_camera) …"
+  std::string units_source;     // why `units` is what it is, e.g. "scan.toml declares a CNC"
+  std::string bounds_source;    // where `bounds` came from (LoadDataset sets it when it computes them)
   std::filesystem::path root;   // the folder the dataset was read from
   double aabb_scale = 0;        // transforms.json "aabb_scale" (0 = absent); kept for round trips
 

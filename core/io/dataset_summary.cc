@@ -24,6 +24,11 @@ DatasetSummary SummarizeDataset(const Dataset& dataset) {
   s.format = dataset.source_format;
   s.convention = dataset.convention;
   s.units = dataset.units.empty() ? "unknown" : dataset.units;
+  s.layout = dataset.layout;
+  s.layout_note = dataset.layout_note;
+  s.pose_source = dataset.pose_source;
+  s.units_source = dataset.units_source;
+  s.bounds_source = dataset.bounds_source;
   s.root = dataset.root.string();
   s.num_frames = static_cast<int>(dataset.frames.size());
   s.num_points = static_cast<int>(dataset.points_in_world.size());
@@ -51,6 +56,11 @@ Json DatasetSummaryJson(const DatasetSummary& s) {
   j["format"] = s.format;
   j["convention"] = s.convention;
   j["units"] = s.units;
+  j["layout"] = s.layout;
+  j["layout_note"] = s.layout_note;
+  j["pose_source"] = s.pose_source;
+  j["units_source"] = s.units_source;
+  j["bounds_source"] = s.bounds_source;
   j["root"] = s.root;
   j["num_frames"] = s.num_frames;
   j["num_cameras"] = s.cameras.size();
@@ -105,7 +115,11 @@ std::string DatasetSummaryText(const DatasetSummary& s) {
   const std::string unit = s.units == "unknown" ? "" : " " + s.units;
   t += fmt::format("dataset:     {}\n", s.root);
   t += fmt::format("format:      {} ({})\n", s.format, s.convention);
-  t += fmt::format("units:       {}\n", s.units);
+  if (!s.layout.empty()) {
+    t += fmt::format("layout:      {}{}\n", s.layout, s.layout_note.empty() ? "" : " (" + s.layout_note + ")");
+  }
+  if (!s.pose_source.empty()) t += fmt::format("poses:       {}\n", s.pose_source);
+  t += fmt::format("units:       {}{}\n", s.units, s.units_source.empty() ? "" : " (" + s.units_source + ")");
   t += fmt::format("frames:      {}\n", s.num_frames);
   t += fmt::format("cameras:     {}\n", s.cameras.size());
   for (size_t i = 0; i < s.cameras.size(); ++i) {
@@ -123,8 +137,9 @@ std::string DatasetSummaryText(const DatasetSummary& s) {
   }
   t += fmt::format("points:      {}\n", s.num_points);
   if (!s.bounds.IsEmpty()) {
-    t += fmt::format("bounds:      min {} max {} size {}{}\n", VecText(s.bounds.min),
-                     VecText(s.bounds.max), VecText(s.bounds.Size()), unit);
+    t += fmt::format("bounds:      min {} max {} size {}{}{}\n", VecText(s.bounds.min),
+                     VecText(s.bounds.max), VecText(s.bounds.Size()), unit,
+                     s.bounds_source.empty() ? "" : "; " + s.bounds_source);
   }
   if (s.look_at.ok) {
     t += fmt::format("look-at:     {}; mean camera distance {:.6g}{}; optical axes within rms {:.3g}, "

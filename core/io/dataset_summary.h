@@ -13,6 +13,8 @@ namespace plantnerf {
 
 struct DatasetSummary {
   std::string format, convention, units;
+  // Provenance from the reader (Dataset fields of the same names; "" when the format says none).
+  std::string layout, layout_note, pose_source, units_source, bounds_source;
   std::string root;
   int num_frames = 0;
   int num_points = 0;
@@ -26,7 +28,8 @@ struct DatasetSummary {
 
 DatasetSummary SummarizeDataset(const Dataset& dataset);
 
-// JSON with keys format, convention, units, root, num_frames, num_cameras, cameras[] (model, width,
+// JSON with keys format, convention, units, layout, layout_note, pose_source, units_source,
+// bounds_source (each "" when unknown), root, num_frames, num_cameras, cameras[] (model, width,
 // height, fx, fy, cx, cy, k1, k2, p1, p2, fov_x_deg, fov_y_deg, num_frames), resolution ("WxH" of
 // camera 0), num_points, bounds {min, max, size}, look_at {ok, point, mean_distance,
 // rms_axis_distance, max_axis_distance}, orbit {ok, center, normal, radius, rms_radial_residual,

@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <optional>
+#include <set>
 
 #include "core/io/colmap_model.h"
 #include "core/io/json_values.h"
+#include "core/io/romi_view.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
 
@@ -63,11 +67,25 @@ bool ScanUsesPhysicalScanner(const fs::path& dir) {
   const fs::path toml = dir / "scan.toml";
   if (!fs::is_regular_file(toml, ec)) return false;
   const std::string text = ReadFileToString(toml);
-  return text.find("[Scan.scanner.cnc]") != std::string::npos;
+  // plantdb writes a [Scan.scanner.cnc] table; older configurations a `cnc = "…"` key.
+  if (text.find("[Scan.scanner.cnc]") != std::string::npos) return true;
+  size_t line = 0;
+  while (line < text.size()) {
+    size_t end = text.find('\n', line);
+    if (end == std::string::npos) end = text.size();
+    const size_t first = text.find_first_not_of(" \t", line);
+    if (first < end && text.compare(first, 3, "cnc") == 0) {
+      const size_t eq = text.find_first_not_of(" \t", first + 3);
+      if (eq < end && text[eq] == '=') return true;
+    }
+    line = end + 1;
+  }
+  return false;
 }
 
 // ROMI's metadata/images.json gives the plant's box: "bounding_box" (virtual) or "workspace".
-AlignedBox BoxFromImagesJson(const fs::path& dir) {
+// `source` (if not null) receives where the box came from.
+AlignedBox BoxFromImagesJson(const fs::path& dir, std::string* source) {
   const fs::path path = dir / "metadata" / "images.json";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return AlignedBox();
@@ -91,9 +109,73 @@ AlignedBox BoxFromImagesJson(const fs::path& dir) {
                         fmt::format("[{}, {}]", box.min[a], box.max[a]));
       }
     }
-    if (ok) return box;
+    if (ok) {
+      if (source != nullptr) {
+        *source = fmt::format("the scan's {} box (metadata/images.json \"{}\")",
+                              std::string(key) == "workspace" ? "workspace" : "bounding", key);
+      }
+      return box;
+    }
   }
   return AlignedBox();
+}
+
+// A scanner pose agrees with a camera when the camera centres lie within this fraction of the
+// scanner positions' spread (rms distance to their mean) of them, rms.
+constexpr double kScannerAgreementFraction = 0.05;
+
+// Sets pose_source, units and units_source: which camera blocks gave the poses, whether the
+// camera centres sit at the scanner's requested positions (then the world is the CNC's
+// millimetre frame), and what the scan says about its scanner.
+void DescribePosesAndUnits(const fs::path& dir, RomiLayout layout,
+                           const std::set<std::string>& blocks,
+                           const std::vector<Eigen::Vector3d>& centres,
+                           const std::vector<Eigen::Vector3d>& scanner, Dataset* dataset) {
+  const bool exact = blocks.count("camera") > 0, colmap = blocks.count("colmap_camera") > 0;
+  std::string how = exact && colmap ? "COLMAP (colmap_camera) for some views, exact (camera) for others"
+                    : exact         ? "the virtual scanner's exact cameras (camera blocks)"
+                                    : "COLMAP (colmap_camera blocks)";
+  const bool cnc = ScanUsesPhysicalScanner(dir);
+  const bool virtual_scan = exact && !colmap && !cnc;
+  std::optional<bool> agree;
+  if (!scanner.empty() && scanner.size() == dataset->frames.size()) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : scanner) mean += p;
+    mean /= static_cast<double>(scanner.size());
+    double spread2 = 0, err2 = 0;
+    for (size_t i = 0; i < scanner.size(); ++i) {
+      spread2 += (scanner[i] - mean).squaredNorm();
+      err2 += (centres[i] - scanner[i]).squaredNorm();
+    }
+    const double spread = std::sqrt(spread2 / scanner.size());
+    const double rms = std::sqrt(err2 / scanner.size());
+    agree = spread > 0 && rms <= kScannerAgreementFraction * spread;
+    const std::string unit = virtual_scan ? " scene units" : " mm";
+    how += fmt::format("; camera centres {:.3g}{} rms ({:.2g} % of the orbit) from the scanner's "
+                       "requested positions, so the world is {}the scanner's frame",
+                       rms, unit, spread > 0 ? 100.0 * rms / spread : 0.0, *agree ? "" : "NOT ");
+  } else {
+    how += "; no scanner positions to compare with";
+  }
+  dataset->pose_source = how;
+  if (virtual_scan) {
+    dataset->units = "unknown";
+    dataset->units_source = "a virtual scan (scan.toml declares no CNC): Blender scene units";
+  } else if (agree.has_value() && !*agree) {
+    dataset->units = "unknown";
+    dataset->units_source =
+        "the camera centres are not at the scanner's millimetre positions (an unaligned COLMAP "
+        "model?)";
+  } else if (cnc) {
+    dataset->units = "mm";
+    dataset->units_source = "scan.toml declares the plant imager's CNC, whose frame is in mm";
+  } else if (layout == RomiLayout::kImager2019 && agree.value_or(false)) {
+    dataset->units = "mm";
+    dataset->units_source = "the camera centres sit at the plant imager's CNC positions (mm)";
+  } else {
+    dataset->units = "unknown";
+    dataset->units_source = "neither a CNC in scan.toml nor scanner positions that match the cameras";
+  }
 }
 
 }  // namespace
@@ -109,91 +191,78 @@ Dataset ReadRomiScan(const fs::path& dir, const std::string& channel) {
   std::sort(jsons.begin(), jsons.end());
   if (jsons.empty()) throw UserError(meta.string(), "no .json files", "", "one per image");
 
+  // Every file's layout first: a scan is in one layout.
+  struct View {
+    fs::path path;
+    Json json;
+    RomiViewHeader header;
+  };
+  std::vector<View> views;
+  const View* first_of[2] = {nullptr, nullptr};
+  for (const fs::path& path : jsons) {
+    Json j = ReadJsonFileLenient(path);
+    RomiViewHeader header = ReadRomiViewHeader(j, path);
+    views.push_back({path, std::move(j), std::move(header)});
+  }
+  for (const View& v : views) {
+    const int k = static_cast<int>(v.header.layout);
+    if (first_of[k] == nullptr) first_of[k] = &v;
+  }
+  if (first_of[0] != nullptr && first_of[1] != nullptr) {
+    const View& a = *first_of[static_cast<int>(RomiLayout::kPlantDb)];
+    const View& b = *first_of[static_cast<int>(RomiLayout::kImager2019)];
+    throw UserError(meta.string(), "mixes the two ROMI metadata layouts",
+                    fmt::format("{} is plantdb (channel \"{}\"), {} is plant-imager 2019-2020 "
+                                "(no channel, pose in radians)",
+                                a.path.filename().string(), a.header.channel,
+                                b.path.filename().string()),
+                    "every metadata/images/*.json in one layout");
+  }
+  const RomiLayout layout = views.front().header.layout;
+  if (layout == RomiLayout::kImager2019 && channel != "rgb") {
+    throw UserError(meta.string(), "the plant-imager 2019-2020 layout has rgb views only",
+                    fmt::format("channel \"{}\"", channel), "channel \"rgb\"");
+  }
+
   const auto listed = ImageFilesFromFilesJson(dir);
   Dataset dataset;
   dataset.source_format = "romi";
-  dataset.convention = "cam_from_world, OpenCV camera axes (ROMI rotmat/tvec, COLMAP style)";
-  dataset.units = ScanUsesPhysicalScanner(dir) ? "mm" : "unknown";
+  dataset.layout = RomiLayoutName(layout);
+  dataset.layout_note = RomiLayoutDescription(layout);
+  dataset.convention = "cam_from_world, OpenCV camera axes (rotmat/tvec, COLMAP style)";
   dataset.root = dir;
-  bool any_colmap_block = false;
-  for (const fs::path& path : jsons) {
-    const std::string where = path.string();
-    const std::string id = path.stem().string();
-    const Json j = ReadJsonFileLenient(path);
-    if (!j.is_object()) throw UserError(where, "top level is not a JSON object", DescribeJson(j));
-    // Which channel: the "channel" key, else the id suffix "_<channel>".
-    std::string this_channel;
-    if (j.contains("channel") && j.at("channel").is_string()) {
-      this_channel = j.at("channel").get<std::string>();
-    } else if (const auto us = id.rfind('_'); us != std::string::npos) {
-      this_channel = id.substr(us + 1);
-    }
-    if (this_channel != channel) continue;
-
-    const char* block_key = j.contains("colmap_camera") ? "colmap_camera" : "camera";
-    if (!j.contains(block_key)) {
-      throw UserError(where, "missing key \"camera\" (or \"colmap_camera\")", "",
-                      "a camera block with camera_model, rotmat and tvec");
-    }
-    any_colmap_block = any_colmap_block || std::string(block_key) == "colmap_camera";
-    const Json& block = j.at(block_key);
-    const std::string bctx = where + ": " + block_key;
-    if (!block.is_object()) throw UserError(bctx, "is not a JSON object", DescribeJson(block));
-    const Json& model = [&]() -> const Json& {
-      if (!block.contains("camera_model")) {
-        throw UserError(bctx, "missing key \"camera_model\"", "", "{model, width, height, params}");
-      }
-      return block.at("camera_model");
-    }();
-    const std::string mctx = bctx + ".camera_model";
-    ColmapCamera cc;
-    cc.model = JsonGet<std::string>(model, "model", mctx, "a COLMAP model name such as \"OPENCV\"");
-    if (!model.contains("width")) throw UserError(mctx, "missing key \"width\"", "", "a positive integer");
-    if (!model.contains("height")) throw UserError(mctx, "missing key \"height\"", "", "a positive integer");
-    cc.width = static_cast<uint64_t>(JsonPositiveInt(model.at("width"), mctx + ".width"));
-    cc.height = static_cast<uint64_t>(JsonPositiveInt(model.at("height"), mctx + ".height"));
-    if (!model.contains("params") || !model.at("params").is_array()) {
-      throw UserError(mctx, "missing key \"params\"", "", "an array of camera parameters");
-    }
-    for (size_t k = 0; k < model.at("params").size(); ++k) {
-      cc.params.push_back(JsonFiniteNumber(model.at("params")[k], fmt::format("{}.params[{}]", mctx, k)));
-    }
-    const Camera camera = CameraFromColmap(cc, mctx);
-    if (!block.contains("rotmat")) throw UserError(bctx, "missing key \"rotmat\"", "", "a 3x3 rotation");
-    if (!block.contains("tvec")) throw UserError(bctx, "missing key \"tvec\"", "", "3 numbers");
-    const Eigen::Matrix3d r = JsonMatrix(block.at("rotmat"), 3, 3, bctx + ".rotmat");
-    std::string why;
-    if (!IsRotationMatrix(r, 1e-3, &why)) throw UserError(bctx + ".rotmat", why);
-    const Json& tv = block.at("tvec");
-    if (!tv.is_array() || tv.size() != 3) {
-      throw UserError(bctx + ".tvec", "is not 3 numbers", DescribeJson(tv), "an array of 3 numbers");
-    }
-    Eigen::Vector3d t;
-    for (int k = 0; k < 3; ++k) t[k] = JsonFiniteNumber(tv[k], fmt::format("{}.tvec[{}]", bctx, k));
-
+  std::set<std::string> blocks;
+  // Camera centres beside the scanner's requested positions, for the frames that have both.
+  std::vector<Eigen::Vector3d> centres, scanner;
+  for (const View& v : views) {
+    if (v.header.channel != channel) continue;
+    const RomiViewCamera cam = ReadRomiViewCamera(v.json, v.path, v.header);
+    blocks.insert(cam.block);
     DatasetFrame frame;
-    frame.name = id;
-    frame.image_path = FindImage(dir, id, listed);
-    Matrix3x4d m;
-    m << r, t;
-    frame.cam_from_world = Rigid3::FromMatrix(m);
+    frame.name = v.header.id;
+    frame.image_path = FindImage(dir, v.header.id, listed);
+    frame.cam_from_world = cam.cam_from_world;
     int index = -1;
     for (size_t c = 0; c < dataset.cameras.size(); ++c) {
-      if (dataset.cameras[c] == camera) index = static_cast<int>(c);
+      if (dataset.cameras[c] == cam.camera) index = static_cast<int>(c);
     }
     if (index < 0) {
       index = static_cast<int>(dataset.cameras.size());
-      dataset.cameras.push_back(camera);
+      dataset.cameras.push_back(cam.camera);
     }
     frame.camera_index = index;
+    if (v.header.scanner_position_mm) {
+      centres.push_back(CameraCenterInWorld(frame.cam_from_world));
+      scanner.push_back(*v.header.scanner_position_mm);
+    }
     dataset.frames.push_back(std::move(frame));
   }
   if (dataset.frames.empty()) {
     throw UserError(meta.string(), fmt::format("no frames of channel \"{}\"", channel), "",
                     "metadata/images/<id>_" + channel + ".json files");
   }
-  if (any_colmap_block) dataset.convention += "; poses from COLMAP (colmap_camera)";
-  dataset.bounds = BoxFromImagesJson(dir);
+  DescribePosesAndUnits(dir, layout, blocks, centres, scanner, &dataset);
+  dataset.bounds = BoxFromImagesJson(dir, &dataset.bounds_source);
   return dataset;
 }
 

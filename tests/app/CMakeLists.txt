@@ -15,4 +15,5 @@ foreach(src ${PLANTNERF_APP_TESTS})
   add_dependencies(test_app_${name} plantnerf)
 endforeach()
 # info_test reads the built-in sample dataset from the source tree.
-target_compile_definitions(test_app_info PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
+target_compile_definitions(test_app_info PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}"
+  PLANTNERF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

@@ -71,6 +71,42 @@ TEST(InfoCli, RomiRealOrbitOf300mm) {
   EXPECT_NEAR(j["orbit"]["radius"].get<double>(), 300.0, 5.0);
 }
 
+// Acceptance 3 of the capture-path issue: 60 frames, millimetres, the workspace box, the layout
+// and how the poses were obtained.
+TEST(InfoCli, RomiRealSaysLayoutUnitsWorkspaceAndPoseSource) {
+  PLANTNERF_SHARED_DATA_OR_SKIP(dir, "romi-arabidopsis-real");
+  const auto r = RunPlantnerf("info " + Quote(dir));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* part : {"frames:      60", "layout:      plantdb", "units:       mm (scan.toml",
+                           "poses:       COLMAP (colmap_camera",
+                           "bounds:      min (340, 330, -180) max (440, 410, 105) size (100, 80, 285) mm",
+                           "workspace box"}) {
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << " not in " << r.output;
+  }
+  const Json j = RunInfoJson(dir);
+  EXPECT_EQ(j["layout"], "plantdb");
+  EXPECT_EQ(j["bounds"]["min"], Json::array({340.0, 330.0, -180.0}));
+  EXPECT_EQ(j["bounds"]["max"], Json::array({440.0, 410.0, 105.0}));
+  EXPECT_NE(j["bounds_source"].get<std::string>().find("workspace"), std::string::npos);
+}
+
+fs::path RomiFixture(const std::string& name) {
+  return fs::path(PLANTNERF_TEST_DATA_DIR) / "romi" / name;
+}
+
+TEST(InfoCli, Romi2019LayoutFixture) {
+  const auto r = RunPlantnerf("info " + Quote(RomiFixture("imager-2019")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* part : {"frames:      4", "layout:      plant-imager-2019", "radians",
+                           "units:       mm", "poses:       COLMAP (colmap_camera",
+                           "bounds:      min (340, 330, -180) max (440, 410, 105)"}) {
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << " not in " << r.output;
+  }
+  const Json j = RunInfoJson(RomiFixture("plantdb"));
+  EXPECT_EQ(j["layout"], "plantdb");
+  EXPECT_EQ(j["units"], "mm");
+}
+
 TEST(InfoCli, RomiVirtualHas18Views) {
   PLANTNERF_SHARED_DATA_OR_SKIP(dir, "romi-arabidopsis-virtual");
   const Json j = RunInfoJson(dir);
@@ -158,6 +194,15 @@ TEST(InfoCli, TruncatedColmapBinaryFails) {
   put(&imgs, 1.0);  // then nothing
   WriteFileAtomic(tmp / "sparse/0/images.bin", imgs);
   ExpectCleanFailure(tmp.path(), tmp.path(), {"images.bin", "truncated"});
+}
+
+TEST(InfoCli, MalformedRomiScansFail) {
+  ExpectCleanFailure(RomiFixture("imager-2019-pan-degrees"), RomiFixture("imager-2019-pan-degrees"),
+                     {"00000.json", "pose[3] (pan)", "270", "radians"});
+  ExpectCleanFailure(RomiFixture("imager-2019-no-camera"), RomiFixture("imager-2019-no-camera"),
+                     {"00002.json", "colmap_camera"});
+  ExpectCleanFailure(RomiFixture("mixed-layouts"), RomiFixture("mixed-layouts"),
+                     {"mixes the two ROMI metadata layouts", "00000_rgb.json", "00002.json"});
 }
 
 TEST(InfoCli, MissingArgumentIsAUsageError) {
