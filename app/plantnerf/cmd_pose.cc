@@ -35,6 +35,11 @@ cli::CommandRunner SetupPose(CLI::App* app, const cli::GlobalFlags& flags) {
   app->add_option("--max-image-size", args->colmap.max_image_size,
                   "Longer side SIFT sees (pixels; poses stay in full resolution)")
       ->capture_default_str();
+  app->add_option("--overlap", args->colmap.sequential_overlap,
+                  "Sequential matching: frames each frame is matched with")
+      ->capture_default_str();
+  app->add_option("--max-features", args->colmap.max_num_features, "SIFT features per image")
+      ->capture_default_str();
   app->add_option("--sift-peak-threshold", args->colmap.sift_peak_threshold,
                   "SIFT detection threshold (lower = more features)")
       ->capture_default_str();

@@ -10,10 +10,12 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <system_error>
 #include <thread>
 
 #include "core/io/colmap_model.h"
+#include "core/io/colmap_progress.h"
 #include "core/io/dataset.h"
 #include "core/io/transforms_json.h"
 #include "core/util/check.h"
@@ -62,9 +64,10 @@ struct ProcessResult {
 };
 
 // Runs `args` (args[0] = executable path) with stdout and stderr appended to `log_path`, headless
-// (QT_QPA_PLATFORM=offscreen), killing its process group at `deadline`.
+// (QT_QPA_PLATFORM=offscreen), killing its process group at `deadline`. Calls `on_poll` (if set)
+// about every 20 ms while it runs and once after it ended.
 ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& log_path,
-                        Clock::time_point deadline) {
+                        Clock::time_point deadline, const std::function<void()>& on_poll = {}) {
   THROW_CHECK(!args.empty());
   {
     std::ofstream log(log_path, std::ios::app);
@@ -98,6 +101,7 @@ ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& lo
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) break;
     if (r < 0 && errno != EINTR) break;
+    if (on_poll) on_poll();
     if (Clock::now() >= deadline) {
       kill(-pid, SIGKILL);
       kill(pid, SIGKILL);
@@ -112,6 +116,7 @@ ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& lo
   } else if (WIFSIGNALED(status)) {
     result.exit_code = 128 + WTERMSIG(status);
   }
+  if (on_poll) on_poll();
   result.seconds = SecondsSince(start);
   return result;
 }
@@ -297,7 +302,7 @@ std::optional<fs::path> FindColmapBinary(const std::string& binary) {
 
 ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::string>& image_names,
                            const fs::path& workspace_dir, const fs::path& log_path,
-                           const ColmapRunnerOptions& options) {
+                           const ColmapRunnerOptions& options, const ProgressCallback& progress) {
   std::string error;
   if (!options.IsValid(&error)) throw UserError("COLMAP options", error);
   const auto colmap = FindColmapBinary(options.colmap_binary);
@@ -329,10 +334,16 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   summary.num_images = static_cast<int>(names.size());
   summary.log_path = log_path.string();
   const std::string threads = ThreadsArg(options.num_threads);
-  auto run = [&](const std::vector<std::string>& args, const std::string& step) {
+  // `step` names the call in errors; `stage` (if set) streams its progress from the log.
+  auto run = [&](const std::vector<std::string>& args, const std::string& step,
+                 std::optional<ColmapStep> stage = std::nullopt, const std::string& label = "",
+                 const std::string& unit = "images") {
     std::vector<std::string> full = {colmap->string()};
     full.insert(full.end(), args.begin(), args.end());
-    const ProcessResult r = RunLogged(full, log_path, deadline);
+    std::optional<ColmapStepProgress> watch;
+    if (stage) watch.emplace(*stage, label, log_path, names.size(), progress, unit);
+    const ProcessResult r =
+        RunLogged(full, log_path, deadline, watch ? [&] { watch->Poll(); } : std::function<void()>());
     if (r.timed_out) {
       throw UserError("COLMAP " + step,
                       fmt::format("timed out after {:.0f} s (timeout {:.0f} s); log: {}",
@@ -370,7 +381,7 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                   std::to_string(options.max_num_features),
                   "--SiftExtraction.peak_threshold",
                   fmt::format("{}", options.sift_peak_threshold)},
-                 "feature_extractor"),
+                 "feature_extractor", ColmapStep::kExtract, "COLMAP extract"),
              "feature_extractor");
   summary.extract_seconds = SecondsSince(t);
 
@@ -393,7 +404,10 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                         {"--SequentialMatching.overlap", std::to_string(options.sequential_overlap),
                          "--SequentialMatching.loop_detection", "0"});
     }
-    require_ok(run(match_args, matcher + "_matcher"), matcher + "_matcher");
+    require_ok(run(match_args, matcher + "_matcher", ColmapStep::kMatch,
+                   fmt::format("COLMAP match ({})", matcher),
+                   matcher == "exhaustive" ? "blocks" : "images"),
+               matcher + "_matcher");
     summary.match_seconds += SecondsSince(t);
 
     t = Clock::now();
@@ -406,7 +420,7 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
         run({"mapper", "--database_path", database.string(), "--image_path", image_dir.string(),
              "--image_list_path", image_list.string(), "--output_path", sparse.string(),
              "--Mapper.num_threads", threads},
-            "mapper");
+            "mapper", ColmapStep::kRegister, "COLMAP registered");
     // The mapper exits non-zero when it builds no model at all; that is a policy failure.
     std::vector<ModelStats> models;
     for (const auto& entry : fs::directory_iterator(sparse, ec)) {
@@ -519,7 +533,8 @@ std::pair<fs::path, std::vector<std::string>> FindProjectImages(const fs::path& 
 }
 
 PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
-                                      const PoseStageOptions& options) {
+                                      const PoseStageOptions& options,
+                                      const ProgressCallback& progress) {
   std::string error;
   if (!options.IsValid(&error)) throw UserError("pose options", error);
   RequireDirectory(project_dir, "project folder");
@@ -559,7 +574,7 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
   fs::create_directories(poses_dir, ec);
   fs::remove(poses_dir / "colmap.log", ec);
   const ColmapRunSummary run = RunColmap(fs::absolute(image_dir), names, poses_dir / "colmap",
-                                         poses_dir / "colmap.log", options.colmap);
+                                         poses_dir / "colmap.log", options.colmap, progress);
   summary.method = "colmap";
   summary.colmap = run;
   WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());

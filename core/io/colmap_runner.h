@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/util/json.h"
+#include "core/util/progress.h"
 
 namespace plantnerf {
 
@@ -100,12 +101,15 @@ std::optional<std::filesystem::path> FindColmapBinary(const std::string& binary)
 // empty) with `workspace_dir` for the database and models, appending COLMAP's output to
 // `log_path`. Returns the summary; a run that fails the policy returns success = false with the
 // message (no exception). Throws UserError when colmap is missing, the options are invalid, or
-// there are no images.
+// there are no images. While COLMAP runs, its log is parsed into one progress line per step
+// ("COLMAP extract" n/N images, "COLMAP match (sequential)" n/N, "COLMAP registered" n/N;
+// core/io/colmap_progress.h), printed as a bar or lines, or handed to `progress` when set.
 ColmapRunSummary RunColmap(const std::filesystem::path& image_dir,
                            const std::vector<std::string>& image_names,
                            const std::filesystem::path& workspace_dir,
                            const std::filesystem::path& log_path,
-                           const ColmapRunnerOptions& options);
+                           const ColmapRunnerOptions& options,
+                           const ProgressCallback& progress = nullptr);
 
 // Options of the pose stage of a project.
 struct PoseStageOptions {
@@ -152,7 +156,9 @@ std::pair<std::filesystem::path, std::vector<std::string>> FindProjectImages(
 // ROMI scan found in the project folder) or runs COLMAP on the project's frames, then writes
 // <project>/poses/transforms.json. Throws UserError when COLMAP fails the policy (the message
 // says how many frames registered and what to do), when colmap is missing, or for bad input.
+// COLMAP's progress goes to `progress` when set, else to the default output (see RunColmap).
 PoseStageSummary EstimateProjectPoses(const std::filesystem::path& project_dir,
-                                      const PoseStageOptions& options);
+                                      const PoseStageOptions& options,
+                                      const ProgressCallback& progress = nullptr);
 
 }  // namespace plantnerf

@@ -32,7 +32,7 @@ StageSpec MakePoseStage(const fs::path& project, const PoseStageOptions& options
                    [project, options](const StageContext& context) {
                      PoseStageOptions run = options;
                      run.colmap.num_threads = context.num_threads;
-                     return EstimateProjectPoses(project, run);
+                     return EstimateProjectPoses(project, run, context.progress);
                    });
 }
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -101,8 +102,11 @@ TEST(ColmapRunner, UnregistrableFramesFailWithCountAndAdvice) {
   WriteNoiseFrames(project / "frames", 3);
   PoseStageOptions options;
   options.colmap.num_threads = 2;
+  // COLMAP's own log, parsed while it runs: the last state of each step's progress line.
+  std::map<std::string, ProgressState> last;
+  const ProgressCallback progress = [&](const ProgressState& s) { last[s.label] = s; };
   try {
-    EstimateProjectPoses(project.path(), options);
+    EstimateProjectPoses(project.path(), options, progress);
     FAIL() << "expected UserError";
   } catch (const UserError& e) {
     ExpectContains(e.what(), "of 3 frames registered");
@@ -116,6 +120,16 @@ TEST(ColmapRunner, UnregistrableFramesFailWithCountAndAdvice) {
   EXPECT_EQ(summary.at("colmap").at("success"), false);
   EXPECT_GT(fs::file_size(project / "poses" / "colmap.log"), 0u);
   EXPECT_FALSE(fs::exists(project / "poses" / "transforms.json"));
+  ASSERT_TRUE(last.count("COLMAP extract")) << "no extract progress";
+  EXPECT_EQ(last["COLMAP extract"].done, 3);
+  EXPECT_EQ(last["COLMAP extract"].total, 3);
+  EXPECT_TRUE(last["COLMAP extract"].finished);
+  ASSERT_TRUE(last.count("COLMAP match (sequential)")) << "no match progress";
+  EXPECT_EQ(last["COLMAP match (sequential)"].done, 3);
+  EXPECT_EQ(last["COLMAP match (sequential)"].total, 3);
+  ASSERT_TRUE(last.count("COLMAP registered"));
+  EXPECT_EQ(last["COLMAP registered"].total, 3);
+  EXPECT_TRUE(last.count("COLMAP match (exhaustive)"));
 }
 
 TEST(ColmapRunner, TimeoutStopsColmap) {
