@@ -5,7 +5,7 @@ foreach(src ${PLANTNERF_IO_TESTS})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX REPLACE "_test$" "" name ${stem})
   plantnerf_add_test(MODULE io NAME ${name} SRCS ${src} DEPS plantnerf_io)
-  # Small committed fixtures (tests/data: made-up ROMI scans of both layouts).
-  target_compile_definitions(test_io_${name} PRIVATE
-    PLANTNERF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 endforeach()
+# romi_layouts reads small committed fixtures (tests/data/romi: made-up scans of both layouts).
+target_compile_definitions(test_io_romi_layouts PRIVATE
+  PLANTNERF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
