@@ -16,6 +16,8 @@ cli::CommandRunner SetupPose(CLI::App* app, const cli::GlobalFlags& flags) {
     bool force_colmap = false;
     ColmapRunnerOptions colmap;
     bool no_fallback = false;
+    bool register_remaining = false;
+    int bridge = PoseStageOptions{}.bridge_frames_per_gap;
   };
   auto args = std::make_shared<Args>();
   app->add_option("project", args->project,
@@ -35,6 +37,12 @@ cli::CommandRunner SetupPose(CLI::App* app, const cli::GlobalFlags& flags) {
   app->add_option("--max-image-size", args->colmap.max_image_size,
                   "Longer side SIFT sees (pixels; poses stay in full resolution)")
       ->capture_default_str();
+  app->add_option("--bridge", args->bridge,
+                  "Video frames from each gap between selected frames that join COLMAP (not the "
+                  "posed frames); 0 = none")
+      ->capture_default_str();
+  app->add_flag("--register-remaining", args->register_remaining,
+                "Run COLMAP's image_registrator for frames the mapper left out");
   app->add_option("--overlap", args->colmap.sequential_overlap,
                   "Sequential matching: frames each frame is matched with")
       ->capture_default_str();
@@ -53,6 +61,8 @@ cli::CommandRunner SetupPose(CLI::App* app, const cli::GlobalFlags& flags) {
     PoseStageOptions options;
     options.colmap = args->colmap;
     options.colmap.exhaustive_fallback = !args->no_fallback;
+    options.colmap.register_remaining = args->register_remaining;
+    options.bridge_frames_per_gap = args->bridge;
     options.colmap.num_threads = flags.threads;
     options.known_poses = args->from;
     options.force_colmap = args->force_colmap;

@@ -14,6 +14,7 @@
 #include <system_error>
 #include <thread>
 
+#include "core/io/colmap_bridge.h"
 #include "core/io/colmap_model.h"
 #include "core/io/colmap_progress.h"
 #include "core/io/dataset.h"
@@ -237,6 +238,7 @@ Json ColmapRunnerOptions::ToJson() const {
   return Json{{"colmap_binary", colmap_binary},
               {"matcher", matcher},
               {"exhaustive_fallback", exhaustive_fallback},
+              {"register_remaining", register_remaining},
               {"sequential_overlap", sequential_overlap},
               {"camera_model", camera_model},
               {"single_camera", single_camera},
@@ -433,6 +435,27 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
       return a.dir < b.dir;
     });
     ModelStats best = models.empty() ? ModelStats{} : models.front();
+    if (options.register_remaining && !models.empty() &&
+        best.num_registered < static_cast<int>(names.size())) {
+      // The frames the mapper left out, registered against the chosen model, then one bundle
+      // adjustment; kept when it registered more.
+      const fs::path reg = workspace_dir / ("sparse_" + matcher + "_registrator");
+      fs::remove_all(reg, ec);
+      fs::create_directories(reg, ec);
+      const ProcessResult r =
+          run({"image_registrator", "--database_path", database.string(), "--input_path",
+               best.dir.string(), "--output_path", reg.string(), "--Mapper.num_threads", threads},
+              "image_registrator", ColmapStep::kRegister, "COLMAP image_registrator");
+      if (r.exit_code == 0 && IsColmapModelDir(reg) &&
+          run({"bundle_adjuster", "--input_path", reg.string(), "--output_path", reg.string()},
+              "bundle_adjuster")
+                  .exit_code == 0) {
+        const ModelStats more = ComputeStats(reg);
+        LogInfo("COLMAP: image_registrator: {} -> {} of {} frames registered", best.num_registered,
+                more.num_registered, names.size());
+        if (more.num_registered > best.num_registered) best = more;
+      }
+    }
     if (!models.empty()) {
       // The chosen model also as text (for people and other tools), beside the binary one.
       const fs::path txt = sparse_txt / best.dir.filename();
@@ -496,7 +519,15 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   return summary;
 }
 
-bool PoseStageOptions::IsValid(std::string* error) const { return colmap.IsValid(error); }
+bool PoseStageOptions::IsValid(std::string* error) const {
+  if (bridge_frames_per_gap < 0 || bridge_frames_per_gap > 100) {
+    if (error != nullptr) {
+      *error = fmt::format("bridge_frames_per_gap = {}: must be in 0 … 100", bridge_frames_per_gap);
+    }
+    return false;
+  }
+  return colmap.IsValid(error);
+}
 
 Json PoseStageSummary::ToJson() const {
   Json j{{"method", method},
@@ -504,6 +535,8 @@ Json PoseStageSummary::ToJson() const {
          {"imported_format", imported_format},
          {"transforms_path", transforms_path},
          {"num_frames", num_frames},
+         {"num_selected", num_selected},
+         {"num_bridge_frames", num_bridge_frames},
          {"matched_selection", matched_selection}};
   j["colmap"] = colmap ? colmap->ToJson() : Json(nullptr);
   return j;
@@ -516,7 +549,10 @@ std::string PoseStageSummary::BriefReport() const {
                        imported_from,
                        matched_selection ? " (the frames of frames/selection.json)" : "");
   } else {
-    text = fmt::format("posed {} frames with COLMAP", num_frames);
+    text = fmt::format("posed {} of {} frames with COLMAP", num_frames, num_selected);
+    if (num_bridge_frames > 0) {
+      text += fmt::format(" (and {} bridge frames from the video between them)", num_bridge_frames);
+    }
     if (colmap) text += "\n  " + colmap->BriefReport();
   }
   return text + "\n  wrote " + transforms_path;
@@ -568,14 +604,24 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
   }
 
   const auto [image_dir, names] = FindProjectImages(project_dir);
-  LogInfo("pose: running COLMAP on {} frames in {} (log: {})", names.size(), image_dir.string(),
-          (poses_dir / "colmap.log").string());
   std::error_code ec;
   fs::create_directories(poses_dir, ec);
   fs::remove(poses_dir / "colmap.log", ec);
-  const ColmapRunSummary run = RunColmap(fs::absolute(image_dir), names, poses_dir / "colmap",
-                                         poses_dir / "colmap.log", options.colmap, progress);
+  // Bridge frames from the video between the selected frames (structure from motion only).
+  const std::optional<BridgeFrames> bridge =
+      image_dir.filename() == "frames"
+          ? PrepareBridgeFrames(image_dir, names, poses_dir / "colmap",
+                                options.bridge_frames_per_gap)
+          : std::nullopt;
+  const fs::path colmap_images = bridge ? bridge->image_dir : fs::absolute(image_dir);
+  const std::vector<std::string>& colmap_names = bridge ? bridge->names : names;
+  LogInfo("pose: running COLMAP on {} frames in {} (log: {})", colmap_names.size(),
+          colmap_images.string(), (poses_dir / "colmap.log").string());
+  ColmapRunSummary run = RunColmap(colmap_images, colmap_names, poses_dir / "colmap",
+                                   poses_dir / "colmap.log", options.colmap, progress);
   summary.method = "colmap";
+  summary.num_selected = static_cast<int>(names.size());
+  summary.num_bridge_frames = bridge ? bridge->num_bridge : 0;
   summary.colmap = run;
   WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
   if (!run.success) throw UserError(project_dir.string(), run.message);
@@ -591,8 +637,34 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
     if (ec) throw UserError((model_out / file).string(), "cannot write", ec.message());
   }
   LoadDatasetOptions load;
-  load.image_dir = fs::absolute(image_dir);
-  const Dataset dataset = LoadDataset(model_out, load);
+  load.image_dir = colmap_images;
+  Dataset dataset = LoadDataset(model_out, load);
+  if (bridge) {
+    // Only the selected frames are posed frames of the project.
+    std::vector<DatasetFrame> kept;
+    for (DatasetFrame& f : dataset.frames) {
+      const std::string file = f.image_path.filename().string();
+      if (bridge->selected.count(file) == 0) continue;
+      f.image_path = fs::absolute(image_dir) / file;
+      kept.push_back(std::move(f));
+    }
+    dataset.frames = std::move(kept);
+    const int missing = summary.num_selected - static_cast<int>(dataset.frames.size());
+    run.message = missing > 0 ? fmt::format("{} of {} selected frames could not be registered and "
+                                            "have no pose",
+                                            missing, summary.num_selected)
+                              : "";
+    summary.colmap = run;
+    if (static_cast<int>(dataset.frames.size()) < options.colmap.min_registered) {
+      WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
+      throw UserError(project_dir.string(),
+                      fmt::format("structure from motion failed: {} of {} selected frames "
+                                  "registered (need {}). Try more frames (plantnerf select -n 40), "
+                                  "slower camera motion, or more texture in view",
+                                  dataset.frames.size(), summary.num_selected,
+                                  options.colmap.min_registered));
+    }
+  }
   WriteTransformsJson(dataset, transforms);
   summary.num_frames = static_cast<int>(dataset.frames.size());
   WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());

@@ -6,7 +6,8 @@
 //   colmap sequential_matcher --SiftMatching.use_gpu 0        (video order; default)
 //   colmap exhaustive_matcher --SiftMatching.use_gpu 0        (fallback, or the first choice)
 //   colmap mapper
-//   colmap model_converter --output_type TXT                  (each model the mapper wrote)
+//   colmap image_registrator + bundle_adjuster                (frames the mapper left out)
+//   colmap model_converter --output_type TXT                  (the chosen model)
 //
 // Failure policy (paper §4, Table 1): fewer than `min_registered` images registered, or a mean
 // reprojection error above `max_mean_reprojection_error_px` → retry with exhaustive matching →
@@ -37,6 +38,9 @@ struct ColmapRunnerOptions {
   std::string matcher = "sequential";
   // Retry with exhaustive matching when the first run fails the policy. Default true.
   bool exhaustive_fallback = true;
+  // When the mapper's model leaves frames out: register them against it with COLMAP's
+  // image_registrator, then bundle-adjust (kept only when more frames registered). Default false.
+  bool register_remaining = false;
   // Images matched to each image by the sequential matcher (SequentialMatching.overlap).
   // Default 10.
   int sequential_overlap = 10;
@@ -125,8 +129,13 @@ struct PoseStageOptions {
   bool match_selected_frames = true;
   // Run COLMAP even when the project holds known poses. Default false.
   bool force_colmap = false;
+  // Bridge frames (core/io/colmap_bridge.h): up to this many video frames from each gap between
+  // two selected frames join structure from motion (not the project's posed frames), so that
+  // frames far apart on a low-texture orbit still register. 0 = none. Default 0.
+  int bridge_frames_per_gap = 0;
 
-  // True when the options are valid (see ColmapRunnerOptions::IsValid).
+  // True when the options are valid (bridge_frames_per_gap in 0 … 100, and
+  // ColmapRunnerOptions::IsValid).
   bool IsValid(std::string* error) const;
 };
 
@@ -137,6 +146,8 @@ struct PoseStageSummary {
   std::string imported_format;             // "transforms.json", "colmap" or "romi" ("" for colmap)
   std::string transforms_path;             // <project>/poses/transforms.json
   int num_frames = 0;                      // posed frames written
+  int num_selected = 0;                    // COLMAP: the project's frames (0 for import)
+  int num_bridge_frames = 0;               // COLMAP: bridge frames added from the video
   bool matched_selection = false;          // the import kept only frames/selection.json's frames
   std::optional<ColmapRunSummary> colmap;  // set when COLMAP ran
 

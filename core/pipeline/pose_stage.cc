@@ -11,7 +11,8 @@ Json PoseStageOptionsJson(const PoseStageOptions& options) {
                               ? std::string()
                               : fs::absolute(options.known_poses).lexically_normal().string()},
           {"match_selected_frames", options.match_selected_frames},
-          {"force_colmap", options.force_colmap}};
+          {"force_colmap", options.force_colmap},
+          {"bridge_frames_per_gap", options.bridge_frames_per_gap}};
 }
 
 fs::path PosesFile(const fs::path& project) { return project / "poses" / "transforms.json"; }

@@ -66,6 +66,18 @@ TEST(ColmapRunnerOptions, RejectsBadValues) {
   }
 }
 
+TEST(PoseStageOptions, BridgeFramesPerGapIsChecked) {
+  PoseStageOptions options;
+  EXPECT_EQ(options.bridge_frames_per_gap, 0);
+  EXPECT_FALSE(options.colmap.register_remaining);
+  options.bridge_frames_per_gap = -1;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+  ExpectContains(error, "bridge_frames_per_gap = -1");
+  options.bridge_frames_per_gap = 2;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+}
+
 TEST(ColmapRunner, FindsTheInstalledBinaryAndNotAMissingOne) {
   EXPECT_TRUE(FindColmapBinary("colmap").has_value()) << "colmap is not installed";
   EXPECT_FALSE(FindColmapBinary("colmap-does-not-exist").has_value());
