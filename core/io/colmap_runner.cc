@@ -10,10 +10,13 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <system_error>
 #include <thread>
 
+#include "core/io/colmap_bridge.h"
 #include "core/io/colmap_model.h"
+#include "core/io/colmap_progress.h"
 #include "core/io/dataset.h"
 #include "core/io/transforms_json.h"
 #include "core/util/check.h"
@@ -62,9 +65,10 @@ struct ProcessResult {
 };
 
 // Runs `args` (args[0] = executable path) with stdout and stderr appended to `log_path`, headless
-// (QT_QPA_PLATFORM=offscreen), killing its process group at `deadline`.
+// (QT_QPA_PLATFORM=offscreen), killing its process group at `deadline`. Calls `on_poll` (if set)
+// about every 20 ms while it runs and once after it ended.
 ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& log_path,
-                        Clock::time_point deadline) {
+                        Clock::time_point deadline, const std::function<void()>& on_poll = {}) {
   THROW_CHECK(!args.empty());
   {
     std::ofstream log(log_path, std::ios::app);
@@ -98,6 +102,7 @@ ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& lo
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) break;
     if (r < 0 && errno != EINTR) break;
+    if (on_poll) on_poll();
     if (Clock::now() >= deadline) {
       kill(-pid, SIGKILL);
       kill(pid, SIGKILL);
@@ -112,6 +117,7 @@ ProcessResult RunLogged(const std::vector<std::string>& args, const fs::path& lo
   } else if (WIFSIGNALED(status)) {
     result.exit_code = 128 + WTERMSIG(status);
   }
+  if (on_poll) on_poll();
   result.seconds = SecondsSince(start);
   return result;
 }
@@ -232,6 +238,7 @@ Json ColmapRunnerOptions::ToJson() const {
   return Json{{"colmap_binary", colmap_binary},
               {"matcher", matcher},
               {"exhaustive_fallback", exhaustive_fallback},
+              {"register_remaining", register_remaining},
               {"sequential_overlap", sequential_overlap},
               {"camera_model", camera_model},
               {"single_camera", single_camera},
@@ -297,7 +304,7 @@ std::optional<fs::path> FindColmapBinary(const std::string& binary) {
 
 ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::string>& image_names,
                            const fs::path& workspace_dir, const fs::path& log_path,
-                           const ColmapRunnerOptions& options) {
+                           const ColmapRunnerOptions& options, const ProgressCallback& progress) {
   std::string error;
   if (!options.IsValid(&error)) throw UserError("COLMAP options", error);
   const auto colmap = FindColmapBinary(options.colmap_binary);
@@ -329,10 +336,16 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   summary.num_images = static_cast<int>(names.size());
   summary.log_path = log_path.string();
   const std::string threads = ThreadsArg(options.num_threads);
-  auto run = [&](const std::vector<std::string>& args, const std::string& step) {
+  // `step` names the call in errors; `stage` (if set) streams its progress from the log.
+  auto run = [&](const std::vector<std::string>& args, const std::string& step,
+                 std::optional<ColmapStep> stage = std::nullopt, const std::string& label = "",
+                 const std::string& unit = "images") {
     std::vector<std::string> full = {colmap->string()};
     full.insert(full.end(), args.begin(), args.end());
-    const ProcessResult r = RunLogged(full, log_path, deadline);
+    std::optional<ColmapStepProgress> watch;
+    if (stage) watch.emplace(*stage, label, log_path, names.size(), progress, unit);
+    const ProcessResult r =
+        RunLogged(full, log_path, deadline, watch ? [&] { watch->Poll(); } : std::function<void()>());
     if (r.timed_out) {
       throw UserError("COLMAP " + step,
                       fmt::format("timed out after {:.0f} s (timeout {:.0f} s); log: {}",
@@ -370,7 +383,7 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                   std::to_string(options.max_num_features),
                   "--SiftExtraction.peak_threshold",
                   fmt::format("{}", options.sift_peak_threshold)},
-                 "feature_extractor"),
+                 "feature_extractor", ColmapStep::kExtract, "COLMAP extract"),
              "feature_extractor");
   summary.extract_seconds = SecondsSince(t);
 
@@ -393,7 +406,10 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                         {"--SequentialMatching.overlap", std::to_string(options.sequential_overlap),
                          "--SequentialMatching.loop_detection", "0"});
     }
-    require_ok(run(match_args, matcher + "_matcher"), matcher + "_matcher");
+    require_ok(run(match_args, matcher + "_matcher", ColmapStep::kMatch,
+                   fmt::format("COLMAP match ({})", matcher),
+                   matcher == "exhaustive" ? "blocks" : "images"),
+               matcher + "_matcher");
     summary.match_seconds += SecondsSince(t);
 
     t = Clock::now();
@@ -406,7 +422,7 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
         run({"mapper", "--database_path", database.string(), "--image_path", image_dir.string(),
              "--image_list_path", image_list.string(), "--output_path", sparse.string(),
              "--Mapper.num_threads", threads},
-            "mapper");
+            "mapper", ColmapStep::kRegister, "COLMAP registered");
     // The mapper exits non-zero when it builds no model at all; that is a policy failure.
     std::vector<ModelStats> models;
     for (const auto& entry : fs::directory_iterator(sparse, ec)) {
@@ -419,6 +435,27 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
       return a.dir < b.dir;
     });
     ModelStats best = models.empty() ? ModelStats{} : models.front();
+    if (options.register_remaining && !models.empty() &&
+        best.num_registered < static_cast<int>(names.size())) {
+      // The frames the mapper left out, registered against the chosen model, then one bundle
+      // adjustment; kept when it registered more.
+      const fs::path reg = workspace_dir / ("sparse_" + matcher + "_registrator");
+      fs::remove_all(reg, ec);
+      fs::create_directories(reg, ec);
+      const ProcessResult r =
+          run({"image_registrator", "--database_path", database.string(), "--input_path",
+               best.dir.string(), "--output_path", reg.string(), "--Mapper.num_threads", threads},
+              "image_registrator", ColmapStep::kRegister, "COLMAP image_registrator");
+      if (r.exit_code == 0 && IsColmapModelDir(reg) &&
+          run({"bundle_adjuster", "--input_path", reg.string(), "--output_path", reg.string()},
+              "bundle_adjuster")
+                  .exit_code == 0) {
+        const ModelStats more = ComputeStats(reg);
+        LogInfo("COLMAP: image_registrator: {} -> {} of {} frames registered", best.num_registered,
+                more.num_registered, names.size());
+        if (more.num_registered > best.num_registered) best = more;
+      }
+    }
     if (!models.empty()) {
       // The chosen model also as text (for people and other tools), beside the binary one.
       const fs::path txt = sparse_txt / best.dir.filename();
@@ -482,7 +519,15 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   return summary;
 }
 
-bool PoseStageOptions::IsValid(std::string* error) const { return colmap.IsValid(error); }
+bool PoseStageOptions::IsValid(std::string* error) const {
+  if (bridge_frames_per_gap < 0 || bridge_frames_per_gap > 100) {
+    if (error != nullptr) {
+      *error = fmt::format("bridge_frames_per_gap = {}: must be in 0 … 100", bridge_frames_per_gap);
+    }
+    return false;
+  }
+  return colmap.IsValid(error);
+}
 
 Json PoseStageSummary::ToJson() const {
   Json j{{"method", method},
@@ -490,6 +535,8 @@ Json PoseStageSummary::ToJson() const {
          {"imported_format", imported_format},
          {"transforms_path", transforms_path},
          {"num_frames", num_frames},
+         {"num_selected", num_selected},
+         {"num_bridge_frames", num_bridge_frames},
          {"matched_selection", matched_selection}};
   j["colmap"] = colmap ? colmap->ToJson() : Json(nullptr);
   return j;
@@ -502,7 +549,10 @@ std::string PoseStageSummary::BriefReport() const {
                        imported_from,
                        matched_selection ? " (the frames of frames/selection.json)" : "");
   } else {
-    text = fmt::format("posed {} frames with COLMAP", num_frames);
+    text = fmt::format("posed {} of {} frames with COLMAP", num_frames, num_selected);
+    if (num_bridge_frames > 0) {
+      text += fmt::format(" (and {} bridge frames from the video between them)", num_bridge_frames);
+    }
     if (colmap) text += "\n  " + colmap->BriefReport();
   }
   return text + "\n  wrote " + transforms_path;
@@ -519,7 +569,8 @@ std::pair<fs::path, std::vector<std::string>> FindProjectImages(const fs::path& 
 }
 
 PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
-                                      const PoseStageOptions& options) {
+                                      const PoseStageOptions& options,
+                                      const ProgressCallback& progress) {
   std::string error;
   if (!options.IsValid(&error)) throw UserError("pose options", error);
   RequireDirectory(project_dir, "project folder");
@@ -553,14 +604,24 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
   }
 
   const auto [image_dir, names] = FindProjectImages(project_dir);
-  LogInfo("pose: running COLMAP on {} frames in {} (log: {})", names.size(), image_dir.string(),
-          (poses_dir / "colmap.log").string());
   std::error_code ec;
   fs::create_directories(poses_dir, ec);
   fs::remove(poses_dir / "colmap.log", ec);
-  const ColmapRunSummary run = RunColmap(fs::absolute(image_dir), names, poses_dir / "colmap",
-                                         poses_dir / "colmap.log", options.colmap);
+  // Bridge frames from the video between the selected frames (structure from motion only).
+  const std::optional<BridgeFrames> bridge =
+      image_dir.filename() == "frames"
+          ? PrepareBridgeFrames(image_dir, names, poses_dir / "colmap",
+                                options.bridge_frames_per_gap)
+          : std::nullopt;
+  const fs::path colmap_images = bridge ? bridge->image_dir : fs::absolute(image_dir);
+  const std::vector<std::string>& colmap_names = bridge ? bridge->names : names;
+  LogInfo("pose: running COLMAP on {} frames in {} (log: {})", colmap_names.size(),
+          colmap_images.string(), (poses_dir / "colmap.log").string());
+  ColmapRunSummary run = RunColmap(colmap_images, colmap_names, poses_dir / "colmap",
+                                   poses_dir / "colmap.log", options.colmap, progress);
   summary.method = "colmap";
+  summary.num_selected = static_cast<int>(names.size());
+  summary.num_bridge_frames = bridge ? bridge->num_bridge : 0;
   summary.colmap = run;
   WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
   if (!run.success) throw UserError(project_dir.string(), run.message);
@@ -576,8 +637,34 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
     if (ec) throw UserError((model_out / file).string(), "cannot write", ec.message());
   }
   LoadDatasetOptions load;
-  load.image_dir = fs::absolute(image_dir);
-  const Dataset dataset = LoadDataset(model_out, load);
+  load.image_dir = colmap_images;
+  Dataset dataset = LoadDataset(model_out, load);
+  if (bridge) {
+    // Only the selected frames are posed frames of the project.
+    std::vector<DatasetFrame> kept;
+    for (DatasetFrame& f : dataset.frames) {
+      const std::string file = f.image_path.filename().string();
+      if (bridge->selected.count(file) == 0) continue;
+      f.image_path = fs::absolute(image_dir) / file;
+      kept.push_back(std::move(f));
+    }
+    dataset.frames = std::move(kept);
+    const int missing = summary.num_selected - static_cast<int>(dataset.frames.size());
+    run.message = missing > 0 ? fmt::format("{} of {} selected frames could not be registered and "
+                                            "have no pose",
+                                            missing, summary.num_selected)
+                              : "";
+    summary.colmap = run;
+    if (static_cast<int>(dataset.frames.size()) < options.colmap.min_registered) {
+      WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
+      throw UserError(project_dir.string(),
+                      fmt::format("structure from motion failed: {} of {} selected frames "
+                                  "registered (need {}). Try more frames (plantnerf select -n 40), "
+                                  "slower camera motion, or more texture in view",
+                                  dataset.frames.size(), summary.num_selected,
+                                  options.colmap.min_registered));
+    }
+  }
   WriteTransformsJson(dataset, transforms);
   summary.num_frames = static_cast<int>(dataset.frames.size());
   WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
