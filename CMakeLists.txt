@@ -7,6 +7,7 @@ option(PLANTNERF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PLANTNERF_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PLANTNERF_PORTABLE "Portable build: no -march=native (binaries run on any x86-64)" OFF)
 option(PLANTNERF_ASAN "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(PLANTNERF_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; instruments every library with -fsanitize=fuzzer-no-link)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -30,8 +31,26 @@ if(NOT PLANTNERF_PORTABLE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(PLANTNERF_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # Any UB finding fails the run (a test or a fuzz target), instead of printing and going on.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(PLANTNERF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PLANTNERF_FUZZ=ON needs clang (libFuzzer), but the compilers are "
+      "${CMAKE_C_COMPILER_ID} / ${CMAKE_CXX_COMPILER_ID}. Configure a fresh build folder with "
+      "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (Debian packages clang and "
+      "libclang-rt-14-dev; scripts/setup-deps installs them), or use scripts/fuzz.")
+  endif()
+  # Coverage instrumentation for libFuzzer in every library; the fuzz targets link
+  # -fsanitize=fuzzer (tests/fuzz). Without PLANTNERF_ASAN the sanitizer coverage callbacks
+  # come from the fuzzer runtime alone, so ordinary executables need ASan/UBSan to link.
+  if(NOT PLANTNERF_ASAN)
+    message(FATAL_ERROR "PLANTNERF_FUZZ=ON needs PLANTNERF_ASAN=ON (the instrumented libraries "
+      "need a sanitizer runtime, and fuzzing without ASan misses memory errors)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Paths the code may use at run time to find resources (presets, shaders, colormaps).
@@ -59,6 +78,8 @@ add_subdirectory(app)
 if(PLANTNERF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(PLANTNERF_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(PLANTNERF_BUILD_BENCH)
   add_subdirectory(bench)

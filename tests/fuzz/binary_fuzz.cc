@@ -1,0 +1,67 @@
+// Binary files: the training checkpoint (and the model it describes), the calibration store
+// (calibration.json + scores.bin) and the residual file of a calibration plant.
+#include <cstring>
+
+#include "core/conformal/calibration_store.h"
+#include "core/conformal/residual_file.h"
+#include "core/train/checkpoint.h"
+#include "tests/fuzz/fuzz_targets.h"
+
+namespace plantnerf::fuzz {
+namespace {
+
+// FNV-1a 64, the checkpoint's checksum (core/train/checkpoint.cc).
+uint64_t Fnv1a(const char* data, size_t n) {
+  uint64_t h = 1469598103934665603ULL;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+// Input: one mode byte, then the file. With mode bit 0 set the trailing checksum is recomputed,
+// so mutations reach the parser behind the checksum check (a corrupt file is rejected there
+// before anything is parsed; a hostile one can carry a valid checksum).
+int FuzzCheckpoint(const uint8_t* data, size_t size) {
+  QuietLogs();
+  if (size < 1) return 0;
+  std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
+  if ((data[0] & 1) && bytes.size() >= 8) {
+    const uint64_t sum = Fnv1a(bytes.data(), bytes.size() - 8);
+    std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  }
+  const std::filesystem::path file = ScratchDir("checkpoint") / "checkpoint.bin";
+  WriteBytes(file, bytes);
+  RunReader([&] {
+    const train::Checkpoint checkpoint = train::ReadCheckpoint(file);
+    // What `render`, `uncertainty` and `mesh` do next: build the model the checkpoint holds.
+    const train::LoadedModel model = train::ModelFromCheckpoint(checkpoint);
+    (void)model.View();
+  });
+  return 0;
+}
+
+int FuzzCalibrationStore(const uint8_t* data, size_t size) {
+  QuietLogs();
+  const std::filesystem::path& dir = ScratchDir("calibration");
+  WriteSections(dir, SplitSections({reinterpret_cast<const char*>(data), size}, "calibration.json"));
+  RunReader([&] {
+    const conformal::CalibrationStore store = conformal::LoadCalibrationStore(dir);
+    // What `calibrate` prints and `coverage` uses: q̂(α), the plant-level thresholds.
+    (void)conformal::SummarizeCalibration(store).ToJson();
+  });
+  return 0;
+}
+
+int FuzzResiduals(const uint8_t* data, size_t size) {
+  QuietLogs();
+  const std::filesystem::path plant = ScratchDir("residuals") / "plant";
+  WriteBytes(conformal::ResidualFilePath(plant), {reinterpret_cast<const char*>(data), size});
+  RunReader([&] { (void)conformal::ReadPlantResidualData(plant); });
+  return 0;
+}
+
+}  // namespace plantnerf::fuzz
