@@ -19,18 +19,26 @@ double SecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// record[key] when it is a string, else "" (a hand-edited project.json may hold anything; a value
+// of the wrong type counts as absent, so the stage reruns instead of the run failing).
+std::string StringOr(const Json& record, const char* key) {
+  if (!record.is_object()) return "";
+  const auto it = record.find(key);
+  return it != record.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
 // The fingerprint entry of `path` in a recorded list, or null.
 const Json* FindFingerprint(const Json& list, const std::string& path) {
   if (!list.is_array()) return nullptr;
   for (const Json& f : list) {
-    if (f.is_object() && f.value("path", "") == path) return &f;
+    if (f.is_object() && StringOr(f, "path") == path) return &f;
   }
   return nullptr;
 }
 
 // Same options and inputs as recorded (status aside)?
 std::string WhyChanged(const StageSpec& spec, const Json& record) {
-  if (record.value("options_hash", "") != OptionsHash(spec.options)) return "options changed";
+  if (StringOr(record, "options_hash") != OptionsHash(spec.options)) return "options changed";
   const Json& recorded = record.contains("inputs") ? record["inputs"] : Json::array();
   for (const auto& input : spec.inputs) {
     const Json now = FingerprintPath(input);
@@ -71,7 +79,7 @@ Json StagesSummary::ToJson() const {
 
 std::string WhyStageMustRun(const StageSpec& spec, const Json* record) {
   if (record == nullptr) return "not run before";
-  const std::string status = record->value("status", "");
+  const std::string status = StringOr(*record, "status");
   if (const std::string changed = WhyChanged(spec, *record); !changed.empty()) return changed;
   if (status != "done") return "was " + (status.empty() ? std::string("unknown") : status);
   for (const auto& output : spec.outputs) {
@@ -120,7 +128,7 @@ StagesSummary RunStages(RecordFile* record, const std::vector<StageSpec>& stages
     PrintLine(options, fmt::format("{}: running ({})", counter, why));
 
     StageContext stage_context = context;
-    stage_context.resume = previous != nullptr && previous->value("status", "") == "interrupted" &&
+    stage_context.resume = previous != nullptr && StringOr(*previous, "status") == "interrupted" &&
                            WhyChanged(spec, *previous).empty() && !options.force &&
                            !(from >= 0 && static_cast<int>(i) >= from);
     stage_context.previous_progress =

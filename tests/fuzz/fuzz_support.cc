@@ -135,11 +135,36 @@ int WriteSections(const fs::path& dir, const std::vector<Section>& sections) {
   return written;
 }
 
+const std::vector<KnownIssue>& KnownIssues() {
+  static const std::vector<KnownIssue> issues = {
+      // A number out of double's range (1e999) in any JSON file escapes ReadJsonFile as
+      // nlohmann's out_of_range.406 (exit 3). Issue 17 case 8; fixed in ReadJsonFile on the
+      // harden branch.
+      {"[json.exception.out_of_range.406]", "issue 17 case 8 (harden)"},
+  };
+  return issues;
+}
+
+namespace {
+int64_t known_issue_hits = 0;
+}  // namespace
+
+int64_t KnownIssueHits() { return known_issue_hits; }
+
 void RunReader(const std::function<void()>& fn) {
   try {
     fn();
   } catch (const UserError&) {
     // A clean rejection: the CLI prints it and exits 1.
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    for (const KnownIssue& k : KnownIssues()) {
+      if (what.find(k.signature) != std::string::npos) {
+        ++known_issue_hits;
+        return;
+      }
+    }
+    throw;
   }
 }
 

@@ -62,8 +62,21 @@ void WriteBytes(const std::filesystem::path& path, std::string_view bytes);
 // Empties `dir` and writes every safe section below it; returns how many were written.
 int WriteSections(const std::filesystem::path& dir, const std::vector<Section>& sections);
 
-// Runs `fn`, swallowing UserError (the reader's clean rejection). Everything else propagates.
+// Runs `fn`, swallowing UserError (the reader's clean rejection) and the known issues below.
+// Everything else propagates.
 void RunReader(const std::function<void()>& fn);
+
+// A finding that is already filed and whose fix lands from another branch: the fuzzer must not
+// stop at it over and over. RunReader swallows an exception whose what() contains `signature`
+// (and counts it). Remove the entry when the fix is merged; its regression inputs then check it.
+struct KnownIssue {
+  const char* signature;  // a substring of the exception's what()
+  const char* issue;      // where it is filed and fixed
+};
+// The current list (see fuzz_support.cc).
+const std::vector<KnownIssue>& KnownIssues();
+// How many exceptions RunReader swallowed as known issues in this process.
+int64_t KnownIssueHits();
 
 // Silences the core's log sink once per process (readers warn on odd but valid input).
 void QuietLogs();

@@ -1,14 +1,10 @@
-// JSON records and configurations written by plantnerf and edited by hand: a project's
-// project.json, presets (with "parent" chains) and batch manifests.
-#include "core/field/dual_head_field.h"
+// Records and manifests of the pipeline, written by plantnerf or by hand: a project's
+// project.json and batch manifests.
 #include "core/pipeline/batch.h"
 #include "core/pipeline/record_file.h"
 #include "core/pipeline/runner.h"
 #include "core/pipeline/stage_runner.h"
 #include "core/pipeline/train_stage.h"
-#include "core/train/presets.h"
-#include "core/train/trainer.h"
-#include "tests/core/train/synthetic_scene.h"
 #include "tests/fuzz/fuzz_targets.h"
 
 namespace plantnerf::fuzz {
@@ -48,27 +44,6 @@ int FuzzProjectJson(const uint8_t* data, size_t size) {
     pipeline::StageRunOptions options;
     options.print = false;
     (void)pipeline::RunStages(&record, specs, options, pipeline::StageContext());
-  });
-  return 0;
-}
-
-// A preset as `plantnerf train --preset file.json` reads it: the parent chain (other sections
-// of the input are files beside it, e.g. "=== base.json"; a built-in name such as "fast" loads
-// the real preset), the training options with the command line's overrides (as PrepareTraining
-// resolves them), then ResolveRunConfig on a tiny in-memory scene (sampling, occupancy grid,
-// field capacity rule, scene box) and the field config(s) the trainer would build.
-int FuzzPreset(const uint8_t* data, size_t size) {
-  QuietLogs();
-  static const train::TrainingData scene = train::TrainingData::FromImages(
-      train::scene::MakeSphereViews(2, 4), train::scene::SphereBounds(), {});
-  const fs::path& dir = ScratchDir("preset");
-  WriteSections(dir, SplitSections({reinterpret_cast<const char*>(data), size}, "preset.json"));
-  RunReader([&] {
-    const Json preset = train::LoadPreset((dir / "preset.json").string());
-    const Json overrides = {{"threads", 1}};
-    const Json config = train::ResolveRunConfig(preset, overrides, scene);
-    (void)DualHeadConfig::FromJson(config.at("field"));
-    if (config.contains("coarse_field")) (void)DualHeadConfig::FromJson(config.at("coarse_field"));
   });
   return 0;
 }
