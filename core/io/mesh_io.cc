@@ -290,14 +290,15 @@ TriangleMesh ReadPly(const fs::path& path, const std::string& face_label_name) {
         if (n == "x") role[i] = 0;
         else if (n == "y") role[i] = 1;
         else if (n == "z") role[i] = 2;
+        // Any one component allocates its array (a file may carry "ny" without "nx").
         else if (n == "nx") { role[i] = 3; has_normal = true; }
-        else if (n == "ny") role[i] = 4;
-        else if (n == "nz") role[i] = 5;
+        else if (n == "ny") { role[i] = 4; has_normal = true; }
+        else if (n == "nz") { role[i] = 5; has_normal = true; }
         else if (n == "red" || n == "r") { role[i] = 6; has_color = true; }
-        else if (n == "green" || n == "g") role[i] = 7;
-        else if (n == "blue" || n == "b") role[i] = 8;
+        else if (n == "green" || n == "g") { role[i] = 7; has_color = true; }
+        else if (n == "blue" || n == "b") { role[i] = 8; has_color = true; }
         else if (n == "s" || n == "u" || n == "texture_u") { role[i] = 9; has_uv = true; }
-        else if (n == "t" || n == "v" || n == "texture_v") role[i] = 10;
+        else if (n == "t" || n == "v" || n == "texture_v") { role[i] = 10; has_uv = true; }
         else if (n == "alpha" || n == "a") role[i] = -1;
         else { role[i] = 100 + static_cast<int>(scalar_names.size()); scalar_names.push_back(n); }
       }

@@ -250,11 +250,9 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   // A resumed run gets what is left of the time budget (active seconds at the last checkpoint).
   // (A hand-edited project.json may hold anything here: only a finite number > 0 counts.)
   const Json& progress = context.previous_progress;
-  const Json* active = progress.is_object() ? Present(progress, "active_s") : nullptr;
-  const double previous_active_s =
-      active && active->is_number() && std::isfinite(active->get<double>()) && active->get<double>() > 0
-          ? active->get<double>()
-          : 0.0;
+  const Json* recorded = progress.is_object() ? Present(progress, "active_s") : nullptr;
+  const double recorded_s = recorded && recorded->is_number() ? recorded->get<double>() : 0.0;
+  const double previous_active_s = std::isfinite(recorded_s) && recorded_s > 0 ? recorded_s : 0.0;
   const bool may_resume = options.resume != TrainResume::kNever;
   if (may_resume && options.time_budget_s > 0 && previous_active_s > 0) {
     run_options.time_budget_s = std::max(1e-3, options.time_budget_s - previous_active_s);

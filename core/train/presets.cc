@@ -101,6 +101,10 @@ Json LoadPreset(const std::string& name_or_path) {
   j.erase("parent");
   j["preset_chain"] = chain;
   if (!j.contains("name")) j["name"] = chain.front();
+  if (!j.at("name").is_string()) {
+    throw UserError(name_or_path + ": name", "the preset's \"name\" must be a string",
+                    DescribeJson(j.at("name")), "a string");
+  }
   return j;
 }
 

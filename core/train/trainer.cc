@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/field/dual_head_field.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
 #include "core/util/logging.h"
@@ -56,6 +57,9 @@ Json ResolveRunConfig(const Json& preset, const Json& overrides, const TrainingD
       OccupancyGridOptions::FromJson(preset.value("occupancy", Json::object()), name + ": occupancy")
           .ToJson();
   if (!preset.contains("field")) throw UserError(name, "the preset has no \"field\" section");
+  // A bad field config (not an object, a key of the wrong type) is a UserError naming the key
+  // here, before the capacity rule reads it.
+  (void)DualHeadConfig::FromJson(preset["field"]);
   config["field"] = options.auto_capacity ? ApplyCapacityRule(preset["field"], data) : preset["field"];
   if (sampling.Hierarchical()) {
     if (!config.contains("coarse_field")) {

@@ -147,15 +147,21 @@ const std::vector<KnownIssue>& KnownIssues() {
 
 namespace {
 int64_t known_issue_hits = 0;
+int64_t rejected_inputs = 0;
+std::string last_rejection;
 }  // namespace
 
 int64_t KnownIssueHits() { return known_issue_hits; }
+int64_t RejectedInputs() { return rejected_inputs; }
+const std::string& LastRejection() { return last_rejection; }
 
 void RunReader(const std::function<void()>& fn) {
   try {
     fn();
-  } catch (const UserError&) {
+  } catch (const UserError& e) {
     // A clean rejection: the CLI prints it and exits 1.
+    ++rejected_inputs;
+    last_rejection = e.what();
   } catch (const std::exception& e) {
     const std::string what = e.what();
     for (const KnownIssue& k : KnownIssues()) {

@@ -77,6 +77,10 @@ struct KnownIssue {
 const std::vector<KnownIssue>& KnownIssues();
 // How many exceptions RunReader swallowed as known issues in this process.
 int64_t KnownIssueHits();
+// How many UserErrors RunReader swallowed in this process, and the last one's message (the
+// replay tool says which inputs were rejected, e.g. to check that the seeds are accepted).
+int64_t RejectedInputs();
+const std::string& LastRejection();
 
 // Silences the core's log sink once per process (readers warn on odd but valid input).
 void QuietLogs();

@@ -5,7 +5,7 @@
 //   fuzz_replay <target> FILE|DIR...     # the given inputs (e.g. a crash file from scripts/fuzz)
 //   fuzz_replay --list                   # the target names
 //
-// Prints one line per input; exits 0 when every input is handled (read, or rejected with a
+// Prints one line per input (with the message when the reader rejected it); exits 0 when every input is handled (read, or rejected with a
 // UserError), 1 when one escapes with another exception (the message names the input), 2 on
 // usage errors or when the target has no inputs at all.
 #include <algorithm>
@@ -79,8 +79,15 @@ int main(int argc, char** argv) {
   for (const fs::path& input : inputs) {
     const std::string bytes = ReadAll(input);
     try {
+      const int64_t rejected = plantnerf::fuzz::RejectedInputs();
+      const int64_t known = plantnerf::fuzz::KnownIssueHits();
       target->function(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
-      std::cout << "ok      " << input.string() << "\n";
+      std::cout << "ok      " << input.string();
+      if (plantnerf::fuzz::KnownIssueHits() > known) std::cout << " (a known issue)";
+      if (plantnerf::fuzz::RejectedInputs() > rejected) {
+        std::cout << " (rejected: " << plantnerf::fuzz::LastRejection() << ")";
+      }
+      std::cout << "\n";
     } catch (const std::exception& e) {
       ++failures;
       std::cout << "FAILED  " << input.string() << ": " << e.what() << "\n";
