@@ -264,7 +264,15 @@ CalibrationStore LoadCalibrationStore(const std::filesystem::path& dir) {
                     fmt::format("{} scores of {} plants", n, num_plants),
                     fmt::format("{} scores of {} plants", m.n, m.plants.size()));
   }
-  const size_t expected_bytes = kHeaderBytes + n * (sizeof(float) + sizeof(uint16_t));
+  // A count too large for the file fails here, before n × 6 can overflow the size check.
+  constexpr size_t kBytesPerScore = sizeof(float) + sizeof(uint16_t);
+  if (n > (bytes.size() - kHeaderBytes) / kBytesPerScore) {
+    throw UserError(bctx, "score file has the wrong size (truncated or corrupt)",
+                    fmt::format("{} bytes", bytes.size()),
+                    fmt::format("{} scores of {} bytes after the {}-byte header", n,
+                                kBytesPerScore, kHeaderBytes));
+  }
+  const size_t expected_bytes = kHeaderBytes + n * kBytesPerScore;
   if (bytes.size() != expected_bytes) {
     throw UserError(bctx, "score file has the wrong size (truncated or corrupt)",
                     fmt::format("{} bytes", bytes.size()), fmt::format("{} bytes", expected_bytes));
