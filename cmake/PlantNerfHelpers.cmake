@@ -8,8 +8,6 @@ function(plantnerf_add_library)
   add_library(${ARG_NAME} STATIC ${ARG_SRCS})
   target_include_directories(${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  target_compile_definitions(${ARG_NAME} PUBLIC
-    PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
 endfunction()
 
 # plantnerf_add_test(MODULE <module> NAME <name> SRCS <files...> [DEPS <targets...>]

@@ -10,3 +10,7 @@ endforeach()
 plantnerf_add_library(NAME plantnerf_train
   SRCS ${PLANTNERF_TRAIN_SRCS}
   DEPS ${plantnerf_train_deps} Eigen3::Eigen)
+# The source tree's resources (presets) are compiled into this library only, so no other
+# object file depends on where the checkout lives (ccache hits across checkouts).
+target_compile_definitions(plantnerf_train PRIVATE
+  PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")

@@ -14,3 +14,5 @@ foreach(src ${PLANTNERF_APP_TESTS})
   plantnerf_add_test(MODULE app NAME ${name} SRCS ${src} DEPS ${plantnerf_app_test_deps})
   add_dependencies(test_app_${name} plantnerf)
 endforeach()
+# info_test reads the built-in sample dataset from the source tree.
+target_compile_definitions(test_app_info PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
