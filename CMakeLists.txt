@@ -7,6 +7,9 @@ option(PLANTNERF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PLANTNERF_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PLANTNERF_PORTABLE "Portable build: no -march=native (binaries run on any x86-64)" OFF)
 option(PLANTNERF_ASAN "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+set(PLANTNERF_CUDA AUTO CACHE STRING
+    "CUDA backend of the hash-grid field: AUTO (on when a CUDA compiler and an NVIDIA driver are found), ON, OFF")
+set_property(CACHE PLANTNERF_CUDA PROPERTY STRINGS AUTO ON OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -21,16 +24,20 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PlantNerfHelpers)
 include(PlantNerfDependencies)
+include(PlantNerfCuda)
 
 # Release: -O3, native ISA unless portable. Floating-point stays IEEE (no -ffast-math): the
 # trainer must be deterministic and the gradient checks must mean something.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# Host-compiler flags only (nvcc takes its own; see cmake/PlantNerfCuda.cmake).
 if(NOT PLANTNERF_PORTABLE)
-  add_compile_options($<$<CONFIG:Release,RelWithDebInfo>:-march=native>)
+  add_compile_options($<$<AND:$<CONFIG:Release,RelWithDebInfo>,$<COMPILE_LANGUAGE:C,CXX>>:-march=native>)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-Wall> $<$<COMPILE_LANGUAGE:C,CXX>:-Wextra>
+                    $<$<COMPILE_LANGUAGE:C,CXX>:-Wno-unused-parameter>)
 if(PLANTNERF_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-fsanitize=address,undefined>
+                      $<$<COMPILE_LANGUAGE:C,CXX>:-fno-omit-frame-pointer>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
