@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "core/field/dual_head_field.h"
+#include "core/field/field_backend.h"
 #include "core/util/check.h"
 
 namespace plantnerf {
@@ -169,7 +170,8 @@ Json DualHeadConfig::ToJson() const {
 }
 
 std::unique_ptr<Field> MakeField(const Json& config, uint64_t seed) {
-  return std::make_unique<DualHeadField>(DualHeadConfig::FromJson(config), seed);
+  return PlaceField(std::make_unique<DualHeadField>(DualHeadConfig::FromJson(config), seed),
+                    CurrentFieldDevice());
 }
 
 int64_t Field::NumParameters() {

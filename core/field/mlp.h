@@ -64,6 +64,11 @@ class Mlp {
   static void SetFusedKernelsEnabled(bool enabled);
   static bool FusedKernelsEnabled();
 
+  // The per-sample mask pool: per hidden layer kMaskPoolSize masks of (hidden_dim + 63) / 64
+  // words (empty without dropout). Sample i of a per-sample pass with seed s at layer l uses entry
+  // Mix64(Mix64(s ^ 0x51ed27·(l+1)) + i) mod kMaskPoolSize (the CUDA field draws the same masks).
+  const std::vector<uint64_t>& mask_pool() const { return mask_pool_; }
+
   // Masks of a pass (a pass with p = 0 or mode Off has no dropout).
   DropoutMasks Prepare(const DropoutMode& mode) const;
 
