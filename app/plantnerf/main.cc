@@ -6,6 +6,7 @@
 #include <map>
 
 #include "app/plantnerf/command.h"
+#include "core/field/field_backend.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 #include "core/util/progress.h"
@@ -24,6 +25,10 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", flags.verbose, "Print debug log lines");
   app.add_option("--threads", flags.threads, "Worker threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
+  std::string device_name;  // empty: DefaultFieldDevice()
+  app.add_option("--device", device_name,
+                 "Where the field runs: cpu or cuda (default: cuda when built with CUDA and a GPU "
+                 "is present, else cpu)");
 
   std::map<CLI::App*, cli::CommandRunner> runners;
   for (const auto& spec : cli::RegisteredCommands()) {
@@ -46,6 +51,10 @@ int main(int argc, char** argv) {
   for (auto& [sub, runner] : runners) {
     if (!sub->parsed()) continue;
     try {
+      const FieldDevice device =
+          device_name.empty() ? DefaultFieldDevice() : ParseFieldDevice(device_name, "--device");
+      RequireFieldDevice(device, "--device " + device_name);
+      SetFieldDevice(device);
       return runner();
     } catch (const UserError& e) {
       std::fprintf(stderr, "error: %s\n", e.what());

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/eval/image_metrics.h"
+#include "core/field/field_backend.h"
 #include "core/io/dataset.h"
 #include "core/train/losses.h"
 #include "core/train/presets.h"
@@ -237,6 +238,7 @@ Json TrainStageSummary::ToJson() const {
   j["checkpoint"] = checkpoint.string();
   j["preset"] = preset;
   j["resumed"] = resumed;
+  if (device != "cpu") j["device"] = device;  // absent: the CPU (outputs of CPU runs unchanged)
   return j;
 }
 
@@ -273,7 +275,8 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   }
   WriteJsonFile(paths.config, trainer.config());
   LogInfo("training {} ({}): {} train / {} held-out views at {}x{}, {} parameters, {} iterations",
-          options.preset, trainer.field().Type(), data.train_views().size(),
+          options.preset + (DeviceOf(trainer.field()) == FieldDevice::kCuda ? ", on the GPU" : ""),
+          trainer.field().Type(), data.train_views().size(),
           data.heldout_views().size(), data.views()[0].camera.width, data.views()[0].camera.height,
           trainer.field().NumParameters(), trainer.options().iterations);
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
@@ -307,6 +310,7 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   summary.checkpoint = paths.checkpoint;
   summary.preset = options.preset;
   summary.budget_s = run_options.time_budget_s;
+  summary.device = FieldDeviceName(DeviceOf(trainer.field()));
   WriteJsonFile(paths.summary, summary.ToJson());
   return summary;
 }

@@ -95,8 +95,10 @@ struct TrainStageSummary {
   std::string preset;               // the preset name or path
   bool resumed = false;             // continued from an existing checkpoint
   double budget_s = 0.0;            // the time budget this run got (0: none)
+  std::string device = "cpu";       // where the field ran (core/field/field_backend.h)
 
-  // train_summary.json: TrainSummary::ToJson plus "checkpoint", "preset", "resumed".
+  // train_summary.json: TrainSummary::ToJson plus "checkpoint", "preset", "resumed", and
+  // "device" when the field did not run on the CPU (project.json keeps this summary).
   Json ToJson() const;
   // The trainer's paragraph plus where the model was written.
   std::string BriefReport() const;
