@@ -4,6 +4,7 @@ plantnerf_add_library(NAME plantnerf_field
   SRCS
     dual_head_field.cc
     dual_head_field_config.cc
+    cuda/field_params.cc
     encoding.cc
     field_backend.cc
     field_reference.cc

@@ -11,6 +11,8 @@
 
 #include <fmt/format.h>
 
+#include "core/field/cuda/field_math.h"
+#include "core/field/cuda/field_params.h"
 #include "core/field/cuda/kernels.h"
 #include "core/util/check.h"
 
@@ -65,58 +67,21 @@ class DeviceArray {
   size_t capacity_ = 0;
 };
 
-MlpParams MakeMlpParams(const MlpShape& shape) {
-  MlpParams p;
-  p.input_dim = shape.input_dim;
-  p.hidden_dim = shape.hidden_dim;
-  p.num_hidden = shape.num_hidden_layers;
-  p.output_dim = shape.output_dim;
-  int offset = 0;
-  for (int l = 0; l <= p.num_hidden; ++l) {
-    const int in = l == 0 ? p.input_dim : p.hidden_dim;
-    const int out = l == p.num_hidden ? p.output_dim : p.hidden_dim;
-    p.w_offset[l] = offset;
-    offset += in * out;
-    p.b_offset[l] = offset;
-    offset += out;
-  }
-  p.num_floats = offset;
-  return p;
-}
-
-DropoutParams MakeDropoutParams(const DropoutMasks& masks, const uint64_t* pool) {
-  DropoutParams d;
-  d.scale = masks.scale;
-  d.seed = masks.mode.seed;
-  d.pool = pool;
-  switch (masks.mode.kind) {
-    case DropoutMode::Kind::kOff: d.kind = 0; break;
-    case DropoutMode::Kind::kPerSample: d.kind = 1; break;
-    case DropoutMode::Kind::kFixedPass: d.kind = 2; break;
-  }
-  for (size_t l = 0; l < masks.fixed.size() && l < static_cast<size_t>(kMaxHidden); ++l)
-    d.fixed[l] = masks.fixed[l];
-  return d;
-}
-
-// GW_l += X_lᵀ·D_l and gb_l += Σ_s D_l for every layer of an MLP; X and D feature-major.
+// GW_l += X_lᵀ·D_l and gb_l += Σ_s D_l for every layer of an MLP with cuBLAS (field_math.h).
 void AddWeightGradients(cublasHandle_t blas, const MlpParams& p, const float* input,
                         const float* hidden, const float* d, int64_t n, const float* ones,
                         float* grads) {
   const float one = 1.0f;
-  const int H = p.hidden_dim, L = p.num_hidden;
-  const int rows = static_cast<int>(n);
-  for (int l = 0; l <= L; ++l) {
-    const int in = l == 0 ? p.input_dim : H;
-    const int out = l == L ? p.output_dim : H;
-    const float* x = l == 0 ? input : hidden + static_cast<int64_t>(l - 1) * H * n;
-    const float* dl = d + static_cast<int64_t>(l) * H * n;
-    // Column-major view: D is n × out (ld n), X is n × in (ld n); GWᵀ (out × in, ld out) += DᵀX.
-    BLAS_CHECK(cublasSgemm(blas, CUBLAS_OP_T, CUBLAS_OP_N, out, in, rows, &one, dl, rows, x, rows,
-                           &one, grads + p.w_offset[l], out));
-    BLAS_CHECK(cublasSgemv(blas, CUBLAS_OP_T, rows, out, &one, dl, rows, ones, 1, &one,
-                           grads + p.b_offset[l], 1));
-  }
+  math::AddWeightGradients(
+      p, input, hidden, d, n, ones, grads,
+      [&](bool ta, bool tb, int m, int nn, int k, const float* a, int lda, const float* b, int ldb,
+          float* c, int ldc) {
+        BLAS_CHECK(cublasSgemm(blas, ta ? CUBLAS_OP_T : CUBLAS_OP_N, tb ? CUBLAS_OP_T : CUBLAS_OP_N,
+                               m, nn, k, &one, a, lda, b, ldb, &one, c, ldc));
+      },
+      [&](int m, int nn, const float* a, int lda, const float* x, float* y) {
+        BLAS_CHECK(cublasSgemv(blas, CUBLAS_OP_T, m, nn, &one, a, lda, x, 1, &one, y, 1));
+      });
 }
 
 AdamParams MakeAdamParams(const DeviceAdamOptions& o, double block_lr, double wd, int64_t step) {
@@ -264,24 +229,7 @@ struct CudaHashGridField::Impl {
 };
 
 bool CudaHashGridField::Supports(const DualHeadField& field, std::string* why) {
-  auto fail = [&](const std::string& reason) {
-    if (why) *why = reason;
-    return false;
-  };
-  const DualHeadConfig& c = field.config();
-  if (!c.use_hash_grid) return fail("the CUDA kernels need a hash-grid encoding");
-  if (!c.direction_sh) return fail("the CUDA kernels need spherical-harmonics directions");
-  if (!c.trunk.skip_layers.empty()) return fail("the CUDA kernels have no skip layers");
-  const MlpShape* shapes[2] = {&c.trunk, &c.color};
-  for (const MlpShape* s : shapes) {
-    if (s->input_dim > kMaxWidth || s->hidden_dim > kMaxWidth || s->output_dim > kMaxWidth)
-      return fail(fmt::format("the CUDA kernels take layers up to {} wide", kMaxWidth));
-    if (s->num_hidden_layers > kMaxHidden)
-      return fail(fmt::format("the CUDA kernels take up to {} hidden layers", kMaxHidden));
-  }
-  if (c.hash_grid.num_levels > kMaxLevels || c.hash_grid.features_per_level > 8)
-    return fail("hash grid too large for the CUDA kernels");
-  return true;
+  return FitsKernels(field, why);
 }
 
 CudaHashGridField::CudaHashGridField(std::unique_ptr<DualHeadField> host)
@@ -294,31 +242,8 @@ CudaHashGridField::CudaHashGridField(std::unique_ptr<DualHeadField> host)
   BLAS_CHECK(cublasCreate(&impl_->blas));
   const DualHeadConfig& c = host_->config();
   FieldParams& p = impl_->base;
+  p = MakeFieldParams(*host_);
   HashGridEncoding* grid = host_->hash_grid();
-  const HashGridOptions& go = grid->options();
-  p.grid.num_levels = go.num_levels;
-  p.grid.features = go.features_per_level;
-  for (int l = 0; l < go.num_levels; ++l) {
-    const int res = grid->LevelResolution(l);
-    p.grid.resolution[l] = res;
-    p.grid.offset[l] = grid->LevelOffset(l);
-    p.grid.dense[l] = grid->LevelIsDense(l) ? 1 : 0;
-    p.grid.size[l] = grid->LevelIsDense(l)
-                         ? static_cast<uint32_t>(uint64_t(res + 1) * (res + 1) * (res + 1))
-                         : (uint32_t{1} << go.log2_table_size);
-  }
-  p.grid.total_rows = static_cast<uint32_t>(grid->table()->values.size() / go.features_per_level);
-  p.trunk = MakeMlpParams(c.trunk);
-  p.color = MakeMlpParams(c.color);
-  THROW_CHECK_EQ(static_cast<size_t>(p.trunk.num_floats), host_->trunk().params()->values.size());
-  THROW_CHECK_EQ(static_cast<size_t>(p.color.num_floats),
-                 host_->color_mlp().params()->values.size());
-  p.geo_begin = c.feed_heads_to_color ? 0 : 2;
-  p.geo_dim = c.trunk.output_dim - p.geo_begin;
-  THROW_CHECK_EQ(p.geo_dim + 16, c.color.input_dim);
-  p.trunc_exp = c.density_activation == DensityActivation::kTruncExp ? 1 : 0;
-  p.beta_min = c.beta_min;
-  p.beta_max = c.beta_max;
   const auto& tp = host_->trunk().mask_pool();
   const auto& cp = host_->color_mlp().mask_pool();
   THROW_CHECK(tp.empty() || c.trunk.hidden_dim <= 64);
@@ -353,10 +278,7 @@ void CudaHashGridField::UploadParametersIfStale() const {
 void CudaHashGridField::RunForward(Workspace* ws, int64_t n, const DropoutMode& dropout) const {
   Impl& im = *impl_;
   FieldParams p = im.base;
-  HashGridEncoding* grid = host_->hash_grid();
-  for (int l = 0; l < p.grid.num_levels; ++l) p.grid.weight[l] = grid->LevelWeight(l);
-  p.trunk_dropout = MakeDropoutParams(host_->trunk().Prepare(dropout), im.trunk_pool.get());
-  p.color_dropout = MakeDropoutParams(host_->color_mlp().Prepare(dropout), im.color_pool.get());
+  SetPassParams(*host_, dropout, im.trunk_pool.get(), im.color_pool.get(), &p);
   FieldBuffers b = ws->Buffers();
   b.table = im.table.get();
   b.trunk_w = im.trunk.get();
@@ -469,9 +391,7 @@ void CudaHashGridField::DensityAndBeta(const float* positions, int64_t n,
   std::lock_guard<std::mutex> lock(im.mutex);
   UploadParametersIfStale();
   FieldParams p = im.base;
-  HashGridEncoding* grid = host_->hash_grid();
-  for (int l = 0; l < p.grid.num_levels; ++l) p.grid.weight[l] = grid->LevelWeight(l);
-  p.trunk_dropout = MakeDropoutParams(host_->trunk().Prepare(dropout), im.trunk_pool.get());
+  SetPassParams(*host_, dropout, im.trunk_pool.get(), im.color_pool.get(), &p);
   constexpr int64_t kChunk = int64_t{1} << 20;
   Workspace& ws = im.density_ws;
   for (int64_t s0 = 0; s0 < n; s0 += kChunk) {
