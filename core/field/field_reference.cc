@@ -75,6 +75,14 @@ FieldReference MakeFieldReferenceInputs(const Json& field_config, uint64_t seed,
 }
 
 void RunFieldReference(Field& field, FieldReference* ref) {
+  // A fresh table is nearly zero (init_scale 1e-4), so every sample would give about the same σ
+  // and colour and a wrong encoding could hide under the tolerance: draw the table from the seed.
+  {
+    Rng rng(ref->seed, 43);
+    for (ParameterBlock* block : field.Parameters())
+      if (block->sparse)
+        for (float& v : block->values) v = static_cast<float>(rng.Uniform(-0.5, 0.5));
+  }
   const int64_t n = ref->NumSamples();
   const float* pos = ref->arrays.at("positions").data();
   const float* dir = ref->arrays.at("directions").data();

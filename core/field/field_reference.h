@@ -3,7 +3,9 @@
 // gradients), the seeds of the dropout masks and what a field gave for them, written to a file
 // on one machine and compared on another (bench/cuda/field_reference.cc).
 //
-// Three passes on the same batch, with the frequency annealing at `annealing`:
+// The table is first drawn uniform in [-0.5, 0.5] from the seed (a fresh one is nearly zero and
+// would make every sample alike). Three passes on the same batch, with the frequency annealing
+// at `annealing`:
 //   off.*    Forward without dropout;
 //   train.*  Forward with per-sample masks (train_seed), then Backward of fixed upstream
 //            gradients: the MLP gradients and the touched rows of the table gradient;
@@ -43,7 +45,8 @@ struct FieldReference {
 FieldReference MakeFieldReferenceInputs(const Json& field_config, uint64_t seed, int64_t n);
 
 // Runs `field` (built from ref->config and ref->seed, on any device) on the batch and stores
-// its outputs in ref->arrays and ref->table_rows. Changes the field's annealing and gradients.
+// its outputs in ref->arrays and ref->table_rows. Overwrites the field's table (see above) and
+// changes its annealing and gradients.
 void RunFieldReference(Field& field, FieldReference* ref);
 
 // Writes `ref` atomically; reads it back (UserError naming the file when it is not one).

@@ -3,6 +3,7 @@
 // cuda_field_test.cc (CUDA builds, skipped without a GPU).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -94,7 +95,11 @@ TEST(FieldReference, CpuRunsAreIdentical) {
   for (const auto& d : diffs) EXPECT_EQ(d.relative, 0.0) << d.name;
   EXPECT_FALSE(a.table_rows.empty());
   EXPECT_EQ(a.arrays.at("train.grad.hash_grid.table").size(), 2 * a.table_rows.size());
-  // The three passes differ (dropout acts), so comparing them would catch a mixed-up mask.
+  // The samples differ from each other (so a wrong encoding shows), and the three passes differ
+  // (dropout acts, so comparing them would catch a mixed-up mask).
+  const auto& sigma = a.arrays.at("off.sigma");
+  const auto [lo, hi] = std::minmax_element(sigma.begin(), sigma.end());
+  EXPECT_GT(*hi, 2.0f * *lo);
   EXPECT_NE(a.arrays.at("off.rgb"), a.arrays.at("train.rgb"));
   EXPECT_NE(a.arrays.at("off.rgb"), a.arrays.at("mc.rgb"));
 }
