@@ -51,7 +51,7 @@ run cmake --version | head -1
 python3 -c 'import torch; print("torch", torch.__version__, "cuda", torch.version.cuda)' 2>&1 | tee -a "$LOG" || true
 
 # ---- 1. build ------------------------------------------------------------------------------
-TARGETS=(plantnerf plantnerf_field_reference test_field_field_backend)
+TARGETS=(plantnerf plantnerf_field_reference test_field_field_backend test_field_cuda_math)
 [[ $CPU_ONLY == 0 ]] && TARGETS+=(test_field_cuda_field bench_cuda_field_step)
 if [[ $SKIP_BUILD == 0 ]]; then
   CUDA_FLAGS=(-DPLANTNERF_CUDA=ON -DCMAKE_CUDA_ARCHITECTURES=90)
@@ -80,7 +80,7 @@ fi
 
 # ---- 2. CUDA tests ------------------------------------------------------------------------
 # The test binaries directly (ctest counts a skipped gtest as passed; here a skip is a failure).
-TESTS=(test_field_field_backend)
+TESTS=(test_field_field_backend test_field_cuda_math)
 [[ $CPU_ONLY == 0 ]] && TESTS+=(test_field_cuda_field)
 for t in "${TESTS[@]}"; do
   exe="$BUILD_DIR/tests/core/field/$t"
@@ -154,12 +154,18 @@ fi
 if [[ $CPU_ONLY == 0 ]]; then
   for rays in 4096 16384; do
     if [[ -x "$BIN/bench_cuda_field_step" ]]; then
-      line=$(run "$BIN/bench_cuda_field_step" --rays $rays --samples-per-ray 64 --reps 20 | tail -1)
-      record "speed_cuda_$rays" "$line"
+      if line=$(run "$BIN/bench_cuda_field_step" --rays $rays --samples-per-ray 64 --reps 20 | tail -1); then
+        record "speed_cuda_$rays" "$line"
+      else
+        record "speed_cuda_$rays" "FAIL: $line"
+      fi
     fi
     if python3 -c 'import torch' 2>/dev/null; then
-      line=$(run python3 bench/cuda/torch_field_step.py --rays $rays --samples-per-ray 64 --reps 20 | tail -1)
-      record "speed_torch_$rays" "$line"
+      if line=$(run python3 bench/cuda/torch_field_step.py --rays $rays --samples-per-ray 64 --reps 20 | tail -1); then
+        record "speed_torch_$rays" "$line"
+      else
+        record "speed_torch_$rays" "FAIL: $line"
+      fi
     else
       record "speed_torch_$rays" "SKIP: no PyTorch"
     fi
