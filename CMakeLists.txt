@@ -8,6 +8,9 @@ option(PLANTNERF_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PLANTNERF_PORTABLE "Portable build: no -march=native (binaries run on any x86-64)" OFF)
 option(PLANTNERF_ASAN "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(PLANTNERF_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; instruments every library with -fsanitize=fuzzer-no-link)" OFF)
+set(PLANTNERF_CUDA AUTO CACHE STRING
+    "CUDA backend of the hash-grid field: AUTO (on when a CUDA compiler and an NVIDIA driver are found), ON, OFF")
+set_property(CACHE PLANTNERF_CUDA PROPERTY STRINGS AUTO ON OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -22,18 +25,22 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PlantNerfHelpers)
 include(PlantNerfDependencies)
+include(PlantNerfCuda)
 
 # Release: -O3, native ISA unless portable. Floating-point stays IEEE (no -ffast-math): the
 # trainer must be deterministic and the gradient checks must mean something.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# Host-compiler flags only (nvcc takes its own; see cmake/PlantNerfCuda.cmake).
 if(NOT PLANTNERF_PORTABLE)
-  add_compile_options($<$<CONFIG:Release,RelWithDebInfo>:-march=native>)
+  add_compile_options($<$<AND:$<CONFIG:Release,RelWithDebInfo>,$<COMPILE_LANGUAGE:C,CXX>>:-march=native>)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-Wall> $<$<COMPILE_LANGUAGE:C,CXX>:-Wextra>
+                    $<$<COMPILE_LANGUAGE:C,CXX>:-Wno-unused-parameter>)
 if(PLANTNERF_ASAN)
   # Any UB finding fails the run (a test or a fuzz target), instead of printing and going on.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer)
+  add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-fsanitize=address,undefined>
+                      $<$<COMPILE_LANGUAGE:C,CXX>:-fno-sanitize-recover=undefined>
+                      $<$<COMPILE_LANGUAGE:C,CXX>:-fno-omit-frame-pointer>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(PLANTNERF_FUZZ)
@@ -50,7 +57,7 @@ if(PLANTNERF_FUZZ)
     message(FATAL_ERROR "PLANTNERF_FUZZ=ON needs PLANTNERF_ASAN=ON (the instrumented libraries "
       "need a sanitizer runtime, and fuzzing without ASan misses memory errors)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_compile_options($<$<COMPILE_LANGUAGE:C,CXX>:-fsanitize=fuzzer-no-link>)
 endif()
 
 # Paths the code may use at run time to find resources (presets, shaders, colormaps).
