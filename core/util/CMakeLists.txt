@@ -2,6 +2,7 @@ plantnerf_add_library(NAME plantnerf_util
   SRCS
     check.cc
     file.cc
+    lock_file.cc
     json.cc
     logging.cc
     progress.cc

@@ -1,22 +1,61 @@
 #include "core/util/json.h"
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "core/util/file.h"
 
 namespace plantnerf {
+namespace {
+
+// The offending number of nlohmann's "number overflow parsing '1e999'" message, else the message.
+std::string NumberAround(const std::string& what) {
+  const size_t open = what.find('\'');
+  const size_t close = open == std::string::npos ? open : what.find('\'', open + 1);
+  if (close != std::string::npos) return what.substr(open + 1, close - open - 1);
+  return what;
+}
+
+// Parses JSON text read from `context`; every nlohmann error becomes a UserError naming it.
+// A duplicate key is refused (nlohmann keeps the last one silently: `"fl_x": 500, "fl_x": 900`).
+Json ParseJsonText(const std::string& text, const std::string& context) {
+  std::vector<std::set<std::string>> keys;  // the keys of each open object
+  const Json::parser_callback_t no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == Json::parse_event_t::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (event == Json::parse_event_t::key && !keys.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!keys.back().insert(key).second) {
+        throw UserError(context, "duplicate key \"" + key + "\"", "", "each key once per object");
+      }
+    }
+    return true;
+  };
+  try {
+    return Json::parse(text, no_duplicates);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw UserError(context, fmt::format("invalid JSON at byte {}", e.byte), "",
+                    "a well-formed JSON document");
+  } catch (const nlohmann::json::out_of_range& e) {
+    throw UserError(context, "a number is out of range", NumberAround(e.what()),
+                    "numbers within ±1.8e308");
+  } catch (const nlohmann::json::exception& e) {
+    throw UserError(context, "invalid JSON", e.what(), "a well-formed JSON document");
+  }
+}
+
+}  // namespace
 
 Json ReadJsonFile(const std::filesystem::path& path) {
   const std::string text = ReadFileToString(path);
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw UserError(path.string(), "file is empty", "", "a JSON document");
   }
-  try {
-    return Json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw UserError(path.string(), fmt::format("invalid JSON at byte {}", e.byte), "",
-                    "a well-formed JSON document");
-  }
+  return ParseJsonText(text, path.string());
 }
 
 void WriteJsonFile(const std::filesystem::path& path, const Json& j, int indent) {

@@ -7,15 +7,37 @@
 #include <algorithm>
 #include <cstdlib>
 #include <string>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "core/util/check.h"
+#include "core/util/thread_limits.h"
 
 namespace plantnerf {
 
 int DefaultThreadCount() {
   if (const char* env = std::getenv("PLANTNERF_THREADS")) {
     const int n = std::atoi(env);
-    if (n > 0) return n;
+    if (n > 0) return std::min(n, MaxThreadCount());
   }
-  return std::max(1u, std::thread::hardware_concurrency());
+  return std::max(1, std::min(MaxThreadCount(), static_cast<int>(std::thread::hardware_concurrency())));
+}
+
+int MaxThreadCount() {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::max(8, 4 * cores);
+}
+
+bool ThreadCountIsValid(int num_threads, const std::string& option, std::string* error) {
+  if (num_threads >= 0 && num_threads <= MaxThreadCount()) return true;
+  if (error) {
+    *error = fmt::format("{} {} is out of range (expected 0 = all cores, up to {} = 4 × the {} "
+                         "cores of this machine)",
+                         option, num_threads, MaxThreadCount(),
+                         std::max(1u, std::thread::hardware_concurrency()));
+  }
+  return false;
 }
 
 void NiceThisThread(int nice) {
@@ -27,7 +49,27 @@ void NiceThisThread(int nice) {
 
 ThreadPool::ThreadPool(int num_threads)
     : num_threads_(num_threads > 0 ? num_threads : DefaultThreadCount()) {
-  for (int i = 1; i < num_threads_; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
+  std::string error;
+  if (!ThreadCountIsValid(num_threads_, "threads", &error)) throw UserError("threads", error);
+  try {
+    workers_.reserve(num_threads_ - 1);
+    for (int i = 1; i < num_threads_; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
+  } catch (const std::system_error& e) {
+    // Stop and join the workers that did start (the destructor does not run for a constructor
+    // that throws; destroying the condition variables with waiters would hang).
+    const size_t started = workers_.size();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_start_.notify_all();
+    for (auto& w : workers_) w.join();
+    workers_.clear();
+    throw UserError("threads",
+                    fmt::format("cannot start {} worker threads (started {}): {}", num_threads_ - 1,
+                                started, e.what()),
+                    "", "fewer threads (--threads) or more memory");
+  }
 }
 
 ThreadPool::~ThreadPool() {
