@@ -13,6 +13,7 @@
 #include "core/pipeline/calibration_stage.h"
 #include "core/pipeline/stage_runner.h"
 #include "core/util/file.h"
+#include "core/util/lock_file.h"
 
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
@@ -129,7 +130,7 @@ BatchSummary RunBatch(const BatchManifest& manifest, const fs::path& batch_dir_i
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path batch_dir =
       batch_dir_in.empty() ? fs::absolute(manifest.path).parent_path() : batch_dir_in;
-  fs::create_directories(batch_dir);
+  const DirectoryLock lock(batch_dir, "batch");
   const fs::path manifest_copy = batch_dir / "manifest.json";
   std::error_code ec;
   if (!fs::equivalent(manifest.path, manifest_copy, ec)) WriteJsonFile(manifest_copy, manifest.raw);
@@ -158,7 +159,17 @@ BatchSummary RunBatch(const BatchManifest& manifest, const fs::path& batch_dir_i
   };
   const auto run_plant = [&](const BatchPlant& plant, RunOptions options) {
     options.force = force;
-    PlantRunSummary run = RunPlant(batch_dir / plant.name, options, context, print, plant.name);
+    PlantRunSummary run;
+    try {
+      run = RunPlant(batch_dir / plant.name, options, context, print, plant.name);
+    } catch (const UserError& e) {
+      // batch.json must not go on saying "running"; the message names the manifest and plant.
+      const std::string where = fmt::format("{}: plant \"{}\"", manifest.path.string(), plant.name);
+      record.json()["status"] = "failed";
+      record.json()["message"] = where + ": " + e.what();
+      record.Save();
+      throw UserError(where, e.what());
+    }
     record.json()["plants"][plant.name] = PlantEntry(plant, run);
     record.Save();
     summary.plants.push_back(run);

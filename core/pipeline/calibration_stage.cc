@@ -1,5 +1,7 @@
 #include "core/pipeline/calibration_stage.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "core/util/logging.h"
@@ -72,6 +74,16 @@ conformal::CalibrationSummary CalibrateFromPlants(const std::vector<fs::path>& p
                                                   const fs::path& output) {
   std::string error;
   if (!options.IsValid(&error)) throw UserError("calibrate", error);
+  std::vector<fs::path> seen;  // `--plants p p` would count the same plant twice
+  for (const fs::path& p : plants) {
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(p, ec);
+    const fs::path key = ec ? p.lexically_normal() : canonical;
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+      throw UserError("--plants", "the same plant is given twice", p.string(), "each plant once");
+    }
+    seen.push_back(key);
+  }
   std::vector<conformal::PlantScores> scores;
   for (const fs::path& p : plants) {
     const conformal::PlantResiduals residuals = ReadPlantResidualsArgument(p);

@@ -19,6 +19,9 @@
 #include "core/pipeline/uncertainty_stage.h"
 #include "core/train/project.h"
 #include "core/util/threads.h"
+#include "core/util/file.h"
+#include "core/util/output_paths.h"
+#include "core/util/lock_file.h"
 
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
@@ -274,8 +277,15 @@ PlantRunSummary RunPlant(const fs::path& project, const RunOptions& options,
   PlantRunSummary summary;
   summary.project = project;
   summary.input_kind = DetectInputKind(options.input);
-  fs::create_directories(project);
+  // One run at a time per project (the second gets a clear error, not a race on project.json).
+  const DirectoryLock lock(project, "project");
   RecordFile record(ProjectRecordPath(project));
+  if (const auto it = record.json().find("format"); it != record.json().end() &&
+                                                     *it != Json("plantnerf project 1")) {
+    // A record of another format version is never silently rewritten as version 1.
+    throw UserError(ProjectRecordPath(project).string(), "unsupported project format",
+                    DescribeJson(*it), "\"plantnerf project 1\"");
+  }
   record.json()["format"] = "plantnerf project 1";
   record.json()["input"] = fs::absolute(options.input).lexically_normal().string();
   record.json()["input_kind"] = InputKindName(summary.input_kind);

@@ -76,6 +76,58 @@ double NonNegativeOr(const Json& j, const std::string& key, double fallback, con
   return v->get<double>();
 }
 
+// The model files one run writes, and where the previous model's copy is kept while a run goes
+// on ("checkpoint.bin" → "checkpoint.prev.bin").
+struct ModelFile {
+  fs::path path, prev;
+};
+std::vector<ModelFile> ModelFiles(const train::ProjectPaths& paths) {
+  std::vector<ModelFile> files;
+  for (const fs::path& p : {paths.checkpoint, paths.config, paths.summary, paths.log}) {
+    files.push_back({p, p.parent_path() / (p.stem().string() + ".prev" + p.extension().string())});
+  }
+  return files;
+}
+
+// Keeps the model in model/ as *.prev.* (hard links: no copy; the trainer's atomic renames then
+// leave them alone) unless a kept model is already there (the last model that finished, while a
+// newer run has not finished). Returns true when a previous model is kept.
+bool KeepPreviousModel(const train::ProjectPaths& paths) {
+  const std::vector<ModelFile> files = ModelFiles(paths);
+  std::error_code ec;
+  if (fs::exists(files[0].prev, ec)) return true;
+  if (!fs::is_regular_file(files[0].path, ec)) return false;
+  for (const ModelFile& f : files) {
+    fs::remove(f.prev, ec);
+    if (!fs::is_regular_file(f.path, ec)) continue;
+    fs::create_hard_link(f.path, f.prev, ec);
+    if (ec) fs::copy_file(f.path, f.prev, fs::copy_options::overwrite_existing, ec);
+    if (ec) {
+      throw UserError(f.prev.string(), "cannot keep the previous model: " + ec.message());
+    }
+  }
+  return true;
+}
+
+// Puts the kept model back (a diverged run), or drops it (a finished run).
+void RestorePreviousModel(const train::ProjectPaths& paths) {
+  for (const ModelFile& f : ModelFiles(paths)) {
+    std::error_code ec;
+    if (fs::exists(f.prev, ec)) {
+      fs::rename(f.prev, f.path, ec);
+      if (ec) throw UserError(f.path.string(), "cannot restore the previous model: " + ec.message());
+    } else {
+      fs::remove(f.path, ec);  // written by the failed run only
+    }
+  }
+}
+void DropPreviousModel(const train::ProjectPaths& paths) {
+  for (const ModelFile& f : ModelFiles(paths)) {
+    std::error_code ec;
+    fs::remove(f.prev, ec);
+  }
+}
+
 // Throws UserError when `j` (read as `context`) is not a JSON object.
 void RequireObject(const Json& j, const std::string& context) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object");
@@ -95,7 +147,17 @@ bool TrainStageOptions::IsValid(std::string* error) const {
   for (double c : background) {
     if (!(c >= 0 && c <= 1)) return FailValidation(error, fmt::format("--background value {} not in [0, 1]", c));
   }
-  if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
+  if (downscale < 1 || downscale > 64) {
+    return FailValidation(error, fmt::format("--downscale {} is out of range (expected 1 to 64)", downscale));
+  }
+  if (!(learning_rate >= 0) || !std::isfinite(learning_rate) || learning_rate > 10) {
+    return FailValidation(error, fmt::format("--lr {} is out of range (expected a number > 0 and ≤ 10; "
+                                             "0: the preset's)", learning_rate));
+  }
+  if (batch_rays < 0 || batch_rays > (1 << 22)) {
+    return FailValidation(error, fmt::format("--batch {} is out of range (expected 1 to {}; 0: the "
+                                             "preset's)", batch_rays, 1 << 22));
+  }
   if (holdout_every < 0) return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
   if (max_frames < 0) return FailValidation(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
   return true;
@@ -219,7 +281,13 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
           prepared.paths.dataset.string(), options.downscale);
   prepared.data = std::make_unique<train::TrainingData>(train::TrainingData::FromDataset(dataset, data_options));
-  prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
+  try {
+    prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
+  } catch (const UserError& e) {
+    // Name the preset file the user gave (a child preset carries its parent's "name").
+    if (options.preset.find(".json") == std::string::npos) throw;
+    throw UserError("--preset " + options.preset, e.what());
+  }
   prepared.config["data"] = train::DataSectionJson(prepared.paths.dataset, data_options);
   return prepared;
 }
@@ -237,6 +305,7 @@ Json TrainStageSummary::ToJson() const {
   j["checkpoint"] = checkpoint.string();
   j["preset"] = preset;
   j["resumed"] = resumed;
+  if (previous_model_kept) j["previous_model_kept"] = true;
   return j;
 }
 
@@ -271,7 +340,8 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
     LogInfo("resuming from step {} ({}; {:.0f} s of training before)", trainer.step(),
             paths.checkpoint.string(), previous_active_s);
   }
-  WriteJsonFile(paths.config, trainer.config());
+  // A run that fails must leave the model it started from: keep it until this run finishes.
+  const bool kept_previous = KeepPreviousModel(paths);
   LogInfo("training {} ({}): {} train / {} held-out views at {}x{}, {} parameters, {} iterations",
           options.preset, trainer.field().Type(), data.train_views().size(),
           data.heldout_views().size(), data.views()[0].camera.width, data.views()[0].camera.height,
@@ -286,13 +356,16 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
     last_print = now;
     std::cerr << IterationLine(info) << "\n";
   });
-  if (context.record_progress) {
-    trainer.SetCheckpointCallback([&](const train::CheckpointInfo& info) {
+  // config.json is written with each checkpoint (never before the first one), so it always
+  // describes the checkpoint beside it.
+  trainer.SetCheckpointCallback([&](const train::CheckpointInfo& info) {
+    WriteJsonFile(paths.config, trainer.config());
+    if (context.record_progress) {
       context.record_progress({{"step", info.step},
                                {"active_s", previous_active_s + elapsed_s},
                                {"checkpoint", info.path.string()}});
-    });
-  }
+    }
+  });
   struct ActiveTrainer {  // registers the trainer with the stop token for the duration of Run()
     StopToken* token;
     ActiveTrainer(StopToken* t, train::Trainer* trainer) : token(t) {
@@ -307,7 +380,18 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   summary.checkpoint = paths.checkpoint;
   summary.preset = options.preset;
   summary.budget_s = run_options.time_budget_s;
+  if (summary.train.termination == train::Termination::kDiverged) {
+    if (kept_previous) {
+      RestorePreviousModel(paths);
+      summary.train.message += " The previous model in " + paths.model_dir.string() +
+                               " is kept (this run's checkpoint is not written).";
+    }
+    summary.previous_model_kept = kept_previous;
+    if (!kept_previous) WriteJsonFile(paths.summary, summary.ToJson());
+    return summary;
+  }
   WriteJsonFile(paths.summary, summary.ToJson());
+  if (!summary.Interrupted()) DropPreviousModel(paths);
   return summary;
 }
 
@@ -325,7 +409,10 @@ StageSpec MakeTrainStage(const fs::path& project, const TrainStageOptions& optio
                      if (context.resume) run.resume = TrainResume::kIfPresent;
                      const TrainStageSummary summary = RunTrainStage(project, run, context);
                      if (summary.train.termination == train::Termination::kDiverged) {
-                       throw UserError(summary.checkpoint.string(), "training diverged",
+                       throw UserError(summary.checkpoint.string(),
+                                       summary.previous_model_kept
+                                           ? "training diverged; the previous model is kept"
+                                           : "training diverged",
                                        summary.train.message, "a lower --lr or another preset");
                      }
                      return StageOutcome{summary.Interrupted() ? StageStatus::kInterrupted

@@ -1,8 +1,11 @@
 // The train stage: the dual-head field on a project's posed frames (core/train). Writes
 // model/checkpoint.bin, model/config.json, model/train_log.csv and model/train_summary.json.
 // `plantnerf train` and the pipeline both call RunTrainStage. A stop request (StageContext::stop,
-// SIGINT) ends training after the current step with a final checkpoint; with resume the trainer
-// continues bit-exactly from model/checkpoint.bin (core/train/trainer.h).
+// SIGINT, SIGTERM, SIGHUP) ends training after the current step with a final checkpoint; with
+// resume the trainer continues bit-exactly from model/checkpoint.bin (core/train/trainer.h).
+// config.json is written together with each checkpoint. While a run goes on, the model it started
+// over is kept as model/*.prev.* (checkpoint.prev.bin, ...): a diverged run puts it back, a
+// finished run removes it, an interrupted one leaves it for the run that continues.
 #pragma once
 
 #include <cstdint>
@@ -102,6 +105,9 @@ struct TrainStageSummary {
   std::string BriefReport() const;
   // True when training was stopped (RequestStop).
   bool Interrupted() const { return train.termination == train::Termination::kUserStop; }
+  // A diverged run put back the model that was in model/ before it (checkpoint, config, log and
+  // summary), so the project keeps its last good model.
+  bool previous_model_kept = false;
 };
 
 // Trains (see the top of this file). With context.print_progress, prints a progress line at most
