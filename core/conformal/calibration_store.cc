@@ -264,6 +264,11 @@ CalibrationStore LoadCalibrationStore(const std::filesystem::path& dir) {
                     fmt::format("{} scores of {} plants", n, num_plants),
                     fmt::format("{} scores of {} plants", m.n, m.plants.size()));
   }
+  if (n > (bytes.size() - kHeaderBytes) / (sizeof(float) + sizeof(uint16_t))) {  // checked
+    throw UserError(bctx, "score file has the wrong size (truncated or corrupt)",
+                    fmt::format("{} bytes", bytes.size()),
+                    fmt::format("6 bytes per score for the {} scores it declares", n));
+  }
   const size_t expected_bytes = kHeaderBytes + n * (sizeof(float) + sizeof(uint16_t));
   if (bytes.size() != expected_bytes) {
     throw UserError(bctx, "score file has the wrong size (truncated or corrupt)",

@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -15,6 +16,10 @@ namespace {
 constexpr char kMagic[8] = {'P', 'N', 'R', 'E', 'S', 'I', 'D', '1'};
 constexpr uint32_t kFloatsPerRay = 8;
 constexpr size_t kHeaderBytes = 24;
+// Region labels are synth::RegionLabel values 0 (none) to 5 (occluded).
+constexpr int kMaxRegionLabel = 5;
+// A stored colour beyond this magnitude is a corrupt file (colours lie in [0, 1]).
+constexpr float kMaxAbsColour = 10.0f;
 static_assert(std::endian::native == std::endian::little, "residuals.bin is little-endian");
 
 template <typename T>
@@ -79,6 +84,14 @@ ResidualFileData ReadResidualFileData(const std::filesystem::path& path,
                     fmt::format("version {}, {} floats per ray", version, floats),
                     fmt::format("version 1 … {}, 8 floats per ray", kResidualFileVersion));
   }
+  // Checked: a corrupt n (2^59 + 10) must not wrap the size below (and allocate max_size()).
+  const uint64_t bytes_per_ray = kFloatsPerRay * sizeof(float) + (version >= 2 ? 1 : 0);
+  if (n > (bytes.size() - kHeaderBytes) / bytes_per_ray) {
+    throw UserError(where, "residual file has the wrong size (truncated or corrupt)",
+                    fmt::format("{} bytes", bytes.size()),
+                    fmt::format("{} bytes each for the {} rays the header declares", bytes_per_ray,
+                                n));
+  }
   const size_t label_bytes = version >= 2 ? n : 0;
   const size_t expected = kHeaderBytes + n * kFloatsPerRay * sizeof(float) + label_bytes;
   if (bytes.size() != expected) {
@@ -91,6 +104,13 @@ ResidualFileData ReadResidualFileData(const std::filesystem::path& path,
   std::vector<float> pred(3 * n), truth(3 * n), u_al(n), u_ep(n);
   for (uint64_t j = 0; j < n; ++j) {
     const float* r = raw.data() + j * kFloatsPerRay;
+    for (int c = 0; c < 6; ++c) {  // colours lie in [0, 1]; far outside is a corrupt file
+      if (!(std::abs(r[c]) <= kMaxAbsColour)) {
+        throw UserError(where, fmt::format("ray {} has a colour far outside [0, 1]", j),
+                        fmt::format("{}", r[c]),
+                        fmt::format("colours within ±{} (values are in [0, 1])", kMaxAbsColour));
+      }
+    }
     for (int c = 0; c < 3; ++c) {
       pred[3 * j + c] = r[c];
       truth[3 * j + c] = r[3 + c];
@@ -103,6 +123,14 @@ ResidualFileData ReadResidualFileData(const std::filesystem::path& path,
   data.residuals = MakePlantResiduals(plant, pred, truth, u_al, u_ep, where);
   const char* labels = bytes.data() + kHeaderBytes + raw.size() * sizeof(float);
   data.regions.assign(labels, labels + label_bytes);
+  for (size_t j = 0; j < data.regions.size(); ++j) {
+    if (data.regions[j] > kMaxRegionLabel) {
+      throw UserError(where, fmt::format("ray {} has an unknown region label", j),
+                      std::to_string(data.regions[j]),
+                      fmt::format("0 … {} (none, leaf surface, leaf edge, stem, fruit, occluded)",
+                                  kMaxRegionLabel));
+    }
+  }
   return data;
 }
 

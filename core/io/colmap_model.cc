@@ -126,6 +126,13 @@ void CheckModel(const ColmapModel& model, const std::string& where) {
     if (!point.xyz.allFinite()) {
       throw UserError(where, fmt::format("point3D {} has a non-finite position", id));
     }
+    for (const auto& element : point.track) {
+      if (model.images.count(element.image_id) == 0) {
+        throw UserError(where, fmt::format("point3D {} has a track element of a missing image", id),
+                        fmt::format("IMAGE_ID {}", element.image_id),
+                        "an IMAGE_ID of images.txt / images.bin");
+      }
+    }
   }
 }
 

@@ -548,6 +548,13 @@ PoseStageSummary EstimateProjectPoses(const fs::path& project_dir,
     summary.imported_format = format;
     summary.num_frames = static_cast<int>(dataset.frames.size());
     LogInfo("pose: imported {} frames ({}) from {}", summary.num_frames, format, known.string());
+    std::error_code frames_ec;
+    if (!summary.matched_selection && known != project_dir &&
+        fs::is_directory(project_dir / "frames", frames_ec)) {
+      LogWarning("pose: the project's own frames ({}) are not used: the poses and images are the "
+                 "{} frames of {}", (project_dir / "frames").string(), summary.num_frames,
+                 known.string());
+    }
     WriteJsonFile(poses_dir / "pose_summary.json", summary.ToJson());
     return summary;
   }

@@ -1,4 +1,5 @@
 #include "core/io/image.h"
+#include "core/io/image_limits.h"
 
 #include <fmt/format.h>
 
@@ -7,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -54,11 +56,42 @@ cv::Mat ReadMat(const fs::path& path) {
   return mat;
 }
 
+std::atomic<int64_t> g_max_image_pixels{kDefaultMaxImagePixels};
+
+// The size in a PNG or JPEG header (nullopt: another format or a header we cannot parse).
+std::optional<ImageSize> HeaderImageSize(const fs::path& path);
+
 }  // namespace
+
+void SetMaxImagePixels(int64_t max_pixels) {
+  g_max_image_pixels.store(max_pixels > 0 ? max_pixels : kDefaultMaxImagePixels);
+}
+
+int64_t MaxImagePixels() { return g_max_image_pixels.load(); }
+
+void CheckImagePixels(const fs::path& path, const ImageSize& size) {
+  const int64_t pixels = static_cast<int64_t>(size.width) * size.height;
+  if (size.width <= 0 || size.height <= 0) {
+    throw UserError(path.string(), "image header declares an empty size",
+                    fmt::format("{}x{}", size.width, size.height), "a positive width and height");
+  }
+  if (pixels > MaxImagePixels()) {
+    throw UserError(path.string(),
+                    fmt::format("image is too large to decode: its header declares {}x{} = {:.1f} "
+                                "megapixels (~{:.1f} GB as float RGB)",
+                                size.width, size.height, pixels * 1e-6, pixels * 12e-9),
+                    "", fmt::format("at most {:.0f} megapixels per frame (--max-image-pixels)",
+                                    MaxImagePixels() * 1e-6));
+  }
+}
 
 Image LoadImage(const fs::path& path, int downscale) {
   if (downscale < 1) throw UserError("--downscale", "must be ≥ 1", std::to_string(downscale));
+  // Read the header first: a small file may declare 20000x20000 (a decompression bomb).
+  RequireImageFile(path);
+  if (const std::optional<ImageSize> size = HeaderImageSize(path)) CheckImagePixels(path, *size);
   cv::Mat mat = ReadMat(path);
+  CheckImagePixels(path, {mat.cols, mat.rows});
   const int channels = mat.channels();
   if (channels != 1 && channels != 3 && channels != 4) {
     throw UserError(path.string(), "unsupported number of channels", std::to_string(channels),
@@ -141,10 +174,7 @@ std::optional<ImageSize> JpegSize(std::ifstream& f) {
   return std::nullopt;
 }
 
-}  // namespace
-
-ImageSize ReadImageSize(const fs::path& path) {
-  RequireImageFile(path);
+std::optional<ImageSize> HeaderImageSize(const fs::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw UserError(path.string(), "cannot open image file (permission denied?)");
   std::string head(32, '\0');
@@ -155,6 +185,17 @@ ImageSize ReadImageSize(const fs::path& path) {
   if (head.size() >= 2 && static_cast<unsigned char>(head[0]) == 0xFF &&
       static_cast<unsigned char>(head[1]) == 0xD8) {
     if (auto s = JpegSize(f)) return *s;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+ImageSize ReadImageSize(const fs::path& path) {
+  RequireImageFile(path);
+  if (auto s = HeaderImageSize(path)) {
+    CheckImagePixels(path, *s);
+    return *s;
   }
   // Anything else (or a header we could not parse): decode it.
   const cv::Mat mat = ReadMat(path);

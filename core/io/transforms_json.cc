@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <tuple>
 #include <optional>
 
 #include "core/io/image.h"
@@ -112,6 +113,14 @@ Camera CameraFromIntrinsics(const Json& in, const std::string& ctx, const fs::pa
   }
   const double cx = OptionalNumber(in, "cx", ctx).value_or(0.5 * w);
   const double cy = OptionalNumber(in, "cy", ctx).value_or(0.5 * h);
+  // A principal point far outside the image (cx = 1e308) is a broken file, not a camera.
+  for (const auto& [key, c, size] : {std::tuple{"cx", cx, w}, std::tuple{"cy", cy, h}}) {
+    if (!(c >= -size && c <= 2.0 * size)) {
+      throw UserError(ctx + "." + key, "principal point is far outside the image",
+                      fmt::format("{}", c), fmt::format("a value in [{}, {}] (image size {})",
+                                                        -size, 2 * size, size));
+    }
+  }
   const bool has_distortion_keys =
       in.contains("k1") || in.contains("k2") || in.contains("p1") || in.contains("p2");
   for (const char* key : {"k3", "k4"}) {
@@ -169,6 +178,10 @@ Dataset ReadTransformsJson(const fs::path& file) {
   }
   if (j.contains("aabb_scale")) {
     dataset.aabb_scale = JsonFiniteNumber(j.at("aabb_scale"), where + ": aabb_scale");
+    if (!(dataset.aabb_scale > 0)) {
+      throw UserError(where + ": aabb_scale", "must be > 0", fmt::format("{}", dataset.aabb_scale),
+                      "a positive scale (instant-ngp: 1, 2, 4, ... 128)");
+    }
   }
   if (j.contains("scene_bounds")) {
     // plantnerf extension: the bounds of the dataset this file was written from (e.g. from SfM
@@ -189,6 +202,9 @@ Dataset ReadTransformsJson(const fs::path& file) {
     if (!f.is_object()) throw UserError(ctx, "is not a JSON object", DescribeJson(f), "an object");
     const std::string file_path = JsonGet<std::string>(f, "file_path", ctx, "the image path (a string)");
     if (file_path.empty()) throw UserError(ctx + ".file_path", "is empty", "", "an image path");
+    if (file_path.find('\0') != std::string::npos) {
+      throw UserError(ctx + ".file_path", "contains a NUL byte", "", "an image path");
+    }
     if (!f.contains("transform_matrix")) {
       throw UserError(ctx, "missing key \"transform_matrix\"", "", "a 4x4 world_from_cam matrix");
     }

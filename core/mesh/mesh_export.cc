@@ -2,12 +2,14 @@
 
 #include "core/io/gltf_io.h"
 #include "core/io/mesh_io.h"
+#include "core/util/file.h"
+#include "core/util/output_paths.h"
 
 namespace plantnerf::mesh {
 
 void WriteMeshFiles(const std::filesystem::path& dir, const std::string& stem,
                     const TriangleMesh& mesh, const MeshExportOptions& options) {
-  std::filesystem::create_directories(dir);
+  CreateDirectories(dir, "mesh folder");
   GltfWriteOptions gltf;
   gltf.units = options.units;
   gltf.up_axis = options.up_axis;

@@ -13,7 +13,8 @@ namespace {
 
 bool Fail(std::string* error, const std::string& field, const std::string& why,
           const std::string& value) {
-  if (error) *error = fmt::format("{}: {} (got {})", field, why, value);
+  if (error) *error = value.empty() ? fmt::format("{}: {}", field, why)
+                                    : fmt::format("{}: {} (got {})", field, why, value);
   return false;
 }
 
@@ -29,6 +30,10 @@ bool TrainOptions::IsValid(std::string* error) const {
     return Fail(error, "batch_rays", "must lie in [1, 4194304]", std::to_string(batch_rays));
   }
   if (threads < 0) return Fail(error, "threads", "must be ≥ 0", std::to_string(threads));
+  if (!(learning_rate > 0) || !std::isfinite(learning_rate)) {
+    return Fail(error, "learning_rate", "must be a finite number > 0",
+                fmt::format("{}", learning_rate));
+  }
   std::string sub;
   if (!Schedule().IsValid(&sub)) return Fail(error, "learning_rate schedule", sub, "");
   LrDecay decay;

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 
+#include "core/field/encoding.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
 #include "core/util/logging.h"
@@ -33,6 +35,16 @@ Json ApplyCapacityRule(const Json& field_config, const TrainingData& data) {
   const int log2_table = static_cast<int>(std::clamp(
       std::ceil(std::log2(2.0 * max_resolution * static_cast<double>(max_resolution))), 15.0, 20.0));
   if (!out.contains("encoding") || !out["encoding"].is_object()) out["encoding"] = Json::object();
+  // The preset's own values are checked before the rule replaces them (a log2_hashmap_size of 40
+  // used to be overridden without a word), and a replaced value is said.
+  HashGridOptions::FromJson(out["encoding"], "preset: field.encoding");
+  for (const auto& [key, value] : {std::pair<const char*, int>{"log2_hashmap_size", log2_table},
+                                   std::pair<const char*, int>{"max_resolution", max_resolution}}) {
+    if (out["encoding"].contains(key) && out["encoding"][key] != Json(value)) {
+      LogInfo("capacity rule (training.auto_capacity): field.encoding.{} {} -> {}", key,
+              out["encoding"][key].dump(), value);
+    }
+  }
   const int base = out["encoding"].value("base_resolution", 16);
   out["encoding"]["max_resolution"] = std::max(max_resolution, base + 1);
   out["encoding"]["log2_hashmap_size"] = log2_table;

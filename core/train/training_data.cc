@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include <fmt/format.h>
 
+#include "core/io/image_limits.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 
@@ -78,6 +80,24 @@ TrainingView MakeView(const std::string& name, const Camera& camera, const Rigid
   return view;
 }
 
+// Smallest width or height of a training image after downscaling (--downscale 1000 made 1x1
+// images and SSIM nan).
+constexpr int kMinTrainingImageSide = 8;
+// Estimated bytes per training pixel: 16-bit RGB (6) plus a share of the ray tables.
+constexpr double kTrainingBytesPerPixel = 8;
+
+// MemAvailable of /proc/meminfo in bytes (0: unknown).
+double AvailableMemoryBytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  std::string unit;
+  while (in >> key >> kb >> unit) {
+    if (key == "MemAvailable:") return kb * 1024.0;
+  }
+  return 0;
+}
+
 }  // namespace
 
 TrainingData TrainingData::FromDataset(const Dataset& dataset, const TrainingDataOptions& options) {
@@ -86,6 +106,32 @@ TrainingData TrainingData::FromDataset(const Dataset& dataset, const TrainingDat
   TrainingData data;
   const std::vector<int> frames = EvenlySpaced(static_cast<int>(dataset.frames.size()),
                                                options.max_frames);
+  // Before decoding anything: image headers against the pixel cap, the downscaled size against a
+  // usable minimum, and the memory the float images will take against what the machine has.
+  double bytes = 0;
+  for (int f : frames) {
+    const DatasetFrame& frame = dataset.frames[f];
+    const ImageSize size = ReadImageSize(frame.image_path);
+    CheckImagePixels(frame.image_path, size);
+    const int w = ScaledSize(size.width, 1.0 / options.downscale);
+    const int h = ScaledSize(size.height, 1.0 / options.downscale);
+    if (w < kMinTrainingImageSide || h < kMinTrainingImageSide) {
+      throw UserError(frame.image_path.string(),
+                      fmt::format("downscale {} makes this {}x{} image {}x{}", options.downscale,
+                                  size.width, size.height, w, h),
+                      "", fmt::format("a downscale that leaves at least {} pixels per side",
+                                      kMinTrainingImageSide));
+    }
+    bytes += static_cast<double>(w) * h * kTrainingBytesPerPixel;
+  }
+  const double available = AvailableMemoryBytes();
+  if (available > 0 && bytes > available) {
+    throw UserError(dataset.root.string(),
+                    fmt::format("the {} frames need ~{:.1f} GB as training data, more than the "
+                                "{:.1f} GB of memory available",
+                                frames.size(), bytes * 1e-9, available * 1e-9),
+                    "", "a larger --downscale or fewer frames (--max-frames)");
+  }
   for (int f : frames) {
     const DatasetFrame& frame = dataset.frames[f];
     const Image image = LoadImage(frame.image_path, options.downscale);

@@ -11,6 +11,8 @@
 #include "core/train/losses.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
+#include "core/util/file.h"
+#include "core/util/output_paths.h"
 
 namespace plantnerf::uncertainty {
 
@@ -100,7 +102,7 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  fs::create_directories(maps_dir);
+  CreateDirectories(maps_dir, "maps folder");
   const train::ModelView view_model = model.View();
   MapsSummary summary;
   summary.passes = options.mc.passes;
