@@ -29,7 +29,7 @@ int RunBatchCommand(const BatchArgs& args, const GlobalFlags& flags) {
                      "\nbatch: " + summary.batch_dir.string();
   if (summary.interrupted) text += "\ninterrupted: run the same command again to continue";
   PrintSummary(flags, summary.ToJson(), text);
-  return summary.interrupted ? kExitInterrupted : kExitOk;
+  return summary.interrupted ? interruptible.ExitCode() : kExitOk;
 }
 
 CommandRunner SetupBatch(CLI::App* app, const GlobalFlags& flags) {

@@ -37,7 +37,8 @@ cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) 
                   "Which U normalises the scores: total, aleatoric or epistemic")
       ->capture_default_str();
   app->add_option("--preset", args->preset, "Field preset the plants were trained with (recorded)");
-  app->add_option("--frames", args->frames, "Frames per plant N (recorded)");
+  app->add_option("--frames", args->frames, "Frames per plant N (recorded)")
+      ->check(IntegerIn(0, 100000));
 
   return [args, &flags]() {
     conformal::CalibrationOptions options;

@@ -33,11 +33,16 @@ CommandRunner SetupGuide(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<GuideArgs>();
   pipeline::GuideStageOptions& o = args->options;
   app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
-  app->add_option("--azimuth-bins", o.guidance.azimuth_bins, "Direction bins around the plant")->capture_default_str();
-  app->add_option("--elevation-bins", o.guidance.elevation_bins, "Direction bins in elevation")->capture_default_str();
-  app->add_option("--size", o.guidance.image_size, "Virtual view size in pixels")->capture_default_str();
-  app->add_option("--passes", o.view.mc_passes, "MC-dropout passes per view")->capture_default_str();
-  app->add_option("--top", o.guidance.top_k, "Recommendations listed")->capture_default_str();
+  app->add_option("--azimuth-bins", o.guidance.azimuth_bins, "Direction bins around the plant")->capture_default_str()
+      ->check(IntegerIn(1, 360));
+  app->add_option("--elevation-bins", o.guidance.elevation_bins, "Direction bins in elevation")->capture_default_str()
+      ->check(IntegerIn(1, 90));
+  app->add_option("--size", o.guidance.image_size, "Virtual view size in pixels")->capture_default_str()
+      ->check(IntegerIn(8, 2048));
+  app->add_option("--passes", o.view.mc_passes, "MC-dropout passes per view")->capture_default_str()
+      ->check(IntegerIn(1, 256));
+  app->add_option("--top", o.guidance.top_k, "Recommendations listed")->capture_default_str()
+      ->check(IntegerIn(1, 1000));
   app->add_option("--checkpoint", o.checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
   app->add_option("--rank-by", args->rank_by,
                   "Epistemic ranking: coverage (angle to the nearest camera that saw the surface) or mc (MC-Dropout U_ep)")

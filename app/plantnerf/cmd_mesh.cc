@@ -38,18 +38,22 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<MeshArgs>();
   pipeline::MeshStageOptions& o = args->options;
   app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
-  app->add_option("--alpha", o.alpha, "Miscoverage level α of q̂(α)")->capture_default_str();
+  app->add_option("--alpha", o.alpha, "Miscoverage level α of q̂(α)")->capture_default_str()
+      ->check(NumberIn(0, 1, /*above_lo=*/true));
   app->add_option("--factor", o.factor, "Factor on q̂ in the filter rule (the paper's 1.5)")->capture_default_str();
   app->add_option("--filter-rule", o.filter_rule,
                   "halfwidth: remove where factor·q̂·sqrt(U_total+ε) > τ; paper: where U_total > factor·q̂")
       ->capture_default_str();
   app->add_option("--tau", o.color_tolerance, "Colour tolerance τ of the halfwidth rule (RGB in [0, 1])")->capture_default_str();
   app->add_flag("--no-filter", args->no_filter, "Do not filter (plant.* equals plant_unfiltered.*)");
-  app->add_option("--resolution", o.resolution, "Grid points along the longest side")->capture_default_str();
+  app->add_option("--resolution", o.resolution, "Grid points along the longest side")->capture_default_str()
+      ->check(IntegerIn(8, 1024));
   app->add_option("--iso", o.iso, "Density iso-level (unit-box units; 0: ln 2 / grid spacing)")->capture_default_str();
-  app->add_option("--passes", o.passes, "MC-dropout passes per point")->capture_default_str();
+  app->add_option("--passes", o.passes, "MC-dropout passes per point")->capture_default_str()
+      ->check(IntegerIn(2, 256));
   app->add_option("--cal", o.cal, "Calibration store (default: <project>/calibration)");
-  app->add_option("--units", o.units, "Length unit of the world (default: mm for ROMI, else unknown)");
+  app->add_option("--units", o.units, "Length unit of the world (default: mm for ROMI, else unknown)")
+      ->check(OneOf({"mm", "cm", "m", "unknown"}));
   app->add_option("--checkpoint", o.checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
   return [args, &flags]() { return RunMesh(*args, flags); };
 }

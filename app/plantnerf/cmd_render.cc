@@ -35,6 +35,30 @@ std::string SafeName(std::string name) {
   return name;
 }
 
+// A --checkpoint of another project renders that project's views: refuse it, naming both
+// datasets. (A project without a model or poses of its own takes any checkpoint.)
+void RequireSameDataset(const std::filesystem::path& project, const std::filesystem::path& checkpoint,
+                        const std::filesystem::path& trained_on) {
+  namespace fs = std::filesystem;
+  fs::path own;  // the project's own model's dataset, else its poses
+  try {
+    const fs::path config = project / "model" / "config.json";
+    if (fs::is_regular_file(config)) {
+      own = ReadJsonFile(config).at("data").at("dataset").get<std::string>();
+    } else {
+      own = train::ResolveProject(project, fs::path()).dataset;
+    }
+  } catch (const std::exception&) {
+    return;
+  }
+  std::error_code ec1, ec2;
+  const fs::path a = fs::weakly_canonical(own, ec1), b = fs::weakly_canonical(trained_on, ec2);
+  if (ec1 || ec2 || a == b) return;
+  throw UserError(checkpoint.string(), "the checkpoint was trained on another dataset",
+                  trained_on.string(),
+                  fmt::format("a checkpoint of this project's dataset {}", own.string()));
+}
+
 struct RenderArgs {
   std::string project;
   std::string checkpoint;
@@ -57,6 +81,7 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
   ThreadPool pool(flags.threads);
   train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
   train::LoadedModel& model = trained.model;
+  if (!args.checkpoint.empty()) RequireSameDataset(project, checkpoint_path, trained.dataset);
   const train::TrainingData data =
       train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
   std::vector<int> views;
@@ -150,14 +175,16 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
 CommandRunner SetupRender(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<RenderArgs>();
   app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
-  app->add_option("--view", args->view, "Render view K (index over all frames, dataset order)");
+  app->add_option("--view", args->view, "Render view K (index over all frames, dataset order)")
+      ->check(IntegerIn(0, 1000000));
   app->add_flag("--all-test", args->all_test, "Render every held-out view");
   app->add_option("--checkpoint", args->checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
   app->add_option("-o,--output", args->output, "Folder for the maps (default: <project>/maps)");
   app->add_flag("--uncertainty", args->uncertainty,
                 "K-pass MC-Dropout maps (rgb, U_al, U_ep, U_total, depth, opacity as float TIFFs, "
                 "heatmap PNGs) and, from held-out views, maps/residuals.bin");
-  app->add_option("--K", args->passes, "MC-Dropout passes with --uncertainty (≥ 2)")->capture_default_str();
+  app->add_option("--K", args->passes, "MC-Dropout passes with --uncertainty (≥ 2)")->capture_default_str()
+      ->check(IntegerIn(2, 256));
   return [args, &flags]() { return RunRender(*args, flags); };
 }
 

@@ -2,7 +2,8 @@
 //  [--strategy visar|uniform] [--time-budget 3m] [--iters N] [--poses-from DATASET] [--calibration DIR] [--alpha 0.1]
 //  [--from STAGE] [--to STAGE] [--force]`: one plant end to end (core/pipeline/runner.h):
 // select → pose → train → uncertainty → calibration → mesh → guide → report, resumable through
-// <project>/project.json. Ctrl-C during training stops with a checkpoint (exit 130); the next run
+// <project>/project.json. Ctrl-C (SIGTERM, SIGHUP) during training stops with a checkpoint (exit
+// 130; 75 after SIGTERM/SIGHUP); the next run
 // skips what is done and continues training from the checkpoint.
 #include <filesystem>
 #include <iostream>
@@ -44,7 +45,7 @@ int RunRun(const RunArgs& args, const GlobalFlags& flags) {
     text += "\ninterrupted: run the same command again to continue (done stages are skipped)";
   }
   PrintSummary(flags, summary.ToJson(), text);
-  return summary.stages.interrupted ? kExitInterrupted : kExitOk;
+  return summary.stages.interrupted ? interruptible.ExitCode() : kExitOk;
 }
 
 CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
@@ -54,24 +55,33 @@ CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("-o,--output", args->project, "Project folder (created; project.json records each stage)")
       ->required();
   app->add_option("--preset", o.preset, "Field preset: fast, balanced, paper or a .json path")->capture_default_str();
-  app->add_option("-n,--n", o.num_frames, "Frames to select (video / image folder input)")->capture_default_str();
+  app->add_option("-n,--n", o.num_frames, "Frames to select (video / image folder input)")->capture_default_str()
+      ->check(IntegerIn(3, 100000));
   app->add_option("--strategy", o.strategy, "Frame selection: visar (scores + NMS) or uniform (evenly spaced)")
       ->capture_default_str();
   app->add_option("--time-budget", args->time_budget, "Training wall-clock budget: 600, 90s, 3m, 1h");
-  app->add_option("--iters", o.iterations, "Training iterations (default: the preset's)");
+  app->add_option("--iters", o.iterations, "Training iterations (default: the preset's)")
+      ->check(IntegerIn(1, 100000000));
   app->add_option("--poses-from", args->poses_from,
                   "Import known poses from this dataset instead of running COLMAP");
   app->add_option("--calibration", args->calibration,
                   "Calibration store to apply (plantnerf calibrate output); default: none");
-  app->add_option("--alpha", o.alpha, "Miscoverage level α of the mesh filter")->capture_default_str();
+  app->add_option("--alpha", o.alpha, "Miscoverage level α of the mesh filter")->capture_default_str()
+      ->check(NumberIn(0, 1, /*above_lo=*/true));
   app->add_option("--background", args->background, "Training background r,g,b in [0, 1] (default: the preset's)");
-  app->add_option("--downscale", o.downscale, "Downscale images for training by this factor")->capture_default_str();
-  app->add_option("--holdout-every", o.holdout_every, "Hold out frame i when i % N == 0")->capture_default_str();
-  app->add_option("--K", o.uncertainty_passes, "MC-Dropout passes of the uncertainty maps")->capture_default_str();
+  app->add_option("--downscale", o.downscale, "Downscale images for training by this factor")->capture_default_str()
+      ->check(IntegerIn(1, 64));
+  app->add_option("--holdout-every", o.holdout_every, "Hold out frame i when i % N == 0")->capture_default_str()
+      ->check(IntegerIn(0, 100000));
+  app->add_option("--K", o.uncertainty_passes, "MC-Dropout passes of the uncertainty maps")->capture_default_str()
+      ->check(IntegerIn(2, 256));
   app->add_option("--mesh-resolution", o.mesh_resolution, "Marching-cubes grid points along the longest side")
-      ->capture_default_str();
-  app->add_option("--guide-passes", o.guide_passes, "MC-Dropout passes per guidance view")->capture_default_str();
-  app->add_option("--guide-size", o.guide_size, "Guidance virtual view size in pixels")->capture_default_str();
+      ->capture_default_str()
+      ->check(IntegerIn(8, 1024));
+  app->add_option("--guide-passes", o.guide_passes, "MC-Dropout passes per guidance view")->capture_default_str()
+      ->check(IntegerIn(1, 256));
+  app->add_option("--guide-size", o.guide_size, "Guidance virtual view size in pixels")->capture_default_str()
+      ->check(IntegerIn(8, 2048));
   app->add_option("--from", o.from_stage, "Rerun this stage and every later one (select, pose, train, "
                                           "uncertainty, calibration, mesh, guide, report)");
   app->add_option("--to", o.to_stage, "Stop after this stage");

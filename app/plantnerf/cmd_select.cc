@@ -52,7 +52,8 @@ cli::CommandRunner SetupSelect(CLI::App* app, const cli::GlobalFlags& flags) {
   app->add_option("input", args->input, "Video file (mp4, avi, mov) or folder of images")
       ->required();
   app->add_option("-n,--num-frames", args->num_frames, "Frames to keep (N >= 3)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntegerIn(3, 100000));
   app->add_option("-o,--output", args->output,
                   "Output folder for the frames and selection.json (e.g. myplant/frames)")
       ->required();

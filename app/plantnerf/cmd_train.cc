@@ -1,6 +1,7 @@
 // `plantnerf train <project> --preset fast [--iters N] [--time-budget 10m] [--downscale 2]`:
 // trains the dual-head field on a project's posed frames and writes model/checkpoint.bin,
-// model/config.json, model/train_log.csv and model/train_summary.json. Ctrl-C stops cleanly
+// model/config.json, model/train_log.csv and model/train_summary.json. Ctrl-C (exit 130), SIGTERM
+// and SIGHUP (exit 75) stop cleanly
 // with a final checkpoint (resume with --resume). The work is pipeline::RunTrainStage, as in
 // `plantnerf run`.
 #include <iostream>
@@ -67,7 +68,7 @@ int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
   const pipeline::StageContext& context = interruptible.context();
   const pipeline::TrainStageSummary summary = pipeline::RunTrainStage(args.output, options, context);
   PrintSummary(flags, summary.ToJson(), summary.BriefReport());
-  if (summary.Interrupted()) return kExitInterrupted;
+  if (summary.Interrupted()) return interruptible.ExitCode();
   if (summary.train.termination == train::Termination::kDiverged) return kExitUserError;
   return kExitOk;
 }
@@ -81,16 +82,22 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
                   "Project folder for model/ (default: the project, or the dataset's folder)");
   app->add_option("--preset", args->preset, "Preset name (fast, balanced, paper) or a .json path")
       ->capture_default_str();
-  app->add_option("--iters", args->iterations, "Iterations (default: the preset's)");
+  app->add_option("--iters", args->iterations, "Iterations (default: the preset's)")
+      ->check(IntegerIn(1, 100000000));
   app->add_option("--time-budget", args->time_budget, "Wall-clock budget: 600, 90s, 10m, 1h");
   app->add_option("--downscale", args->downscale, "Downscale images by this integer factor")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(IntegerIn(1, 64))->capture_default_str();
   app->add_option("--holdout-every", args->holdout_every,
-                  "Hold out frame i when i % N == 0 (0: none)")->capture_default_str();
-  app->add_option("--max-frames", args->max_frames, "Use at most N frames, evenly spaced (0: all)");
-  app->add_option("--lr", args->learning_rate, "Peak learning rate (default: the preset's)");
-  app->add_option("--batch", args->batch_rays, "Rays per step (default: the preset's)");
-  app->add_option("--seed", args->seed, "Random seed (default: the preset's)");
+                  "Hold out frame i when i % N == 0 (0: none)")->capture_default_str()
+      ->check(IntegerIn(0, 100000));
+  app->add_option("--max-frames", args->max_frames, "Use at most N frames, evenly spaced (0: all)")
+      ->check(IntegerIn(0, 1000000));
+  app->add_option("--lr", args->learning_rate, "Peak learning rate (default: the preset's)")
+      ->check(NumberIn(0, 10, /*above_lo=*/true));
+  app->add_option("--batch", args->batch_rays, "Rays per step (default: the preset's)")
+      ->check(IntegerIn(1, 4194304));
+  app->add_option("--seed", args->seed, "Random seed (default: the preset's)")
+      ->check(IntegerIn(0, 9223372036854775807));
   app->add_option("--loss", args->loss, "nll, beta_nll or mse (default: the preset's)");
   app->add_option("--background", args->background,
                   "Colour behind the scene, r,g,b in [0, 1] (default: the preset's, black)");

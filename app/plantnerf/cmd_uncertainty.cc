@@ -45,8 +45,10 @@ int RunUncertainty(const UncertaintyArgs& args, const GlobalFlags& flags) {
 CommandRunner SetupUncertainty(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<UncertaintyArgs>();
   app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
-  app->add_option("--K", args->passes, "MC-Dropout passes (≥ 2)")->capture_default_str();
-  app->add_option("--view", args->views, "Render these views (indices over all frames); default: every held-out view");
+  app->add_option("--K", args->passes, "MC-Dropout passes (≥ 2)")->capture_default_str()
+      ->check(IntegerIn(2, 256));
+  app->add_option("--view", args->views, "Render these views (indices over all frames); default: every held-out view")
+      ->check(IntegerIn(0, 1000000));
   app->add_flag("--all", args->all_views, "Render every view (training views too)");
   app->add_option("--seed", args->seed, "Seed of the dropout masks (pass k: DeriveSeed(seed, k))");
   app->add_option("--checkpoint", args->checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");

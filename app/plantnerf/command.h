@@ -23,6 +23,7 @@ struct GlobalFlags {
   bool quiet = false;    // only warnings and errors on stderr
   bool verbose = false;  // debug log lines
   int threads = 0;       // worker threads; 0 = all cores (or $PLANTNERF_THREADS)
+  int64_t max_image_pixels = 0;  // pixels per frame above which an image is refused; 0: default
 };
 
 // Runs a configured command; returns a process exit code.
@@ -45,6 +46,16 @@ bool RegisterCommand(CommandSpec spec);
 
 // Prints a summary: as JSON on stdout when flags.json, else `text` on stdout.
 void PrintSummary(const GlobalFlags& flags, const Json& summary, const std::string& text);
+
+// Option checks whose bounds --help states ("INT:in [1, 256]") and whose message names the value
+// and the range ("--K: 1000 is out of range (expected an integer from 2 to 256)"); unlike CLI11's
+// Range over a double, which prints 300 digits of DBL_MAX.
+// An integer from `lo` to `hi`.
+CLI::Validator IntegerIn(int64_t lo, int64_t hi);
+// A finite number from `lo` to `hi`; with `above_lo`, lo itself is excluded (NaN never passes).
+CLI::Validator NumberIn(double lo, double hi, bool above_lo = false);
+// One of `choices` (exact match).
+CLI::Validator OneOf(std::vector<std::string> choices);
 
 }  // namespace plantnerf::cli
 

@@ -4,11 +4,17 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <string>
+
+#include <fmt/format.h>
 
 #include "app/plantnerf/command.h"
+#include "core/io/image_limits.h"
+#include "core/pipeline/interrupt.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 #include "core/util/progress.h"
+#include "core/util/thread_limits.h"
 
 int main(int argc, char** argv) {
   using namespace plantnerf;
@@ -22,14 +28,42 @@ int main(int argc, char** argv) {
   app.add_flag("--json", flags.json, "Print the command's summary as JSON on stdout");
   app.add_flag("-q,--quiet", flags.quiet, "Only print warnings and errors");
   app.add_flag("-v,--verbose", flags.verbose, "Print debug log lines");
-  app.add_option("--threads", flags.threads, "Worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", flags.threads,
+                 fmt::format("Worker threads (0 = all cores; at most {} = 4 × the cores)",
+                             MaxThreadCount()))
+      ->check(cli::IntegerIn(0, MaxThreadCount()));
+  app.add_option("--max-image-pixels", flags.max_image_pixels,
+                 fmt::format("Refuse images with more pixels per frame (header read before "
+                             "decoding; default {})", kDefaultMaxImagePixels))
+      ->check(cli::IntegerIn(1, 1'000'000'000));
 
   std::map<CLI::App*, cli::CommandRunner> runners;
   for (const auto& spec : cli::RegisteredCommands()) {
     CLI::App* sub = app.add_subcommand(spec.name, spec.description);
     sub->fallthrough();  // global flags may come after the command name
     runners[sub] = spec.setup(sub, flags);
+  }
+
+  // `plantnerf bogus`: name the unknown command (CLI11 would only say one is required).
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--threads" || word == "--max-image-pixels") {
+      ++i;
+      continue;
+    }
+    if (word.empty() || word[0] == '-') continue;
+    bool known = false;
+    std::string names;
+    for (const auto& spec : cli::RegisteredCommands()) {
+      known = known || spec.name == word;
+      names += (names.empty() ? "" : ", ") + spec.name;
+    }
+    if (!known) {
+      std::fprintf(stderr, "error: unknown command \"%s\" (expected one of %s; see plantnerf --help)\n",
+                   word.c_str(), names.c_str());
+      return kExitUsage;
+    }
+    break;
   }
 
   try {
@@ -39,6 +73,9 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitUsage;
   }
 
+  // Ctrl-C, SIGTERM and SIGHUP end every command cleanly (training with a checkpoint).
+  pipeline::InstallStopSignalHandlers();
+  SetMaxImagePixels(flags.max_image_pixels);
   if (flags.quiet) SetMinLogLevel(LogLevel::kWarning);
   if (flags.verbose) SetMinLogLevel(LogLevel::kDebug);
   if (flags.json || flags.quiet) SetDefaultProgressOutput(ProgressOutput::kSilent);
@@ -46,7 +83,14 @@ int main(int argc, char** argv) {
   for (auto& [sub, runner] : runners) {
     if (!sub->parsed()) continue;
     try {
-      return runner();
+      const int code = runner();
+      // A summary that could not be written (stdout on a full disk, /dev/full) is an error.
+      std::cout.flush();
+      if (!std::cout.good() || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+        std::fprintf(stderr, "error: stdout: write failed (disk full or closed pipe?)\n");
+        return code == kExitOk ? kExitUserError : code;
+      }
+      return code;
     } catch (const UserError& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return kExitUserError;
