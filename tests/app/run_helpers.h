@@ -72,6 +72,7 @@ class Child {
     for (std::string w; in >> w;) words.push_back(w);
     pid_ = fork();
     if (pid_ == 0) {
+      signal(SIGHUP, SIG_DFL);  // not inherited as ignored (nohup): the SIGHUP tests send it
       const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 1);
       dup2(fd, 2);
