@@ -16,3 +16,5 @@ foreach(src ${PLANTNERF_APP_TESTS})
 endforeach()
 # info_test reads the built-in sample dataset from the source tree.
 target_compile_definitions(test_app_info PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
+# hostile_inputs_test runs commands on the built-in sample too.
+target_compile_definitions(test_app_hostile_inputs PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
