@@ -310,7 +310,9 @@ Json TrainStageSummary::ToJson() const {
 }
 
 std::string TrainStageSummary::BriefReport() const {
-  return train.BriefReport() + "\nModel written to " + checkpoint.string();
+  return train.BriefReport() + (previous_model_kept ? "\nModel kept (the previous one): "
+                                                    : "\nModel written to ") +
+         checkpoint.string();
 }
 
 TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions& options,
@@ -383,8 +385,8 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   if (summary.train.termination == train::Termination::kDiverged) {
     if (kept_previous) {
       RestorePreviousModel(paths);
-      summary.train.message += " The previous model in " + paths.model_dir.string() +
-                               " is kept (this run's checkpoint is not written).";
+      summary.train.message += " The previous model is kept in " + paths.model_dir.string() +
+                               " (this run's checkpoint is not written).";
     }
     summary.previous_model_kept = kept_previous;
     if (!kept_previous) WriteJsonFile(paths.summary, summary.ToJson());
