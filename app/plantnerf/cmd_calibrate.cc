@@ -38,7 +38,7 @@ cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) 
       ->capture_default_str();
   app->add_option("--preset", args->preset, "Field preset the plants were trained with (recorded)");
   app->add_option("--frames", args->frames, "Frames per plant N (recorded)")
-      ->check(IntegerIn(0, 100000));
+      ->check(cli::IntegerIn(0, 100000));
 
   return [args, &flags]() {
     conformal::CalibrationOptions options;

@@ -39,12 +39,12 @@ cli::CommandRunner SetupEval(CLI::App* app, const cli::GlobalFlags& flags) {
   app->add_option("-o,--output", args->output, "Results folder (tables.md, results.json, report.html)")
       ->required();
   app->add_option("--folds", args->folds, "K of the plant-wise K-fold")->capture_default_str()
-      ->check(IntegerIn(2, 100));
+      ->check(cli::IntegerIn(2, 100));
   app->add_option("--alpha", args->alphas, "Miscoverage levels, comma-separated")
       ->capture_default_str();
   app->add_option("--seed", args->seed, "Fold assignment seed")->capture_default_str();
   app->add_option("--resamples", args->resamples, "Bootstrap resamples")->capture_default_str()
-      ->check(IntegerIn(1, 1000000));
+      ->check(cli::IntegerIn(1, 1000000));
   app->add_flag("--no-ssim", args->no_ssim, "Skip the SSIM of the held-out maps (faster)");
   app->add_option("--real", args->real,
                   "A real project (after plantnerf uncertainty) to evaluate beside the benchmark; "

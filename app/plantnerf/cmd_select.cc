@@ -53,7 +53,7 @@ cli::CommandRunner SetupSelect(CLI::App* app, const cli::GlobalFlags& flags) {
       ->required();
   app->add_option("-n,--num-frames", args->num_frames, "Frames to keep (N >= 3)")
       ->capture_default_str()
-      ->check(IntegerIn(3, 100000));
+      ->check(cli::IntegerIn(3, 100000));
   app->add_option("-o,--output", args->output,
                   "Output folder for the frames and selection.json (e.g. myplant/frames)")
       ->required();

@@ -114,8 +114,8 @@ TEST_F(StopSignals, Run) {
 
 TEST_F(StopSignals, Batch) {
   StopAndContinue({"batch",
-                   [&](const fs::path& out, bool) {
-                     WriteFileAtomic(out / "manifest.json",
+                   [&](const fs::path& out, bool again) {
+                     if (!again) WriteFileAtomic(out / "manifest.json",
                                      fmt::format(R"({{"name": "stop",
                        "defaults": {{"preset": "{}", "iters": {}, "to": "train"}},
                        "plants": [{{"name": "p1", "input": "{}", "role": "train"}}]}})",

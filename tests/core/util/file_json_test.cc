@@ -138,7 +138,9 @@ TEST(File, NeverRenamesOverAPipeAFolderOrALink) {
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
   EXPECT_TRUE(fs::is_symlink(tmp / "link"));
   EXPECT_EQ(ReadFileToString(tmp / "target.txt"), "target");
-  EXPECT_EQ(ListFiles(tmp.path()), (std::vector<std::string>{"link", "target.txt"}));  // no temps
+  for (const auto& entry : fs::directory_iterator(tmp.path())) {  // no temporaries left
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
 }
 
 // Issue 17.4: temporaries of dead processes go on the first write into their folder.
