@@ -117,7 +117,8 @@ TEST_F(StopSignals, Batch) {
                    [&](const fs::path& out, bool again) {
                      if (!again) WriteFileAtomic(out / "manifest.json",
                                      fmt::format(R"({{"name": "stop",
-                       "defaults": {{"preset": "{}", "iters": {}, "to": "train"}},
+                       "defaults": {{"preset": "{}", "iters": {}, "K": 2, "mesh_resolution": 24,
+                                    "guide_passes": 2, "guide_size": 8}},
                        "plants": [{{"name": "p1", "input": "{}", "role": "train"}}]}})",
                                                  preset_.string(), kIterations,
                                                  (dir_ / "scene").string()));
