@@ -29,7 +29,8 @@ OptionTable<TrainOptions> MakeTable() {
            "seeds parameters, batches, dropout masks, jitter")
       .Add("threads", &T::threads, r::NonNegative(4096), "worker threads; 0: DefaultThreadCount()")
       .Add("learning_rate", &T::learning_rate,
-           {[](double v) { return v > 0 && std::isfinite(v); }, "must be > 0"}, "peak learning rate")
+           {[](double v) { return v > 0 && std::isfinite(v); }, "must be a finite number > 0"},
+           "peak learning rate")
       .Add("lr_warmup_steps", &T::lr_warmup_steps, r::NonNegative<int64_t>(kMaxSteps),
            "linear warm-up steps")
       .Add("lr_decay", &T::lr_decay, r::OneOf({"constant", "exponential", "cosine"}),

@@ -3,6 +3,7 @@ plantnerf_add_library(NAME plantnerf_util
     check.cc
     duration.cc
     file.cc
+    lock_file.cc
     json.cc
     logging.cc
     progress.cc

@@ -17,3 +17,5 @@ endforeach()
 # info_test reads the built-in sample dataset from the source tree.
 target_compile_definitions(test_app_info PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}"
   PLANTNERF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+# hostile_inputs_test runs commands on the built-in sample too.
+target_compile_definitions(test_app_hostile_inputs PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
