@@ -1,7 +1,9 @@
 plantnerf_add_library(NAME plantnerf_util
   SRCS
+    available_cpus.cc
     check.cc
     file.cc
+    install_paths.cc
     json.cc
     logging.cc
     progress.cc

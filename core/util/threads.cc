@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/util/available_cpus.h"
+
 namespace plantnerf {
 
 int DefaultThreadCount() {
@@ -15,7 +17,7 @@ int DefaultThreadCount() {
     const int n = std::atoi(env);
     if (n > 0) return n;
   }
-  return std::max(1u, std::thread::hardware_concurrency());
+  return AvailableCpus();
 }
 
 void NiceThisThread(int nice) {

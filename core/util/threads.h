@@ -12,8 +12,8 @@
 
 namespace plantnerf {
 
-// Number of threads to use when an option says 0 ("all"): std::thread::hardware_concurrency(),
-// or PLANTNERF_THREADS from the environment when set.
+// Number of threads to use when an option says 0 ("all"): PLANTNERF_THREADS from the environment
+// when set, else AvailableCpus() (available_cpus.h: the Slurm allocation or the affinity mask).
 int DefaultThreadCount();
 
 // Lowers the calling thread's priority by `nice` levels (at most to 19; ≤ 0: no change). Threads it

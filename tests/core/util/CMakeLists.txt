@@ -3,3 +3,4 @@ plantnerf_add_test(MODULE util NAME logging_progress SRCS logging_progress_test.
 plantnerf_add_test(MODULE util NAME rng SRCS rng_test.cc DEPS plantnerf_util)
 plantnerf_add_test(MODULE util NAME file_json SRCS file_json_test.cc DEPS plantnerf_util)
 plantnerf_add_test(MODULE util NAME threads SRCS threads_test.cc DEPS plantnerf_util)
+plantnerf_add_test(MODULE util NAME available_cpus SRCS available_cpus_test.cc DEPS plantnerf_util)
