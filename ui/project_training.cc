@@ -30,6 +30,8 @@ bool FromRecord(const fs::path& project, pipeline::TrainStageOptions* o) {
   const pipeline::TrainStageOptions defaults;  // iterations and budget are the new run's own
   o->iterations = defaults.iterations;
   o->time_budget_s = defaults.time_budget_s;
+  // A path recorded relative (a project or batch folder that can move) is relative to the project.
+  if (!o->input.empty() && o->input.is_relative()) o->input = (project / o->input).lexically_normal();
   // Only a dataset the stage read directly (no poses/ of its own) that is still there.
   if (!o->input.empty() && (Exists(project / "poses") || !Exists(o->input))) o->input.clear();
   return true;

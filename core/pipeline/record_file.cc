@@ -31,11 +31,55 @@ int64_t MtimeNs(const fs::path& path) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
 }
 
+fs::path Normal(const fs::path& path) { return fs::absolute(path).lexically_normal(); }
+
+// True when `path` (absolute, normal) is `root` or lies below it.
+bool Inside(const fs::path& path, const fs::path& root) {
+  const fs::path rel = path.lexically_relative(root);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
 }  // namespace
 
-Json FingerprintPath(const fs::path& path) {
+std::string RecordPaths::Store(const fs::path& path) const {
+  if (path.empty()) return "";
+  const fs::path p = Normal(path);
+  const fs::path base = root.empty() ? folder : root;
+  if (folder.empty() || !Inside(p, base)) return path.is_absolute() ? path.string() : p.string();
+  std::string rel = p.lexically_relative(folder).generic_string();
+  if (!rel.empty() && rel.back() == '/') rel.pop_back();
+  return rel.empty() ? "." : rel;
+}
+
+Json RecordPaths::Relativize(const Json& j) const {
+  if (j.is_string()) {
+    const std::string& s = j.get_ref<const std::string&>();
+    return !s.empty() && s.front() == '/' ? Json(Store(s)) : j;
+  }
+  if (j.is_array()) {
+    Json out = Json::array();
+    for (const Json& v : j) out.push_back(Relativize(v));
+    return out;
+  }
+  if (j.is_object()) {
+    Json out = Json::object();
+    for (const auto& [key, value] : j.items()) out[key] = Relativize(value);
+    return out;
+  }
+  return j;
+}
+
+bool SameFingerprint(const Json& a, const Json& b) {
+  if (!a.is_object() || !b.is_object()) return false;
+  Json x = a, y = b;
+  x.erase("path");
+  y.erase("path");
+  return x == y;
+}
+
+Json FingerprintPath(const fs::path& path, const RecordPaths* paths) {
   std::error_code ec;
-  Json j = {{"path", path.string()}};
+  Json j = {{"path", paths != nullptr ? paths->Store(path) : path.string()}};
   if (fs::is_regular_file(path, ec)) {
     const auto size = static_cast<int64_t>(fs::file_size(path, ec));
     j["kind"] = "file";
@@ -68,9 +112,9 @@ Json FingerprintPath(const fs::path& path) {
   return j;
 }
 
-Json FingerprintPaths(const std::vector<fs::path>& paths) {
+Json FingerprintPaths(const std::vector<fs::path>& paths, const RecordPaths* record_paths) {
   Json list = Json::array();
-  for (const auto& p : paths) list.push_back(FingerprintPath(p));
+  for (const auto& p : paths) list.push_back(FingerprintPath(p, record_paths));
   return list;
 }
 
@@ -88,6 +132,8 @@ std::string UtcNow() {
 }
 
 RecordFile::RecordFile(fs::path path) : path_(std::move(path)) {
+  paths_.folder = Normal(path_).parent_path();
+  paths_.root = paths_.folder;
   json_ = Json::object();
   if (fs::exists(path_)) {
     json_ = ReadJsonFile(path_);
@@ -101,6 +147,10 @@ RecordFile::RecordFile(fs::path path) : path_(std::move(path)) {
     throw UserError(path_.string() + ": stages", "not a JSON object", DescribeJson(json_["stages"]),
                     "an object of stage records (delete the file to start over)");
   }
+}
+
+void RecordFile::SetRoot(const fs::path& root) {
+  paths_.root = root.empty() ? paths_.folder : Normal(root);
 }
 
 const Json* RecordFile::Stage(const std::string& stage) const {

@@ -102,6 +102,9 @@ bool RunOptions::IsValid(std::string* error) const {
   if (uncertainty_passes < 2) return FailValidation(error, fmt::format("--K {} must be ≥ 2", uncertainty_passes));
   if (guide_passes < 2) return FailValidation(error, fmt::format("--guide-passes {} must be ≥ 2", guide_passes));
   if (guide_size < 4) return FailValidation(error, fmt::format("--guide-size {} must be ≥ 4", guide_size));
+  if (!(checkpoint_minutes >= 0) || !std::isfinite(checkpoint_minutes)) {
+    return FailValidation(error, fmt::format("--checkpoint-minutes {} must be ≥ 0", checkpoint_minutes));
+  }
   if (mesh_resolution < 16 || mesh_resolution > 1024) {
     return FailValidation(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
   }
@@ -133,14 +136,16 @@ Json RunOptions::ToJson() const {
           {"guide_size", guide_size},
           {"from", from_stage},
           {"to", to_stage},
-          {"force", force}};
+          {"force", force},
+          {"checkpoint_minutes", checkpoint_minutes}};
 }
 
 void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const fs::path& base_dir) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object of run options");
   static const std::vector<std::string> kKeys = {
       "input", "preset", "n", "strategy", "time_budget", "iters", "poses_from", "calibration", "alpha",
-      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size"};
+      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size",
+      "checkpoint_minutes"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
       throw UserError(context, "unknown option \"" + key + "\"", DescribeJson(value),
@@ -179,6 +184,8 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
   mesh_resolution = JsonGetOr<int>(j, "mesh_resolution", mesh_resolution, context, "an integer");
   guide_passes = JsonGetOr<int>(j, "guide_passes", guide_passes, context, "an integer ≥ 2");
   guide_size = JsonGetOr<int>(j, "guide_size", guide_size, context, "an integer ≥ 4");
+  checkpoint_minutes =
+      JsonGetOr<double>(j, "checkpoint_minutes", checkpoint_minutes, context, "minutes ≥ 0");
 }
 
 std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOptions& options) {
@@ -219,6 +226,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   train.background = options.background;
   train.downscale = options.downscale;
   train.holdout_every = options.holdout_every;
+  train.checkpoint_minutes = options.checkpoint_minutes;
   if (wanted("train")) stages.push_back(MakeTrainStage(project, train));
 
   UncertaintyStageOptions maps;
@@ -269,17 +277,19 @@ Json PlantRunSummary::ToJson() const {
 fs::path ProjectRecordPath(const fs::path& project) { return project / "project.json"; }
 
 PlantRunSummary RunPlant(const fs::path& project, const RunOptions& options,
-                         const StageContext& context, bool print, const std::string& label) {
+                         const StageContext& context, bool print, const std::string& label,
+                         const fs::path& path_root) {
   const std::vector<StageSpec> stages = BuildPlantStages(project, options);
   PlantRunSummary summary;
   summary.project = project;
   summary.input_kind = DetectInputKind(options.input);
   fs::create_directories(project);
   RecordFile record(ProjectRecordPath(project));
+  record.SetRoot(path_root);
   record.json()["format"] = "plantnerf project 1";
-  record.json()["input"] = fs::absolute(options.input).lexically_normal().string();
+  record.json()["input"] = record.paths().Store(options.input);
   record.json()["input_kind"] = InputKindName(summary.input_kind);
-  record.json()["run_options"] = options.ToJson();
+  record.json()["run_options"] = record.paths().Relativize(options.ToJson());
   if (!record.json().contains("created")) record.json()["created"] = UtcNow();
   StageRunOptions run;
   run.force = options.force;

@@ -49,6 +49,8 @@ struct RunOptions {
   std::string from_stage;            // rerun this stage and all later ones; empty: only what changed
   std::string to_stage;              // stop after this stage; empty: run to the report
   bool force = false;                // rerun every stage
+  double checkpoint_minutes = 0.0;   // > 0: a training checkpoint every this many minutes too
+                                     // ("checkpoint_minutes"; does not change results)
 
   // Ranges of every option; writes the first problem to `error`.
   bool IsValid(std::string* error) const;
@@ -56,7 +58,7 @@ struct RunOptions {
   Json ToJson() const;
   // Sets the options named in `j` (keys: preset, n, strategy, time_budget (seconds or "3m"), iters, input,
   // poses_from, calibration, alpha, background, downscale, holdout_every, K, mesh_resolution,
-  // guide_passes, guide_size). Relative paths are taken relative to `base_dir`. Throws UserError
+  // guide_passes, guide_size, checkpoint_minutes). Relative paths are taken relative to `base_dir`. Throws UserError
   // naming `context` and the key for an unknown key or a value of the wrong type.
   void UpdateFromJson(const Json& j, const std::string& context,
                       const std::filesystem::path& base_dir);
@@ -81,9 +83,12 @@ std::filesystem::path ProjectRecordPath(const std::filesystem::path& project);
 
 // Runs the plant (creates `project`; writes the options and input into project.json next to the
 // stage records). With `print`, one line per stage on stderr. Stops after an interrupted stage
-// (summary.stages.interrupted); rethrows a failed stage's error after recording it.
+// (summary.stages.interrupted); rethrows a failed stage's error after recording it. Paths inside
+// `path_root` (empty: the project folder; a batch passes its batch folder) are recorded relative
+// to the project, so the folder can be moved or copied and still resumes (record_file.h).
 PlantRunSummary RunPlant(const std::filesystem::path& project, const RunOptions& options,
                          const StageContext& context, bool print = true,
-                         const std::string& label = "");
+                         const std::string& label = "",
+                         const std::filesystem::path& path_root = {});
 
 }  // namespace plantnerf::pipeline

@@ -19,23 +19,31 @@ double SecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The fingerprint entry of `path` in a recorded list, or null.
-const Json* FindFingerprint(const Json& list, const std::string& path) {
+// The fingerprint entry of `path` (as stored, or as an older record wrote it: absolute) in a
+// recorded list, or null.
+const Json* FindFingerprint(const Json& list, const std::string& stored, const std::string& absolute) {
   if (!list.is_array()) return nullptr;
   for (const Json& f : list) {
-    if (f.is_object() && f.value("path", "") == path) return &f;
+    if (!f.is_object()) continue;
+    const std::string path = f.value("path", "");
+    if (path == stored || path == absolute) return &f;
   }
   return nullptr;
 }
 
-// Same options and inputs as recorded (status aside)?
-std::string WhyChanged(const StageSpec& spec, const Json& record) {
-  if (record.value("options_hash", "") != OptionsHash(spec.options)) return "options changed";
+// Same options and inputs as recorded (status aside)? Paths are compared as `paths` writes them
+// (relative inside the root), so a moved or copied project is unchanged; a record written with
+// absolute paths (before paths were relative) still matches where it lies.
+std::string WhyChanged(const StageSpec& spec, const Json& record, const RecordPaths& paths) {
+  const std::string hash = record.value("options_hash", "");
+  if (hash != OptionsHash(paths.Relativize(spec.options)) && hash != OptionsHash(spec.options)) {
+    return "options changed";
+  }
   const Json& recorded = record.contains("inputs") ? record["inputs"] : Json::array();
   for (const auto& input : spec.inputs) {
-    const Json now = FingerprintPath(input);
-    const Json* then = FindFingerprint(recorded, input.string());
-    if (then == nullptr || *then != now) return "input changed: " + input.string();
+    const Json now = FingerprintPath(input, &paths);
+    const Json* then = FindFingerprint(recorded, paths.Store(input), input.string());
+    if (then == nullptr || !SameFingerprint(*then, now)) return "input changed: " + paths.Store(input);
   }
   return "";
 }
@@ -69,10 +77,10 @@ Json StagesSummary::ToJson() const {
   return {{"stages", list}, {"interrupted", interrupted}, {"wall_s", wall_s}};
 }
 
-std::string WhyStageMustRun(const StageSpec& spec, const Json* record) {
+std::string WhyStageMustRun(const StageSpec& spec, const Json* record, const RecordPaths& paths) {
   if (record == nullptr) return "not run before";
   const std::string status = record->value("status", "");
-  if (const std::string changed = WhyChanged(spec, *record); !changed.empty()) return changed;
+  if (const std::string changed = WhyChanged(spec, *record, paths); !changed.empty()) return changed;
   if (status != "done") return "was " + (status.empty() ? std::string("unknown") : status);
   for (const auto& output : spec.outputs) {
     if (!fs::exists(output)) return "output missing: " + output.string();
@@ -102,7 +110,8 @@ StagesSummary RunStages(RecordFile* record, const std::vector<StageSpec>& stages
     const StageSpec& spec = stages[i];
     const std::string counter = fmt::format("[{}/{}] {}", i + 1, stages.size(), spec.name);
     const Json* previous = record->Stage(spec.name);
-    std::string why = WhyStageMustRun(spec, previous);
+    const RecordPaths& paths = record->paths();
+    std::string why = WhyStageMustRun(spec, previous, paths);
     if (options.force) why = "--force";
     else if (from >= 0 && static_cast<int>(i) >= from) why = "--from " + options.from;
     else if (why.empty() && earlier_ran) why = "an earlier stage ran";
@@ -121,14 +130,15 @@ StagesSummary RunStages(RecordFile* record, const std::vector<StageSpec>& stages
 
     StageContext stage_context = context;
     stage_context.resume = previous != nullptr && previous->value("status", "") == "interrupted" &&
-                           WhyChanged(spec, *previous).empty() && !options.force &&
+                           WhyChanged(spec, *previous, paths).empty() && !options.force &&
                            !(from >= 0 && static_cast<int>(i) >= from);
     stage_context.previous_progress =
         (stage_context.resume && previous->contains("progress")) ? (*previous)["progress"] : Json();
+    const Json stored_options = paths.Relativize(spec.options);
     Json entry = {{"status", "interrupted"},
-                  {"options", spec.options},
-                  {"options_hash", OptionsHash(spec.options)},
-                  {"inputs", FingerprintPaths(spec.inputs)},
+                  {"options", stored_options},
+                  {"options_hash", OptionsHash(stored_options)},
+                  {"inputs", FingerprintPaths(spec.inputs, &paths)},
                   {"summary", Json::object()},
                   {"message", "started; not finished (stopped or killed)"},
                   {"started", UtcNow()},
@@ -166,7 +176,7 @@ StagesSummary RunStages(RecordFile* record, const std::vector<StageSpec>& stages
     entry["wall_s"] = report.wall_s;
     // Fingerprint after the run: a stage may legitimately touch what it read (e.g. pose links the
     // frames), and the next run compares against the state it left.
-    entry["inputs"] = FingerprintPaths(spec.inputs);
+    entry["inputs"] = FingerprintPaths(spec.inputs, &paths);
     record->SetStage(spec.name, entry);
     record->Save();
     if (!outcome.brief.empty() && options.print) std::cerr << outcome.brief << std::endl;

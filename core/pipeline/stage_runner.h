@@ -6,7 +6,9 @@
 // unchanged options and inputs runs with StageContext::resume set (the trainer continues from its
 // checkpoint). Before a stage runs its record is written as "interrupted" (so a SIGKILL leaves
 // the truth on disk); afterwards as "done", "interrupted" (stopped) or "failed" (with the error,
-// which is then rethrown). The record file is rewritten atomically each time.
+// which is then rethrown). The record file is rewritten atomically each time. Options and input
+// paths are recorded as record->paths() writes them (relative inside its root), so a moved or
+// copied project or batch folder is still up to date.
 #pragma once
 
 #include <string>
@@ -47,8 +49,9 @@ struct StagesSummary {
   Json ToJson() const;
 };
 
-// Why `spec` must run given its previous record (null: none); empty when it is up to date.
-std::string WhyStageMustRun(const StageSpec& spec, const Json* record);
+// Why `spec` must run given its previous record (null: none); empty when it is up to date. Paths
+// in the record are read as `paths` writes them (RecordFile::paths()).
+std::string WhyStageMustRun(const StageSpec& spec, const Json* record, const RecordPaths& paths);
 
 // Runs `stages` in order as described at the top. Stops after an interrupted stage; rethrows the
 // error of a failed stage after recording it. `options.from` must name one of `stages` (UserError

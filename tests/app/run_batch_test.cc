@@ -45,7 +45,8 @@ TEST(BatchCli, ThreePlantsCalibrationAppliedToTheTestPlantThenNothingRedone) {
   }
   // The test plant got the store; the others none.
   const Json test1 = ReadJsonFile(batch / "test1/project.json");
-  EXPECT_EQ(test1["stages"]["calibration"]["options"]["store"], (batch / "calibration").string());
+  // Recorded relative to the project (the batch folder can move): <batch>/calibration.
+  EXPECT_EQ(test1["stages"]["calibration"]["options"]["store"], "../calibration");
   EXPECT_TRUE(fs::exists(batch / "test1/calibration/calibration.json"));
   EXPECT_EQ(test1["stages"]["mesh"]["options"]["alpha"], 0.2);
   EXPECT_FALSE(fs::exists(batch / "cal1/calibration"));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 
 #include "core/pipeline/record_file.h"
@@ -76,6 +77,50 @@ TEST(RecordFile, SaveReloadAndCorruptFile) {
   }
   WriteFileAtomic(path, "{\"stages\": ");
   EXPECT_THROW(RecordFile truncated(path), UserError);
+}
+
+TEST(RecordPaths, InsideTheRootRelativeToTheFolderOutsideAbsolute) {
+  RecordPaths paths;
+  paths.folder = "/data/batch/plant1";
+  paths.root = "/data/batch";
+  EXPECT_EQ(paths.Store("/data/batch/plant1/model/checkpoint.bin"), "model/checkpoint.bin");
+  EXPECT_EQ(paths.Store("/data/batch/plant1"), ".");
+  EXPECT_EQ(paths.Store("/data/batch/calibration"), "../calibration");
+  EXPECT_EQ(paths.Store("/data/batch/inputs/../inputs/p1/"), "../inputs/p1");
+  EXPECT_EQ(paths.Store("/data/videos/p1.mp4"), "/data/videos/p1.mp4");  // outside: absolute
+  EXPECT_EQ(paths.Store("/data/batch2/x"), "/data/batch2/x");            // a prefix is not inside
+  EXPECT_EQ(paths.Store(""), "");
+  const Json options = {{"store", "/data/batch/calibration"}, {"preset", "fast"},
+                        {"plants", {"/data/batch/a", "/elsewhere/b"}}, {"n", 30}, {"alpha", 0.1}};
+  const Json stored = paths.Relativize(options);
+  EXPECT_EQ(stored["store"], "../calibration");
+  EXPECT_EQ(stored["preset"], "fast");
+  EXPECT_EQ(stored["plants"], Json({"../a", "/elsewhere/b"}));
+  EXPECT_EQ(stored["n"], 30);
+  // The same options of a moved batch store the same way: the hash does not move with them.
+  RecordPaths moved;
+  moved.folder = "/scratch/copy/plant1";
+  moved.root = "/scratch/copy";
+  const Json moved_options = {{"store", "/scratch/copy/calibration"}, {"preset", "fast"},
+                              {"plants", {"/scratch/copy/a", "/elsewhere/b"}}, {"n", 30}, {"alpha", 0.1}};
+  EXPECT_EQ(OptionsHash(moved.Relativize(moved_options)), OptionsHash(stored));
+}
+
+TEST(RecordPaths, FingerprintsOfACopiedFolderMatch) {
+  testing::TempDir dir;
+  WriteFileAtomic(dir / "a/p/x.txt", "hello");
+  RecordFile record(dir / "a/p/project.json");
+  record.SetRoot(dir / "a");
+  const Json before = FingerprintPath(dir / "a/p/x.txt", &record.paths());
+  EXPECT_EQ(before["path"], "x.txt");
+  ASSERT_EQ(std::system(("cp -a " + (dir / "a").string() + " " + (dir / "b").string()).c_str()), 0);
+  RecordFile copy(dir / "b/p/project.json");
+  copy.SetRoot(dir / "b");
+  const Json after = FingerprintPath(dir / "b/p/x.txt", &copy.paths());
+  EXPECT_EQ(after, before);
+  EXPECT_TRUE(SameFingerprint(FingerprintPath(dir / "a/p"), FingerprintPath(dir / "b/p")));
+  WriteFileAtomic(dir / "b/p/x.txt", "hello!");
+  EXPECT_FALSE(SameFingerprint(FingerprintPath(dir / "b/p/x.txt", &copy.paths()), before));
 }
 
 }  // namespace
