@@ -76,6 +76,8 @@ CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
                                           "uncertainty, calibration, mesh, guide, report)");
   app->add_option("--to", o.to_stage, "Stop after this stage");
   app->add_flag("--force", o.force, "Rerun every stage, even those that are up to date");
+  app->add_option("--checkpoint-minutes", o.checkpoint_minutes,
+                  "Also write a training checkpoint every this many minutes (0: by steps only)");
   return [args, &flags]() { return RunRun(*args, flags); };
 }
 

@@ -98,6 +98,9 @@ bool TrainStageOptions::IsValid(std::string* error) const {
   if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
   if (holdout_every < 0) return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
   if (max_frames < 0) return FailValidation(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
+  if (!(checkpoint_minutes >= 0) || !std::isfinite(checkpoint_minutes)) {
+    return FailValidation(error, fmt::format("--checkpoint-minutes {} must be ≥ 0", checkpoint_minutes));
+  }
   return true;
 }
 
@@ -260,6 +263,7 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   train::Trainer trainer(prepared.config, &data);
   trainer.SetSsimFunction(HeldoutSsimFunction());  // held-out SSIM in the summary
   trainer.SetCheckpointPath(paths.checkpoint);
+  trainer.SetCheckpointSeconds(options.checkpoint_minutes * 60.0);
   trainer.SetLogPath(paths.log);
   TrainStageSummary summary;
   if (options.resume == TrainResume::kRequired && !fs::exists(paths.checkpoint)) {

@@ -44,10 +44,12 @@ struct TrainStageOptions {
   int holdout_every = 8;            // hold out frame i when i % N == 0 (0: none)
   int max_frames = 0;               // use at most N frames, evenly spaced (0: all)
   TrainResume resume = TrainResume::kNever;  // not part of ToJson (does not change the result)
+  double checkpoint_minutes = 0.0;  // > 0: also a checkpoint every this many minutes of wall time
+                                    // (a SIGKILL loses at most that much); not part of ToJson
 
   // Ranges of the overrides; the preset itself is checked when it is loaded.
   bool IsValid(std::string* error) const;
-  // Everything but `resume`, for project.json and the resume check.
+  // Everything but `resume` and `checkpoint_minutes`, for project.json and the resume check.
   Json ToJson() const;
   // The inverse of ToJson: FromJson(o.ToJson(), ...) gives back every field ToJson writes (not
   // `resume`). Missing keys (older projects) and unknown ones keep the defaults; a value of the

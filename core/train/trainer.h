@@ -87,6 +87,10 @@ class Trainer {
 
   // Where to write checkpoints (every checkpoint_interval steps and at the end); empty: none.
   void SetCheckpointPath(std::filesystem::path path) { checkpoint_path_ = std::move(path); }
+  // Also writes a checkpoint when this many wall-clock seconds have passed since the last one (or
+  // the start of Run()), whatever the step; 0 (default): by steps only. A run on a cluster sets it
+  // so that a SIGKILL loses at most that much work. Checkpoints do not change the result.
+  void SetCheckpointSeconds(double seconds) { checkpoint_seconds_ = seconds; }
   // Where to write the training log CSV (rewritten atomically at each checkpoint and at the end).
   void SetLogPath(std::filesystem::path path) { log_path_ = std::move(path); }
   // Called on the training thread every log_interval steps.
@@ -183,6 +187,7 @@ class Trainer {
   std::unique_ptr<Snapshot> snapshot_;
   std::vector<std::string> log_rows_;
   std::filesystem::path checkpoint_path_;
+  double checkpoint_seconds_ = 0.0;
   std::filesystem::path log_path_;
   std::function<void(const IterationInfo&)> iteration_callback_;
   std::function<void(const CheckpointInfo&)> checkpoint_callback_;

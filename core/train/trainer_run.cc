@@ -36,6 +36,7 @@ TrainSummary Trainer::Run() {
   if (!has_heldout && options_.early_stop) notes.push_back("no held-out views: early stop is off");
 
   const Clock::time_point start = Clock::now();
+  Clock::time_point last_checkpoint = start;
   Clock::duration paused{0};
   auto active_s = [&] { return Seconds(Clock::now() - start - paused); };
   int64_t total_samples = 0;
@@ -131,9 +132,15 @@ TrainSummary Trainer::Run() {
       grid_->Update(*field_, DeriveSeed(options_.seed ^ 0x0CCULL, static_cast<uint64_t>(step_)),
                     pool_.get());
     }
-    const bool checkpoint_now = !checkpoint_path_.empty() && options_.checkpoint_interval > 0 &&
-                                step_ % options_.checkpoint_interval == 0;
-    if (step_ % options_.snapshot_interval == 0 || checkpoint_now) {
+    const bool checkpoint_by_step = !checkpoint_path_.empty() && options_.checkpoint_interval > 0 &&
+                                    step_ % options_.checkpoint_interval == 0;
+    // A checkpoint due by time takes no snapshot (the rollback state stays a function of the
+    // steps) and is skipped while the parameters are not finite.
+    const bool checkpoint_now =
+        checkpoint_by_step ||
+        (!checkpoint_path_.empty() && checkpoint_seconds_ > 0 &&
+         Seconds(Clock::now() - last_checkpoint) >= checkpoint_seconds_ && ParametersFinite());
+    if (step_ % options_.snapshot_interval == 0 || checkpoint_by_step) {
       if (!ParametersFinite()) {
         if (!roll_back("non-finite parameters")) {
           termination = Termination::kDiverged;
@@ -179,6 +186,7 @@ TrainSummary Trainer::Run() {
       window.start_s = now_s;
     }
     if (checkpoint_now) {
+      last_checkpoint = Clock::now();
       SaveCheckpoint(checkpoint_path_);
       WriteLog();
       if (checkpoint_callback_) checkpoint_callback_({step_, checkpoint_path_});

@@ -1,0 +1,65 @@
+// Checkpoints every N seconds (SetCheckpointSeconds, the pipeline's --checkpoint-minutes): they
+// are written whatever the step, they do not change the result, and a run killed after one
+// resumes from it to the same parameters as an uninterrupted run.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/train/checkpoint.h"
+#include "core/train/trainer.h"
+#include "tests/core/train/trainer_testing.h"
+#include "tests/testing.h"
+
+namespace plantnerf::train {
+namespace {
+namespace fs = std::filesystem;
+
+// 40 steps, step checkpoints off (only the final one), two threads.
+Json Config() { return FastConfig(Scene(), {{"iterations", 40}, {"checkpoint_interval", 0}}); }
+
+TEST(CheckpointSeconds, WrittenByTimeWithoutChangingTheResult) {
+  testing::TempDir dir;
+  Trainer timed(Config(), &Scene());
+  timed.SetCheckpointPath(dir / "timed.bin");
+  timed.SetCheckpointSeconds(1e-9);  // due after every step
+  std::vector<int64_t> steps;
+  timed.SetCheckpointCallback([&](const CheckpointInfo& info) { steps.push_back(info.step); });
+  timed.Run();
+  ASSERT_GE(steps.size(), 40u);
+  EXPECT_EQ(steps.front(), 1);
+  EXPECT_EQ(steps[16], 17);  // not a multiple of any interval
+
+  Trainer plain(Config(), &Scene());
+  plain.SetCheckpointPath(dir / "plain.bin");
+  int plain_checkpoints = 0;
+  plain.SetCheckpointCallback([&](const CheckpointInfo&) { ++plain_checkpoints; });
+  plain.Run();
+  EXPECT_EQ(plain_checkpoints, 1);  // the final one only
+  EXPECT_TRUE(Params(timed) == Params(plain));
+}
+
+TEST(CheckpointSeconds, AKilledRunResumesFromTheLastTimedCheckpointBitExactly) {
+  testing::TempDir dir;
+  const fs::path ckpt = dir / "checkpoint.bin";
+  {
+    // The run "dies" right after the checkpoint of step 17: nothing after it reaches the disk.
+    Trainer first(Config(), &Scene());
+    first.SetCheckpointPath(ckpt);
+    first.SetCheckpointSeconds(1e-9);
+    first.SetCheckpointCallback([&](const CheckpointInfo& info) {
+      if (info.step == 17) fs::copy_file(ckpt, dir / "at17.bin");
+    });
+    first.Run();
+  }
+  Trainer resumed(Config(), &Scene());
+  resumed.LoadCheckpoint(dir / "at17.bin");
+  EXPECT_EQ(resumed.step(), 17);
+  resumed.Run();
+  Trainer fresh(Config(), &Scene());
+  fresh.Run();
+  EXPECT_EQ(resumed.step(), 40);
+  EXPECT_TRUE(Params(resumed) == Params(fresh));
+}
+
+}  // namespace
+}  // namespace plantnerf::train
