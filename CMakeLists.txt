@@ -56,6 +56,16 @@ if(PLANTNERF_BUILD_GUI)
 endif()
 add_subdirectory(app)
 
+# `cmake --install build --prefix P`: P/bin/plantnerf (and plantnerf-viewer), P/share/plantnerf/
+# presets and shaders. The binaries find the presets relative to themselves (core/util/
+# install_paths.h), so the prefix can be anywhere and moved; shaders and colormaps are also
+# compiled in.
+install(TARGETS plantnerf RUNTIME DESTINATION bin)
+if(TARGET plantnerf-viewer)
+  install(TARGETS plantnerf-viewer RUNTIME DESTINATION bin)
+endif()
+install(DIRECTORY resources/presets resources/shaders DESTINATION share/plantnerf)
+
 if(PLANTNERF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -5,6 +5,7 @@
 
 #include "core/util/check.h"
 #include "core/util/file.h"
+#include "core/util/install_paths.h"
 
 namespace plantnerf::train {
 namespace fs = std::filesystem;
@@ -68,7 +69,7 @@ Json LoadRecursive(const std::string& name_or_path, const fs::path& relative_to,
 
 fs::path PresetDirectory() {
   if (const char* env = std::getenv("PLANTNERF_PRESET_DIR"); env && *env) return fs::path(env);
-  return fs::path(PLANTNERF_RESOURCE_DIR) / "presets";
+  return ResourceDirectory(PLANTNERF_RESOURCE_DIR) / "presets";
 }
 
 std::vector<std::string> AvailablePresets() {

@@ -18,8 +18,9 @@
 
 namespace plantnerf::train {
 
-// The folder presets are looked up in by name: $PLANTNERF_PRESET_DIR if set, else the source
-// tree's resources/presets (PLANTNERF_RESOURCE_DIR, compiled in).
+// The folder presets are looked up in by name: $PLANTNERF_PRESET_DIR if set, else
+// ResourceDirectory()/presets (core/util/install_paths.h: $PLANTNERF_RESOURCE_DIR, beside an
+// installed binary, else the source tree it was built from).
 std::filesystem::path PresetDirectory();
 
 // Names of the presets in PresetDirectory() (file stems of *.json), sorted.
