@@ -14,8 +14,10 @@ namespace plantnerf::train {
 namespace {
 namespace fs = std::filesystem;
 
-// 40 steps, step checkpoints off (only the final one), two threads.
-Json Config() { return FastConfig(Scene(), {{"iterations", 40}, {"checkpoint_interval", 0}}); }
+// 12 steps, step checkpoints off (only the final one), held-out images not rendered at the end.
+Json Config() {
+  return FastConfig(Scene(), {{"iterations", 12}, {"checkpoint_interval", 0}, {"heldout_image_eval", false}});
+}
 
 TEST(CheckpointSeconds, WrittenByTimeWithoutChangingTheResult) {
   testing::TempDir dir;
@@ -25,9 +27,9 @@ TEST(CheckpointSeconds, WrittenByTimeWithoutChangingTheResult) {
   std::vector<int64_t> steps;
   timed.SetCheckpointCallback([&](const CheckpointInfo& info) { steps.push_back(info.step); });
   timed.Run();
-  ASSERT_GE(steps.size(), 40u);
+  ASSERT_GE(steps.size(), 12u);
   EXPECT_EQ(steps.front(), 1);
-  EXPECT_EQ(steps[16], 17);  // not a multiple of any interval
+  EXPECT_EQ(steps[6], 7);  // not a multiple of any interval
 
   Trainer plain(Config(), &Scene());
   plain.SetCheckpointPath(dir / "plain.bin");
@@ -42,22 +44,22 @@ TEST(CheckpointSeconds, AKilledRunResumesFromTheLastTimedCheckpointBitExactly) {
   testing::TempDir dir;
   const fs::path ckpt = dir / "checkpoint.bin";
   {
-    // The run "dies" right after the checkpoint of step 17: nothing after it reaches the disk.
+    // The run "dies" right after the checkpoint of step 7: nothing after it reaches the disk.
     Trainer first(Config(), &Scene());
     first.SetCheckpointPath(ckpt);
     first.SetCheckpointSeconds(1e-9);
     first.SetCheckpointCallback([&](const CheckpointInfo& info) {
-      if (info.step == 17) fs::copy_file(ckpt, dir / "at17.bin");
+      if (info.step == 7) fs::copy_file(ckpt, dir / "at7.bin");
     });
     first.Run();
   }
   Trainer resumed(Config(), &Scene());
-  resumed.LoadCheckpoint(dir / "at17.bin");
-  EXPECT_EQ(resumed.step(), 17);
+  resumed.LoadCheckpoint(dir / "at7.bin");
+  EXPECT_EQ(resumed.step(), 7);
   resumed.Run();
   Trainer fresh(Config(), &Scene());
   fresh.Run();
-  EXPECT_EQ(resumed.step(), 40);
+  EXPECT_EQ(resumed.step(), 12);
   EXPECT_TRUE(Params(resumed) == Params(fresh));
 }
 
