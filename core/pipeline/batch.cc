@@ -87,7 +87,8 @@ std::string FailedStage(const fs::path& project) {
     const fs::path path = ProjectRecordPath(project);
     if (!fs::exists(path)) return "";
     const Json j = ReadJsonFile(path);
-    for (const auto& [name, s] : j.value("stages", Json::object()).items()) {
+    const Json stages = j.value("stages", Json::object());
+    for (const auto& [name, s] : stages.items()) {
       if (s.is_object() && s.value("status", "") == "failed") return name;
     }
   } catch (const std::exception&) {

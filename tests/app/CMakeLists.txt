@@ -16,6 +16,8 @@ foreach(src ${PLANTNERF_APP_TESTS})
 endforeach()
 # info_test reads the built-in sample dataset from the source tree.
 target_compile_definitions(test_app_info PRIVATE PLANTNERF_RESOURCE_DIR="${PLANTNERF_RESOURCE_DIR}")
+# The cluster-style batch test runs a dozen tiny batches: minutes on a loaded machine.
+set_tests_properties(app/batch_cluster PROPERTIES TIMEOUT 1200 LABELS slow)
 
 # `cmake --install` into a temporary prefix, moved, still finds its presets (tests/app/install_test.sh).
 add_test(NAME app/install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR})

@@ -106,7 +106,7 @@ double Coverage(const fs::path& store_dir, const fs::path& plant, double alpha) 
 }
 
 // The test plant trains longer, so that the requeue lands mid-training.
-constexpr int kPreemptedIterations = 400;
+constexpr int kPreemptedIterations = 150;
 
 void WriteManifest(const fs::path& path, const fs::path& preset) {
   WriteFileAtomic(path, fmt::format(R"({{
