@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A single-node Slurm cluster for tests, from Debian 12's slurm-wlm and munge packages:
-# slurmctld + slurmd as root, slurm.conf passed through SLURM_CONF, and state, spool and logs in
-# one folder. No systemd, no cgroups, no slurmdbd (so no sacct: read job states with scontrol).
+# slurmctld + slurmd as root, slurm.conf passed through SLURM_CONF, logs in one folder (state and
+# spool in a short /tmp/pnslurm.* folder beside it: socket paths are limited to 108 bytes). No
+# systemd, no cgroups, no slurmdbd (so no sacct: read job states with scontrol).
 #
 #   tests/cluster/slurm_cluster.sh start DIR [CPUS]   # writes DIR/slurm.conf, starts the daemons,
 #                                                     # waits until the node is idle
@@ -54,8 +55,13 @@ case "$cmd" in
         exit 1
       fi
     done
-    mkdir -p "$dir/state" "$dir/spool" "$dir/log"
+    mkdir -p "$dir/log"
     dir="$(cd "$dir" && pwd)"
+    # slurmd's step sockets live in the spool folder and a Unix socket path has at most 108
+    # bytes: state and spool go to a short folder of their own, removed by `stop`.
+    short="$(mktemp -d /tmp/pnslurm.XXXXXX)"
+    mkdir -p "$short/state" "$short/spool"
+    echo "$short" > "$dir/short_dir"
     mem_mb=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 * 9 / 10 ))
     cat > "$dir/slurm.conf" <<CONF
 ClusterName=plantnerf-test
@@ -66,8 +72,8 @@ AuthType=auth/munge
 CredType=cred/munge
 SlurmctldPort=6817
 SlurmdPort=6818
-StateSaveLocation=$dir/state
-SlurmdSpoolDir=$dir/spool
+StateSaveLocation=$short/state
+SlurmdSpoolDir=$short/spool
 SlurmctldPidFile=$dir/slurmctld.pid
 SlurmdPidFile=$dir/slurmd.pid
 SlurmctldLogFile=$dir/log/slurmctld.log
@@ -112,6 +118,10 @@ CONF
       for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
       kill -9 "$pid" 2>/dev/null || true
     done
+    if [[ -s "$dir/short_dir" ]]; then
+      short="$(cat "$dir/short_dir")"
+      [[ "$short" == /tmp/pnslurm.* ]] && rm -rf "$short"
+    fi
     ;;
   *)
     echo "usage: $0 start DIR [CPUS] | stop DIR | available" >&2
