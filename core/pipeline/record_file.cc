@@ -45,7 +45,7 @@ std::string RecordPaths::Store(const fs::path& path) const {
   if (path.empty()) return "";
   const fs::path p = Normal(path);
   const fs::path base = root.empty() ? folder : root;
-  if (folder.empty() || !Inside(p, base)) return path.is_absolute() ? path.string() : p.string();
+  if (folder.empty() || !Inside(p, base)) return p.string();
   std::string rel = p.lexically_relative(folder).generic_string();
   if (!rel.empty() && rel.back() == '/') rel.pop_back();
   return rel.empty() ? "." : rel;

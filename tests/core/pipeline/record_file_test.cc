@@ -89,6 +89,7 @@ TEST(RecordPaths, InsideTheRootRelativeToTheFolderOutsideAbsolute) {
   EXPECT_EQ(paths.Store("/data/batch/inputs/../inputs/p1/"), "../inputs/p1");
   EXPECT_EQ(paths.Store("/data/videos/p1.mp4"), "/data/videos/p1.mp4");  // outside: absolute
   EXPECT_EQ(paths.Store("/data/batch2/x"), "/data/batch2/x");            // a prefix is not inside
+  EXPECT_EQ(paths.Store("/data/batch/plant1/../../videos/p1.mp4"), "/data/videos/p1.mp4");  // normal
   EXPECT_EQ(paths.Store(""), "");
   const Json options = {{"store", "/data/batch/calibration"}, {"preset", "fast"},
                         {"plants", {"/data/batch/a", "/elsewhere/b"}}, {"n", 30}, {"alpha", 0.1}};
