@@ -145,7 +145,7 @@ TEST(BatchCluster, SlurmDryRunPrintsTheJobChain) {
   for (const char* needle :
        {"#SBATCH --array=0-2%8", "#SBATCH --array=0-1%8", "#SBATCH --partition=cpu", "#SBATCH --account=lab",
         "#SBATCH --cpus-per-task=8", "#SBATCH --mem=12G", "#SBATCH --time=02:00:00", "#SBATCH --requeue",
-        "PLANTS=('cal1' 't2' 'test1')", "--phase plants --plant \"${PLANTS[$SLURM_ARRAY_TASK_ID]}\"",
+        "PLANTS=('cal1' 'test1' 't2')", "PLANTS=('test1' 't2')", "--phase plants --plant \"${PLANTS[$SLURM_ARRAY_TASK_ID]}\"",
         "--phase calibrate", "--phase test", "--phase summary", "--dependency=afterany:$last",
         "'--checkpoint-minutes' '5'", " eval "}) {
     EXPECT_NE(r.output.find(needle), std::string::npos) << needle << "\n" << r.output;
