@@ -1,9 +1,11 @@
 plantnerf_add_library(NAME plantnerf_util
   SRCS
+    available_cpus.cc
     check.cc
     duration.cc
     file.cc
     lock_file.cc
+    install_paths.cc
     json.cc
     logging.cc
     progress.cc

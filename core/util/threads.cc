@@ -14,6 +14,8 @@
 #include "core/util/check.h"
 #include "core/util/thread_limits.h"
 
+#include "core/util/available_cpus.h"
+
 namespace plantnerf {
 
 int DefaultThreadCount() {
@@ -21,7 +23,7 @@ int DefaultThreadCount() {
     const int n = std::atoi(env);
     if (n > 0) return std::min(n, MaxThreadCount());
   }
-  return std::max(1, std::min(MaxThreadCount(), static_cast<int>(std::thread::hardware_concurrency())));
+  return std::max(1, std::min(MaxThreadCount(), AvailableCpus()));
 }
 
 int MaxThreadCount() {
