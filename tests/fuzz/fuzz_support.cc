@@ -136,16 +136,9 @@ int WriteSections(const fs::path& dir, const std::vector<Section>& sections) {
 }
 
 const std::vector<KnownIssue>& KnownIssues() {
-  static const std::vector<KnownIssue> issues = {
-      // A number out of double's range (1e999) in any JSON file escapes ReadJsonFile as
-      // nlohmann's out_of_range.406 (exit 3). Issue 17 case 8; fixed in ReadJsonFile on the
-      // harden branch.
-      {"[json.exception.out_of_range.406]", "issue 17 case 8 (harden)"},
-      // A header count whose byte size overflows 64 bits passes the size check of residuals.bin
-      // (and of the calibration store's scores.bin), then the vector of that count throws
-      // length_error. Issue 17 case 9 (checked arithmetic in every binary reader; harden).
-      {"cannot create std::vector larger than max_size()", "issue 17 case 9 (harden)"},
-  };
+  // None: the two the fuzzers found before (1e999 in any JSON file, an overflowing header count
+  // in residuals.bin / scores.bin) are fixed, and their inputs stay in regressions/.
+  static const std::vector<KnownIssue> issues = {};
   return issues;
 }
 
