@@ -34,7 +34,7 @@ int FuzzProjectJson(const uint8_t* data, size_t size) {
         outcome.summary = {{"resumed", context.resume}, {"progress", context.previous_progress}};
         return outcome;
       };
-      (void)pipeline::WhyStageMustRun(spec, record.Stage(name));
+      (void)pipeline::WhyStageMustRun(spec, record.Stage(name), record.paths());
       specs.push_back(std::move(spec));
     }
     if (const Json* train = record.Stage("train"); train && train->contains("options")) {
