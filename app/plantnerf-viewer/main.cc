@@ -325,9 +325,9 @@ int main(int argc, char** argv) {
                "Do not write model/ at the end of in-process training");
   app.add_option("--train-background", args.train_background,
                  "In-process training: colour behind the scene, r,g,b in [0, 1] (default: the "
-                 "project's, from project.json or model/config.json, else the preset's black)");
+                 "project's, from project.json or the model's config, else the preset's black)");
   app.add_flag("--train-resume", args.train_resume,
-               "In-process training: continue from model/checkpoint.bin when present");
+               "In-process training: continue from the project's checkpoint when present");
   app.add_flag("!--no-final-eval", args.train_final_eval,
                "In-process training: skip the full render of the held-out views at the end");
   app.add_option("--preview-budget-ms", args.preview_budget_ms,

@@ -18,6 +18,7 @@
 #include "core/model/model_loading.h"
 #include "core/train/losses.h"
 #include "core/project/layout.h"
+#include "core/project/project_files.h"
 #include "core/model/ray_renderer.h"
 #include "core/model/training_data.h"
 #include "core/uncertainty/maps.h"
@@ -43,9 +44,8 @@ void RequireSameDataset(const std::filesystem::path& project, const std::filesys
   namespace fs = std::filesystem;
   fs::path own;  // the project's own model's dataset, else its poses
   try {
-    const fs::path config = project / "model" / "config.json";
-    if (fs::is_regular_file(config)) {
-      own = ReadJsonFile(config).at("data").at("dataset").get<std::string>();
+    if (const auto config = project::TryReadModelConfig(project::ProjectLayout(project))) {
+      own = config->at("data").at("dataset").get<std::string>();
     } else {
       own = project::ResolveProject(project, fs::path()).dataset;
     }

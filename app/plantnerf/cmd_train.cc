@@ -107,7 +107,7 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
   app->add_option("--background", args->background,
                   "Colour behind the scene, r,g,b in [0, 1] (default: the preset's, black)");
   app->add_flag("--resume", args->resume,
-                "Continue from model/checkpoint.bin (with another --iters: that total's schedules "
+                "Continue from the project's checkpoint (with another --iters: that total's schedules "
                 "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
   AddTableFlags(app, train::TrainOptions::Table(), &args->training);

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   // `plantnerf bogus`: name the unknown command (CLI11 would only say one is required).
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
-    if (word == "--threads" || word == "--max-image-pixels") {
+    if (word == "--threads" || word == "--max-image-pixels" || word == "--device") {
       ++i;
       continue;
     }
@@ -75,7 +75,12 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitUsage;
+    if (code == 0) return kExitOk;
+    // A value out of its range or of the wrong type is bad input (exit 1, the flag and the
+    // value named); wrong syntax (an unknown flag, a missing argument) is a usage error (exit 2).
+    const bool bad_value = dynamic_cast<const CLI::ValidationError*>(&e) != nullptr ||
+                           dynamic_cast<const CLI::ConversionError*>(&e) != nullptr;
+    return bad_value ? kExitUserError : kExitUsage;
   }
 
   // Ctrl-C, SIGTERM and SIGHUP end every command cleanly (training with a checkpoint).

@@ -9,30 +9,11 @@
 #include <vector>
 
 #include "core/util/file.h"
+#include "core/util/json_parse.h"
 
 namespace plantnerf {
 
 namespace {
-
-// Parses without exceptions (discarded on error); a duplicate key is a UserError naming `where`.
-Json ParseRefusingDuplicateKeys(const std::string& text, const std::string& where) {
-  std::vector<std::set<std::string>> keys;  // the keys of each open object
-  const Json::parser_callback_t no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
-    if (event == Json::parse_event_t::object_start) {
-      keys.emplace_back();
-    } else if (event == Json::parse_event_t::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (event == Json::parse_event_t::key && !keys.empty()) {
-      const std::string key = parsed.get<std::string>();
-      if (!keys.back().insert(key).second) {
-        throw UserError(where, "duplicate key \"" + key + "\" (the last one would win silently)",
-                        "", "each key once per object");
-      }
-    }
-    return true;
-  };
-  return Json::parse(text, no_duplicates, /*allow_exceptions=*/false);
-}
 
 // Replaces bare NaN / Infinity tokens outside strings by quoted strings.
 std::string QuoteNonFiniteTokens(const std::string& text) {
@@ -80,9 +61,9 @@ std::string QuoteNonFiniteTokens(const std::string& text) {
 Json ReadJsonFileLenient(const std::filesystem::path& path) {
   RequireFile(path, "JSON file");
   const std::string text = ReadFileToString(path);
-  Json j = ParseRefusingDuplicateKeys(text, path.string());
+  Json j = ParseJsonRefusingDuplicateKeys(text, path.string(), false);
   if (!j.is_discarded()) return j;
-  j = ParseRefusingDuplicateKeys(QuoteNonFiniteTokens(text), path.string());
+  j = ParseJsonRefusingDuplicateKeys(QuoteNonFiniteTokens(text), path.string(), false);
   if (!j.is_discarded()) return j;
   return ReadJsonFile(path);  // throws the standard error with the parse position
 }

@@ -17,6 +17,7 @@
 #include "core/pipeline/stage_runner.h"
 #include "core/util/file.h"
 #include "core/util/lock_file.h"
+#include "core/util/output_paths.h"
 
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
@@ -275,7 +276,7 @@ BatchSummary RunBatch(const BatchManifest& manifest, const fs::path& batch_dir_i
   const BatchPhase phase = options.phase;
   const bool whole = phase == BatchPhase::kAll;
   const bool print = options.print;
-  fs::create_directories(batch_dir);
+  CreateDirectories(batch_dir, "batch folder");
   // The whole-batch phases write batch.json: one of them at a time per batch folder. The plant
   // phases (array tasks) run side by side and rely on each plant project's own lock.
   std::optional<DirectoryLock> lock;

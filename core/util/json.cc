@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/util/file.h"
+#include "core/util/json_parse.h"
 
 namespace plantnerf {
 namespace {
@@ -19,24 +20,9 @@ std::string NumberAround(const std::string& what) {
 }
 
 // Parses JSON text read from `context`; every nlohmann error becomes a UserError naming it.
-// A duplicate key is refused (nlohmann keeps the last one silently: `"fl_x": 500, "fl_x": 900`).
 Json ParseJsonText(const std::string& text, const std::string& context) {
-  std::vector<std::set<std::string>> keys;  // the keys of each open object
-  const Json::parser_callback_t no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
-    if (event == Json::parse_event_t::object_start) {
-      keys.emplace_back();
-    } else if (event == Json::parse_event_t::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (event == Json::parse_event_t::key && !keys.empty()) {
-      const std::string key = parsed.get<std::string>();
-      if (!keys.back().insert(key).second) {
-        throw UserError(context, "duplicate key \"" + key + "\"", "", "each key once per object");
-      }
-    }
-    return true;
-  };
   try {
-    return Json::parse(text, no_duplicates);
+    return ParseJsonRefusingDuplicateKeys(text, context, /*allow_exceptions=*/true);
   } catch (const nlohmann::json::parse_error& e) {
     throw UserError(context, fmt::format("invalid JSON at byte {}", e.byte), "",
                     "a well-formed JSON document");
@@ -49,6 +35,26 @@ Json ParseJsonText(const std::string& text, const std::string& context) {
 }
 
 }  // namespace
+
+Json ParseJsonRefusingDuplicateKeys(const std::string& text, const std::string& context,
+                                    bool allow_exceptions) {
+  std::vector<std::set<std::string>> keys;  // the keys of each open object
+  const Json::parser_callback_t no_duplicates = [&](int, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == Json::parse_event_t::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (event == Json::parse_event_t::key && !keys.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!keys.back().insert(key).second) {
+        throw UserError(context, "duplicate key \"" + key + "\" (the last one would win silently)",
+                        "", "each key once per object");
+      }
+    }
+    return true;
+  };
+  return Json::parse(text, no_duplicates, allow_exceptions);
+}
 
 Json ReadJsonFile(const std::filesystem::path& path) {
   const std::string text = ReadFileToString(path);

@@ -196,7 +196,10 @@ std::vector<HostileCase> Cases() {
   };
   auto no_running_batch = [](const fs::path& d) {
     const Json batch = ReadJsonFile(d / "bg_batch/batch.json");
-    EXPECT_EQ(batch["status"], "failed") << batch.dump();
+    // Failed, or finished with the bad plant listed (the batch keeps going by default): never
+    // "running" after the command has exited.
+    const std::string status = batch.value("status", "");
+    EXPECT_TRUE(status == "failed" || status == "done with failures") << batch.dump();
   };
   return {
       // Data loss.
@@ -211,13 +214,13 @@ std::vector<HostileCase> Cases() {
         "diverge_proj/model/train_summary.json"},
        [](const fs::path& d) { EXPECT_FALSE(fs::exists(d / "diverge_proj/model/checkpoint.prev.bin")); }},
       // Hangs: bounded counts.
-      {"17.6 --threads 10000", "--threads 10000 info " + s, 2, {"--threads", "10000", "out of range"}, {}},
-      {"17.7 uncertainty --K 1000", "uncertainty {D}/trained --K 1000", 2, {"--K", "1000", "256"},
+      {"17.6 --threads 10000", "--threads 10000 info " + s, 1, {"--threads", "10000", "out of range"}, {}},
+      {"17.7 uncertainty --K 1000", "uncertainty {D}/trained --K 1000", 1, {"--K", "1000", "256"},
        {trained_model[0]}},
-      {"17.7 guide --size 5000", "guide {D}/trained --size 5000", 2, {"--size", "5000", "2048"}, {}},
-      {"17.7 mesh --resolution 5000", "mesh {D}/trained --resolution 5000", 2,
+      {"17.7 guide --size 5000", "guide {D}/trained --size 5000", 1, {"--size", "5000", "2048"}, {}},
+      {"17.7 mesh --resolution 5000", "mesh {D}/trained --resolution 5000", 1,
        {"--resolution", "5000", "1024"}, {}},
-      {"17.7 eval --resamples 2000000000", "eval {D} -o {D}/ev --resamples 2000000000", 2,
+      {"17.7 eval --resamples 2000000000", "eval {D} -o {D}/ev --resamples 2000000000", 1,
        {"--resamples", "2000000000", "1000000"}, {}},
       // Exit 3 on user input.
       {"17.8 1e999 in transforms.json", "info {D}/overflow", 1, {"transforms.json", "1e999"}, {}},
@@ -241,12 +244,12 @@ std::vector<HostileCase> Cases() {
       {"17.11 image bomb (train)", "train {D}/bomb -o {D}/p11 --iters 5", 1,
        {"view_00.png", "megapixels", "--max-image-pixels"}, {}},
       // Accepted silently, but wrong.
-      {"17.12 --iters 0", "train {D}/scene -o {D}/p12 --iters 0", 2, {"--iters", "0", "out of range"}, {}},
-      {"17.12 --lr nan", "train {D}/scene -o {D}/p12 --lr nan", 2, {"--lr", "nan"}, {}},
-      {"17.12 --lr -1", "train {D}/scene -o {D}/p12 --lr -1", 2, {"--lr", "-1", "out of range"}, {}},
-      {"17.12 --batch 0", "train {D}/scene -o {D}/p12 --batch 0", 2, {"--batch", "0", "out of range"}, {}},
-      {"17.12 --batch -1", "train {D}/scene -o {D}/p12 --batch -1", 2, {"--batch", "-1"}, {}},
-      {"17.12 --downscale 1000", "train {D}/scene -o {D}/p12 --downscale 1000", 2,
+      {"17.12 --iters 0", "train {D}/scene -o {D}/p12 --iters 0", 1, {"--iters", "0", "out of range"}, {}},
+      {"17.12 --lr nan", "train {D}/scene -o {D}/p12 --lr nan", 1, {"--lr", "nan"}, {}},
+      {"17.12 --lr -1", "train {D}/scene -o {D}/p12 --lr -1", 1, {"--lr", "-1", "out of range"}, {}},
+      {"17.12 --batch 0", "train {D}/scene -o {D}/p12 --batch 0", 1, {"--batch", "0", "out of range"}, {}},
+      {"17.12 --batch -1", "train {D}/scene -o {D}/p12 --batch -1", 1, {"--batch", "-1"}, {}},
+      {"17.12 --downscale 1000", "train {D}/scene -o {D}/p12 --downscale 1000", 1,
        {"--downscale", "1000", "64"}, {}},
       {"17.13 --checkpoint of another dataset",
        "render {D}/trained --checkpoint {D}/other/model/checkpoint.bin --view 0", 1,
@@ -262,16 +265,16 @@ std::vector<HostileCase> Cases() {
       {"17.16 a duplicate fl_x", "info {D}/duplicate_key", 1,
        {"transforms.json", "duplicate key", "fl_x"}, {}},
       {"17.16 a NUL byte in file_path", "info {D}/nul_byte", 1, {"file_path", "NUL"}, {}},
-      {"17.16 mesh --units parsec", "mesh {D}/trained --units parsec", 2, {"--units", "parsec", "mm"}, {}},
+      {"17.16 mesh --units parsec", "mesh {D}/trained --units parsec", 1, {"--units", "parsec", "mm"}, {}},
       {"17.16 project.json of format 9",
        "run {D}/scene -o {D}/future_project --to train --iters 5 --preset {D}/tiny.json", 1,
        {"project.json", "plantnerf project 9", "unsupported"}, {"future_project/project.json"}},
-      {"17.16 eval --folds 1000", "eval {D} -o {D}/ev --folds 1000", 2, {"--folds", "1000", "100"}, {}},
+      {"17.16 eval --folds 1000", "eval {D} -o {D}/ev --folds 1000", 1, {"--folds", "1000", "100"}, {}},
       // Unclear messages.
-      {"17.17 --downscale 0", "train {D}/scene -o {D}/p17 --downscale 0", 2, {"--downscale", "0", "64"}, {}},
-      {"17.17 --threads -1", "--threads -1 info " + s, 2, {"--threads", "-1", "out of range"}, {}},
+      {"17.17 --downscale 0", "train {D}/scene -o {D}/p17 --downscale 0", 1, {"--downscale", "0", "64"}, {}},
+      {"17.17 --threads -1", "--threads -1 info " + s, 1, {"--threads", "-1", "out of range"}, {}},
       {"17.17 unknown command", "bogus", 2, {"bogus", "unknown command"}, {}},
-      {"17.18 render --view -1", "render {D}/trained --view -1", 2, {"--view", "-1"}, {}},
+      {"17.18 render --view -1", "render {D}/trained --view -1", 1, {"--view", "-1"}, {}},
       {"17.18 negative learning rate in a preset", "train {D}/scene -o {D}/p18 --preset {D}/neglr.json",
        1, {"neglr.json", "learning_rate", "-1"}, {}},
       {"17.18 manifest background [1, 2]", "batch {D}/bg_batch/manifest.json --threads 2", 1,

@@ -87,7 +87,7 @@ TEST(SelectCli, BadArgumentsExitWithAMessage) {
       {fmt::format("select {} -n 15 -o {}", (dir / "missing.mp4").string(), (dir / "o").string()),
        "no such file"},
       {fmt::format("select {} -n 2 -o {}", dir.path().string(), (dir / "o").string()),
-       "at least 3"},
+       "from 3 to"},  // the bound CLI11 states (at least 3 frames)
       {fmt::format("select {} -n 5 -o {} --weights 0.5,x,0.5", dir.path().string(),
                    (dir / "o").string()),
        "--weights"},
