@@ -10,24 +10,14 @@
 #include "core/conformal/interval.h"
 #include "core/conformal/metrics.h"
 #include "core/io/image.h"
+#include "core/project/project_files.h"
+#include "ui/view_image.h"
 #include "core/util/json.h"
 
 namespace plantnerf::ui {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr const char* kModeNames[kNumDisplayModes] = {
-    "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split"};
-constexpr const char* kModeLabels[kNumDisplayModes] = {"RGB (mean colour)",
-                                                       "Depth",
-                                                       "U_al (aleatoric)",
-                                                       "U_ep (epistemic)",
-                                                       "U_total",
-                                                       "Interval half-width",
-                                                       "Error vs ground truth",
-                                                       "Miss mask (GT outside interval)",
-                                                       "Split U_al | U_ep"};
 
 bool Exists(const fs::path& p) {
   std::error_code ec;
@@ -86,72 +76,32 @@ fs::path GtPath(const fs::path& maps_dir, const std::string& stem) {
   return {};
 }
 
-// The transforms.json of the dataset the model was trained on (config "data.dataset"), else of the
-// project (poses/transforms.json, transforms.json); empty when none.
-fs::path TransformsPath(const fs::path& project, int* downscale) {
-  *downscale = 1;
-  std::vector<fs::path> candidates;
-  const fs::path config = project / "model" / "config.json";
-  if (Exists(config)) {
-    try {
-      const Json json = ReadJsonFile(config);
-      if (json.contains("data")) {
-        const Json& data = json["data"];
-        *downscale = std::max(1, data.value("downscale", 1));
-        const fs::path dataset = data.value("dataset", std::string());
-        if (!dataset.empty()) {
-          candidates.push_back(dataset.extension() == ".json" ? dataset
-                                                              : dataset / "transforms.json");
-        }
-      }
-    } catch (const std::exception&) {
-    }
-  }
-  candidates.push_back(project / "poses" / "transforms.json");
-  candidates.push_back(project / "transforms.json");
-  for (const fs::path& p : candidates) {
-    if (Exists(p)) return p;
-  }
-  return {};
-}
-
-// Fills gt_image of held-out views from the frames of transforms.json (matched by file stem).
+// Fills gt_image of held-out views without a <stem>_gt map from the project's photographs
+// (project::GroundTruthFinder: the same rules as eval).
 void FindDatasetGroundTruth(const fs::path& project, std::vector<ViewEntry>* views) {
-  int downscale = 1;
-  const fs::path transforms = TransformsPath(project, &downscale);
-  if (transforms.empty()) return;
-  try {
-    const Json json = ReadJsonFile(transforms);
-    if (!json.contains("frames")) return;
-    for (ViewEntry& v : *views) {
-      if (!v.heldout || v.has_gt || v.name.empty()) continue;
-      const std::string want = fs::path(v.name).stem().string();
-      for (const Json& frame : json["frames"]) {
-        const fs::path file = frame.value("file_path", std::string());
-        if (file.stem().string() != want) continue;
-        fs::path image = transforms.parent_path() / file;
-        if (!Exists(image) && !image.has_extension()) image += ".png";
-        if (Exists(image)) {
-          v.gt_image = image;
-          v.gt_downscale = downscale;
-          v.has_gt = true;
-        }
-        break;
+  project::GroundTruthFinder finder{project::ProjectLayout(project)};
+  for (ViewEntry& v : *views) {
+    if (!v.heldout || v.has_gt || v.name.empty()) continue;
+    try {
+      if (const auto truth = finder.Find(v.name)) {
+        v.gt_image = truth->path;
+        v.gt_downscale = truth->downscale;
+        v.has_gt = true;
       }
+    } catch (const std::exception& e) {
+      LogWarning("viewer: ground truth of {}: {}", v.name, e.what());
     }
-  } catch (const std::exception& e) {
-    LogWarning("viewer: ground truth from {}: {}", transforms.string(), e.what());
   }
 }
 
 }  // namespace
 
-std::string DisplayModeName(DisplayMode mode) { return kModeNames[static_cast<int>(mode)]; }
-std::string DisplayModeLabel(DisplayMode mode) { return kModeLabels[static_cast<int>(mode)]; }
+std::string DisplayModeName(DisplayMode mode) { return DisplayModeEntry(mode).name; }
+std::string DisplayModeLabel(DisplayMode mode) { return DisplayModeEntry(mode).label; }
 
 std::optional<DisplayMode> DisplayModeFromName(const std::string& name) {
-  for (int i = 0; i < kNumDisplayModes; ++i) {
-    if (name == kModeNames[i]) return static_cast<DisplayMode>(i);
+  for (const DisplayModeInfo& m : DisplayModes()) {
+    if (name == m.name) return m.mode;
   }
   return std::nullopt;
 }
@@ -179,10 +129,11 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.views.clear();
   s.current_view = -1;
   s.maps = {};
-  s.quantile = {};
+  ++s.maps_revision;
+  s.interval.quantile = {};
   s.status.clear();
-  s.scene = SceneData();
-  ++s.scene_revision;
+  s.scene.data = SceneData();
+  ++s.scene.revision;
   std::error_code ec;
   if (!fs::is_directory(project, ec)) {
     s.status = fmt::format("{}: not a project folder", project.string());
@@ -193,7 +144,7 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.stages.poses = Exists(project / "poses" / "transforms.json") ||
                    Exists(project / "poses" / "cameras.txt") ||
                    Exists(project / "poses" / "cameras.bin") || Exists(project / "transforms.json");
-  s.stages.model = Exists(project / "model" / "checkpoint.bin");
+  s.stages.model = Exists(project::ProjectLayout(project).CheckpointFile());
   s.stages.mesh = Exists(project / "mesh" / "plant.ply") || Exists(project / "mesh" / "plant.glb");
   s.stages.guidance = Exists(project / "guidance.json");
 
@@ -213,18 +164,13 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
     }
     std::sort(s.views.begin(), s.views.end(),
               [](const ViewEntry& a, const ViewEntry& b) { return a.stem < b.stem; });
-    const fs::path report = maps_dir / "uncertainty.json";
-    if (Exists(report)) {
+    if (Exists(project::MapsIndexFileIn(maps_dir))) {
       try {
-        const Json json = ReadJsonFile(report);
-        if (json.contains("views")) {
-          for (const auto& v : json["views"]) {
-            const std::string stem = v.value("stem", std::string());
-            for (auto& e : s.views) {
-              if (e.stem == stem) {
-                e.heldout = v.value("heldout", false);
-                e.name = v.value("name", std::string());
-              }
+        for (const project::MapsIndexView& v : project::ReadMapsIndexIn(maps_dir).views) {
+          for (auto& e : s.views) {
+            if (e.stem == v.stem) {
+              e.heldout = v.heldout;
+              e.name = v.name;
             }
           }
         }
@@ -242,11 +188,11 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   if (Exists(cal / "scores.bin")) {
     try {
       const conformal::CalibrationStore store = conformal::LoadCalibrationStore(cal);
-      s.quantile = store.Quantile();
-      s.epsilon = store.metadata.epsilon;
-      s.source = store.metadata.source;
+      s.interval.quantile = store.Quantile();
+      s.interval.epsilon = store.metadata.epsilon;
+      s.interval.source = store.metadata.source;
       s.stages.calibration = true;
-      LogInfo("viewer: calibration {} ({} scores)", cal.string(), s.quantile.n());
+      LogInfo("viewer: calibration {} ({} scores)", cal.string(), s.interval.quantile.n());
     } catch (const std::exception& e) {
       s.status = e.what();
     }
@@ -260,10 +206,10 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   if (!s.stages.guidance) s.missing.push_back("guidance: run `plantnerf guide`");
 
   // 3D scene: mesh, cameras, guidance (whatever exists).
-  s.scene = LoadSceneData(project);
-  for (const std::string& e : s.scene.errors) LogWarning("viewer: {}", e);
-  s.orbit.Frame(s.scene);
-  ++s.scene_revision;
+  s.scene.data = LoadSceneData(project);
+  for (const std::string& e : s.scene.data.errors) LogWarning("viewer: {}", e);
+  s.scene.orbit.Frame(s.scene.data);
+  ++s.scene.revision;
   s.export_dir = (project / "export").string();
 
   // First view: a held-out one with ground truth, else the first.
@@ -313,6 +259,7 @@ bool SelectView(int index, AppState* state) {
     if (m.u_ep.empty()) m.u_ep.assign(n, 0.0f);
     if (m.rgb.empty()) m.rgb.assign(n * 3, 0.0f);
     s.maps = std::move(m);
+    ++s.maps_revision;
     s.current_view = index;
     s.camera = {};
   } catch (const std::exception& e) {
@@ -325,12 +272,12 @@ bool SelectView(int index, AppState* state) {
 }
 
 void SetAlpha(double alpha, AppState* state) {
-  state->alpha = std::clamp(alpha, 0.001, 0.999);
+  state->interval.alpha = std::clamp(alpha, 0.001, 0.999);
   UpdateInterval(state);
 }
 
 const std::vector<float>& IntervalUncertainty(const AppState& state) {
-  switch (state.source) {
+  switch (state.interval.source) {
     case conformal::UncertaintySource::kAleatoric:
       return state.maps.u_al;
     case conformal::UncertaintySource::kEpistemic:
@@ -341,32 +288,46 @@ const std::vector<float>& IntervalUncertainty(const AppState& state) {
 }
 
 void UpdateInterval(AppState* state) {
-  AppState& s = *state;
-  const int64_t n = s.quantile.n();
-  s.q_hat = s.quantile.Quantile(s.alpha);
-  s.q_hat_infinite = !std::isfinite(s.q_hat);
+  const ViewMaps& maps = state->maps;
+  IntervalState& in = state->interval;
+  const int64_t n = in.quantile.n();
+  in.q_hat = in.quantile.Quantile(in.alpha);
+  in.q_hat_infinite = !std::isfinite(in.q_hat);
   if (n == 0) {
-    s.q_hat_text = "q̂ = ∞ (no calibration loaded: run `plantnerf calibrate`)";
-  } else if (s.q_hat_infinite) {
-    s.q_hat_text =
+    in.q_hat_text = "q̂ = ∞ (no calibration loaded: run `plantnerf calibrate`)";
+  } else if (in.q_hat_infinite) {
+    in.q_hat_text =
         fmt::format("q̂ = ∞ (too few calibration scores for this α: n = {}, needs α ≥ {:.3g})", n,
-                    s.quantile.SmallestAlphaWithFiniteQuantile());
+                    in.quantile.SmallestAlphaWithFiniteQuantile());
   } else {
-    s.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", s.q_hat, n,
-                               100.0 * s.quantile.ExpectedCoverage(s.alpha));
+    in.q_hat_text = fmt::format("q̂ = {:.4g}  (n = {}, expected coverage {:.1f} %)", in.q_hat, n,
+                                100.0 * in.quantile.ExpectedCoverage(in.alpha));
   }
-  s.half_width.clear();
-  s.view_scores.clear();
-  s.coverage = -1.0;
-  if (s.maps.empty()) return;
-  const std::vector<float>& u = IntervalUncertainty(s);
-  s.half_width.resize(u.size());
-  conformal::FillHalfWidthMap(u, s.q_hat, s.epsilon, s.half_width);
-  if (!s.maps.gt.empty()) {
-    s.view_scores = conformal::ComputeScores(s.maps.rgb, s.maps.gt, u, s.epsilon, "view");
-    const conformal::CoverageCurve curve(s.view_scores, "view scores");
-    s.coverage = curve.At(s.q_hat);
+  in.coverage = -1.0;
+  if (maps.empty()) {
+    in.half_width.clear();
+    in.view_scores.clear();
+    in.score_cache = {};
+    return;
   }
+  const std::vector<float>& u = IntervalUncertainty(*state);
+  in.half_width.resize(u.size());
+  conformal::FillHalfWidthMap(u, in.q_hat, in.epsilon, in.half_width);
+  if (maps.gt.empty()) {
+    in.view_scores.clear();
+    in.score_cache = {};
+    return;
+  }
+  IntervalState::ScoreCache& cache = in.score_cache;
+  if (!cache.curve || cache.maps_revision != state->maps_revision ||
+      cache.source != static_cast<int>(in.source) || cache.epsilon != in.epsilon) {
+    in.view_scores = conformal::ComputeScores(maps.rgb, maps.gt, u, in.epsilon, "view");
+    cache.curve.emplace(in.view_scores, "view scores");
+    cache.maps_revision = state->maps_revision;
+    cache.source = static_cast<int>(in.source);
+    cache.epsilon = in.epsilon;
+  }
+  in.coverage = cache.curve->At(in.q_hat);
 }
 
 std::string ViewKindName(ViewKind kind) {
@@ -389,12 +350,12 @@ std::optional<ViewKind> ViewKindFromName(const std::string& name) {
 }
 
 bool SnapToSceneCamera(int index, AppState* state) {
-  if (index < 0 || index >= static_cast<int>(state->scene.cameras.size())) return false;
-  const SceneCamera& c = state->scene.cameras[index];
-  state->orbit.SnapTo(c.camera, c.cam_from_world, state->scene.center_in_world);
-  state->orbit.snapped_camera = index;
-  state->scene_options.highlight_camera = index;
-  ++state->scene_revision;
+  if (index < 0 || index >= static_cast<int>(state->scene.data.cameras.size())) return false;
+  const SceneCamera& c = state->scene.data.cameras[index];
+  state->scene.orbit.SnapTo(c.camera, c.cam_from_world, state->scene.data.center_in_world);
+  state->scene.orbit.snapped_camera = index;
+  state->scene.options.highlight_camera = index;
+  ++state->scene.revision;
   if (state->view_kind == ViewKind::kMaps) state->view_kind = ViewKind::kScene;
   return true;
 }

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/conformal/metrics.h"
 #include "core/conformal/quantile.h"
 #include "core/conformal/scores.h"
 #include "core/util/logging.h"
@@ -36,10 +37,11 @@ enum class DisplayMode {
   kHalfWidth,  // conformal interval half-width q̂·sqrt(U + ε)
   kError,      // ‖ĉ − c‖ against the ground truth (held-out views)
   kMissMask,   // pixels whose ground truth lies outside the interval
-  kSplitAlEp,  // U_al | U_ep side by side, one shared colour range
+  kSplitAlEp,  // U_al | U_ep side by side, each with its own colour range
+  kCount,      // not a mode: the number of modes
 };
-// Number of display modes.
-inline constexpr int kNumDisplayModes = 9;
+// Number of display modes (each has one entry in DisplayModes(), ui/view_image.h).
+inline constexpr int kNumDisplayModes = static_cast<int>(DisplayMode::kCount);
 
 // "rgb", "depth", "u_al", "u_ep", "u_total", "half_width", "error", "miss", "split".
 std::string DisplayModeName(DisplayMode mode);
@@ -56,7 +58,7 @@ std::string ViewKindName(ViewKind kind);
 // Inverse of ViewKindName; nullopt for anything else.
 std::optional<ViewKind> ViewKindFromName(const std::string& name);
 
-// Which stages of a project exist on disk (DESIGN.md §1).
+// Which stages of a project exist on disk.
 struct ProjectStages {
   bool poses = false;        // poses/transforms.json (or a COLMAP model in poses/)
   bool model = false;        // model/checkpoint.bin
@@ -119,15 +121,9 @@ struct ScreenRect {
   bool empty() const { return max_x <= min_x || max_y <= min_y; }
 };
 
-// All of the viewer's state.
-struct AppState {
-  std::filesystem::path project;                // the project folder (empty: none open)
-  ProjectStages stages;                         // which stages exist
-  std::vector<std::string> missing;             // human-readable lines for missing stages
-  std::vector<ViewEntry> views;                 // views in the maps folder
-  int current_view = -1;                        // index into `views` (-1: none)
-  ViewMaps maps;                                // the current view's maps
-  DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
+// The conformal interval of the current view: α, the calibration, q̂(α), the half-width map
+// and the view's empirical coverage (with the scores cached across α changes).
+struct IntervalState {
   double alpha = 0.1;                           // miscoverage level of the α slider, (0, 1)
   conformal::ConformalQuantile quantile;        // calibration scores (n = 0: none loaded)
   double epsilon = conformal::kDefaultEpsilon;  // ε of the calibration
@@ -137,7 +133,60 @@ struct AppState {
   std::string q_hat_text;          // what the α panel shows about q̂
   std::vector<float> half_width;   // interval half-width map of the current view
   std::vector<float> view_scores;  // current view's scores ‖ĉ−c‖/sqrt(U+ε) (needs GT)
+  // The scores above sorted (their coverage curve) and what they were computed from: an α
+  // change reuses them (they do not depend on α) and costs only the half-width map and a
+  // binary search; a new view, U source or ε recomputes them.
+  struct ScoreCache {
+    uint64_t maps_revision = 0;    // the AppState::maps_revision they were computed from
+    int source = -1;               // the UncertaintySource they used (-1: none cached)
+    double epsilon = 0.0;          // the ε they used
+    std::optional<conformal::CoverageCurve> curve;  // sorted view_scores
+  } score_cache;
   double coverage = -1.0;          // empirical coverage of the current view (-1: no GT)
+};
+
+// The 3D view: the project's mesh, cameras and guidance, the orbit camera, what is shown, and
+// the colour bars the renderer set.
+struct ScenePane {
+  SceneData data;                  // mesh, cameras, guidance of the project
+  OrbitCamera orbit;               // the 3D / preview camera
+  SceneGeometryOptions options;    // colouring and what is shown
+  int64_t revision = 0;            // bumped when the GPU geometry must be rebuilt
+  ScreenRect rect;                 // where the 3D / preview picture was drawn
+  bool has_colorbar = false;       // mesh colour bar (set by the renderer)
+  double min_value = 0.0, max_value = 1.0;                    // its range
+  double guidance_min_score = 0.0, guidance_max_score = 0.0;  // guidance arrow colour range
+  std::string guidance_label = "guidance U_ep";               // its colour bar title
+};
+
+// In-process training: the run, the options of the next one, and the curves shown.
+struct TrainingPane {
+  LiveTraining* live = nullptr;   // in-process training (null: no controls)
+  LiveTrainingOptions options;    // options of the next in-process run
+  std::vector<float> curve_step, curve_loss, curve_psnr;  // model/train_log.csv (live)
+};
+
+// The live preview of the field being trained: its options and what it shows now.
+struct PreviewPane {
+  PreviewOptions options;  // progressive preview budget and size
+  bool enabled = true;     // render the preview while training
+  int level = -1;          // level shown (-1: none)
+  bool complete = false;   // the pass reached full resolution
+  int64_t step = 0;        // training step of the shown preview
+  double ms = 0.0;         // the preview thread's last step, ms
+};
+
+// All of the viewer's state.
+struct AppState {
+  std::filesystem::path project;                // the project folder (empty: none open)
+  ProjectStages stages;                         // which stages exist
+  std::vector<std::string> missing;             // human-readable lines for missing stages
+  std::vector<ViewEntry> views;                 // views in the maps folder
+  int current_view = -1;                        // index into `views` (-1: none)
+  ViewMaps maps;                                // the current view's maps
+  uint64_t maps_revision = 0;                   // incremented whenever `maps` is replaced
+  DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
+  IntervalState interval;                       // α, q̂ and the current view's interval
   ViewCamera camera;               // zoom / pan of the view image
   ScreenRect view_rect;            // where the view image was drawn in the last frame
   std::string status;              // last error or notice (shown in the project panel)
@@ -145,30 +194,15 @@ struct AppState {
   bool show_help = true;           // help panel visible
   StageRunner* runner = nullptr;   // runs stages as child processes (null: no buttons)
   std::filesystem::path plantnerf_binary;  // the `plantnerf` CLI the run buttons call
-  std::vector<float> curve_step, curve_loss, curve_psnr;  // model/train_log.csv (live)
   bool runner_was_running = false;                        // to reload the project when a stage ends
   int64_t frame = 0;                                      // frames drawn
   double last_frame_ms = 0.0;                             // CPU time of the last UI frame
 
   // 3D view and live training.
   ViewKind view_kind = ViewKind::kMaps;  // what the view region shows
-  SceneData scene;                       // mesh, cameras, guidance of the project
-  OrbitCamera orbit;                     // the 3D / preview camera
-  SceneGeometryOptions scene_options;    // colouring and what is shown
-  int64_t scene_revision = 0;            // bumped when the GPU geometry must be rebuilt
-  ScreenRect scene_rect;                 // where the 3D / preview picture was drawn
-  bool scene_has_colorbar = false;       // mesh colour bar (set by the renderer)
-  double scene_min_value = 0.0, scene_max_value = 1.0;      // its range
-  double guidance_min_score = 0.0, guidance_max_score = 0.0;  // guidance arrow colour range
-  std::string guidance_label = "guidance U_ep";                // its colour bar title
-  LiveTraining* live = nullptr;      // in-process training (null: no controls)
-  LiveTrainingOptions live_options;  // options of the next in-process run
-  PreviewOptions preview_options;    // progressive preview budget and size
-  bool preview_enabled = true;       // render the preview while training
-  int preview_level = -1;            // level shown (-1: none)
-  bool preview_complete = false;     // the pass reached full resolution
-  int64_t preview_step = 0;          // training step of the shown preview
-  double preview_ms = 0.0;           // the preview thread's last step, ms
+  ScenePane scene;                       // the 3D view: data, camera, colouring
+  TrainingPane training;             // in-process training and its curves
+  PreviewPane preview;               // the live preview's options and what it shows
   std::string export_dir;            // export folder (default <project>/export)
 };
 
@@ -195,7 +229,7 @@ void SetAlpha(double alpha, AppState* state);
 // current maps and α. Called by SetAlpha and SelectView.
 void UpdateInterval(AppState* state);
 
-// The uncertainty map the scores and intervals use (per state->source): U_total, U_al or U_ep.
+// The uncertainty map the scores and intervals use (per state->interval.source): U_total, U_al or U_ep.
 const std::vector<float>& IntervalUncertainty(const AppState& state);
 
 }  // namespace plantnerf::ui

@@ -124,9 +124,9 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   if (!state.project.empty() &&
       ((running && state.frame % 30 == 0) || ended || (state.frame == 0))) {
     const TrainingCurve curve = ReadTrainingCurve(state.project / "model" / "train_log.csv");
-    state.curve_step = curve.step;
-    state.curve_loss = curve.loss;
-    state.curve_psnr = curve.train_psnr;
+    state.training.curve_step = curve.step;
+    state.training.curve_loss = curve.loss;
+    state.training.curve_psnr = curve.train_psnr;
   }
   if (ended) {
     const int view = state.current_view;
@@ -135,15 +135,15 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
     changed = true;
   }
   state.runner_was_running = running;
-  if (!state.curve_loss.empty()) {
+  if (!state.training.curve_loss.empty()) {
     const float width = ImGui::GetContentRegionAvail().x;
-    ImGui::PlotLines("##loss", state.curve_loss.data(), static_cast<int>(state.curve_loss.size()),
-                     0, fmt::format("loss {:.4g}", state.curve_loss.back()).c_str(), 0.0f, FLT_MAX,
+    ImGui::PlotLines("##loss", state.training.curve_loss.data(), static_cast<int>(state.training.curve_loss.size()),
+                     0, fmt::format("loss {:.4g}", state.training.curve_loss.back()).c_str(), 0.0f, FLT_MAX,
                      ImVec2(width, 50));
-    ImGui::PlotLines("##psnr", state.curve_psnr.data(), static_cast<int>(state.curve_psnr.size()),
-                     0, fmt::format("train PSNR {:.2f} dB", state.curve_psnr.back()).c_str(),
+    ImGui::PlotLines("##psnr", state.training.curve_psnr.data(), static_cast<int>(state.training.curve_psnr.size()),
+                     0, fmt::format("train PSNR {:.2f} dB", state.training.curve_psnr.back()).c_str(),
                      FLT_MAX, FLT_MAX, ImVec2(width, 50));
-    ImGui::Text("step %.0f", state.curve_step.back());
+    ImGui::Text("step %.0f", state.training.curve_step.back());
   } else {
     ImGui::TextDisabled("no training log yet");
   }
@@ -171,20 +171,20 @@ bool DisplayPanel(AppState& state, UiOptions& options) {
 
 bool AlphaPanel(AppState& state, UiOptions& /*options*/) {
   if (!ImGui::CollapsingHeader("Conformal interval", ImGuiTreeNodeFlags_DefaultOpen)) return false;
-  float alpha = static_cast<float>(state.alpha);
+  float alpha = static_cast<float>(state.interval.alpha);
   bool changed =
       ImGui::SliderFloat("alpha", &alpha, 0.001f, 0.5f, "%.3f", ImGuiSliderFlags_Logarithmic);
   if (changed) SetAlpha(alpha, &state);
-  ImGui::Text("target coverage 1 - alpha = %.1f %%", 100.0 * (1.0 - state.alpha));
-  if (state.q_hat_infinite) {
+  ImGui::Text("target coverage 1 - alpha = %.1f %%", 100.0 * (1.0 - state.interval.alpha));
+  if (state.interval.q_hat_infinite) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.8f, 1.0f));
-    ImGui::TextWrapped("%s", state.q_hat_text.c_str());
+    ImGui::TextWrapped("%s", state.interval.q_hat_text.c_str());
     ImGui::PopStyleColor();
   } else {
-    ImGui::TextWrapped("%s", state.q_hat_text.c_str());
+    ImGui::TextWrapped("%s", state.interval.q_hat_text.c_str());
   }
-  if (state.coverage >= 0.0) {
-    ImGui::Text("empirical coverage of this view: %.1f %%", 100.0 * state.coverage);
+  if (state.interval.coverage >= 0.0) {
+    ImGui::Text("empirical coverage of this view: %.1f %%", 100.0 * state.interval.coverage);
   } else {
     ImGui::TextDisabled("empirical coverage: needs a held-out view with ground truth");
   }
@@ -325,11 +325,11 @@ bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
     changed |= SelectView((state.current_view + n - 1) % n, &state);
   }
   if (ImGui::IsKeyPressed('[')) {
-    SetAlpha(state.alpha - 0.01, &state);
+    SetAlpha(state.interval.alpha - 0.01, &state);
     changed = true;
   }
   if (ImGui::IsKeyPressed(']')) {
-    SetAlpha(state.alpha + 0.01, &state);
+    SetAlpha(state.interval.alpha + 0.01, &state);
     changed = true;
   }
   if (ImGui::IsKeyPressed('H', false)) state.show_help = !state.show_help;

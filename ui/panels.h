@@ -1,5 +1,5 @@
 // Dear ImGui panels of the viewer, each a pure function of (AppState&, UiOptions&) that returns
-// whether it changed something (after polyscope / Dear ImGui habits; STYLE.md). No widget state
+// whether it changed something (after polyscope / Dear ImGui habits). No widget state
 // is copied into core; the view picture itself is drawn on the background draw list, so
 // io.WantCaptureMouse tells whether the mouse is over a panel or over the view (zoom / pan).
 #pragma once
@@ -67,7 +67,7 @@ ScreenRect ViewRegionRect(const UiOptions& options, float width, float height);
 // (U_al, U_ep, U_total, colour), mesh / frusta / guidance toggles, snap to any training or
 // held-out camera, frame all, the top guidance bins. Returns true when something changed.
 bool SceneViewPanel(AppState& state, UiOptions& options);
-// In-process training panel (state.live): preset, time budget, start / pause / resume / stop,
+// In-process training panel (state.training.live): preset, time budget, start / pause / resume / stop,
 // loss and PSNR plots, iterations/s, preview on/off and its budget. Returns true when a run
 // started or stopped.
 bool LiveTrainingPanel(AppState& state, UiOptions& options);

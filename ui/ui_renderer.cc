@@ -1,5 +1,6 @@
 #include "ui/ui_renderer.h"
 
+#include "core/project/layout.h"
 #include "render/gl_api.h"  // before GLFW: its GL/gl.h would hide glcorearb's typedefs
 
 #define GLFW_INCLUDE_NONE
@@ -97,8 +98,8 @@ UiRenderer::~UiRenderer() {
 
 void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& options) {
   const std::string key = fmt::format("{}|{}|{}|{}|{}|{}", state.project.string(),
-                                      state.current_view, static_cast<int>(state.mode), state.alpha,
-                                      static_cast<int>(options.colormap), state.q_hat);
+                                      state.current_view, static_cast<int>(state.mode), state.interval.alpha,
+                                      static_cast<int>(options.colormap), state.interval.q_hat);
   if (key == view_key_ && texture_.texture != 0) return;
   view_key_ = key;
   view_ = ComposeViewImage(state, options.colormap);
@@ -131,33 +132,33 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
       ViewRegionRect(options, static_cast<float>(width), static_cast<float>(height));
   const int rw = std::max(16, static_cast<int>(region.max_x - region.min_x));
   const int rh = std::max(16, static_cast<int>(region.max_y - region.min_y));
-  const Camera camera = state.orbit.Intrinsics(rw, rh);
-  const Rigid3 cam_from_world = state.orbit.CamFromWorld();
+  const Camera camera = state.scene.orbit.Intrinsics(rw, rh);
+  const Rigid3 cam_from_world = state.scene.orbit.CamFromWorld();
   Lap lap;
   if (state.view_kind == ViewKind::kScene) {
     if (!scene_) scene_ = std::make_unique<render::SceneRenderer>(context_);
-    if (uploaded_revision_ != state.scene_revision) {
-      const SceneGeometry g = BuildSceneGeometry(state.scene, state.scene_options);
+    if (uploaded_revision_ != state.scene.revision) {
+      const SceneGeometry g = BuildSceneGeometry(state.scene.data, state.scene.options);
       scene_->Upload(render::SceneSlot::kLitTriangles,
                      {&g.mesh.positions, &g.mesh.normals, &g.mesh.colors, &g.mesh.indices});
       scene_->Upload(render::SceneSlot::kUnlitTriangles,
                      {&g.markers.positions, nullptr, &g.markers.colors, &g.markers.indices});
       scene_->Upload(render::SceneSlot::kLines,
                      {&g.lines.positions, nullptr, &g.lines.colors, &g.lines.indices});
-      state.scene_has_colorbar = g.has_colorbar;
-      state.scene_min_value = g.min_value;
-      state.scene_max_value = g.max_value;
-      state.guidance_min_score = g.guidance_min_score;
-      state.guidance_max_score = g.guidance_max_score;
-      state.guidance_label = g.guidance_label;
-      uploaded_revision_ = state.scene_revision;
+      state.scene.has_colorbar = g.has_colorbar;
+      state.scene.min_value = g.min_value;
+      state.scene.max_value = g.max_value;
+      state.scene.guidance_min_score = g.guidance_min_score;
+      state.scene.guidance_max_score = g.guidance_max_score;
+      state.scene.guidance_label = g.guidance_label;
+      uploaded_revision_ = state.scene.revision;
     }
     // Near / far planes must hold the cameras too, not only the plant.
     const double radius =
-        1.5 * state.scene.scale + (state.orbit.Eye() - state.scene.center_in_world).norm();
+        1.5 * state.scene.data.scale + (state.scene.orbit.Eye() - state.scene.data.center_in_world).norm();
     scene_texture_.texture =
         scene_->Render(camera, cam_from_world, Eigen::Vector3f(0.1f, 0.1f, 0.12f),
-                       state.scene.center_in_world, radius);
+                       state.scene.data.center_in_world, radius);
     scene_texture_.width = rw;
     scene_texture_.height = rh;
     scene_texture_.u1 = scene_texture_.v1 = 1.0f;
@@ -166,13 +167,13 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   }
   if (state.view_kind != ViewKind::kPreview) return;
   // The snapshot: the live run's, else the project's trained model (loaded once).
-  std::shared_ptr<const ModelSnapshot> snapshot = state.live ? state.live->Snapshot() : nullptr;
+  std::shared_ptr<const ModelSnapshot> snapshot = state.training.live ? state.training.live->Snapshot() : nullptr;
   if (!snapshot && state.stages.model) {
     if (model_snapshot_project_ != state.project.string()) {
       model_snapshot_project_ = state.project.string();
       model_snapshot_.reset();
       try {
-        model_snapshot_ = LoadModelSnapshot(state.project / "model" / "checkpoint.bin");
+        model_snapshot_ = LoadModelSnapshot(project::ProjectLayout(state.project).CheckpointFile());
       } catch (const std::exception& e) {
         state.status = e.what();
       }
@@ -181,9 +182,9 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   }
   lap.To(&timings_.snapshot);
   // The rays run on the preview thread: this frame posts the view and takes a finished level.
-  if (snapshot && state.preview_enabled) {
+  if (snapshot && state.preview.enabled) {
     if (!preview_) preview_ = std::make_unique<PreviewWorker>();
-    preview_->Request(camera, cam_from_world, snapshot, state.preview_options);
+    preview_->Request(camera, cam_from_world, snapshot, state.preview.options);
   }
   PreviewStatus status;
   const bool changed = preview_ && preview_->Take(&preview_image_, &status);
@@ -213,10 +214,10 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
     preview_v1_ = (img.height - 0.5f) / preview_texture_height_;
     lap.To(&timings_.preview_upload);
   }
-  state.preview_ms = status.last_ms;
-  state.preview_level = status.shown_level;
-  state.preview_complete = status.complete;
-  state.preview_step = status.image_step;
+  state.preview.ms = status.last_ms;
+  state.preview.level = status.shown_level;
+  state.preview.complete = status.complete;
+  state.preview.step = status.image_step;
   scene_texture_.texture = preview_texture_;
   scene_texture_.u1 = preview_u1_;
   scene_texture_.v1 = preview_v1_;

@@ -106,7 +106,7 @@ double StepsPerSecond(const ui::LiveTrainingStats& st) {
 // UI frames and once with the viewer drawing frames (preview on, paced at --fps).
 void BenchTraining(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRenderer& renderer,
                    ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
-  ui::LiveTrainingOptions o = state.live_options;
+  ui::LiveTrainingOptions o = state.training.options;
   o.time_budget_s = args.bench_train;
   o.write_outputs = false;
   o.final_image_eval = false;
@@ -144,7 +144,7 @@ void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRe
                     ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
   if (args.train) {
     std::string error;
-    if (!live.Start(state.project, state.live_options, &error)) throw UserError("--train", error);
+    if (!live.Start(state.project, state.training.options, &error)) throw UserError("--train", error);
     WaitForTrainingStart(live);
   }
   const int frames = std::max(3, args.frames);
@@ -161,16 +161,16 @@ void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRe
   if (args.train) live.Stop(), live.Wait();
   // The preview renders on its own thread: before the screenshot, let it finish the pass (with
   // the final snapshot after a run) with a larger budget per frame, since nothing competes now.
-  if (state.view_kind == ui::ViewKind::kPreview && state.preview_enabled) {
-    state.preview_options.budget_ms = std::max(state.preview_options.budget_ms, 200.0);
+  if (state.view_kind == ui::ViewKind::kPreview && state.preview.enabled) {
+    state.preview.options.budget_ms = std::max(state.preview.options.budget_ms, 200.0);
     const auto c0 = std::chrono::steady_clock::now();
     const int64_t last_step = args.train ? live.Stats().step : -1;
     while (std::chrono::steady_clock::now() - c0 < std::chrono::seconds(120)) {
       renderer.RenderOffscreen(state, options, args.width, args.height);
       if (!renderer.WaitForPreview()) break;  // nothing to preview (no model)
-      if (state.preview_complete && (last_step < 0 || state.preview_step == last_step)) break;
+      if (state.preview.complete && (last_step < 0 || state.preview.step == last_step)) break;
     }
-    state.preview_options.budget_ms = args.preview_budget_ms;
+    state.preview.options.budget_ms = args.preview_budget_ms;
     renderer.RenderOffscreen(state, options, args.width, args.height);
   }
   if (args.train) {
@@ -209,25 +209,25 @@ int Run(const Args& args) {
   const auto kind = ui::ViewKindFromName(args.view_kind);
   if (!kind) throw UserError("--show", "unknown view", args.view_kind, "maps, scene or preview");
   state.view_kind = *kind;
-  if (!ui::MeshColoringFromName(args.color, &state.scene_options.coloring)) {
+  if (!ui::MeshColoringFromName(args.color, &state.scene.options.coloring)) {
     throw UserError("--color", "unknown mesh colouring", args.color, "al, ep, total or color");
   }
   if (args.snap >= 0 && !ui::SnapToSceneCamera(args.snap, &state)) {
     throw UserError("--snap", "no such camera", std::to_string(args.snap),
-                    fmt::format("0 … {}", static_cast<int>(state.scene.cameras.size()) - 1));
+                    fmt::format("0 … {}", static_cast<int>(state.scene.data.cameras.size()) - 1));
   }
   state.view_kind = *kind;  // snapping switches maps to the scene; --show wins
   if (!(args.zoom > 0))
     throw UserError("--zoom", "must be positive", std::to_string(args.zoom), "> 0");
-  state.orbit.distance /= args.zoom;
+  state.scene.orbit.distance /= args.zoom;
   if (!(args.preview_budget_ms > 0)) {
     throw UserError("--preview-budget-ms", "must be positive",
                     std::to_string(args.preview_budget_ms), "> 0");
   }
-  state.preview_options.budget_ms = args.preview_budget_ms;
+  state.preview.options.budget_ms = args.preview_budget_ms;
   ui::LiveTraining live(&state.log);
-  state.live = &live;
-  state.live_options = TrainOptionsFromArgs(args);
+  state.training.live = &live;
+  state.training.options = TrainOptionsFromArgs(args);
   if ((args.train || args.bench_train > 0) && args.project.empty()) {
     throw UserError("--train", "needs a project", "", "--project P");
   }
@@ -261,8 +261,8 @@ int Run(const Args& args) {
     if (!args.screenshot.empty()) {
       ui::SaveRgb8Png(args.screenshot, image);
       std::printf("wrote %s (%dx%d, mode %s, alpha %.3g, %s)\n", args.screenshot.c_str(),
-                  image.width, image.height, args.mode.c_str(), state.alpha,
-                  state.q_hat_text.c_str());
+                  image.width, image.height, args.mode.c_str(), state.interval.alpha,
+                  state.interval.q_hat_text.c_str());
     }
     return 0;
   }
@@ -325,9 +325,9 @@ int main(int argc, char** argv) {
                "Do not write model/ at the end of in-process training");
   app.add_option("--train-background", args.train_background,
                  "In-process training: colour behind the scene, r,g,b in [0, 1] (default: the "
-                 "project's, from project.json or model/config.json, else the preset's black)");
+                 "project's, from project.json or the model's config, else the preset's black)");
   app.add_flag("--train-resume", args.train_resume,
-               "In-process training: continue from model/checkpoint.bin when present");
+               "In-process training: continue from the project's checkpoint when present");
   app.add_flag("!--no-final-eval", args.train_final_eval,
                "In-process training: skip the full render of the held-out views at the end");
   app.add_option("--preview-budget-ms", args.preview_budget_ms,

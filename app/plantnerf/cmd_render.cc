@@ -14,11 +14,13 @@
 #include "core/eval/image_metrics.h"
 #include "core/io/dataset.h"
 #include "core/io/image.h"
-#include "core/train/checkpoint.h"
+#include "core/model/checkpoint.h"
+#include "core/model/model_loading.h"
 #include "core/train/losses.h"
-#include "core/train/project.h"
-#include "core/train/ray_renderer.h"
-#include "core/train/training_data.h"
+#include "core/project/layout.h"
+#include "core/project/project_files.h"
+#include "core/model/ray_renderer.h"
+#include "core/model/training_data.h"
 #include "core/uncertainty/maps.h"
 #include "core/util/logging.h"
 #include "core/util/threads.h"
@@ -35,6 +37,29 @@ std::string SafeName(std::string name) {
   return name;
 }
 
+// A --checkpoint of another project renders that project's views: refuse it, naming both
+// datasets. (A project without a model or poses of its own takes any checkpoint.)
+void RequireSameDataset(const std::filesystem::path& project, const std::filesystem::path& checkpoint,
+                        const std::filesystem::path& trained_on) {
+  namespace fs = std::filesystem;
+  fs::path own;  // the project's own model's dataset, else its poses
+  try {
+    if (const auto config = project::TryReadModelConfig(project::ProjectLayout(project))) {
+      own = config->at("data").at("dataset").get<std::string>();
+    } else {
+      own = project::ResolveProject(project, fs::path()).dataset;
+    }
+  } catch (const std::exception&) {
+    return;
+  }
+  std::error_code ec1, ec2;
+  const fs::path a = fs::weakly_canonical(own, ec1), b = fs::weakly_canonical(trained_on, ec2);
+  if (ec1 || ec2 || a == b) return;
+  throw UserError(checkpoint.string(), "the checkpoint was trained on another dataset",
+                  trained_on.string(),
+                  fmt::format("a checkpoint of this project's dataset {}", own.string()));
+}
+
 struct RenderArgs {
   std::string project;
   std::string checkpoint;
@@ -49,16 +74,17 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
   namespace fs = std::filesystem;
   const fs::path project(args.project);
   const fs::path checkpoint_path =
-      args.checkpoint.empty() ? project / "model" / "checkpoint.bin" : fs::path(args.checkpoint);
+      args.checkpoint.empty() ? project::ProjectLayout(project).CheckpointFile() : fs::path(args.checkpoint);
   const fs::path maps_dir = args.output.empty() ? project / "maps" : fs::path(args.output);
   if (args.view < 0 && !args.all_test) {
     throw UserError("render", "say which views to render", "", "--view K or --all-test");
   }
   ThreadPool pool(flags.threads);
-  train::TrainedModel trained = train::LoadTrainedModel(checkpoint_path, &pool);
-  train::LoadedModel& model = trained.model;
-  const train::TrainingData data =
-      train::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
+  model::TrainedModel trained = model::LoadTrainedModel(checkpoint_path, &pool);
+  model::LoadedModel& model = trained.model;
+  if (!args.checkpoint.empty()) RequireSameDataset(project, checkpoint_path, trained.dataset);
+  const model::TrainingData data =
+      model::TrainingData::FromDataset(LoadDataset(trained.dataset), trained.data_options);
   std::vector<int> views;
   if (args.all_test) {
     views = data.heldout_views();
@@ -79,16 +105,16 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
     PrintSummary(flags, summary.ToJson(), summary.message);
     return kExitOk;
   }
-  const train::ModelView view_model = model.View();
+  const model::ModelView view_model = model.View();
   Json report = Json::array();
   std::string text;
   std::vector<double> heldout_psnr, heldout_ssim;
   for (int v : views) {
-    const train::TrainingView& view = data.views()[v];
-    train::RayBatch rays;
+    const model::TrainingView& view = data.views()[v];
+    model::RayBatch rays;
     data.ViewRays(v, &rays);
-    train::RenderResult r;
-    train::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
+    model::RenderResult r;
+    model::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
                       DropoutMode::Off(), &r, &pool);
     const int w = view.camera.width, h = view.camera.height;
     Image rgb(w, h, 3), depth(w, h, 1), beta(w, h, 1);
@@ -102,7 +128,7 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
       depth.pixels[p] = r.depth[p];
       beta.pixels[p] = r.u_al[p];
     }
-    const double psnr = train::PsnrFromMse(sq / (3.0 * rays.size()));
+    const double psnr = model::PsnrFromMse(sq / (3.0 * rays.size()));
     // SSIM needs an 11×11 window inside the image; smaller views report null.
     double ssim = std::numeric_limits<double>::quiet_NaN();
     if (w >= 11 && h >= 11) {
@@ -149,15 +175,17 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
 
 CommandRunner SetupRender(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<RenderArgs>();
-  app->add_option("project", args->project, "Project folder with model/checkpoint.bin")->required();
-  app->add_option("--view", args->view, "Render view K (index over all frames, dataset order)");
+  app->add_option("project", args->project, "Project folder with a trained model (plantnerf train)")->required();
+  app->add_option("--view", args->view, "Render view K (index over all frames, dataset order)")
+      ->check(IntegerIn(0, 1000000));
   app->add_flag("--all-test", args->all_test, "Render every held-out view");
-  app->add_option("--checkpoint", args->checkpoint, "Checkpoint (default: <project>/model/checkpoint.bin)");
+  app->add_option("--checkpoint", args->checkpoint, "Checkpoint file (default: the project's model)");
   app->add_option("-o,--output", args->output, "Folder for the maps (default: <project>/maps)");
   app->add_flag("--uncertainty", args->uncertainty,
                 "K-pass MC-Dropout maps (rgb, U_al, U_ep, U_total, depth, opacity as float TIFFs, "
                 "heatmap PNGs) and, from held-out views, maps/residuals.bin");
-  app->add_option("--K", args->passes, "MC-Dropout passes with --uncertainty (≥ 2)")->capture_default_str();
+  app->add_option("--K", args->passes, "MC-Dropout passes with --uncertainty (≥ 2)")->capture_default_str()
+      ->check(IntegerIn(2, 256));
   return [args, &flags]() { return RunRender(*args, flags); };
 }
 

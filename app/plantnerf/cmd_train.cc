@@ -1,14 +1,18 @@
 // `plantnerf train <project> --preset fast [--iters N] [--time-budget 10m] [--downscale 2]`:
 // trains the dual-head field on a project's posed frames and writes model/checkpoint.bin,
-// model/config.json, model/train_log.csv and model/train_summary.json. Ctrl-C stops cleanly
+// model/config.json, model/train_log.csv and model/train_summary.json. Ctrl-C (exit 130), SIGTERM
+// and SIGHUP (exit 75) stop cleanly
 // with a final checkpoint (resume with --resume). The work is pipeline::RunTrainStage, as in
 // `plantnerf run`.
 #include <iostream>
 
 #include "app/plantnerf/command.h"
+#include "app/plantnerf/option_flags.h"
 #include "core/pipeline/interrupt.h"
 #include "core/pipeline/train_stage.h"
-#include "core/train/project.h"
+#include "core/train/train_options.h"
+#include "core/project/layout.h"
+#include "core/util/duration.h"
 
 namespace plantnerf::cli {
 namespace {
@@ -30,6 +34,7 @@ struct TrainArgs {
   bool print_config = false;
   bool no_early_stop = false;
   std::string background;
+  Json training = Json::object();  // flags made from TrainOptions::Table()
 };
 
 // The stage options the flags ask for.
@@ -38,7 +43,7 @@ pipeline::TrainStageOptions StageOptions(const TrainArgs& a) {
   o.input = a.input;
   o.preset = a.preset;
   o.iterations = a.iterations;
-  if (!a.time_budget.empty()) o.time_budget_s = train::ParseDuration(a.time_budget, "--time-budget");
+  if (!a.time_budget.empty()) o.time_budget_s = ParseDuration(a.time_budget, "--time-budget");
   o.learning_rate = a.learning_rate;
   o.batch_rays = a.batch_rays;
   o.seed = a.seed;
@@ -48,6 +53,7 @@ pipeline::TrainStageOptions StageOptions(const TrainArgs& a) {
   o.downscale = a.downscale;
   o.holdout_every = a.holdout_every;
   o.max_frames = a.max_frames;
+  o.training = a.training;
   o.resume = a.resume ? pipeline::TrainResume::kRequired : pipeline::TrainResume::kNever;
   return o;
 }
@@ -67,7 +73,7 @@ int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
   const pipeline::StageContext& context = interruptible.context();
   const pipeline::TrainStageSummary summary = pipeline::RunTrainStage(args.output, options, context);
   PrintSummary(flags, summary.ToJson(), summary.BriefReport());
-  if (summary.Interrupted()) return kExitInterrupted;
+  if (summary.Interrupted()) return interruptible.ExitCode();
   if (summary.train.termination == train::Termination::kDiverged) return kExitUserError;
   return kExitOk;
 }
@@ -81,23 +87,30 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
                   "Project folder for model/ (default: the project, or the dataset's folder)");
   app->add_option("--preset", args->preset, "Preset name (fast, balanced, paper) or a .json path")
       ->capture_default_str();
-  app->add_option("--iters", args->iterations, "Iterations (default: the preset's)");
+  app->add_option("--iters", args->iterations, "Iterations (default: the preset's)")
+      ->check(IntegerIn(1, 100000000));
   app->add_option("--time-budget", args->time_budget, "Wall-clock budget: 600, 90s, 10m, 1h");
   app->add_option("--downscale", args->downscale, "Downscale images by this integer factor")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(IntegerIn(1, 64))->capture_default_str();
   app->add_option("--holdout-every", args->holdout_every,
-                  "Hold out frame i when i % N == 0 (0: none)")->capture_default_str();
-  app->add_option("--max-frames", args->max_frames, "Use at most N frames, evenly spaced (0: all)");
-  app->add_option("--lr", args->learning_rate, "Peak learning rate (default: the preset's)");
-  app->add_option("--batch", args->batch_rays, "Rays per step (default: the preset's)");
-  app->add_option("--seed", args->seed, "Random seed (default: the preset's)");
+                  "Hold out frame i when i % N == 0 (0: none)")->capture_default_str()
+      ->check(IntegerIn(0, 100000));
+  app->add_option("--max-frames", args->max_frames, "Use at most N frames, evenly spaced (0: all)")
+      ->check(IntegerIn(0, 1000000));
+  app->add_option("--lr", args->learning_rate, "Peak learning rate (default: the preset's)")
+      ->check(NumberIn(0, 10, /*above_lo=*/true));
+  app->add_option("--batch", args->batch_rays, "Rays per step (default: the preset's)")
+      ->check(IntegerIn(1, 4194304));
+  app->add_option("--seed", args->seed, "Random seed (default: the preset's)")
+      ->check(IntegerIn(0, 9223372036854775807));
   app->add_option("--loss", args->loss, "nll, beta_nll or mse (default: the preset's)");
   app->add_option("--background", args->background,
                   "Colour behind the scene, r,g,b in [0, 1] (default: the preset's, black)");
   app->add_flag("--resume", args->resume,
-                "Continue from model/checkpoint.bin (with another --iters: that total's schedules "
+                "Continue from the project's checkpoint (with another --iters: that total's schedules "
                 "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
+  AddTableFlags(app, train::TrainOptions::Table(), &args->training);
   app->add_flag("--print-config", args->print_config,
                 "Print the resolved config (preset + options; with a project also the capacity "
                 "rule and scene box) and exit");

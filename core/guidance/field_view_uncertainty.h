@@ -1,7 +1,7 @@
 // The ViewUncertaintyFn of a trained model: renders a virtual view K times with MC dropout (one
 // mask per pass, DropoutMode::FixedPass) through the trainer's ray renderer and averages, over
 // the pixels whose opacity exceeds `min_opacity`,
-//   U_ep = 1/(K−1) Σ_k ‖ĉ_k − ĉ‖²  and  U_al = mean_k u_al,k   (DESIGN.md §3.3).
+//   U_ep = 1/(K−1) Σ_k ‖ĉ_k − ĉ‖²  and  U_al = mean_k u_al,k.
 // With a ViewCoverage it also reports the coverage angle of the view (mean over the same pixels
 // of θ at the pass-mean surface point, view_coverage.h) and the fraction of those pixels no
 // training camera sees. Views that see no plant pixel report 0 for all.
@@ -11,7 +11,7 @@
 
 #include "core/guidance/guidance.h"
 #include "core/guidance/view_coverage.h"
-#include "core/train/ray_renderer.h"
+#include "core/model/ray_renderer.h"
 
 namespace plantnerf {
 class ThreadPool;
@@ -31,7 +31,7 @@ struct FieldViewOptions {
 // Builds the function. `model` (and its field), `pool` and `coverage` must outlive it; calls are
 // sequential. `coverage` null: the coverage angle is not measured (ViewUncertainty::coverage_deg
 // stays < 0 and guidance ranks by MC U_ep).
-ViewUncertaintyFn FieldViewUncertainty(const train::ModelView& model, const FieldViewOptions& options,
+ViewUncertaintyFn FieldViewUncertainty(const model::ModelView& model, const FieldViewOptions& options,
                                        ThreadPool* pool = nullptr, const ViewCoverage* coverage = nullptr);
 
 // Per-pixel maps of one view (for region decomposition): u_al, u_ep, opacity, the surface
@@ -43,7 +43,7 @@ struct ViewMaps {
 };
 // Renders the maps of a view (same estimator as FieldViewUncertainty). θ is computed where the
 // opacity is ≥ options.min_opacity (0 elsewhere) when `coverage` is given.
-ViewMaps RenderUncertaintyMaps(const train::ModelView& model, const Camera& camera,
+ViewMaps RenderUncertaintyMaps(const model::ModelView& model, const Camera& camera,
                                const Rigid3& cam_from_world, const FieldViewOptions& options,
                                ThreadPool* pool = nullptr, const ViewCoverage* coverage = nullptr);
 

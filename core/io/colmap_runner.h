@@ -6,7 +6,8 @@
 //   colmap sequential_matcher --SiftMatching.use_gpu 0        (video order; default)
 //   colmap exhaustive_matcher --SiftMatching.use_gpu 0        (fallback, or the first choice)
 //   colmap mapper
-//   colmap model_converter --output_type TXT                  (each model the mapper wrote)
+//   colmap image_registrator + bundle_adjuster                (frames the mapper left out)
+//   colmap model_converter --output_type TXT                  (the chosen model)
 //
 // Failure policy (paper §4, Table 1): fewer than `min_registered` images registered, or a mean
 // reprojection error above `max_mean_reprojection_error_px` → retry with exhaustive matching →
@@ -25,6 +26,7 @@
 #include <vector>
 
 #include "core/util/json.h"
+#include "core/util/progress.h"
 
 namespace plantnerf {
 
@@ -36,6 +38,9 @@ struct ColmapRunnerOptions {
   std::string matcher = "sequential";
   // Retry with exhaustive matching when the first run fails the policy. Default true.
   bool exhaustive_fallback = true;
+  // When the mapper's model leaves frames out: register them against it with COLMAP's
+  // image_registrator, then bundle-adjust (kept only when more frames registered). Default false.
+  bool register_remaining = false;
   // Images matched to each image by the sequential matcher (SequentialMatching.overlap).
   // Default 10.
   int sequential_overlap = 10;
@@ -100,12 +105,15 @@ std::optional<std::filesystem::path> FindColmapBinary(const std::string& binary)
 // empty) with `workspace_dir` for the database and models, appending COLMAP's output to
 // `log_path`. Returns the summary; a run that fails the policy returns success = false with the
 // message (no exception). Throws UserError when colmap is missing, the options are invalid, or
-// there are no images.
+// there are no images. While COLMAP runs, its log is parsed into one progress line per step
+// ("COLMAP extract" n/N images, "COLMAP match (sequential)" n/N, "COLMAP registered" n/N;
+// core/io/colmap_progress.h), printed as a bar or lines, or handed to `progress` when set.
 ColmapRunSummary RunColmap(const std::filesystem::path& image_dir,
                            const std::vector<std::string>& image_names,
                            const std::filesystem::path& workspace_dir,
                            const std::filesystem::path& log_path,
-                           const ColmapRunnerOptions& options);
+                           const ColmapRunnerOptions& options,
+                           const ProgressCallback& progress = nullptr);
 
 // Options of the pose stage of a project.
 struct PoseStageOptions {
@@ -121,8 +129,13 @@ struct PoseStageOptions {
   bool match_selected_frames = true;
   // Run COLMAP even when the project holds known poses. Default false.
   bool force_colmap = false;
+  // Bridge frames (core/io/colmap_bridge.h): up to this many video frames from each gap between
+  // two selected frames join structure from motion (not the project's posed frames), so that
+  // frames far apart on a low-texture orbit still register. 0 = none. Default 0.
+  int bridge_frames_per_gap = 0;
 
-  // True when the options are valid (see ColmapRunnerOptions::IsValid).
+  // True when the options are valid (bridge_frames_per_gap in 0 … 100, and
+  // ColmapRunnerOptions::IsValid).
   bool IsValid(std::string* error) const;
 };
 
@@ -133,6 +146,8 @@ struct PoseStageSummary {
   std::string imported_format;             // "transforms.json", "colmap" or "romi" ("" for colmap)
   std::string transforms_path;             // <project>/poses/transforms.json
   int num_frames = 0;                      // posed frames written
+  int num_selected = 0;                    // COLMAP: the project's frames (0 for import)
+  int num_bridge_frames = 0;               // COLMAP: bridge frames added from the video
   bool matched_selection = false;          // the import kept only frames/selection.json's frames
   std::optional<ColmapRunSummary> colmap;  // set when COLMAP ran
 
@@ -152,7 +167,9 @@ std::pair<std::filesystem::path, std::vector<std::string>> FindProjectImages(
 // ROMI scan found in the project folder) or runs COLMAP on the project's frames, then writes
 // <project>/poses/transforms.json. Throws UserError when COLMAP fails the policy (the message
 // says how many frames registered and what to do), when colmap is missing, or for bad input.
+// COLMAP's progress goes to `progress` when set, else to the default output (see RunColmap).
 PoseStageSummary EstimateProjectPoses(const std::filesystem::path& project_dir,
-                                      const PoseStageOptions& options);
+                                      const PoseStageOptions& options,
+                                      const ProgressCallback& progress = nullptr);
 
 }  // namespace plantnerf

@@ -4,8 +4,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "core/util/file.h"
+#include "core/util/json_parse.h"
 
 namespace plantnerf {
 
@@ -57,9 +61,9 @@ std::string QuoteNonFiniteTokens(const std::string& text) {
 Json ReadJsonFileLenient(const std::filesystem::path& path) {
   RequireFile(path, "JSON file");
   const std::string text = ReadFileToString(path);
-  Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  Json j = ParseJsonRefusingDuplicateKeys(text, path.string(), false);
   if (!j.is_discarded()) return j;
-  j = Json::parse(QuoteNonFiniteTokens(text), nullptr, false);
+  j = ParseJsonRefusingDuplicateKeys(QuoteNonFiniteTokens(text), path.string(), false);
   if (!j.is_discarded()) return j;
   return ReadJsonFile(path);  // throws the standard error with the parse position
 }

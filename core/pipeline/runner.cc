@@ -16,9 +16,14 @@
 #include "core/pipeline/report_stage.h"
 #include "core/pipeline/select_stage.h"
 #include "core/pipeline/train_stage.h"
+#include "core/train/train_options.h"
 #include "core/pipeline/uncertainty_stage.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
+#include "core/util/duration.h"
 #include "core/util/threads.h"
+#include "core/util/file.h"
+#include "core/util/output_paths.h"
+#include "core/util/lock_file.h"
 
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
@@ -102,6 +107,9 @@ bool RunOptions::IsValid(std::string* error) const {
   if (uncertainty_passes < 2) return FailValidation(error, fmt::format("--K {} must be ≥ 2", uncertainty_passes));
   if (guide_passes < 2) return FailValidation(error, fmt::format("--guide-passes {} must be ≥ 2", guide_passes));
   if (guide_size < 4) return FailValidation(error, fmt::format("--guide-size {} must be ≥ 4", guide_size));
+  if (!(checkpoint_minutes >= 0) || !std::isfinite(checkpoint_minutes)) {
+    return FailValidation(error, fmt::format("--checkpoint-minutes {} must be ≥ 0", checkpoint_minutes));
+  }
   if (mesh_resolution < 16 || mesh_resolution > 1024) {
     return FailValidation(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
   }
@@ -115,7 +123,7 @@ bool RunOptions::IsValid(std::string* error) const {
 }
 
 Json RunOptions::ToJson() const {
-  return {{"input", input.string()},
+  Json j = {{"input", input.string()},
           {"preset", preset},
           {"n", num_frames},
           {"strategy", strategy},
@@ -133,14 +141,18 @@ Json RunOptions::ToJson() const {
           {"guide_size", guide_size},
           {"from", from_stage},
           {"to", to_stage},
-          {"force", force}};
+          {"force", force},
+          {"checkpoint_minutes", checkpoint_minutes}};
+  if (!training.empty()) j["training"] = training;  // absent: the record of older runs
+  return j;
 }
 
 void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const fs::path& base_dir) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object of run options");
   static const std::vector<std::string> kKeys = {
       "input", "preset", "n", "strategy", "time_budget", "iters", "poses_from", "calibration", "alpha",
-      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size"};
+      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size",
+      "checkpoint_minutes", "training"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
       throw UserError(context, "unknown option \"" + key + "\"", DescribeJson(value),
@@ -159,7 +171,7 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
     if (t.is_number()) {
       time_budget_s = t.get<double>();
     } else if (t.is_string()) {
-      time_budget_s = train::ParseDuration(t.get<std::string>(), context + ": time_budget");
+      time_budget_s = ParseDuration(t.get<std::string>(), context + ": time_budget");
     } else {
       throw UserError(context, "key \"time_budget\" has the wrong type", DescribeJson(t), "seconds or \"3m\"");
     }
@@ -179,6 +191,13 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
   mesh_resolution = JsonGetOr<int>(j, "mesh_resolution", mesh_resolution, context, "an integer");
   guide_passes = JsonGetOr<int>(j, "guide_passes", guide_passes, context, "an integer ≥ 2");
   guide_size = JsonGetOr<int>(j, "guide_size", guide_size, context, "an integer ≥ 4");
+  checkpoint_minutes =
+      JsonGetOr<double>(j, "checkpoint_minutes", checkpoint_minutes, context, "minutes ≥ 0");
+  if (j.contains("training")) {
+    train::TrainOptions scratch;  // checks every key and value now, naming the manifest
+    scratch.UpdateFromJson(j["training"], context + ": training");
+    for (const auto& [key, value] : j["training"].items()) training[key] = value;
+  }
 }
 
 std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOptions& options) {
@@ -191,7 +210,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   }
   const int last = options.to_stage.empty() ? static_cast<int>(PlantStageNames().size()) - 1
                                             : PlantStageIndex(options.to_stage, "--to");
-  const fs::path checkpoint = project / "model" / "checkpoint.bin";
+  const fs::path checkpoint = project::ProjectLayout(project).CheckpointFile();
   const fs::path calibration_dir = ProjectCalibrationDir(project);
   std::vector<StageSpec> stages;
   const auto wanted = [&](const char* name) { return PlantStageIndex(name, "stage") <= last; };
@@ -217,8 +236,10 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   train.iterations = options.iterations;
   train.time_budget_s = options.time_budget_s;
   train.background = options.background;
+  train.training = options.training;
   train.downscale = options.downscale;
   train.holdout_every = options.holdout_every;
+  train.checkpoint_minutes = options.checkpoint_minutes;
   if (wanted("train")) stages.push_back(MakeTrainStage(project, train));
 
   UncertaintyStageOptions maps;
@@ -251,7 +272,7 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
   if (wanted("report")) {
     stages.push_back(MakeStage(
         "report", report,
-        {project / "model" / "train_summary.json", project / "maps" / "uncertainty.json",
+        {project::ProjectLayout(project).TrainSummaryFile(), project::ProjectLayout(project).MapsIndexFile(),
          project / "mesh" / "traits.json", project / "guidance.json", calibration_dir},
         {project / "report.html"},
         [project, report](const StageContext&) { return RunReportStage(project, report); }));
@@ -269,17 +290,26 @@ Json PlantRunSummary::ToJson() const {
 fs::path ProjectRecordPath(const fs::path& project) { return project / "project.json"; }
 
 PlantRunSummary RunPlant(const fs::path& project, const RunOptions& options,
-                         const StageContext& context, bool print, const std::string& label) {
+                         const StageContext& context, bool print, const std::string& label,
+                         const fs::path& path_root) {
   const std::vector<StageSpec> stages = BuildPlantStages(project, options);
   PlantRunSummary summary;
   summary.project = project;
   summary.input_kind = DetectInputKind(options.input);
-  fs::create_directories(project);
+  // One run at a time per project (the second gets a clear error, not a race on project.json).
+  const DirectoryLock lock(project, "project");
   RecordFile record(ProjectRecordPath(project));
+  if (const auto it = record.json().find("format"); it != record.json().end() &&
+                                                     *it != Json("plantnerf project 1")) {
+    // A record of another format version is never silently rewritten as version 1.
+    throw UserError(ProjectRecordPath(project).string(), "unsupported project format",
+                    DescribeJson(*it), "\"plantnerf project 1\"");
+  }
+  record.SetRoot(path_root);
   record.json()["format"] = "plantnerf project 1";
-  record.json()["input"] = fs::absolute(options.input).lexically_normal().string();
+  record.json()["input"] = record.paths().Store(options.input);
   record.json()["input_kind"] = InputKindName(summary.input_kind);
-  record.json()["run_options"] = options.ToJson();
+  record.json()["run_options"] = record.paths().Relativize(options.ToJson());
   if (!record.json().contains("created")) record.json()["created"] = UtcNow();
   StageRunOptions run;
   run.force = options.force;

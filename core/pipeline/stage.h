@@ -1,12 +1,13 @@
-// The stage abstraction of the pipeline (DESIGN.md §1, issue 9). A stage has a name, an options
+// The stage abstraction of the pipeline. A stage has a name, an options
 // struct (`IsValid`, `ToJson`), a run function taking the project folder, the options and a
 // StageContext (threads, progress, stop), and a summary (`ToJson`). The concrete stages live in
 // <name>_stage.h; the runner (runner.h) sees each one as a StageSpec: its resolved options (hashed
 // for the resume check), the files it reads (fingerprinted), the outputs that must exist for it to
 // count as done, and a type-erased run function.
 //
-//   StageSpec spec = MakeStage("uncertainty", options, {project / "model/checkpoint.bin"},
-//                              {project / "maps/uncertainty.json"}, [&](const StageContext& c) {
+//   const project::ProjectLayout layout(project);
+//   StageSpec spec = MakeStage("uncertainty", options, {layout.CheckpointFile()},
+//                              {layout.MapsIndexFile()}, [&](const StageContext& c) {
 //                                return RunUncertaintyStage(project, options, c);
 //                              });
 #pragma once
@@ -129,9 +130,6 @@ StageSpec MakeStage(std::string name, const Options& options,
   };
   return spec;
 }
-
-// Writes `message` to `error` (when not null) and returns false: the tail of every IsValid.
-bool FailValidation(std::string* error, std::string message);
 
 // The stages of one plant, in pipeline order.
 const std::vector<std::string>& PlantStageNames();

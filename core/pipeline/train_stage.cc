@@ -5,11 +5,14 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <set>
 
 #include <fmt/format.h>
 
 #include "core/eval/image_metrics.h"
+#include "core/field/field_backend.h"
 #include "core/io/dataset.h"
+#include "core/model/model_loading.h"
 #include "core/train/losses.h"
 #include "core/train/presets.h"
 #include "core/train/trainer.h"
@@ -76,6 +79,63 @@ double NonNegativeOr(const Json& j, const std::string& key, double fallback, con
   return v->get<double>();
 }
 
+// The keys of a record's "overrides" that TrainStageOptions keeps in fields of its own; the rest
+// go to TrainStageOptions::training.
+const std::set<std::string> kRecordedOverrideKeys = {
+    "preset", "iterations", "time_budget_s", "learning_rate", "batch_rays", "seed",
+    "loss",   "early_stop", "background",    "threads"};
+// The model files one run writes, and where the previous model's copy is kept while a run goes
+// on (each file F.ext of model/ as F.prev.ext).
+struct ModelFile {
+  fs::path path, prev;
+};
+std::vector<ModelFile> ModelFiles(const project::ProjectPaths& paths) {
+  std::vector<ModelFile> files;
+  for (const fs::path& p : {paths.checkpoint, paths.config, paths.summary, paths.log}) {
+    files.push_back({p, p.parent_path() / (p.stem().string() + ".prev" + p.extension().string())});
+  }
+  return files;
+}
+
+// Keeps the model in model/ as *.prev.* (hard links: no copy; the trainer's atomic renames then
+// leave them alone) unless a kept model is already there (the last model that finished, while a
+// newer run has not finished). Returns true when a previous model is kept.
+bool KeepPreviousModel(const project::ProjectPaths& paths) {
+  const std::vector<ModelFile> files = ModelFiles(paths);
+  std::error_code ec;
+  if (fs::exists(files[0].prev, ec)) return true;
+  if (!fs::is_regular_file(files[0].path, ec)) return false;
+  for (const ModelFile& f : files) {
+    fs::remove(f.prev, ec);
+    if (!fs::is_regular_file(f.path, ec)) continue;
+    fs::create_hard_link(f.path, f.prev, ec);
+    if (ec) fs::copy_file(f.path, f.prev, fs::copy_options::overwrite_existing, ec);
+    if (ec) {
+      throw UserError(f.prev.string(), "cannot keep the previous model: " + ec.message());
+    }
+  }
+  return true;
+}
+
+// Puts the kept model back (a diverged run), or drops it (a finished run).
+void RestorePreviousModel(const project::ProjectPaths& paths) {
+  for (const ModelFile& f : ModelFiles(paths)) {
+    std::error_code ec;
+    if (fs::exists(f.prev, ec)) {
+      fs::rename(f.prev, f.path, ec);
+      if (ec) throw UserError(f.path.string(), "cannot restore the previous model: " + ec.message());
+    } else {
+      fs::remove(f.path, ec);  // written by the failed run only
+    }
+  }
+}
+void DropPreviousModel(const project::ProjectPaths& paths) {
+  for (const ModelFile& f : ModelFiles(paths)) {
+    std::error_code ec;
+    fs::remove(f.prev, ec);
+  }
+}
+
 // Throws UserError when `j` (read as `context`) is not a JSON object.
 void RequireObject(const Json& j, const std::string& context) {
   if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object");
@@ -95,9 +155,29 @@ bool TrainStageOptions::IsValid(std::string* error) const {
   for (double c : background) {
     if (!(c >= 0 && c <= 1)) return FailValidation(error, fmt::format("--background value {} not in [0, 1]", c));
   }
-  if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
+  if (downscale < 1 || downscale > 64) {
+    return FailValidation(error, fmt::format("--downscale {} is out of range (expected 1 to 64)", downscale));
+  }
+  if (!(learning_rate >= 0) || !std::isfinite(learning_rate) || learning_rate > 10) {
+    return FailValidation(error, fmt::format("--lr {} is out of range (expected a number > 0 and ≤ 10; "
+                                             "0: the preset's)", learning_rate));
+  }
+  if (batch_rays < 0 || batch_rays > (1 << 22)) {
+    return FailValidation(error, fmt::format("--batch {} is out of range (expected 1 to {}; 0: the "
+                                             "preset's)", batch_rays, 1 << 22));
+  }
   if (holdout_every < 0) return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 0", holdout_every));
   if (max_frames < 0) return FailValidation(error, fmt::format("--max-frames {} must be ≥ 0", max_frames));
+  if (!(checkpoint_minutes >= 0) || !std::isfinite(checkpoint_minutes)) {
+    return FailValidation(error, fmt::format("--checkpoint-minutes {} must be ≥ 0", checkpoint_minutes));
+  }
+  if (!training.is_object()) return FailValidation(error, "training overrides must be a JSON object");
+  try {
+    train::TrainOptions scratch;
+    scratch.UpdateFromJson(training, "training overrides");
+  } catch (const UserError& e) {
+    return FailValidation(error, e.what());
+  }
   return true;
 }
 
@@ -131,6 +211,12 @@ TrainStageOptions TrainStageOptions::FromJson(const Json& record, const std::str
     }
     o.early_stop = JsonGetOr(v, "early_stop", o.early_stop, ctx, "true or false");
     o.UpdateBackgroundFromJson(v, ctx);
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      // Further training options; keys of no TrainOptions (a newer version's) keep the defaults.
+      if (!kRecordedOverrideKeys.contains(it.key()) && train::TrainOptions::Table().Find(it.key())) {
+        o.training[it.key()] = it.value();
+      }
+    }
   }
   std::string error;  // a safety net: every rule of IsValid is checked per key above
   if (!o.IsValid(&error)) throw UserError(context, error);
@@ -171,6 +257,7 @@ Json TrainStageOptions::Overrides(int num_threads) const {
   if (!loss.empty()) o["loss"] = loss;
   if (!early_stop) o["early_stop"] = false;
   if (!background.empty()) o["background"] = background;
+  for (auto it = training.begin(); it != training.end(); ++it) o[it.key()] = it.value();
   o["threads"] = num_threads;
   return o;
 }
@@ -205,11 +292,11 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   const fs::path input = options.input.empty() ? project : options.input;
   if (input.empty()) throw UserError("train", "no project or dataset given", "", "plantnerf train <project>");
   PreparedTraining prepared;
-  prepared.paths = train::ResolveProject(input, options.input.empty() ? fs::path() : project);
+  prepared.paths = project::ResolveProject(input, options.input.empty() ? fs::path() : project);
   const Json preset = train::LoadPreset(options.preset);
   // Options that shape the data come from the preset and the CLI too.
   const train::TrainOptions resolved = ResolvedTrainOptions(preset, options, num_threads);
-  train::TrainingDataOptions data_options;
+  model::TrainingDataOptions data_options;
   data_options.downscale = options.downscale;
   data_options.holdout_every = options.holdout_every;
   data_options.max_frames = options.max_frames;
@@ -218,9 +305,15 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   const Dataset dataset = LoadDataset(prepared.paths.dataset);
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
           prepared.paths.dataset.string(), options.downscale);
-  prepared.data = std::make_unique<train::TrainingData>(train::TrainingData::FromDataset(dataset, data_options));
-  prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
-  prepared.config["data"] = train::DataSectionJson(prepared.paths.dataset, data_options);
+  prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));
+  try {
+    prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
+  } catch (const UserError& e) {
+    // Name the preset file the user gave (a child preset carries its parent's "name").
+    if (options.preset.find(".json") == std::string::npos) throw;
+    throw UserError("--preset " + options.preset, e.what());
+  }
+  prepared.config["data"] = model::DataSectionJson(prepared.paths.dataset, data_options);
   return prepared;
 }
 
@@ -237,29 +330,37 @@ Json TrainStageSummary::ToJson() const {
   j["checkpoint"] = checkpoint.string();
   j["preset"] = preset;
   j["resumed"] = resumed;
+  if (device != "cpu") j["device"] = device;  // absent: the CPU (outputs of CPU runs unchanged)
+  if (previous_model_kept) j["previous_model_kept"] = true;
   return j;
 }
 
 std::string TrainStageSummary::BriefReport() const {
-  return train.BriefReport() + "\nModel written to " + checkpoint.string();
+  return train.BriefReport() + (previous_model_kept ? "\nModel kept (the previous one): "
+                                                    : "\nModel written to ") +
+         checkpoint.string();
 }
 
 TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions& options,
                                 const StageContext& context) {
   TrainStageOptions run_options = options;
   // A resumed run gets what is left of the time budget (active seconds at the last checkpoint).
-  const double previous_active_s =
-      context.previous_progress.is_object() ? context.previous_progress.value("active_s", 0.0) : 0.0;
+  // (A hand-edited project.json may hold anything here: only a finite number > 0 counts.)
+  const Json& progress = context.previous_progress;
+  const Json* recorded = progress.is_object() ? Present(progress, "active_s") : nullptr;
+  const double recorded_s = recorded && recorded->is_number() ? recorded->get<double>() : 0.0;
+  const double previous_active_s = std::isfinite(recorded_s) && recorded_s > 0 ? recorded_s : 0.0;
   const bool may_resume = options.resume != TrainResume::kNever;
   if (may_resume && options.time_budget_s > 0 && previous_active_s > 0) {
     run_options.time_budget_s = std::max(1e-3, options.time_budget_s - previous_active_s);
   }
   PreparedTraining prepared = PrepareTraining(project, run_options, context.num_threads);
-  const train::ProjectPaths& paths = prepared.paths;
-  const train::TrainingData& data = *prepared.data;
+  const project::ProjectPaths& paths = prepared.paths;
+  const model::TrainingData& data = *prepared.data;
   train::Trainer trainer(prepared.config, &data);
   trainer.SetSsimFunction(HeldoutSsimFunction());  // held-out SSIM in the summary
   trainer.SetCheckpointPath(paths.checkpoint);
+  trainer.SetCheckpointSeconds(options.checkpoint_minutes * 60.0);
   trainer.SetLogPath(paths.log);
   TrainStageSummary summary;
   if (options.resume == TrainResume::kRequired && !fs::exists(paths.checkpoint)) {
@@ -271,9 +372,11 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
     LogInfo("resuming from step {} ({}; {:.0f} s of training before)", trainer.step(),
             paths.checkpoint.string(), previous_active_s);
   }
-  WriteJsonFile(paths.config, trainer.config());
+  // A run that fails must leave the model it started from: keep it until this run finishes.
+  const bool kept_previous = KeepPreviousModel(paths);
   LogInfo("training {} ({}): {} train / {} held-out views at {}x{}, {} parameters, {} iterations",
-          options.preset, trainer.field().Type(), data.train_views().size(),
+          options.preset + (DeviceOf(trainer.field()) == FieldDevice::kCuda ? ", on the GPU" : ""),
+          trainer.field().Type(), data.train_views().size(),
           data.heldout_views().size(), data.views()[0].camera.width, data.views()[0].camera.height,
           trainer.field().NumParameters(), trainer.options().iterations);
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
@@ -286,13 +389,16 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
     last_print = now;
     std::cerr << IterationLine(info) << "\n";
   });
-  if (context.record_progress) {
-    trainer.SetCheckpointCallback([&](const train::CheckpointInfo& info) {
+  // config.json is written with each checkpoint (never before the first one), so it always
+  // describes the checkpoint beside it.
+  trainer.SetCheckpointCallback([&](const train::CheckpointInfo& info) {
+    WriteJsonFile(paths.config, trainer.config());
+    if (context.record_progress) {
       context.record_progress({{"step", info.step},
                                {"active_s", previous_active_s + elapsed_s},
                                {"checkpoint", info.path.string()}});
-    });
-  }
+    }
+  });
   struct ActiveTrainer {  // registers the trainer with the stop token for the duration of Run()
     StopToken* token;
     ActiveTrainer(StopToken* t, train::Trainer* trainer) : token(t) {
@@ -307,7 +413,19 @@ TrainStageSummary RunTrainStage(const fs::path& project, const TrainStageOptions
   summary.checkpoint = paths.checkpoint;
   summary.preset = options.preset;
   summary.budget_s = run_options.time_budget_s;
+  summary.device = FieldDeviceName(DeviceOf(trainer.field()));
+  if (summary.train.termination == train::Termination::kDiverged) {
+    if (kept_previous) {
+      RestorePreviousModel(paths);
+      summary.train.message += " The previous model is kept in " + paths.model_dir.string() +
+                               " (this run's checkpoint is not written).";
+    }
+    summary.previous_model_kept = kept_previous;
+    if (!kept_previous) WriteJsonFile(paths.summary, summary.ToJson());
+    return summary;
+  }
   WriteJsonFile(paths.summary, summary.ToJson());
+  if (!summary.Interrupted()) DropPreviousModel(paths);
   return summary;
 }
 
@@ -319,13 +437,16 @@ StageSpec MakeTrainStage(const fs::path& project, const TrainStageOptions& optio
     inputs = {options.input};
   }
   return MakeStage("train", options, inputs,
-                   {project / "model" / "checkpoint.bin", project / "model" / "train_summary.json"},
+                   {project::ProjectLayout(project).CheckpointFile(), project::ProjectLayout(project).TrainSummaryFile()},
                    [project, options](const StageContext& context) {
                      TrainStageOptions run = options;
                      if (context.resume) run.resume = TrainResume::kIfPresent;
                      const TrainStageSummary summary = RunTrainStage(project, run, context);
                      if (summary.train.termination == train::Termination::kDiverged) {
-                       throw UserError(summary.checkpoint.string(), "training diverged",
+                       throw UserError(summary.checkpoint.string(),
+                                       summary.previous_model_kept
+                                           ? "training diverged; the previous model is kept"
+                                           : "training diverged",
                                        summary.train.message, "a lower --lr or another preset");
                      }
                      return StageOutcome{summary.Interrupted() ? StageStatus::kInterrupted

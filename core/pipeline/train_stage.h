@@ -1,8 +1,11 @@
 // The train stage: the dual-head field on a project's posed frames (core/train). Writes
 // model/checkpoint.bin, model/config.json, model/train_log.csv and model/train_summary.json.
 // `plantnerf train` and the pipeline both call RunTrainStage. A stop request (StageContext::stop,
-// SIGINT) ends training after the current step with a final checkpoint; with resume the trainer
-// continues bit-exactly from model/checkpoint.bin (core/train/trainer.h).
+// SIGINT, SIGTERM, SIGHUP) ends training after the current step with a final checkpoint; with
+// resume the trainer continues bit-exactly from model/checkpoint.bin (core/train/trainer.h).
+// config.json is written together with each checkpoint. While a run goes on, the model it started
+// over is kept as model/*.prev.* (checkpoint.prev.bin, ...): a diverged run puts it back, a
+// finished run removes it, an interrupted one leaves it for the run that continues.
 #pragma once
 
 #include <cstdint>
@@ -13,9 +16,9 @@
 #include <vector>
 
 #include "core/pipeline/stage.h"
-#include "core/train/project.h"
+#include "core/project/layout.h"
 #include "core/train/train_options.h"
-#include "core/train/training_data.h"
+#include "core/model/training_data.h"
 #include "core/train/view_metrics.h"
 #include "core/util/json.h"
 
@@ -43,11 +46,15 @@ struct TrainStageOptions {
   int downscale = 1;                // downscale images by this integer factor (≥ 1)
   int holdout_every = 8;            // hold out frame i when i % N == 0 (0: none)
   int max_frames = 0;               // use at most N frames, evenly spaced (0: all)
+  Json training = Json::object();   // further overrides of the preset's "training" section, by
+                                    // TrainOptions key (the CLI's flags from TrainOptions::Table())
   TrainResume resume = TrainResume::kNever;  // not part of ToJson (does not change the result)
+  double checkpoint_minutes = 0.0;  // > 0: also a checkpoint every this many minutes of wall time
+                                    // (a SIGKILL loses at most that much); not part of ToJson
 
   // Ranges of the overrides; the preset itself is checked when it is loaded.
   bool IsValid(std::string* error) const;
-  // Everything but `resume`, for project.json and the resume check.
+  // Everything but `resume` and `checkpoint_minutes`, for project.json and the resume check.
   Json ToJson() const;
   // The inverse of ToJson: FromJson(o.ToJson(), ...) gives back every field ToJson writes (not
   // `resume`). Missing keys (older projects) and unknown ones keep the defaults; a value of the
@@ -70,8 +77,8 @@ std::vector<double> ParseBackground(const std::string& text, const std::string& 
 
 // A run set up but not started: paths, the training views and the resolved config.
 struct PreparedTraining {
-  train::ProjectPaths paths;
-  std::unique_ptr<train::TrainingData> data;
+  project::ProjectPaths paths;
+  std::unique_ptr<model::TrainingData> data;
   Json config;  // ResolveRunConfig + the "data" section
 };
 
@@ -80,7 +87,7 @@ struct PreparedTraining {
 Json PresetConfig(const TrainStageOptions& options, int num_threads);
 
 // Loads the dataset of `project` / options.input and resolves the config (see
-// train::ResolveProject for how `project` and options.input combine; either may be empty).
+// project::ResolveProject for how `project` and options.input combine; either may be empty).
 PreparedTraining PrepareTraining(const std::filesystem::path& project,
                                  const TrainStageOptions& options, int num_threads);
 
@@ -95,13 +102,18 @@ struct TrainStageSummary {
   std::string preset;               // the preset name or path
   bool resumed = false;             // continued from an existing checkpoint
   double budget_s = 0.0;            // the time budget this run got (0: none)
+  std::string device = "cpu";       // where the field ran (core/field/field_backend.h)
 
-  // train_summary.json: TrainSummary::ToJson plus "checkpoint", "preset", "resumed".
+  // train_summary.json: TrainSummary::ToJson plus "checkpoint", "preset", "resumed", and
+  // "device" when the field did not run on the CPU (project.json keeps this summary).
   Json ToJson() const;
   // The trainer's paragraph plus where the model was written.
   std::string BriefReport() const;
   // True when training was stopped (RequestStop).
   bool Interrupted() const { return train.termination == train::Termination::kUserStop; }
+  // A diverged run put back the model that was in model/ before it (checkpoint, config, log and
+  // summary), so the project keeps its last good model.
+  bool previous_model_kept = false;
 };
 
 // Trains (see the top of this file). With context.print_progress, prints a progress line at most

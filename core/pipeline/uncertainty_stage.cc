@@ -3,10 +3,11 @@
 #include <fmt/format.h>
 
 #include "core/io/dataset.h"
+#include "core/model/model_loading.h"
 #include "core/synth/region_rays.h"
-#include "core/train/checkpoint.h"
-#include "core/train/project.h"
-#include "core/train/training_data.h"
+#include "core/model/checkpoint.h"
+#include "core/project/layout.h"
+#include "core/model/training_data.h"
 #include "core/util/logging.h"
 #include "core/util/threads.h"
 
@@ -15,7 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path CheckpointOf(const fs::path& project, const UncertaintyStageOptions& options) {
-  return options.checkpoint.empty() ? project / "model" / "checkpoint.bin" : options.checkpoint;
+  return options.checkpoint.empty() ? project::ProjectLayout(project).CheckpointFile() : options.checkpoint;
 }
 
 fs::path MapsDirOf(const fs::path& project, const UncertaintyStageOptions& options) {
@@ -73,9 +74,9 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
     throw UserError("--K", error, std::to_string(options.maps.mc.passes), "K ≥ 2");
   }
   ThreadPool pool(context.num_threads);
-  train::TrainedModel trained = train::LoadTrainedModel(CheckpointOf(project, options), &pool);
+  model::TrainedModel trained = model::LoadTrainedModel(CheckpointOf(project, options), &pool);
   const Dataset dataset = LoadDataset(trained.dataset);
-  const train::TrainingData data = train::TrainingData::FromDataset(dataset, trained.data_options);
+  const model::TrainingData data = model::TrainingData::FromDataset(dataset, trained.data_options);
   std::vector<int> views = options.views;
   if (options.all_views) {
     views.clear();
@@ -99,7 +100,7 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
     }
   }
   if (labeler) {
-    regions = [labeler](int, const train::RayBatch& rays) {
+    regions = [labeler](int, const model::RayBatch& rays) {
       return labeler->Label(rays.origins.data(), rays.directions.data(), rays.size());
     };
   }
@@ -110,7 +111,7 @@ uncertainty::MapsSummary RunUncertaintyStage(const fs::path& project,
 StageSpec MakeUncertaintyStage(const fs::path& project, const UncertaintyStageOptions& options) {
   const fs::path maps = MapsDirOf(project, options);
   return MakeStage("uncertainty", options, {CheckpointOf(project, options)},
-                   {maps / "uncertainty.json"},
+                   {project::MapsIndexFileIn(maps)},
                    [project, options](const StageContext& context) {
                      return RunUncertaintyStage(project, options, context);
                    });

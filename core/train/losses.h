@@ -1,5 +1,5 @@
 // Photometric losses of the trainer, each with its value and its gradient with respect to the
-// composited ray colour ĉ and the composited ray variance β (DESIGN.md §3.3, paper Eq. 5).
+// composited ray colour ĉ and the composited ray variance β (paper Eq. 5).
 //
 // All losses are means over the rays of a batch. The gradients are of that mean, so they already
 // carry the 1/|B| factor. They are templated on the scalar type so the tests can check them by
@@ -53,9 +53,5 @@ template <typename Scalar>
 LossResult<Scalar> EvaluateLoss(const LossOptions& options, std::span<const Scalar> pred,
                                 std::span<const Scalar> target, std::span<const Scalar> beta,
                                 std::span<Scalar> d_pred, std::span<Scalar> d_beta);
-
-// PSNR in dB of a mean squared error over values in [0, 1]: −10 log10(mse). Returns +∞ for
-// mse ≤ 0 (a perfect fit) and NaN for a NaN input.
-double PsnrFromMse(double mse);
 
 }  // namespace plantnerf::train

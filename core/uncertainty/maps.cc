@@ -8,9 +8,11 @@
 
 #include "core/conformal/residual_file.h"
 #include "core/io/image.h"
-#include "core/train/losses.h"
+#include "core/project/project_files.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
+#include "core/util/file.h"
+#include "core/util/output_paths.h"
 
 namespace plantnerf::uncertainty {
 
@@ -83,7 +85,7 @@ void WriteHeatmap(const std::filesystem::path& path, const std::vector<float>& v
 
 }  // namespace
 
-MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::TrainingData& data,
+MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::TrainingData& data,
                                  const std::vector<int>& views,
                                  const std::filesystem::path& maps_dir, const MapsOptions& options,
                                  ThreadPool* pool, const RayRegionFn& regions) {
@@ -100,8 +102,8 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  fs::create_directories(maps_dir);
-  const train::ModelView view_model = model.View();
+  CreateDirectories(maps_dir, "maps folder");
+  const model::ModelView view_model = model.View();
   MapsSummary summary;
   summary.passes = options.mc.passes;
   summary.dropout_p = model.field->DropoutProbability();
@@ -109,8 +111,8 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
   std::vector<uint8_t> res_region;
   bool all_labelled = static_cast<bool>(regions);
   for (int v : views) {
-    const train::TrainingView& view = data.views()[v];
-    train::RayBatch rays;
+    const model::TrainingView& view = data.views()[v];
+    model::RayBatch rays;
     data.ViewRays(v, &rays);
     UncertaintyRays u;
     const McDropoutSummary mc = RenderUncertainty(view_model, rays.origins.data(),
@@ -131,7 +133,7 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
       const double d = double(u.rgb[i]) - rays.rgb[i];
       sq += d * d;
     }
-    s.psnr = train::PsnrFromMse(sq / std::max<double>(1.0, 3.0 * rays.size()));
+    s.psnr = model::PsnrFromMse(sq / std::max<double>(1.0, 3.0 * rays.size()));
     s.mean_u_al = Mean(u.u_al);
     s.mean_u_ep = Mean(u.u_ep);
     s.mean_u_total = Mean(u.u_total);
@@ -201,7 +203,7 @@ MapsSummary WriteUncertaintyMaps(const train::LoadedModel& model, const train::T
   Json report = summary.ToJson();
   report["options"] = options.ToJson();
   report["step"] = model.step;
-  WriteJsonFile(maps_dir / "uncertainty.json", report);
+  project::WriteMapsIndex(maps_dir, report);
   return summary;
 }
 

@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 inline fs::path MakeSphereDataset(const fs::path& dir, int n = 12, int size = 24) {
   Dataset dataset;
   int v = 0;
-  for (train::ViewInput& view : train::scene::MakeSphereViews(n, size)) {
+  for (model::ViewInput& view : train::scene::MakeSphereViews(n, size)) {
     const std::string name = fmt::format("view_{:02d}", v);
     const fs::path image = dir / "images" / (name + ".png");
     SaveImage(image, view.image);
@@ -72,6 +72,7 @@ class Child {
     for (std::string w; in >> w;) words.push_back(w);
     pid_ = fork();
     if (pid_ == 0) {
+      signal(SIGHUP, SIG_DFL);  // not inherited as ignored (nohup): the SIGHUP tests send it
       const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 1);
       dup2(fd, 2);

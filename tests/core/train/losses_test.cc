@@ -1,5 +1,7 @@
 #include "core/train/losses.h"
 
+#include "core/model/ray_renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -140,9 +142,9 @@ TEST(Losses, NamesRoundTripAndDefaultsAreValid) {
 }
 
 TEST(Losses, Psnr) {
-  EXPECT_NEAR(PsnrFromMse(1e-3), 30.0, 1e-12);
-  EXPECT_TRUE(std::isinf(PsnrFromMse(0.0)));
-  EXPECT_TRUE(std::isnan(PsnrFromMse(std::nan(""))));
+  EXPECT_NEAR(model::PsnrFromMse(1e-3), 30.0, 1e-12);
+  EXPECT_TRUE(std::isinf(model::PsnrFromMse(0.0)));
+  EXPECT_TRUE(std::isnan(model::PsnrFromMse(std::nan(""))));
 }
 
 }  // namespace
