@@ -26,13 +26,14 @@ void AddTableFlags(CLI::App* app, const OptionTable<S>& table, Json* values,
                    const std::set<std::string>& skip = {}) {
   for (const OptionField<S>& f : table.fields()) {
     if (f.flag.empty() || skip.contains(f.key)) continue;
-    const std::string help = f.expected.empty() ? f.help : f.help + " (" + f.expected + ")";
+    std::string help = f.expected.empty() ? f.help : f.help + " (" + f.expected + ")";
+    if (f.type != OptionValue<bool>::kExpected) help += "; default " + f.print(S{});
     const OptionField<S>* field = &f;
     if (f.type == OptionValue<bool>::kExpected) {
       const bool negated = f.flag.rfind("--no-", 0) == 0;
       app->add_flag_callback(f.flag, [field, values, negated]() {
         (*values)[field->key] = !negated;
-      }, help);
+      }, negated ? "do not " + help : help);
       continue;
     }
     app->add_option_function<std::string>(

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/field/huge_pages.h"
+#include "core/field/spherical_harmonics.h"
 #include "core/util/check.h"
 #include "core/util/rng.h"
 #include "core/util/threads.h"
@@ -521,27 +522,7 @@ void HashGridEncoding::ZeroGrad(ThreadPool* pool) {
 // ---- Spherical harmonics -------------------------------------------------------------------
 
 void SphericalHarmonics16(const float* directions, int64_t m, float* out) {
-  for (int64_t s = 0; s < m; ++s) {
-    const float x = directions[3 * s], y = directions[3 * s + 1], z = directions[3 * s + 2];
-    const float xy = x * y, xz = x * z, yz = y * z, x2 = x * x, y2 = y * y, z2 = z * z;
-    float* o = out + 16 * s;
-    o[0] = 0.28209479177387814f;
-    o[1] = -0.48860251190291987f * y;
-    o[2] = 0.48860251190291987f * z;
-    o[3] = -0.48860251190291987f * x;
-    o[4] = 1.0925484305920792f * xy;
-    o[5] = -1.0925484305920792f * yz;
-    o[6] = 0.94617469575755997f * z2 - 0.31539156525251999f;
-    o[7] = -1.0925484305920792f * xz;
-    o[8] = 0.54627421529603959f * x2 - 0.54627421529603959f * y2;
-    o[9] = 0.59004358992664352f * y * (-3.0f * x2 + y2);
-    o[10] = 2.8906114426405538f * xy * z;
-    o[11] = 0.45704579946446572f * y * (1.0f - 5.0f * z2);
-    o[12] = 0.3731763325901154f * z * (5.0f * z2 - 3.0f);
-    o[13] = 0.45704579946446572f * x * (1.0f - 5.0f * z2);
-    o[14] = 1.4453057213202769f * z * (x2 - y2);
-    o[15] = 0.59004358992664352f * x * (-x2 + 3.0f * y2);
-  }
+  for (int64_t s = 0; s < m; ++s) SphericalHarmonics16Of(directions + 3 * s, out + 16 * s);
 }
 
 }  // namespace plantnerf

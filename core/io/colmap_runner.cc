@@ -194,61 +194,56 @@ bool MatchSelectedFrames(const fs::path& project_dir, Dataset* dataset) {
 
 }  // namespace
 
-bool ColmapRunnerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (colmap_binary.empty()) return fail("colmap_binary is empty: expected \"colmap\" or a path");
-  if (matcher != "sequential" && matcher != "exhaustive") {
-    return fail(fmt::format("matcher = \"{}\": must be \"sequential\" or \"exhaustive\"", matcher));
-  }
-  if (sequential_overlap < 1) {
-    return fail(fmt::format("sequential_overlap = {}: must be >= 1", sequential_overlap));
-  }
-  if (camera_model != "OPENCV" && camera_model != "PINHOLE" && camera_model != "SIMPLE_RADIAL" &&
-      camera_model != "RADIAL" && camera_model != "SIMPLE_PINHOLE") {
-    return fail(
-        fmt::format("camera_model = \"{}\": must be OPENCV, PINHOLE, SIMPLE_PINHOLE, "
-                    "SIMPLE_RADIAL or RADIAL",
-                    camera_model));
-  }
-  if (max_image_size < 100) {
-    return fail(fmt::format("max_image_size = {}: must be >= 100", max_image_size));
-  }
-  if (!(sift_peak_threshold > 0.0 && sift_peak_threshold < 1.0)) {
-    return fail(fmt::format("sift_peak_threshold = {}: must be in (0, 1)", sift_peak_threshold));
-  }
-  if (max_num_features < 100) {
-    return fail(fmt::format("max_num_features = {}: must be >= 100", max_num_features));
-  }
-  if (min_registered < 2) {
-    return fail(fmt::format("min_registered = {}: must be >= 2", min_registered));
-  }
-  if (!(max_mean_reprojection_error_px > 0.0)) {
-    return fail(fmt::format("max_mean_reprojection_error_px = {}: must be > 0",
-                            max_mean_reprojection_error_px));
-  }
-  if (!(timeout_s > 0.0)) return fail(fmt::format("timeout_s = {}: must be > 0", timeout_s));
-  if (num_threads < 0) return fail(fmt::format("num_threads = {}: must be >= 0", num_threads));
-  return true;
+const OptionTable<ColmapRunnerOptions>& ColmapRunnerOptions::Table() {
+  using T = ColmapRunnerOptions;
+  namespace r = rules;
+  static const OptionTable<T> table =
+      OptionTable<T>()
+          .Add("colmap_binary", &T::colmap_binary, r::NonEmpty(),
+               "COLMAP executable (name or path)", "--colmap")
+          .Add("matcher", &T::matcher, r::OneOf({"sequential", "exhaustive"}),
+               "first matcher: sequential or exhaustive", "--matcher")
+          .Add("exhaustive_fallback", &T::exhaustive_fallback, r::Any<bool>(),
+               "retry with exhaustive matching when the first run fails", "--no-exhaustive-fallback")
+          .Add("register_remaining", &T::register_remaining, r::Any<bool>(),
+               "run COLMAP's image_registrator for frames the mapper left out",
+               "--register-remaining")
+          .Add("sequential_overlap", &T::sequential_overlap, r::Positive(100'000),
+               "sequential matching: frames each frame is matched with", "--overlap")
+          .Add("camera_model", &T::camera_model,
+               r::OneOf({"OPENCV", "PINHOLE", "SIMPLE_PINHOLE", "SIMPLE_RADIAL", "RADIAL"}),
+               "COLMAP camera model of the shared camera")
+          .Add("single_camera", &T::single_camera, r::Any<bool>(), "one camera for all frames")
+          .Add("max_image_size", &T::max_image_size, r::InRange(100, 1 << 16),
+               "longer side SIFT sees (pixels; poses stay in full resolution)", "--max-image-size")
+          .Add("sift_peak_threshold", &T::sift_peak_threshold,
+               {[](double v) { return v > 0.0 && v < 1.0; }, "must lie in (0, 1)"},
+               "SIFT detection threshold (lower = more features)", "--sift-peak-threshold")
+          .Add("max_num_features", &T::max_num_features, r::InRange(100, 1 << 20),
+               "SIFT features per image", "--max-features")
+          .Add("min_registered", &T::min_registered, r::InRange(2, 1 << 20),
+               "policy: at least this many registered images")
+          .Add("max_mean_reprojection_error_px", &T::max_mean_reprojection_error_px,
+               r::InHalfOpenRange(0.0, 1e6),
+               "fail (or retry) above this mean reprojection error, pixels",
+               "--max-reprojection-error")
+          .Add("timeout_s", &T::timeout_s, r::InHalfOpenRange(0.0, 1e9),
+               "wall-clock limit for COLMAP, seconds", "--timeout")
+          .Add("num_threads", &T::num_threads, r::NonNegative(4096),
+               "threads COLMAP may use; 0: all cores")
+          .Add("mask_dir", &T::mask_dir, r::Any<std::filesystem::path>(),
+               "folder of COLMAP feature masks (<image name>.png; black: no features)",
+               "--colmap-masks")
+          .WrittenWhenSet();
+  return table;
 }
 
-Json ColmapRunnerOptions::ToJson() const {
-  return Json{{"colmap_binary", colmap_binary},
-              {"matcher", matcher},
-              {"exhaustive_fallback", exhaustive_fallback},
-              {"register_remaining", register_remaining},
-              {"sequential_overlap", sequential_overlap},
-              {"camera_model", camera_model},
-              {"single_camera", single_camera},
-              {"max_image_size", max_image_size},
-              {"sift_peak_threshold", sift_peak_threshold},
-              {"max_num_features", max_num_features},
-              {"min_registered", min_registered},
-              {"max_mean_reprojection_error_px", max_mean_reprojection_error_px},
-              {"timeout_s", timeout_s},
-              {"num_threads", num_threads}};
+bool ColmapRunnerOptions::IsValid(std::string* error) const { return Table().IsValid(*this, error); }
+
+Json ColmapRunnerOptions::ToJson() const { return Table().ToJson(*this); }
+
+void ColmapRunnerOptions::UpdateFromJson(const Json& j, const std::string& context) {
+  Table().UpdateFromJson(this, j, context, "COLMAP option");
 }
 
 Json ColmapRunSummary::ToJson() const {
@@ -317,6 +312,13 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   if (names.empty()) {
     throw UserError(image_dir.string(), "no images to pose", "", "a folder of frames (.png/.jpg)");
   }
+  if (!options.mask_dir.empty()) {
+    std::error_code mask_ec;
+    if (!fs::is_directory(options.mask_dir, mask_ec)) {
+      throw UserError(options.mask_dir.string(), "COLMAP mask folder not found", "",
+                      "a folder holding <image name>.png for each image (black: no features)");
+    }
+  }
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(options.timeout_s));
@@ -362,7 +364,7 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   };
 
   auto t = Clock::now();
-  require_ok(run({"feature_extractor",
+  std::vector<std::string> extract = {"feature_extractor",
                   "--database_path",
                   database.string(),
                   "--image_path",
@@ -382,8 +384,12 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                   "--SiftExtraction.max_num_features",
                   std::to_string(options.max_num_features),
                   "--SiftExtraction.peak_threshold",
-                  fmt::format("{}", options.sift_peak_threshold)},
-                 "feature_extractor", ColmapStep::kExtract, "COLMAP extract"),
+                  fmt::format("{}", options.sift_peak_threshold)};
+  if (!options.mask_dir.empty()) {
+    extract.insert(extract.end(),
+                   {"--ImageReader.mask_path", fs::absolute(options.mask_dir).string()});
+  }
+  require_ok(run(extract, "feature_extractor", ColmapStep::kExtract, "COLMAP extract"),
              "feature_extractor");
   summary.extract_seconds = SecondsSince(t);
 
@@ -519,14 +525,27 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
   return summary;
 }
 
+const OptionTable<PoseStageOptions>& PoseStageOptions::Table() {
+  using T = PoseStageOptions;
+  static const OptionTable<T> table =
+      OptionTable<T>()
+          .Add("known_poses", &T::known_poses, rules::Any<fs::path>(),
+               "import known poses from this dataset (transforms.json, COLMAP model, ROMI scan) "
+               "instead of running COLMAP",
+               "--from")
+          .Add("match_selected_frames", &T::match_selected_frames, rules::Any<bool>(),
+               "keep only the frames of frames/selection.json when importing")
+          .Add("force_colmap", &T::force_colmap, rules::Any<bool>(),
+               "run COLMAP even when the project folder holds known poses", "--force-colmap")
+          .Add("bridge_frames_per_gap", &T::bridge_frames_per_gap, rules::NonNegative(100),
+               "video frames from each gap between selected frames that join COLMAP (not the "
+               "posed frames); 0: none",
+               "--bridge");
+  return table;
+}
+
 bool PoseStageOptions::IsValid(std::string* error) const {
-  if (bridge_frames_per_gap < 0 || bridge_frames_per_gap > 100) {
-    if (error != nullptr) {
-      *error = fmt::format("bridge_frames_per_gap = {}: must be in 0 … 100", bridge_frames_per_gap);
-    }
-    return false;
-  }
-  return colmap.IsValid(error);
+  return Table().IsValid(*this, error) && colmap.IsValid(error);
 }
 
 Json PoseStageSummary::ToJson() const {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/util/json.h"
+#include "core/util/options.h"
 #include "core/util/progress.h"
 
 namespace plantnerf {
@@ -65,12 +66,22 @@ struct ColmapRunnerOptions {
   double timeout_s = 3600.0;
   // Threads COLMAP may use (0 = all cores). Default 0.
   int num_threads = 0;
+  // Folder of COLMAP feature masks (ImageReader.mask_path): for image `a/b.png` the mask is
+  // `<mask_dir>/a/b.png.png`, and features are not extracted where the mask is black (a
+  // turning background, a tag, the turntable). Empty (default): no masks.
+  std::filesystem::path mask_dir;
 
+  // The fields (JSON key, member, rule, help, CLI flag): IsValid, ToJson, UpdateFromJson and the
+  // `plantnerf pose` flags come from this one table.
+  static const OptionTable<ColmapRunnerOptions>& Table();
   // True when every option is in range; otherwise false with the option, value and range in
   // `error`.
   bool IsValid(std::string* error) const;
   // The options as JSON.
   Json ToJson() const;
+  // Overrides the options named in `j`; throws UserError naming `context` and the key for an
+  // unknown key or a bad value.
+  void UpdateFromJson(const Json& j, const std::string& context);
 };
 
 // What one COLMAP run achieved.
@@ -134,6 +145,9 @@ struct PoseStageOptions {
   // frames far apart on a low-texture orbit still register. 0 = none. Default 0.
   int bridge_frames_per_gap = 0;
 
+  // The stage's own fields (the `colmap` block has its own table): --from, --force-colmap and
+  // --bridge of `plantnerf pose` come from here.
+  static const OptionTable<PoseStageOptions>& Table();
   // True when the options are valid (bridge_frames_per_gap in 0 … 100, and
   // ColmapRunnerOptions::IsValid).
   bool IsValid(std::string* error) const;

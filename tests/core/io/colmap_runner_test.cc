@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -73,7 +74,7 @@ TEST(PoseStageOptions, BridgeFramesPerGapIsChecked) {
   options.bridge_frames_per_gap = -1;
   std::string error;
   EXPECT_FALSE(options.IsValid(&error));
-  ExpectContains(error, "bridge_frames_per_gap = -1");
+  ExpectContains(error, "bridge_frames_per_gap: must lie in [0, 100] (got -1)");
   options.bridge_frames_per_gap = 2;
   EXPECT_TRUE(options.IsValid(&error)) << error;
 }
@@ -142,6 +143,58 @@ TEST(ColmapRunner, UnregistrableFramesFailWithCountAndAdvice) {
   ASSERT_TRUE(last.count("COLMAP registered"));
   EXPECT_EQ(last["COLMAP registered"].total, 3);
   EXPECT_TRUE(last.count("COLMAP match (exhaustive)"));
+}
+
+// The sum of COLMAP's "Features: N" lines in its log (one per extracted image).
+int64_t FeaturesInLog(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  int64_t total = 0;
+  while (std::getline(in, line)) {
+    const size_t at = line.find("Features:");
+    if (at != std::string::npos) total += std::stoll(line.substr(at + 9));
+  }
+  return total;
+}
+
+TEST(ColmapRunnerOptions, MaskDirIsRecordedOnlyWhenSet) {
+  ColmapRunnerOptions options;
+  EXPECT_FALSE(options.ToJson().contains("mask_dir"));  // older pose records stay unchanged
+  options.UpdateFromJson(Json{{"mask_dir", "masks/colmap"}}, "test");
+  EXPECT_EQ(options.ToJson().at("mask_dir"), "masks/colmap");
+  EXPECT_THROW(options.UpdateFromJson(Json{{"mask_dir", 3}}, "test"), UserError);
+}
+
+TEST(ColmapRunner, MasksKeepFeaturesOffTheMaskedPixels) {
+  testing::TempDir dir;
+  WriteNoiseFrames(dir / "images", 3);
+  ColmapRunnerOptions options;
+  options.num_threads = 2;
+  options.exhaustive_fallback = false;
+  RunColmap(dir / "images", {}, dir / "plain", dir / "plain.log", options);
+  // COLMAP's naming: the mask of image a.png is a.png.png; black (0) means "no features here".
+  fs::create_directories(dir / "masks");
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat mask(240, 320, CV_8UC1, cv::Scalar(0));
+    mask(cv::Rect(0, 0, 80, 240)).setTo(255);  // a quarter of the image is kept
+    ASSERT_TRUE(cv::imwrite((dir / "masks" / fmt::format("{:06d}.png.png", i)).string(), mask));
+  }
+  options.mask_dir = dir / "masks";
+  RunColmap(dir / "images", {}, dir / "masked", dir / "masked.log", options);
+  const int64_t all = FeaturesInLog(dir / "plain.log");
+  const int64_t kept = FeaturesInLog(dir / "masked.log");
+  ASSERT_GT(all, 300) << "the noise frames should give SIFT features";
+  EXPECT_LT(kept, all / 2) << "the masks did not reach COLMAP's feature extractor";
+  EXPECT_GT(kept, 0);
+  // A mask folder that does not exist is named before COLMAP runs.
+  options.mask_dir = dir / "no_such_masks";
+  try {
+    RunColmap(dir / "images", {}, dir / "x", dir / "x.log", options);
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    ExpectContains(e.what(), "no_such_masks");
+    ExpectContains(e.what(), "mask folder not found");
+  }
 }
 
 TEST(ColmapRunner, TimeoutStopsColmap) {
