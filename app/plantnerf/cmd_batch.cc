@@ -104,6 +104,14 @@ int RunSlurm(const BatchArgs& args, const pipeline::BatchManifest& manifest, con
 }
 
 int RunBatchCommand(BatchArgs args, const GlobalFlags& flags) {
+  // -o names itself first: a file given as the batch folder is the problem even when the
+  // manifest has problems too.
+  std::error_code ec;
+  if (!args.output.empty() && std::filesystem::exists(args.output, ec) &&
+      !std::filesystem::is_directory(args.output, ec)) {
+    throw UserError(args.output, "cannot use it as the batch folder: it is not a folder", "",
+                    "a folder or a new path");
+  }
   const pipeline::BatchManifest manifest = pipeline::ReadBatchManifest(args.manifest);
   if (args.status) return RunStatus(args, manifest, flags);
   if (args.slurm || args.submit || args.dry_run) return RunSlurm(args, manifest, flags);

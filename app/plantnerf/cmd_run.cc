@@ -24,20 +24,17 @@ struct RunArgs {
   std::string input;
   std::string project;
   std::string time_budget;
-  std::string background;
-  std::string poses_from;
-  std::string calibration;
-  pipeline::RunOptions options;
+  Json values = Json::object();  // RunOptions fields given as flags, by JSON key
+  Json training = Json::object();  // TrainOptions fields given as flags
 };
 
 int RunRun(const RunArgs& args, const GlobalFlags& flags) {
   namespace fs = std::filesystem;
-  pipeline::RunOptions options = args.options;
+  pipeline::RunOptions options;
+  options.UpdateFromJson(args.values, "run", /*base_dir=*/{});
   options.input = args.input;
-  options.poses_from = args.poses_from;
-  options.calibration = args.calibration;
+  options.training = args.training;
   if (!args.time_budget.empty()) options.time_budget_s = ParseDuration(args.time_budget, "--time-budget");
-  if (!args.background.empty()) options.background = pipeline::ParseBackground(args.background, "--background");
   const fs::path project = fs::absolute(args.project).lexically_normal();
   const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
   const pipeline::StageContext& context = interruptible.context();
@@ -53,45 +50,12 @@ int RunRun(const RunArgs& args, const GlobalFlags& flags) {
 
 CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
   auto args = std::make_shared<RunArgs>();
-  pipeline::RunOptions& o = args->options;
   app->add_option("input", args->input, "Video file, folder of images, or a dataset with poses")->required();
   app->add_option("-o,--output", args->project, "Project folder (created; project.json records each stage)")
       ->required();
-  app->add_option("--preset", o.preset, "Field preset: fast, balanced, paper or a .json path")->capture_default_str();
-  app->add_option("-n,--n", o.num_frames, "Frames to select (video / image folder input)")->capture_default_str()
-      ->check(IntegerIn(3, 100000));
-  app->add_option("--strategy", o.strategy, "Frame selection: visar (scores + NMS) or uniform (evenly spaced)")
-      ->capture_default_str();
   app->add_option("--time-budget", args->time_budget, "Training wall-clock budget: 600, 90s, 3m, 1h");
-  app->add_option("--iters", o.iterations, "Training iterations (default: the preset's)")
-      ->check(IntegerIn(1, 100000000));
-  app->add_option("--poses-from", args->poses_from,
-                  "Import known poses from this dataset instead of running COLMAP");
-  app->add_option("--calibration", args->calibration,
-                  "Calibration store to apply (plantnerf calibrate output); default: none");
-  app->add_option("--alpha", o.alpha, "Miscoverage level α of the mesh filter")->capture_default_str()
-      ->check(NumberIn(0, 1, /*above_lo=*/true));
-  app->add_option("--background", args->background, "Training background r,g,b in [0, 1] (default: the preset's)");
-  app->add_option("--downscale", o.downscale, "Downscale images for training by this factor")->capture_default_str()
-      ->check(IntegerIn(1, 64));
-  app->add_option("--holdout-every", o.holdout_every, "Hold out frame i when i % N == 0")->capture_default_str()
-      ->check(IntegerIn(0, 100000));
-  app->add_option("--K", o.uncertainty_passes, "MC-Dropout passes of the uncertainty maps")->capture_default_str()
-      ->check(IntegerIn(2, 256));
-  app->add_option("--mesh-resolution", o.mesh_resolution, "Marching-cubes grid points along the longest side")
-      ->capture_default_str()
-      ->check(IntegerIn(8, 1024));
-  app->add_option("--guide-passes", o.guide_passes, "MC-Dropout passes per guidance view")->capture_default_str()
-      ->check(IntegerIn(1, 256));
-  app->add_option("--guide-size", o.guide_size, "Guidance virtual view size in pixels")->capture_default_str()
-      ->check(IntegerIn(8, 2048));
-  app->add_option("--from", o.from_stage, "Rerun this stage and every later one (select, pose, train, "
-                                          "uncertainty, calibration, mesh, guide, report)");
-  app->add_option("--to", o.to_stage, "Stop after this stage");
-  app->add_flag("--force", o.force, "Rerun every stage, even those that are up to date");
-  app->add_option("--checkpoint-minutes", o.checkpoint_minutes,
-                  "Also write a training checkpoint every this many minutes (0: by steps only)");
-  AddTableFlags(app, train::TrainOptions::Table(), &o.training);
+  AddTableFlags(app, pipeline::RunOptions::Table(), &args->values);
+  AddTableFlags(app, train::TrainOptions::Table(), &args->training, {}, "the preset");
   return [args, &flags]() { return RunRun(*args, flags); };
 }
 

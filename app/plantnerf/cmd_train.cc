@@ -110,7 +110,7 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
                 "Continue from the project's checkpoint (with another --iters: that total's schedules "
                 "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
-  AddTableFlags(app, train::TrainOptions::Table(), &args->training);
+  AddTableFlags(app, train::TrainOptions::Table(), &args->training, {}, "the preset");
   app->add_flag("--print-config", args->print_config,
                 "Print the resolved config (preset + options; with a project also the capacity "
                 "rule and scene box) and exit");

@@ -21,13 +21,17 @@ Json ParseFlagValue(const std::string& flag, const std::string& type, const std:
 
 // Adds the flags of `table` to `app` (fields in `skip` or without a flag are left out). Given
 // values go to (*values)[key], checked against the field's rule on a default-constructed S.
+// --help shows each field's default in S, or `defaults_from` ("the preset") when the command
+// takes its defaults from elsewhere.
 template <typename S>
 void AddTableFlags(CLI::App* app, const OptionTable<S>& table, Json* values,
-                   const std::set<std::string>& skip = {}) {
+                   const std::set<std::string>& skip = {}, const std::string& defaults_from = "") {
   for (const OptionField<S>& f : table.fields()) {
     if (f.flag.empty() || skip.contains(f.key)) continue;
     std::string help = f.expected.empty() ? f.help : f.help + " (" + f.expected + ")";
-    if (f.type != OptionValue<bool>::kExpected) help += "; default " + f.print(S{});
+    if (f.type != OptionValue<bool>::kExpected) {
+      help += "; default " + (defaults_from.empty() ? f.print(S{}) : defaults_from + "'s");
+    }
     const OptionField<S>* field = &f;
     if (f.type == OptionValue<bool>::kExpected) {
       const bool negated = f.flag.rfind("--no-", 0) == 0;

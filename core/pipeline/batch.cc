@@ -142,9 +142,10 @@ BatchManifest ReadBatchManifest(const fs::path& path) {
     overrides.erase("name");
     overrides.erase("role");
     plant.options = defaults;
-    plant.options.UpdateFromJson(overrides, where, base);
+    const std::string named = fmt::format("{} (\"{}\")", where, plant.name);
+    plant.options.UpdateFromJson(overrides, named, base);
     std::string error;
-    if (!plant.options.IsValid(&error)) throw UserError(where, error);
+    if (!plant.options.IsValid(&error)) throw UserError(named, error);
     try {
       DetectInputKind(plant.options.input);
     } catch (const UserError& e) {

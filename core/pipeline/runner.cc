@@ -43,12 +43,6 @@ bool IsImageFile(const fs::path& path) {
   return HasExtension(path, {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp"});
 }
 
-fs::path Resolve(const fs::path& base_dir, const std::string& value) {
-  if (value.empty()) return {};
-  const fs::path p(value);
-  return p.is_absolute() || base_dir.empty() ? p : base_dir / p;
-}
-
 // Adapts an options struct whose run needs a thread pool (mesh, guide) to MakeStage.
 template <typename Options, typename Fn>
 StageSpec PoolStage(std::string name, const Options& options, std::vector<fs::path> inputs,
@@ -88,116 +82,6 @@ InputKind DetectInputKind(const fs::path& input) {
   }
   throw UserError(input.string(), "folder holds no images and no dataset", "",
                   "images (.png, .jpg, .tif), transforms.json, a COLMAP model or a ROMI scan");
-}
-
-bool RunOptions::IsValid(std::string* error) const {
-  if (input.empty()) return FailValidation(error, "no input (a video, a folder of images or a dataset)");
-  if (preset.empty()) return FailValidation(error, "--preset is empty");
-  if (num_frames < 3) return FailValidation(error, fmt::format("--n {} too small, expected ≥ 3", num_frames));
-  if (!(time_budget_s >= 0) || !std::isfinite(time_budget_s)) {
-    return FailValidation(error, fmt::format("--time-budget {} s must be ≥ 0", time_budget_s));
-  }
-  if (iterations < 0) return FailValidation(error, fmt::format("--iters {} must be ≥ 0", iterations));
-  if (!(alpha > 0 && alpha < 1)) return FailValidation(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
-  if (downscale < 1) return FailValidation(error, fmt::format("--downscale {} must be ≥ 1", downscale));
-  if (holdout_every < 1) {
-    return FailValidation(error, fmt::format("--holdout-every {} must be ≥ 1 (the maps and calibration use held-out views)",
-                                   holdout_every));
-  }
-  if (uncertainty_passes < 2) return FailValidation(error, fmt::format("--K {} must be ≥ 2", uncertainty_passes));
-  if (guide_passes < 2) return FailValidation(error, fmt::format("--guide-passes {} must be ≥ 2", guide_passes));
-  if (guide_size < 4) return FailValidation(error, fmt::format("--guide-size {} must be ≥ 4", guide_size));
-  if (!(checkpoint_minutes >= 0) || !std::isfinite(checkpoint_minutes)) {
-    return FailValidation(error, fmt::format("--checkpoint-minutes {} must be ≥ 0", checkpoint_minutes));
-  }
-  if (mesh_resolution < 16 || mesh_resolution > 1024) {
-    return FailValidation(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
-  }
-  if (!from_stage.empty()) PlantStageIndex(from_stage, "--from");  // throws for an unknown stage
-  if (!to_stage.empty()) PlantStageIndex(to_stage, "--to");
-  if (!from_stage.empty() && !to_stage.empty() &&
-      PlantStageIndex(from_stage, "--from") > PlantStageIndex(to_stage, "--to")) {
-    return FailValidation(error, fmt::format("--from {} comes after --to {}", from_stage, to_stage));
-  }
-  return true;
-}
-
-Json RunOptions::ToJson() const {
-  Json j = {{"input", input.string()},
-          {"preset", preset},
-          {"n", num_frames},
-          {"strategy", strategy},
-          {"time_budget_s", time_budget_s},
-          {"iters", iterations},
-          {"poses_from", poses_from.string()},
-          {"calibration", calibration.string()},
-          {"alpha", alpha},
-          {"background", background},
-          {"downscale", downscale},
-          {"holdout_every", holdout_every},
-          {"K", uncertainty_passes},
-          {"mesh_resolution", mesh_resolution},
-          {"guide_passes", guide_passes},
-          {"guide_size", guide_size},
-          {"from", from_stage},
-          {"to", to_stage},
-          {"force", force},
-          {"checkpoint_minutes", checkpoint_minutes}};
-  if (!training.empty()) j["training"] = training;  // absent: the record of older runs
-  return j;
-}
-
-void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const fs::path& base_dir) {
-  if (!j.is_object()) throw UserError(context, "not a JSON object", DescribeJson(j), "an object of run options");
-  static const std::vector<std::string> kKeys = {
-      "input", "preset", "n", "strategy", "time_budget", "iters", "poses_from", "calibration", "alpha",
-      "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size",
-      "checkpoint_minutes", "training"};
-  for (const auto& [key, value] : j.items()) {
-    if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
-      throw UserError(context, "unknown option \"" + key + "\"", DescribeJson(value),
-                      fmt::format("one of {}", fmt::join(kKeys, ", ")));
-    }
-  }
-  const auto str = [&](const char* key, const std::string& fallback) {
-    return JsonGetOr<std::string>(j, key, fallback, context, "a string");
-  };
-  if (j.contains("input")) input = Resolve(base_dir, str("input", ""));
-  preset = str("preset", preset);
-  num_frames = JsonGetOr<int>(j, "n", num_frames, context, "an integer ≥ 3");
-  strategy = str("strategy", strategy);
-  if (j.contains("time_budget")) {
-    const Json& t = j["time_budget"];
-    if (t.is_number()) {
-      time_budget_s = t.get<double>();
-    } else if (t.is_string()) {
-      time_budget_s = ParseDuration(t.get<std::string>(), context + ": time_budget");
-    } else {
-      throw UserError(context, "key \"time_budget\" has the wrong type", DescribeJson(t), "seconds or \"3m\"");
-    }
-  }
-  iterations = JsonGetOr<int64_t>(j, "iters", iterations, context, "an integer ≥ 0");
-  if (j.contains("poses_from")) poses_from = Resolve(base_dir, str("poses_from", ""));
-  if (j.contains("calibration")) calibration = Resolve(base_dir, str("calibration", ""));
-  alpha = JsonGetOr<double>(j, "alpha", alpha, context, "a number in (0, 1)");
-  if (j.contains("background")) {
-    const Json& b = j["background"];
-    background = b.is_string() ? ParseBackground(b.get<std::string>(), context + ": background")
-                               : JsonGet<std::vector<double>>(j, "background", context, "[r, g, b]");
-  }
-  downscale = JsonGetOr<int>(j, "downscale", downscale, context, "an integer ≥ 1");
-  holdout_every = JsonGetOr<int>(j, "holdout_every", holdout_every, context, "an integer ≥ 1");
-  uncertainty_passes = JsonGetOr<int>(j, "K", uncertainty_passes, context, "an integer ≥ 2");
-  mesh_resolution = JsonGetOr<int>(j, "mesh_resolution", mesh_resolution, context, "an integer");
-  guide_passes = JsonGetOr<int>(j, "guide_passes", guide_passes, context, "an integer ≥ 2");
-  guide_size = JsonGetOr<int>(j, "guide_size", guide_size, context, "an integer ≥ 4");
-  checkpoint_minutes =
-      JsonGetOr<double>(j, "checkpoint_minutes", checkpoint_minutes, context, "minutes ≥ 0");
-  if (j.contains("training")) {
-    train::TrainOptions scratch;  // checks every key and value now, naming the manifest
-    scratch.UpdateFromJson(j["training"], context + ": training");
-    for (const auto& [key, value] : j["training"].items()) training[key] = value;
-  }
 }
 
 std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOptions& options) {

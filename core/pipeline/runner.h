@@ -15,6 +15,7 @@
 #include "core/pipeline/stage.h"
 #include "core/pipeline/stage_runner.h"
 #include "core/util/json.h"
+#include "core/util/options.h"
 
 namespace plantnerf::pipeline {
 
@@ -53,14 +54,17 @@ struct RunOptions {
                                      // ("checkpoint_minutes"; does not change results)
   Json training = Json::object();    // further training overrides by TrainOptions key ("training")
 
+  // The fields (JSON key, member, rule, help, CLI flag) except `training`: IsValid, ToJson,
+  // UpdateFromJson and the flags of `plantnerf run` all come from this table (run_options.cc).
+  static const OptionTable<RunOptions>& Table();
   // Ranges of every option; writes the first problem to `error`.
   bool IsValid(std::string* error) const;
-  // Every option as JSON (stored in project.json).
+  // Every option as JSON (stored in project.json): the table's keys, plus "training" when set.
   Json ToJson() const;
-  // Sets the options named in `j` (keys: preset, n, strategy, time_budget (seconds or "3m"), iters, input,
-  // poses_from, calibration, alpha, background, downscale, holdout_every, K, mesh_resolution,
-  // guide_passes, guide_size, checkpoint_minutes, training). Relative paths are taken relative to `base_dir`. Throws UserError
-  // naming `context` and the key for an unknown key or a value of the wrong type.
+  // Sets the options named in `j`: the table's keys, "training" (TrainOptions keys, merged), and
+  // "time_budget" (seconds or "3m") for time_budget_s. Relative paths are taken relative to
+  // `base_dir`. Throws UserError naming `context` and the key for an unknown key or a value of
+  // the wrong type.
   void UpdateFromJson(const Json& j, const std::string& context,
                       const std::filesystem::path& base_dir);
 };

@@ -195,6 +195,9 @@ std::vector<HostileCase> Cases() {
     EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the pipe was replaced";
   };
   auto no_running_batch = [](const fs::path& d) {
+    // Refused while the manifest is read (the background's rule is checked there): no batch
+    // record was started at all.
+    if (!fs::exists(d / "bg_batch/batch.json")) return;
     const Json batch = ReadJsonFile(d / "bg_batch/batch.json");
     // Failed, or finished with the bad plant listed (the batch keeps going by default): never
     // "running" after the command has exited.
