@@ -246,24 +246,14 @@ void ColmapRunnerOptions::UpdateFromJson(const Json& j, const std::string& conte
   Table().UpdateFromJson(this, j, context, "COLMAP option");
 }
 
-Json ColmapRunSummary::ToJson() const {
-  return Json{{"success", success},
-              {"matcher", matcher},
-              {"attempts", attempts},
-              {"num_images", num_images},
-              {"num_registered", num_registered},
-              {"num_points", num_points},
-              {"num_models", num_models},
-              {"mean_reprojection_error_px", mean_reprojection_error_px},
-              {"mean_track_length", mean_track_length},
-              {"extract_seconds", extract_seconds},
-              {"match_seconds", match_seconds},
-              {"map_seconds", map_seconds},
-              {"total_seconds", total_seconds},
-              {"model_dir", model_dir},
-              {"log_path", log_path},
-              {"message", message}};
-}
+// Every field under its own name (nlohmann's member list: adding a field is one word here).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ColmapRunSummary, success, matcher, attempts, num_images,
+                                   num_registered, num_points, num_models,
+                                   mean_reprojection_error_px, mean_track_length, extract_seconds,
+                                   match_seconds, map_seconds, total_seconds, model_dir, log_path,
+                                   message)
+
+Json ColmapRunSummary::ToJson() const { return Json(*this); }
 
 std::string ColmapRunSummary::BriefReport() const {
   return fmt::format(
@@ -476,9 +466,8 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
       best.dir = txt;
     }
     summary.map_seconds += SecondsSince(t);
-    // Keep the best attempt's numbers (the last attempt wins ties).
-    if (models.empty() ? summary.num_registered == 0
-                       : best.num_registered >= summary.num_registered) {
+    // This attempt's numbers into the summary.
+    const auto keep_attempt = [&] {
       summary.matcher = matcher;
       summary.num_models = static_cast<int>(models.size());
       summary.num_registered = best.num_registered;
@@ -486,6 +475,11 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
       summary.mean_reprojection_error_px = best.mean_reprojection_error_px;
       summary.mean_track_length = best.mean_track_length;
       summary.model_dir = models.empty() ? "" : best.dir.string();
+    };
+    // Keep the best attempt's numbers (the last attempt wins ties).
+    if (models.empty() ? summary.num_registered == 0
+                       : best.num_registered >= summary.num_registered) {
+      keep_attempt();
     }
     if (models.empty()) {
       last_problem = fmt::format("{} matching: the mapper built no model (exit code {})", matcher,
@@ -498,13 +492,7 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
           fmt::format("{} matching: mean reprojection error {:.2f} px > {:.2f} px", matcher,
                       best.mean_reprojection_error_px, options.max_mean_reprojection_error_px);
     } else {
-      summary.matcher = matcher;
-      summary.num_models = static_cast<int>(models.size());
-      summary.num_registered = best.num_registered;
-      summary.num_points = best.num_points;
-      summary.mean_reprojection_error_px = best.mean_reprojection_error_px;
-      summary.mean_track_length = best.mean_track_length;
-      summary.model_dir = best.dir.string();
+      keep_attempt();
       summary.success = true;
       last_problem.clear();
       break;

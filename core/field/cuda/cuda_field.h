@@ -52,26 +52,33 @@ class CudaHashGridField : public Field {
   explicit CudaHashGridField(std::unique_ptr<DualHeadField> host);
   ~CudaHashGridField() override;
 
-  std::string Type() const override { return host_->Type(); }
+  // Parameters: the host blocks stay the master copy between device steps.
+  // The host blocks, first brought up to date from the device when it holds newer values.
+  std::vector<ParameterBlock*> Parameters() override;
+  // Clears the host and the device gradients.
+  void ZeroGrad() override;
+
+  // Density queries, on the GPU in chunks of 2^20 samples.
+  // σ only (occupancy updates, meshing).
+  void DensityOnly(const float* positions_in_unit_box, int64_t n, float* sigma) const override;
+  // σ and β under `dropout` (the mesh's MC passes).
+  void DensityAndBeta(const float* positions_in_unit_box, int64_t n, const DropoutMode& dropout,
+                      float* sigma, float* beta) const override;
+
+  // The training path, host arrays in and out.
   // A workspace of device buffers (inputs, activations, outputs, gradients).
   std::unique_ptr<FieldWorkspace> MakeWorkspace() const override;
-  // Host arrays in and out: uploads the inputs (and the parameters when the host copy is newer),
-  // runs the fused kernels, downloads σ, rgb and β.
+  // Uploads the inputs (and the parameters when the host copy is newer), runs the fused
+  // kernels, downloads σ, rgb and β.
   void Forward(const float* positions_in_unit_box, const float* directions, int64_t n,
                const DropoutMode& dropout, FieldOutput* out, FieldWorkspace* ws) override;
   // Uploads the output gradients, runs the backward kernels and downloads the parameter
   // gradients into the host blocks, where the CPU optimiser steps.
   void Backward(const float* d_sigma, const float* d_rgb, const float* d_beta,
                 FieldWorkspace* ws) override;
-  // σ only, on the GPU in chunks of 2^20 samples (occupancy updates, meshing).
-  void DensityOnly(const float* positions_in_unit_box, int64_t n, float* sigma) const override;
-  // σ and β on the GPU in chunks, under `dropout` (the mesh's MC passes).
-  void DensityAndBeta(const float* positions_in_unit_box, int64_t n, const DropoutMode& dropout,
-                      float* sigma, float* beta) const override;
-  // The host blocks, first brought up to date from the device when it holds newer values.
-  std::vector<ParameterBlock*> Parameters() override;
-  // Clears the host and the device gradients.
-  void ZeroGrad() override;
+
+  // Delegated to the host field.
+  std::string Type() const override { return host_->Type(); }
   Json Config() const override { return host_->Config(); }
   float DropoutProbability() const override { return host_->DropoutProbability(); }
   void SetFrequencyAnnealing(float progress) override { host_->SetFrequencyAnnealing(progress); }
