@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   Rng rng(Rng::kDefaultSeed);
   ui::AppState state;
   const size_t n = static_cast<size_t>(size) * size;
-  ui::ViewMaps& m = state.maps;
+  ui::ViewMaps& m = state.maps.view;
   m.width = m.height = size;
   m.rgb.resize(3 * n);
   m.gt.resize(3 * n);
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
       m.rgb[3 * i + c] = m.gt[3 * i + c] + static_cast<float>(std::sqrt(m.u_total[i]) * rng.Normal());
     }
   }
-  ++state.maps_revision;
+  ++state.maps.revision;
   std::vector<float> scores(calibration);
   for (float& s : scores) s = static_cast<float>(std::abs(rng.Normal()) * 1.5);
   state.interval.quantile = conformal::ConformalQuantile(scores);

@@ -123,13 +123,13 @@ LogSink LogBuffer::Sink() {
 
 bool OpenProject(const fs::path& project, AppState* state, const fs::path& calibration_dir) {
   AppState& s = *state;
-  s.project = project;
-  s.stages = {};
-  s.missing.clear();
-  s.views.clear();
-  s.current_view = -1;
-  s.maps = {};
-  ++s.maps_revision;
+  s.project.root = project;
+  s.project.stages = {};
+  s.project.missing.clear();
+  s.maps.views.clear();
+  s.maps.current_view = -1;
+  s.maps.view = {};
+  ++s.maps.revision;
   s.interval.quantile = {};
   s.status.clear();
   s.scene.data = SceneData();
@@ -137,19 +137,20 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   std::error_code ec;
   if (!fs::is_directory(project, ec)) {
     s.status = fmt::format("{}: not a project folder", project.string());
-    s.missing.push_back("project folder does not exist");
+    s.project.missing.push_back("project folder does not exist");
     UpdateInterval(state);
     return false;
   }
-  s.stages.poses = Exists(project / "poses" / "transforms.json") ||
-                   Exists(project / "poses" / "cameras.txt") ||
-                   Exists(project / "poses" / "cameras.bin") || Exists(project / "transforms.json");
-  s.stages.model = Exists(project::ProjectLayout(project).CheckpointFile());
-  s.stages.mesh = Exists(project / "mesh" / "plant.ply") || Exists(project / "mesh" / "plant.glb");
-  s.stages.guidance = Exists(project / "guidance.json");
+  const project::ProjectLayout layout(project);
+  s.project.stages.poses = Exists(layout.PosesTransformsFile()) ||
+                           Exists(layout.PosesDir() / "cameras.txt") ||
+                           Exists(layout.PosesDir() / "cameras.bin") || Exists(project / "transforms.json");
+  s.project.stages.model = Exists(layout.CheckpointFile());
+  s.project.stages.mesh = Exists(layout.MeshDir() / "plant.ply") || Exists(layout.MeshDir() / "plant.glb");
+  s.project.stages.guidance = Exists(layout.GuidanceFile());
 
   // Views: every <stem>_u_total.tiff in maps/.
-  const fs::path maps_dir = project / "maps";
+  const fs::path maps_dir = layout.MapsDir();
   if (fs::is_directory(maps_dir, ec)) {
     const std::string suffix = "_u_total.tiff";
     for (const auto& entry : fs::directory_iterator(maps_dir, ec)) {
@@ -159,15 +160,15 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
         ViewEntry v;
         v.stem = name.substr(0, name.size() - suffix.size());
         v.has_gt = !GtPath(maps_dir, v.stem).empty();
-        s.views.push_back(v);
+        s.maps.views.push_back(v);
       }
     }
-    std::sort(s.views.begin(), s.views.end(),
+    std::sort(s.maps.views.begin(), s.maps.views.end(),
               [](const ViewEntry& a, const ViewEntry& b) { return a.stem < b.stem; });
     if (Exists(project::MapsIndexFileIn(maps_dir))) {
       try {
         for (const project::MapsIndexView& v : project::ReadMapsIndexIn(maps_dir).views) {
-          for (auto& e : s.views) {
+          for (auto& e : s.maps.views) {
             if (e.stem == v.stem) {
               e.heldout = v.heldout;
               e.name = v.name;
@@ -179,11 +180,11 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
       }
     }
   }
-  s.stages.maps = !s.views.empty();
-  FindDatasetGroundTruth(project, &s.views);
+  s.project.stages.maps = !s.maps.views.empty();
+  FindDatasetGroundTruth(project, &s.maps.views);
 
   // Calibration: the project's own store, else the one given.
-  fs::path cal = project / "calibration";
+  fs::path cal = layout.CalibrationDir();
   if (!Exists(cal / "scores.bin") && !calibration_dir.empty()) cal = calibration_dir;
   if (Exists(cal / "scores.bin")) {
     try {
@@ -191,19 +192,19 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
       s.interval.quantile = store.Quantile();
       s.interval.epsilon = store.metadata.epsilon;
       s.interval.source = store.metadata.source;
-      s.stages.calibration = true;
+      s.project.stages.calibration = true;
       LogInfo("viewer: calibration {} ({} scores)", cal.string(), s.interval.quantile.n());
     } catch (const std::exception& e) {
       s.status = e.what();
     }
   }
 
-  if (!s.stages.poses) s.missing.push_back("poses: run `plantnerf pose` (or synth)");
-  if (!s.stages.model) s.missing.push_back("model: run `plantnerf train`");
-  if (!s.stages.maps) s.missing.push_back("maps: run `plantnerf uncertainty`");
-  if (!s.stages.calibration) s.missing.push_back("calibration: run `plantnerf calibrate`");
-  if (!s.stages.mesh) s.missing.push_back("mesh: run `plantnerf mesh`");
-  if (!s.stages.guidance) s.missing.push_back("guidance: run `plantnerf guide`");
+  if (!s.project.stages.poses) s.project.missing.push_back("poses: run `plantnerf pose` (or synth)");
+  if (!s.project.stages.model) s.project.missing.push_back("model: run `plantnerf train`");
+  if (!s.project.stages.maps) s.project.missing.push_back("maps: run `plantnerf uncertainty`");
+  if (!s.project.stages.calibration) s.project.missing.push_back("calibration: run `plantnerf calibrate`");
+  if (!s.project.stages.mesh) s.project.missing.push_back("mesh: run `plantnerf mesh`");
+  if (!s.project.stages.guidance) s.project.missing.push_back("guidance: run `plantnerf guide`");
 
   // 3D scene: mesh, cameras, guidance (whatever exists).
   s.scene.data = LoadSceneData(project);
@@ -213,9 +214,9 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
   s.export_dir = (project / "export").string();
 
   // First view: a held-out one with ground truth, else the first.
-  int first = s.views.empty() ? -1 : 0;
-  for (size_t i = 0; i < s.views.size(); ++i) {
-    if (s.views[i].has_gt) {
+  int first = s.maps.views.empty() ? -1 : 0;
+  for (size_t i = 0; i < s.maps.views.size(); ++i) {
+    if (s.maps.views[i].has_gt) {
       first = static_cast<int>(i);
       break;
     }
@@ -230,9 +231,9 @@ bool OpenProject(const fs::path& project, AppState* state, const fs::path& calib
 
 bool SelectView(int index, AppState* state) {
   AppState& s = *state;
-  if (index < 0 || index >= static_cast<int>(s.views.size())) return false;
-  const fs::path maps_dir = s.project / "maps";
-  const std::string& stem = s.views[index].stem;
+  if (index < 0 || index >= static_cast<int>(s.maps.views.size())) return false;
+  const fs::path maps_dir = project::ProjectLayout(s.project.root).MapsDir();
+  const std::string& stem = s.maps.views[index].stem;
   try {
     ViewMaps m;
     m.u_total = LoadScalarMap(maps_dir / (stem + "_u_total.tiff"), &m.width, &m.height);
@@ -243,9 +244,9 @@ bool SelectView(int index, AppState* state) {
     const fs::path gt = GtPath(maps_dir, stem);
     if (!gt.empty()) {
       m.gt = LoadRgbMap(gt, &m.width, &m.height);
-    } else if (!s.views[index].gt_image.empty()) {
-      const Image image = LoadImage(s.views[index].gt_image, s.views[index].gt_downscale);
-      RequireSize(s.views[index].gt_image, image, m.width, m.height);
+    } else if (!s.maps.views[index].gt_image.empty()) {
+      const Image image = LoadImage(s.maps.views[index].gt_image, s.maps.views[index].gt_downscale);
+      RequireSize(s.maps.views[index].gt_image, image, m.width, m.height);
       m.gt.resize(static_cast<size_t>(m.width) * m.height * 3);
       for (int y = 0; y < m.height; ++y) {
         for (int x = 0; x < m.width; ++x) {
@@ -258,9 +259,9 @@ bool SelectView(int index, AppState* state) {
     if (m.u_al.empty()) m.u_al.assign(n, 0.0f);
     if (m.u_ep.empty()) m.u_ep.assign(n, 0.0f);
     if (m.rgb.empty()) m.rgb.assign(n * 3, 0.0f);
-    s.maps = std::move(m);
-    ++s.maps_revision;
-    s.current_view = index;
+    s.maps.view = std::move(m);
+    ++s.maps.revision;
+    s.maps.current_view = index;
     s.camera = {};
   } catch (const std::exception& e) {
     s.status = fmt::format("view {}: {}", stem, e.what());
@@ -279,16 +280,16 @@ void SetAlpha(double alpha, AppState* state) {
 const std::vector<float>& IntervalUncertainty(const AppState& state) {
   switch (state.interval.source) {
     case conformal::UncertaintySource::kAleatoric:
-      return state.maps.u_al;
+      return state.maps.view.u_al;
     case conformal::UncertaintySource::kEpistemic:
-      return state.maps.u_ep;
+      return state.maps.view.u_ep;
     default:
-      return state.maps.u_total;
+      return state.maps.view.u_total;
   }
 }
 
 void UpdateInterval(AppState* state) {
-  const ViewMaps& maps = state->maps;
+  const ViewMaps& maps = state->maps.view;
   IntervalState& in = state->interval;
   const int64_t n = in.quantile.n();
   in.q_hat = in.quantile.Quantile(in.alpha);
@@ -319,11 +320,11 @@ void UpdateInterval(AppState* state) {
     return;
   }
   IntervalState::ScoreCache& cache = in.score_cache;
-  if (!cache.curve || cache.maps_revision != state->maps_revision ||
+  if (!cache.curve || cache.maps_revision != state->maps.revision ||
       cache.source != static_cast<int>(in.source) || cache.epsilon != in.epsilon) {
     in.view_scores = conformal::ComputeScores(maps.rgb, maps.gt, u, in.epsilon, "view");
     cache.curve.emplace(in.view_scores, "view scores");
-    cache.maps_revision = state->maps_revision;
+    cache.maps_revision = state->maps.revision;
     cache.source = static_cast<int>(in.source);
     cache.epsilon = in.epsilon;
   }

@@ -1,8 +1,9 @@
 // The viewer's state (after polyscope / Dear ImGui: panels are pure functions of this state).
-// Everything the panels show lives here: the project and which stages exist, the current view's
-// maps (rgb, U_al, U_ep, U_total, depth, optional ground truth), the display mode, α and the
-// conformal quantities derived from it (q̂, interval half-width map, empirical coverage), the
-// log lines of the core's log sink, and the image-view camera (zoom / pan).
+// Everything the panels show lives here, in parts: the project (folder, stages, what is
+// missing), the maps (views, the current view's rgb, U_al, U_ep, U_total, depth and optional
+// ground truth), the interval (α, q̂, half-width map, coverage, cached scores), the 3D scene,
+// in-process training and its preview; plus the display mode, the log lines of the core's log
+// sink and the image-view camera (zoom / pan).
 //
 // Nothing here includes GL or ImGui, so the state logic is tested without a context.
 #pragma once
@@ -137,7 +138,7 @@ struct IntervalState {
   // change reuses them (they do not depend on α) and costs only the half-width map and a
   // binary search; a new view, U source or ε recomputes them.
   struct ScoreCache {
-    uint64_t maps_revision = 0;    // the AppState::maps_revision they were computed from
+    uint64_t maps_revision = 0;    // the MapsPane::revision they were computed from
     int source = -1;               // the UncertaintySource they used (-1: none cached)
     double epsilon = 0.0;          // the ε they used
     std::optional<conformal::CoverageCurve> curve;  // sorted view_scores
@@ -176,15 +177,25 @@ struct PreviewPane {
   double ms = 0.0;         // the preview thread's last step, ms
 };
 
+// The open project: its folder, which stages exist and what is missing.
+struct ProjectPane {
+  std::filesystem::path root;        // the project folder (empty: none open)
+  ProjectStages stages;              // which stages exist
+  std::vector<std::string> missing;  // human-readable lines for missing stages
+};
+
+// The views of the maps folder and the maps of the current one.
+struct MapsPane {
+  std::vector<ViewEntry> views;  // views in the maps folder
+  int current_view = -1;         // index into `views` (-1: none)
+  ViewMaps view;                 // the current view's maps
+  uint64_t revision = 0;         // incremented whenever `view` is replaced
+};
+
 // All of the viewer's state.
 struct AppState {
-  std::filesystem::path project;                // the project folder (empty: none open)
-  ProjectStages stages;                         // which stages exist
-  std::vector<std::string> missing;             // human-readable lines for missing stages
-  std::vector<ViewEntry> views;                 // views in the maps folder
-  int current_view = -1;                        // index into `views` (-1: none)
-  ViewMaps maps;                                // the current view's maps
-  uint64_t maps_revision = 0;                   // incremented whenever `maps` is replaced
+  ProjectPane project;                          // the open project
+  MapsPane maps;                                // the views and the current view's maps
   DisplayMode mode = DisplayMode::kUTotal;      // what the view shows
   IntervalState interval;                       // α, q̂ and the current view's interval
   ViewCamera camera;               // zoom / pan of the view image
@@ -210,15 +221,15 @@ struct AppState {
 // false when out of range.
 bool SnapToSceneCamera(int index, AppState* state);
 
-// Looks at `project` and fills stages, missing, views; loads the calibration store when one
+// Looks at `project` and fills state->project and state->maps.views; loads the calibration store when one
 // exists (calibration/ in the project, else `calibration_dir` when not empty) and the first view
 // (a held-out one with ground truth first). Never throws for missing stages: what is missing is
-// listed in state->missing and errors go to state->status. Returns false when `project` is not a
+// listed in state->project.missing and errors go to state->status. Returns false when `project` is not a
 // folder.
 bool OpenProject(const std::filesystem::path& project, AppState* state,
                  const std::filesystem::path& calibration_dir = {});
 
-// Loads view `index` of state->views into state->maps and recomputes the interval state.
+// Loads view `index` of state->maps.views into state->maps.view and recomputes the interval state.
 // Errors (a corrupt file) go to state->status; returns false then.
 bool SelectView(int index, AppState* state);
 

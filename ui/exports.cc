@@ -60,14 +60,14 @@ fs::path ExportGuidance(const fs::path& project, const fs::path& dir) {
 }
 
 int ExportMaps(const AppState& state, const ViewImage& view, const fs::path& dir) {
-  if (state.current_view < 0 || state.current_view >= static_cast<int>(state.views.size())) {
+  if (state.maps.current_view < 0 || state.maps.current_view >= static_cast<int>(state.maps.views.size())) {
     throw UserError("export maps", "no view is loaded", "", "a project with maps/");
   }
   MakeDir(dir);
-  const std::string stem = state.views[state.current_view].stem;
+  const std::string stem = state.maps.views[state.maps.current_view].stem;
   int written = 0;
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(state.project / "maps", ec)) {
+  for (const auto& entry : fs::directory_iterator(state.project.root / "maps", ec)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(stem + "_", 0) != 0) continue;
     CopyAtomic(entry.path(), dir / name);

@@ -44,39 +44,39 @@ bool UiOptions::IsValid(std::string* error) const {
 bool ProjectPanel(AppState& state, UiOptions& /*options*/) {
   bool changed = false;
   if (!ImGui::CollapsingHeader("Project", ImGuiTreeNodeFlags_DefaultOpen)) return false;
-  ImGui::TextWrapped("%s", state.project.empty() ? "(no project)" : state.project.c_str());
-  StageLine("poses", state.stages.poses);
+  ImGui::TextWrapped("%s", state.project.root.empty() ? "(no project)" : state.project.root.c_str());
+  StageLine("poses", state.project.stages.poses);
   ImGui::SameLine(120);
-  StageLine("model", state.stages.model);
+  StageLine("model", state.project.stages.model);
   ImGui::SameLine(240);
-  StageLine("maps", state.stages.maps);
-  StageLine("calibration", state.stages.calibration);
+  StageLine("maps", state.project.stages.maps);
+  StageLine("calibration", state.project.stages.calibration);
   ImGui::SameLine(120);
-  StageLine("mesh", state.stages.mesh);
+  StageLine("mesh", state.project.stages.mesh);
   ImGui::SameLine(240);
-  StageLine("guidance", state.stages.guidance);
-  for (const std::string& line : state.missing) ImGui::BulletText("%s", line.c_str());
+  StageLine("guidance", state.project.stages.guidance);
+  for (const std::string& line : state.project.missing) ImGui::BulletText("%s", line.c_str());
   if (!state.status.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.6f, 0.3f, 1.0f));
     ImGui::TextWrapped("%s", state.status.c_str());
     ImGui::PopStyleColor();
   }
-  if (!state.views.empty()) {
-    const ViewEntry* cur = state.current_view >= 0 ? &state.views[state.current_view] : nullptr;
+  if (!state.maps.views.empty()) {
+    const ViewEntry* cur = state.maps.current_view >= 0 ? &state.maps.views[state.maps.current_view] : nullptr;
     const std::string preview = cur ? cur->stem : std::string("(none)");
     if (ImGui::BeginCombo("camera", preview.c_str())) {
-      for (size_t i = 0; i < state.views.size(); ++i) {
-        const ViewEntry& v = state.views[i];
+      for (size_t i = 0; i < state.maps.views.size(); ++i) {
+        const ViewEntry& v = state.maps.views[i];
         const std::string label =
             fmt::format("{}{}{}", v.stem, v.heldout ? "  [held-out]" : "", v.has_gt ? " [GT]" : "");
-        if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == state.current_view)) {
+        if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == state.maps.current_view)) {
           changed |= SelectView(static_cast<int>(i), &state);
         }
       }
       ImGui::EndCombo();
     }
-    ImGui::Text("view %d of %zu (%d x %d px)", state.current_view + 1, state.views.size(),
-                state.maps.width, state.maps.height);
+    ImGui::Text("view %d of %zu (%d x %d px)", state.maps.current_view + 1, state.maps.views.size(),
+                state.maps.view.width, state.maps.view.height);
   }
   return changed;
 }
@@ -86,10 +86,10 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   bool changed = false;
   StageRunner* runner = state.runner;
   const bool running = runner && runner->running();
-  if (runner && !state.project.empty()) {
+  if (runner && !state.project.root.empty()) {
     const std::string bin =
         state.plantnerf_binary.empty() ? std::string("plantnerf") : state.plantnerf_binary.string();
-    const std::string p = "'" + state.project.string() + "'";
+    const std::string p = "'" + state.project.root.string() + "'";
     struct Button {
       const char* label;
       std::string args;
@@ -105,7 +105,7 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
       if (ImGui::Button(buttons[i].label)) {
         std::string args = buttons[i].args;
         try {  // train as the project was trained (its background above all)
-          if (i == 0) args += TrainDataFlags(RecordedTrainStageOptions(state.project));
+          if (i == 0) args += TrainDataFlags(RecordedTrainStageOptions(state.project.root));
           runner->Start(buttons[i].label, "'" + bin + "' " + args);
         } catch (const std::exception& e) {
           state.status = e.what();
@@ -121,16 +121,16 @@ bool StagesPanel(AppState& state, UiOptions& /*options*/) {
   }
   // Live curve: re-read the log while a stage runs (every 30 frames) and once after it ends.
   const bool ended = state.runner_was_running && !running;
-  if (!state.project.empty() &&
+  if (!state.project.root.empty() &&
       ((running && state.frame % 30 == 0) || ended || (state.frame == 0))) {
-    const TrainingCurve curve = ReadTrainingCurve(state.project / "model" / "train_log.csv");
+    const TrainingCurve curve = ReadTrainingCurve(state.project.root / "model" / "train_log.csv");
     state.training.curve_step = curve.step;
     state.training.curve_loss = curve.loss;
     state.training.curve_psnr = curve.train_psnr;
   }
   if (ended) {
-    const int view = state.current_view;
-    OpenProject(state.project, &state);
+    const int view = state.maps.current_view;
+    OpenProject(state.project.root, &state);
     if (view >= 0) SelectView(view, &state);
     changed = true;
   }
@@ -317,12 +317,12 @@ bool HandleShortcuts(AppState& state, UiOptions& /*options*/) {
       changed = true;
     }
   }
-  const int n = static_cast<int>(state.views.size());
+  const int n = static_cast<int>(state.maps.views.size());
   if (n > 0 && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) {
-    changed |= SelectView((state.current_view + 1) % n, &state);
+    changed |= SelectView((state.maps.current_view + 1) % n, &state);
   }
   if (n > 0 && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) {
-    changed |= SelectView((state.current_view + n - 1) % n, &state);
+    changed |= SelectView((state.maps.current_view + n - 1) % n, &state);
   }
   if (ImGui::IsKeyPressed('[')) {
     SetAlpha(state.interval.alpha - 0.01, &state);

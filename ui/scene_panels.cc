@@ -29,11 +29,11 @@ void Notice(ImDrawList* draw, ImVec2 pos, const std::string& text) {
 
 // Starts, pauses or resumes the in-process run (the T key and the panel's button).
 void ToggleTraining(AppState& state) {
-  if (!state.training.live || state.project.empty()) return;
+  if (!state.training.live || state.project.root.empty()) return;
   const LiveTrainingStats st = state.training.live->Stats();
   if (!st.running) {
     std::string error;
-    if (!state.training.live->Start(state.project, state.training.options, &error)) {
+    if (!state.training.live->Start(state.project.root, state.training.options, &error)) {
       state.status = "training: " + error;
     } else {
       state.status.clear();
@@ -180,7 +180,7 @@ bool LiveTrainingPanel(AppState& state, UiOptions& /*options*/) {
     state.training.options.time_budget_s = std::max(0.0f, budget);
   }
   ImGui::EndDisabled();
-  const bool has_project = !state.project.empty() && state.stages.poses;
+  const bool has_project = !state.project.root.empty() && state.project.stages.poses;
   ImGui::BeginDisabled(!has_project && !st.running);
   const char* label = !st.running ? "Start (T)" : st.paused ? "Resume (T)" : "Pause (T)";
   if (ImGui::Button(label)) {
@@ -254,12 +254,12 @@ bool ExportPanel(AppState& state, UiOptions& /*options*/, const ViewImage& view)
     run("mesh", [&] { return ExportMesh(state.scene.data, dir, false).string(); });
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::BeginDisabled(!state.stages.guidance);
+  ImGui::BeginDisabled(!state.project.stages.guidance);
   if (ImGui::Button("guidance"))
-    run("guidance", [&] { return ExportGuidance(state.project, dir).string(); });
+    run("guidance", [&] { return ExportGuidance(state.project.root, dir).string(); });
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::BeginDisabled(state.current_view < 0);
+  ImGui::BeginDisabled(state.maps.current_view < 0);
   if (ImGui::Button("maps")) {
     run("maps",
         [&] { return fmt::format("{} files in {}", ExportMaps(state, view, dir), dir.string()); });
@@ -325,7 +325,7 @@ bool SceneRegion(const ViewTexture& texture, AppState& state, UiOptions& options
   } else if (state.preview.level < 0) {
     const bool live = state.training.live && state.training.live->running();
     notice = live                 ? "live preview: waiting for the first snapshot"
-             : state.stages.model ? "live preview of the trained model"
+             : state.project.stages.model ? "live preview of the trained model"
                                   : "live preview: start training (T) or train the project first";
   } else {
     notice = fmt::format("live preview, step {}, {}", state.preview.step,

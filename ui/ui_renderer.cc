@@ -97,8 +97,8 @@ UiRenderer::~UiRenderer() {
 }
 
 void UiRenderer::UpdateViewTexture(const AppState& state, const UiOptions& options) {
-  const std::string key = fmt::format("{}|{}|{}|{}|{}|{}", state.project.string(),
-                                      state.current_view, static_cast<int>(state.mode), state.interval.alpha,
+  const std::string key = fmt::format("{}|{}|{}|{}|{}|{}", state.project.root.string(),
+                                      state.maps.current_view, static_cast<int>(state.mode), state.interval.alpha,
                                       static_cast<int>(options.colormap), state.interval.q_hat);
   if (key == view_key_ && texture_.texture != 0) return;
   view_key_ = key;
@@ -168,12 +168,12 @@ void UiRenderer::UpdateSceneTexture(AppState& state, const UiOptions& options, i
   if (state.view_kind != ViewKind::kPreview) return;
   // The snapshot: the live run's, else the project's trained model (loaded once).
   std::shared_ptr<const ModelSnapshot> snapshot = state.training.live ? state.training.live->Snapshot() : nullptr;
-  if (!snapshot && state.stages.model) {
-    if (model_snapshot_project_ != state.project.string()) {
-      model_snapshot_project_ = state.project.string();
+  if (!snapshot && state.project.stages.model) {
+    if (model_snapshot_project_ != state.project.root.string()) {
+      model_snapshot_project_ = state.project.root.string();
       model_snapshot_.reset();
       try {
-        model_snapshot_ = LoadModelSnapshot(project::ProjectLayout(state.project).CheckpointFile());
+        model_snapshot_ = LoadModelSnapshot(project::ProjectLayout(state.project.root).CheckpointFile());
       } catch (const std::exception& e) {
         state.status = e.what();
       }

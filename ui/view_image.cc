@@ -48,7 +48,7 @@ void Heat(const std::vector<float>& values, const AppState& state, Colormap colo
   o.auto_range = false;
   o.min_value = range.min_value;
   o.max_value = range.max_value;
-  out->image = ColorizeMap(values, state.maps.width, state.maps.height, o);
+  out->image = ColorizeMap(values, state.maps.view.width, state.maps.view.height, o);
   out->has_colorbar = true;
   out->colormap = colormap;
   out->min_value = range.min_value;
@@ -68,7 +68,7 @@ void Missing(const ViewMaps& m, const std::string& notice, ViewImage* out) {
 constexpr const char* kNoGroundTruth = "no ground truth for this view (not a held-out view)";
 
 void FillRgb(const AppState& state, Colormap, ViewImage* out) {
-  const ViewMaps& m = state.maps;
+  const ViewMaps& m = state.maps.view;
   out->image = Filled(m.width, m.height, kGrey);
   for (size_t i = 0; i < m.rgb.size(); ++i) {
     out->image.rgb[i] = static_cast<uint8_t>(std::lround(255.0f * std::clamp(m.rgb[i], 0.0f, 1.0f)));
@@ -77,24 +77,24 @@ void FillRgb(const AppState& state, Colormap, ViewImage* out) {
 }
 
 void FillDepth(const AppState& state, Colormap, ViewImage* out) {
-  if (state.maps.depth.empty()) return Missing(state.maps, "no depth map for this view", out);
-  Heat(state.maps.depth, state, Colormap::kMagma, "depth", "world units", out);
+  if (state.maps.view.depth.empty()) return Missing(state.maps.view, "no depth map for this view", out);
+  Heat(state.maps.view.depth, state, Colormap::kMagma, "depth", "world units", out);
 }
 
 void FillUAl(const AppState& state, Colormap colormap, ViewImage* out) {
-  Heat(state.maps.u_al, state, colormap, "U_al", "colour units²", out);
+  Heat(state.maps.view.u_al, state, colormap, "U_al", "colour units²", out);
 }
 
 void FillUEp(const AppState& state, Colormap colormap, ViewImage* out) {
-  Heat(state.maps.u_ep, state, colormap, "U_ep", "colour units²", out);
+  Heat(state.maps.view.u_ep, state, colormap, "U_ep", "colour units²", out);
 }
 
 void FillUTotal(const AppState& state, Colormap colormap, ViewImage* out) {
-  Heat(state.maps.u_total, state, colormap, "U_total", "colour units²", out);
+  Heat(state.maps.view.u_total, state, colormap, "U_total", "colour units²", out);
 }
 
 void FillHalfWidth(const AppState& state, Colormap, ViewImage* out) {
-  const ViewMaps& m = state.maps;
+  const ViewMaps& m = state.maps.view;
   if (state.interval.q_hat_infinite || state.interval.half_width.size() != static_cast<size_t>(m.width) * m.height) {
     out->image = InfiniteStripes(m.width, m.height);
     out->label = "half-width";
@@ -105,7 +105,7 @@ void FillHalfWidth(const AppState& state, Colormap, ViewImage* out) {
 }
 
 void FillError(const AppState& state, Colormap, ViewImage* out) {
-  const ViewMaps& m = state.maps;
+  const ViewMaps& m = state.maps.view;
   if (m.gt.empty()) return Missing(m, kNoGroundTruth, out);
   const size_t n = static_cast<size_t>(m.width) * m.height;
   std::vector<float> error(n);
@@ -119,7 +119,7 @@ void FillError(const AppState& state, Colormap, ViewImage* out) {
 }
 
 void FillMissMask(const AppState& state, Colormap, ViewImage* out) {
-  const ViewMaps& m = state.maps;
+  const ViewMaps& m = state.maps.view;
   if (m.gt.empty()) return Missing(m, kNoGroundTruth, out);
   if (state.interval.q_hat_infinite) {
     out->image = InfiniteStripes(m.width, m.height);
@@ -136,7 +136,7 @@ void FillMissMask(const AppState& state, Colormap, ViewImage* out) {
 }
 
 void FillSplitAlEp(const AppState& state, Colormap colormap, ViewImage* out) {
-  const ViewMaps& m = state.maps;
+  const ViewMaps& m = state.maps.view;
   HeatmapOptions o;
   o.colormap = colormap;
   const HeatmapRange range_al = ResolveHeatmapRange(m.u_al, o);
@@ -194,7 +194,7 @@ const DisplayModeInfo& DisplayModeEntry(DisplayMode mode) {
 
 ViewImage ComposeViewImage(const AppState& state, Colormap colormap) {
   ViewImage out;
-  if (state.maps.empty()) {
+  if (state.maps.view.empty()) {
     out.image = Filled(64, 48, kGrey);
     out.notice = "no maps: run `plantnerf uncertainty` on this project";
     return out;

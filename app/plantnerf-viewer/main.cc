@@ -111,11 +111,11 @@ void BenchTraining(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRen
   o.write_outputs = false;
   o.final_image_eval = false;
   std::string error;
-  if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
+  if (!live.Start(state.project.root, o, &error)) throw UserError("--bench-train", error);
   live.Wait();
   const ui::LiveTrainingStats alone = live.Stats();
   if (state.view_kind == ui::ViewKind::kMaps) state.view_kind = ui::ViewKind::kPreview;
-  if (!live.Start(state.project, o, &error)) throw UserError("--bench-train", error);
+  if (!live.Start(state.project.root, o, &error)) throw UserError("--bench-train", error);
   WaitForTrainingStart(live);
   const ui::FrameTimeStats stats =
       ui::RenderTimedFrames(renderer, state, options, fo, [&](int) { return live.running(); });
@@ -144,7 +144,7 @@ void HeadlessFrames(const Args& args, const ui::TimedFramesOptions& fo, ui::UiRe
                     ui::AppState& state, ui::UiOptions& options, ui::LiveTraining& live) {
   if (args.train) {
     std::string error;
-    if (!live.Start(state.project, state.training.options, &error)) throw UserError("--train", error);
+    if (!live.Start(state.project.root, state.training.options, &error)) throw UserError("--train", error);
     WaitForTrainingStart(live);
   }
   const int frames = std::max(3, args.frames);
@@ -200,7 +200,7 @@ int Run(const Args& args) {
   }
   if (!args.project.empty()) {
     ui::OpenProject(args.project, &state, args.calibration);
-    LogInfo("viewer: opened {} ({} views)", args.project, state.views.size());
+    LogInfo("viewer: opened {} ({} views)", args.project, state.maps.views.size());
   }
   if (args.view >= 0) ui::SelectView(args.view, &state);
   state.mode = *mode;

@@ -21,15 +21,15 @@ TEST(AppState, OpensFakeProjectAndPrefersHeldOutViewWithGroundTruth) {
   ui::testing::WriteFakeProject(dir.path(), 99);
   AppState state;
   ASSERT_TRUE(OpenProject(dir.path(), &state));
-  EXPECT_TRUE(state.stages.maps);
-  EXPECT_TRUE(state.stages.calibration);
-  EXPECT_FALSE(state.stages.model);
-  EXPECT_FALSE(state.stages.mesh);
-  ASSERT_EQ(state.views.size(), 2u);
-  EXPECT_EQ(state.current_view, 1);
-  EXPECT_TRUE(state.views[1].heldout);
-  EXPECT_TRUE(state.views[1].has_gt);
-  EXPECT_EQ(state.maps.width, ui::testing::kFakeWidth);
+  EXPECT_TRUE(state.project.stages.maps);
+  EXPECT_TRUE(state.project.stages.calibration);
+  EXPECT_FALSE(state.project.stages.model);
+  EXPECT_FALSE(state.project.stages.mesh);
+  ASSERT_EQ(state.maps.views.size(), 2u);
+  EXPECT_EQ(state.maps.current_view, 1);
+  EXPECT_TRUE(state.maps.views[1].heldout);
+  EXPECT_TRUE(state.maps.views[1].has_gt);
+  EXPECT_EQ(state.maps.view.width, ui::testing::kFakeWidth);
   EXPECT_EQ(state.interval.quantile.n(), 99);
   EXPECT_GE(state.interval.coverage, 0.0);
 }
@@ -39,14 +39,14 @@ TEST(AppState, HeldOutGroundTruthComesFromTheDatasetImage) {
   ui::testing::WriteFakeProject(dir.path(), 99, /*gt_in_maps=*/false);
   AppState state;
   ASSERT_TRUE(OpenProject(dir.path(), &state));
-  EXPECT_TRUE(state.stages.poses);  // transforms.json in the project folder
-  ASSERT_EQ(state.current_view, 1);
-  EXPECT_TRUE(state.views[1].has_gt);
-  EXPECT_FALSE(state.views[0].has_gt);  // a training view: no error / miss modes
-  ASSERT_EQ(state.maps.gt.size(), state.maps.rgb.size());
+  EXPECT_TRUE(state.project.stages.poses);  // transforms.json in the project folder
+  ASSERT_EQ(state.maps.current_view, 1);
+  EXPECT_TRUE(state.maps.views[1].has_gt);
+  EXPECT_FALSE(state.maps.views[0].has_gt);  // a training view: no error / miss modes
+  ASSERT_EQ(state.maps.view.gt.size(), state.maps.view.rgb.size());
   // 8-bit PNG: within half a level of the float ground truth.
-  const float want = state.maps.rgb[0] + 0.05f * std::sin(0.0f);
-  EXPECT_NEAR(state.maps.gt[0], want, 1.0f / 255.0f);
+  const float want = state.maps.view.rgb[0] + 0.05f * std::sin(0.0f);
+  EXPECT_NEAR(state.maps.view.gt[0], want, 1.0f / 255.0f);
   EXPECT_GE(state.interval.coverage, 0.0);
 }
 
@@ -82,18 +82,18 @@ TEST(AppState, AlphaReusesCachedScoresAndMatchesAFreshComputation) {
     SetAlpha(alpha, &state);
     EXPECT_EQ(state.interval.view_scores.data(), scores_before) << "scores recomputed on an α change";
     const std::vector<float> fresh = conformal::ComputeScores(
-        state.maps.rgb, state.maps.gt, IntervalUncertainty(state), state.interval.epsilon, "test");
+        state.maps.view.rgb, state.maps.view.gt, IntervalUncertainty(state), state.interval.epsilon, "test");
     const conformal::CoverageCurve curve(fresh);
     EXPECT_EQ(state.interval.coverage, curve.At(state.interval.q_hat)) << alpha;
   }
   state.interval.source = conformal::UncertaintySource::kAleatoric;
   SetAlpha(0.1, &state);
   EXPECT_EQ(state.interval.score_cache.source, static_cast<int>(conformal::UncertaintySource::kAleatoric));
-  const std::vector<float> fresh = conformal::ComputeScores(state.maps.rgb, state.maps.gt,
-                                                            state.maps.u_al, state.interval.epsilon, "test");
+  const std::vector<float> fresh = conformal::ComputeScores(state.maps.view.rgb, state.maps.view.gt,
+                                                            state.maps.view.u_al, state.interval.epsilon, "test");
   EXPECT_EQ(state.interval.view_scores, fresh);
   const uint64_t revision = state.interval.score_cache.maps_revision;
-  ASSERT_TRUE(SelectView(state.current_view, &state));
+  ASSERT_TRUE(SelectView(state.maps.current_view, &state));
   EXPECT_GT(state.interval.score_cache.maps_revision, revision);
 }
 
@@ -119,10 +119,10 @@ TEST(AppState, MissingProjectAndStagesAreListedNotFatal) {
   plantnerf::testing::TempDir dir;
   AppState state;
   EXPECT_FALSE(OpenProject(dir / "nope", &state));
-  EXPECT_FALSE(state.missing.empty());
+  EXPECT_FALSE(state.project.missing.empty());
   ASSERT_TRUE(OpenProject(dir.path(), &state));  // empty folder: every stage missing
-  EXPECT_EQ(state.missing.size(), 6u);
-  EXPECT_TRUE(state.views.empty());
+  EXPECT_EQ(state.project.missing.size(), 6u);
+  EXPECT_TRUE(state.maps.views.empty());
   EXPECT_TRUE(state.interval.q_hat_infinite);
   for (int i = 0; i < kNumDisplayModes; ++i) {
     state.mode = static_cast<DisplayMode>(i);
@@ -152,10 +152,10 @@ TEST(ViewImage, SplitViewIsUAlBesideUEp) {
   const ViewImage ep = ComposeViewImage(state);
   state.mode = DisplayMode::kSplitAlEp;
   const ViewImage split = ComposeViewImage(state);
-  const int w = state.maps.width;
+  const int w = state.maps.view.width;
   ASSERT_EQ(split.image.width, 2 * w + 4);
   ASSERT_TRUE(split.has_second_range);
-  for (int y = 0; y < state.maps.height; y += 5) {
+  for (int y = 0; y < state.maps.view.height; y += 5) {
     for (int x = 0; x < w; x += 5) {
       EXPECT_EQ(split.image.at(x, y), al.image.at(x, y));
       EXPECT_EQ(split.image.at(w + 4 + x, y), ep.image.at(x, y));

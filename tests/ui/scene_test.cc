@@ -160,11 +160,11 @@ TEST(Exports, MeshGuidanceAndMapsAreWrittenOrRefusedWithAClearError) {
   // Maps of the current view: its map files plus the picture as shown.
   testing::WriteFakeProject(p, 0);
   OpenProject(p, &state);
-  ASSERT_GE(state.current_view, 0);
+  ASSERT_GE(state.maps.current_view, 0);
   const int n = ExportMaps(state, ComposeViewImage(state), out / "maps");
   EXPECT_GE(n, 6);  // rgb, u_al, u_ep, u_total, depth (+ gt) and the coloured view
   EXPECT_TRUE(
-      fs::exists(out / "maps" / (state.views[state.current_view].stem + "_u_total_view.png")));
+      fs::exists(out / "maps" / (state.maps.views[state.maps.current_view].stem + "_u_total_view.png")));
   fs::remove_all(p);
   fs::remove_all(empty);
 }
