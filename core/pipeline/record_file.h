@@ -20,7 +20,7 @@
 namespace plantnerf::pipeline {
 
 // How a record writes paths. A path inside `root` is written relative to `folder` (e.g.
-// "model/checkpoint.bin", or "../inputs/plant1" for a batch's input beside the project); any
+// "frames/selection.json", or "../inputs/plant1" for a batch's input beside the project); any
 // other path is written absolute and normal ("/data/batch/../videos/p1" as "/data/videos/p1").
 struct RecordPaths {
   std::filesystem::path folder;  // the record file's folder (absolute, normal)

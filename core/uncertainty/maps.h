@@ -8,7 +8,7 @@
 //   <stem>_depth.tiff    Σ w_i t_i in world units (float32)
 //   <stem>_opacity.tiff  Σ w_i (float32)
 //   <stem>_u_al.png, _u_ep.png, _u_total.png, _depth.png: heatmaps with a colour bar and units
-// where <stem> = "<view index, 3 digits>_<frame name>". Also uncertainty.json (options, per-view
+// where <stem> = "<view index, 3 digits>_<frame name>". Also the maps index (ProjectLayout::MapsIndexFile: options, per-view
 // PSNR and mean U's, timings) and — from the held-out views, whose pixels were never trained on —
 // the plant's residual file (core/conformal/residual_file.h: every held-out pixel's prediction,
 // ground truth, U_al, U_ep), which `plantnerf calibrate` and `plantnerf coverage` read.
