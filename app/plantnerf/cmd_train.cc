@@ -105,7 +105,7 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
       ->check(IntegerIn(0, 9223372036854775807));
   app->add_option("--loss", args->loss, "nll, beta_nll or mse (default: the preset's)");
   app->add_option("--background", args->background,
-                  "Colour behind the scene, r,g,b in [0, 1] (default: the preset's, black)");
+                  "Colour behind the scene, r,g,b in [0, 1] (default: the preset's if it sets one, else the median colour of the image borders)");
   app->add_flag("--resume", args->resume,
                 "Continue from the project's checkpoint (with another --iters: that total's schedules "
                 "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");

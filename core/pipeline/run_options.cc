@@ -45,7 +45,7 @@ OptionTable<RunOptions> MakeTable() {
               return true;
             },
             "must be empty or r,g,b each in [0, 1]"},
-           "training background r,g,b; empty: the preset's", "--background")
+           "training background r,g,b; empty: the preset's, else the images' border colour", "--background")
       .Add("downscale", &T::downscale, r::InRange(1, 64),
            "downscale images for training by this factor", "--downscale")
       .Add("holdout_every", &T::holdout_every, r::InRange(1, 100'000),

@@ -12,6 +12,7 @@
 #include "core/eval/image_metrics.h"
 #include "core/field/field_backend.h"
 #include "core/io/dataset.h"
+#include "core/model/background_estimate.h"
 #include "core/model/model_loading.h"
 #include "core/train/losses.h"
 #include "core/train/presets.h"
@@ -306,8 +307,19 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
           prepared.paths.dataset.string(), options.downscale);
   prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));
+  Json overrides = options.Overrides(num_threads);
+  const bool preset_sets_background =
+      preset.contains("training") && preset["training"].is_object() && preset["training"].contains("background");
+  if (!overrides.contains("background") && !preset_sets_background) {
+    // Neither the user nor the preset chose: the colour behind the plant in these images.
+    const model::BackgroundEstimate background = model::EstimateBackground(*prepared.data);
+    if (background.pixels > 0) {
+      overrides["background"] = Json::array({background.rgb[0], background.rgb[1], background.rgb[2]});
+      LogInfo("train: {} (--background sets it)", background.Describe());
+    }
+  }
   try {
-    prepared.config = train::ResolveRunConfig(preset, options.Overrides(num_threads), *prepared.data);
+    prepared.config = train::ResolveRunConfig(preset, overrides, *prepared.data);
   } catch (const UserError& e) {
     // Name the preset file the user gave (a child preset carries its parent's "name").
     if (options.preset.find(".json") == std::string::npos) throw;

@@ -42,7 +42,8 @@ struct TrainStageOptions {
   int64_t seed = -1;                // ≥ 0: random seed
   std::string loss;                 // non-empty: nll, beta_nll or mse
   bool early_stop = true;           // false: never stop on a held-out PSNR plateau
-  std::vector<double> background;   // empty: the preset's; else r, g, b in [0, 1]
+  std::vector<double> background;   // empty: the preset's if it sets one, else the
+                                    // images' border colour (EstimateBackground); else r, g, b
   int downscale = 1;                // downscale images by this integer factor (≥ 1)
   int holdout_every = 8;            // hold out frame i when i % N == 0 (0: none)
   int max_frames = 0;               // use at most N frames, evenly spaced (0: all)

@@ -3,3 +3,4 @@ plantnerf_add_test(MODULE pipeline NAME stage_runner SRCS stage_runner_test.cc D
 plantnerf_add_test(MODULE pipeline NAME manifest SRCS manifest_test.cc DEPS plantnerf_pipeline)
 plantnerf_add_test(MODULE pipeline NAME region_mesh SRCS region_mesh_test.cc DEPS plantnerf_pipeline)
 plantnerf_add_test(MODULE pipeline NAME train_stage_options SRCS train_stage_options_test.cc DEPS plantnerf_pipeline)
+plantnerf_add_test(MODULE pipeline NAME train_background SRCS train_background_test.cc DEPS plantnerf_pipeline)
