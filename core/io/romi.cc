@@ -13,6 +13,7 @@
 #include "core/io/romi_view.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
+#include "core/util/logging.h"
 
 namespace plantnerf {
 namespace fs = std::filesystem;
@@ -83,6 +84,47 @@ bool ScanUsesPhysicalScanner(const fs::path& dir) {
   return false;
 }
 
+// "" when `toml` reads as TOML at the level this reader needs (table headers, key = value lines,
+// multi-line arrays, comments); else the first line that does not, for a warning: a broken
+// scan.toml hides the CNC table, and the units would silently fall back to "unknown".
+std::string ScanTomlProblem(const fs::path& toml) {
+  std::error_code ec;
+  if (!fs::is_regular_file(toml, ec)) return "";
+  const std::string text = ReadFileToString(toml);
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return "the file is empty";
+  int depth = 0;  // open brackets of a multi-line array
+  size_t start = 0;
+  for (int number = 1; start < text.size(); ++number) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (line.find('\0') != std::string::npos) return fmt::format("line {} holds a NUL byte", number);
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos && line.find('"') == std::string::npos) line.resize(hash);
+    const size_t a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
+    if (a == std::string::npos) continue;
+    line = line.substr(a, b - a + 1);
+    const auto brackets = [](const std::string& t) {
+      return static_cast<int>(std::count(t.begin(), t.end(), '[')) -
+             static_cast<int>(std::count(t.begin(), t.end(), ']'));
+    };
+    if (depth > 0) {
+      depth += brackets(line);
+      continue;
+    }
+    if (line.front() == '[' && line.back() == ']') continue;  // [table] or [[array of tables]]
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      return fmt::format("line {} is neither a [table] nor key = value: \"{}\"", number,
+                         line.substr(0, 60));
+    }
+    depth = std::max(0, brackets(line.substr(eq + 1)));
+  }
+  if (depth > 0) return "an array is not closed at the end of the file";
+  return "";
+}
+
 // ROMI's metadata/images.json gives the plant's box: "bounding_box" (virtual) or "workspace".
 // `source` (if not null) receives where the box came from.
 AlignedBox BoxFromImagesJson(const fs::path& dir, std::string* source) {
@@ -137,6 +179,12 @@ void DescribePosesAndUnits(const fs::path& dir, RomiLayout layout,
                                     : "COLMAP (colmap_camera blocks)";
   const bool cnc = ScanUsesPhysicalScanner(dir);
   const bool virtual_scan = exact && !colmap && !cnc;
+  const std::string toml_problem = ScanTomlProblem(dir / "scan.toml");
+  if (!toml_problem.empty()) {
+    LogWarning("{}: not readable as TOML ({}); the scanner it declares is unknown, so the "
+               "units may be wrong (check `plantnerf info`, or fix the file)",
+               (dir / "scan.toml").string(), toml_problem);
+  }
   std::optional<bool> agree;
   if (!scanner.empty() && scanner.size() == dataset->frames.size()) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -176,6 +224,7 @@ void DescribePosesAndUnits(const fs::path& dir, RomiLayout layout,
     dataset->units = "unknown";
     dataset->units_source = "neither a CNC in scan.toml nor scanner positions that match the cameras";
   }
+  if (!toml_problem.empty()) dataset->units_source += " (scan.toml is broken: " + toml_problem + ")";
 }
 
 }  // namespace

@@ -75,6 +75,19 @@ TEST(RomiLayouts, BothLayoutsGiveTheSameCameras) {
   EXPECT_EQ(old_scan.cameras[0], new_scan.cameras[0]);
 }
 
+TEST(RomiLayouts, ABrokenScanTomlIsSaidNotSilent) {
+  EXPECT_EQ(LoadDataset(Fixture("plantdb")).units_source.find("broken"), std::string::npos);
+  for (const std::string broken : {std::string("[Scan.scanner.cnc\nport = 1\n"),
+                                   std::string("[Scan]\nthis line is not toml\n"),
+                                   std::string("[Scan]\nposes = [1, 2,\n"), std::string("\n")}) {
+    TempDir dir;
+    fs::copy(Fixture("plantdb"), dir / "scan", fs::copy_options::recursive);
+    WriteFileAtomic(dir / "scan" / "scan.toml", broken);
+    const Dataset d = LoadDataset(dir / "scan");
+    ExpectContains(d.units_source, {"scan.toml is broken"});
+  }
+}
+
 TEST(RomiLayouts, ScannerAnglesAreReadInEachLayoutsUnit) {
   for (const char* name : {"imager-2019/metadata/images/00001.json",
                            "plantdb/metadata/images/00001_rgb.json"}) {
