@@ -115,6 +115,7 @@ Json MeshSummary::ToJson() const {
           {"u_total_quantiles", {{"p50", u_total_p50}, {"p90", u_total_p90}, {"p99", u_total_p99}}},
           {"filter_rule", filter_rule}, {"faces_unfiltered", faces_unfiltered},
           {"faces_filtered", faces_filtered}, {"components_removed", components_removed},
+          {"voxel_size", voxel_size},
           {"seconds", seconds}, {"message", message}};
 }
 
@@ -201,6 +202,7 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   grid.Resize(dims.x(), dims.y(), dims.z(), 0.0f);
   grid.spacing = Eigen::Vector3f::Constant(h);
   grid.origin = lo - Eigen::Vector3f::Constant(h);
+  summary.voxel_size = static_cast<double>(h) * box.scale;
   summary.grid_nx = dims.x();
   summary.grid_ny = dims.y();
   summary.grid_nz = dims.z();

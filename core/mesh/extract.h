@@ -100,6 +100,7 @@ struct MeshSummary {
   int64_t faces_unfiltered = 0;   // faces of the unfiltered mesh (after component removal)
   int64_t faces_filtered = 0;     // faces of the filtered mesh (after component removal)
   int components_removed = 0;     // tiny components dropped (filtered mesh)
+  double voxel_size = 0.0;        // grid spacing in world units (the scene's units)
   double seconds = 0.0;           // wall time
   std::string message;            // one line for the CLI / GUI
   // JSON object with every field.

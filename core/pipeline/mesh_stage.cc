@@ -1,5 +1,6 @@
 #include "core/pipeline/mesh_stage.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -7,6 +8,7 @@
 #include "core/conformal/calibration_store.h"
 #include "core/io/dataset.h"
 #include "core/mesh/mesh_export.h"
+#include "core/mesh/mesh_topology.h"
 #include "core/model/checkpoint.h"
 #include "core/model/model_loading.h"
 #include "core/project/layout.h"
@@ -118,13 +120,27 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   traits["options"] = options.ToJson();
   traits["summary"] = result.summary.ToJson();
   traits["checkpoint"] = checkpoint_path.string();
+  // How whole the plant is: one component holding nearly every face is one plant, not fragments.
+  int components = 0;
+  const std::vector<int> component_of = mesh::FaceComponents(result.filtered, &components);
+  std::vector<int64_t> faces_per(static_cast<size_t>(components), 0);
+  for (int c : component_of) ++faces_per[static_cast<size_t>(c)];
+  const int64_t largest = faces_per.empty() ? 0 : *std::max_element(faces_per.begin(), faces_per.end());
+  traits["components"] = components;
+  const double largest_fraction =
+      component_of.empty() ? 0.0 : static_cast<double>(largest) / static_cast<double>(component_of.size());
+  traits["largest_component_face_fraction"] = largest_fraction;
+  traits["voxel_size"] = result.summary.voxel_size;
   WriteJsonFile(layout.TraitsFile(), traits);
   s.report = std::move(traits);
   s.message = fmt::format(
-      "{}\nheight {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"
+      "{}\nvoxel {:.4g} {}; {} component(s), the largest with {:.1f} % of the faces\n"
+      "height {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"
       "wrote {}/plant.glb, plant.ply, plant_unfiltered.*, traits.json\n",
-      result.summary.message, s.filtered.height, units, s.unfiltered.height, s.filtered.hull_volume, units,
-      s.filtered.surface_area, units, s.out_dir.string());
+      result.summary.message, result.summary.voxel_size, units, components,
+      100.0 * largest_fraction, s.filtered.height, units,
+      s.unfiltered.height, s.filtered.hull_volume, units, s.filtered.surface_area, units,
+      s.out_dir.string());
   return s;
 }
 

@@ -57,6 +57,14 @@ TEST_F(RunCli, AllStagesThenNothingRedoneThenOnlyWhatChanged) {
   }
   EXPECT_EQ(record["stages"]["select"]["summary"]["num_selected"], 8);
   EXPECT_EQ(record["stages"]["train"]["summary"]["iterations"], 30);
+  // How whole the mesh is, and at what voxel size, in the scene's units.
+  const Json traits = ReadJsonFile(project() / "mesh/traits.json");
+  EXPECT_GT(traits.at("voxel_size").get<double>(), 0.0);
+  EXPECT_EQ(traits.at("voxel_size"), traits.at("summary").at("voxel_size"));
+  EXPECT_GE(traits.at("components").get<int>(), 0);
+  const double largest = traits.at("largest_component_face_fraction").get<double>();
+  EXPECT_TRUE(largest >= 0.0 && largest <= 1.0) << largest;
+  EXPECT_TRUE(traits.contains("units"));
   const auto checkpoint_mtime = fs::last_write_time(project() / "model/checkpoint.bin");
   const auto report_mtime = fs::last_write_time(project() / "report.html");
 
