@@ -69,7 +69,7 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
     std::string alphas = "0.05,0.1,0.15,0.2";
     double epsilon = conformal::kDefaultEpsilon;
     std::string output;
-    bool u_ep_per_channel = false;
+    bool trace_variances = false;
   };
   auto args = std::make_shared<Args>();
   auto* cal = app->add_option("--cal", args->cal, "Calibration store folder (plantnerf calibrate)");
@@ -85,15 +85,16 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
                   "ε of the scores (with --cal-plants; a store has its own)")
       ->capture_default_str();
   app->add_option("-o,--output", args->output, "Also write the full evaluation as JSON here");
-  app->add_flag("--u-ep-per-channel", args->u_ep_per_channel,
-                "U_ep in the residual files is a per-channel variance (default: a sum over RGB, "
-                "as core/uncertainty writes it); affects the uncalibrated rows and the NLL");
+  app->add_flag("--trace-variances", args->trace_variances,
+                "U_al and U_ep in the residual files are sums over RGB (files written before the "
+                "per-channel convention; default: per-channel variances); affects the "
+                "uncalibrated rows and the NLL");
 
   return [args, &flags]() {
     conformal::CoverageOptions options;
     options.alphas = ParseAlphas(args->alphas);
     options.epsilon = args->epsilon;
-    options.u_ep_is_channel_sum = !args->u_ep_per_channel;
+    options.trace_variances = args->trace_variances;
     std::string error;
     if (!options.IsValid(&error)) throw UserError("coverage", error);
     const std::vector<conformal::PlantResiduals> test = ReadPlants(args->plants);

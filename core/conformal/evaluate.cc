@@ -22,15 +22,12 @@ std::vector<float> Concat(const std::vector<PlantResiduals>& plants, Uncertainty
   return out;
 }
 
-// The per-channel Gaussian variance of `source` (see CoverageOptions::u_ep_is_channel_sum).
+// The per-channel Gaussian variance of `source` (see CoverageOptions::trace_variances).
 std::vector<float> GaussianVariance(const PlantResiduals& p, UncertaintySource source,
                                     const CoverageOptions& options) {
-  if (!options.u_ep_is_channel_sum || source == UncertaintySource::kAleatoric) {
-    return p.Uncertainty(source);
-  }
-  std::vector<float> u(p.size());
-  for (size_t j = 0; j < u.size(); ++j) {
-    u[j] = p.u_ep[j] / 3.0f + (source == UncertaintySource::kTotal ? p.u_al[j] : 0.0f);
+  std::vector<float> u = p.Uncertainty(source);
+  if (options.trace_variances) {
+    for (float& x : u) x /= 3.0f;
   }
   return u;
 }

@@ -20,12 +20,13 @@ namespace plantnerf::conformal {
 struct CoverageOptions {
   std::vector<double> alphas = {0.05, 0.10, 0.15, 0.20};  // miscoverage levels of the table
   double epsilon = kDefaultEpsilon;                       // ε of Eq. 6
-  // True when U_ep is the sum of the per-channel variances over RGB (a trace, as core/uncertainty
-  // computes it: 1/(K−1) Σ‖ĉ_k − ĉ‖²) while U_al is a per-channel variance (β). The Gaussian
-  // quantities — the uncalibrated intervals and the NLL — then use the per-channel variance
-  // U_al + U_ep/3 (U_ep/3 for the epistemic-only rows). Conformal scores keep
-  // U_total = U_al + U_ep exactly as in paper Eq. 6 either way. false: U_ep is per channel.
-  bool u_ep_is_channel_sum = true;
+  // U_al and U_ep are per-channel variances (the pipeline's convention: β of the per-channel NLL
+  // and 1/(3(K−1)) Σ‖ĉ_k − ĉ‖²), so by default the Gaussian quantities — the uncalibrated χ₃
+  // intervals and the NLL — use σ² = U as given. True for residual files written before that
+  // convention, whose U_al (β of the NLL with ½ log β) and U_ep are both sums over RGB (traces):
+  // the Gaussian quantities then use σ² = U/3. Conformal scores use U exactly as stored either
+  // way (a common factor cancels in calibration).
+  bool trace_variances = false;
 
   // True when every α is in (0, 1), there is at least one, and ε is in (0, 1]; otherwise
   // writes why to `error` (if not null).

@@ -56,7 +56,7 @@ ViewMaps RenderUncertaintyMaps(const model::ModelView& model, const Camera& came
     }
   }
   for (int64_t p = 0; p < n; ++p) {
-    maps.u_ep[p] = static_cast<float>(m2[p] / (K - 1));
+    maps.u_ep[p] = static_cast<float>(m2[p] / (3.0 * (K - 1)));  // per channel (trace / 3)
     if (maps.opacity[p] > 0) maps.distance[p] = static_cast<float>(depth[p] / maps.opacity[p]);
   }
   if (coverage != nullptr) {

@@ -1,7 +1,7 @@
 // The ViewUncertaintyFn of a trained model: renders a virtual view K times with MC dropout (one
 // mask per pass, DropoutMode::FixedPass) through the trainer's ray renderer and averages, over
 // the pixels whose opacity exceeds `min_opacity`,
-//   U_ep = 1/(K−1) Σ_k ‖ĉ_k − ĉ‖²  and  U_al = mean_k u_al,k.
+//   U_ep = 1/(3(K−1)) Σ_k ‖ĉ_k − ĉ‖² (per-channel variance, as β)  and  U_al = mean_k u_al,k.
 // With a ViewCoverage it also reports the coverage angle of the view (mean over the same pixels
 // of θ at the pass-mean surface point, view_coverage.h) and the fraction of those pixels no
 // training camera sees. Views that see no plant pixel report 0 for all.

@@ -155,7 +155,8 @@ void PointUncertainty(Field& field, const float* positions, int64_t n, const Mes
       }
       for (int64_t i = 0; i < m; ++i) {
         for (int c = 0; c < 3; ++c) (*rgb)[3 * (begin + i) + c] += static_cast<float>(mean[3 * i + c]);
-        (*u_ep)[begin + i] += static_cast<float>(m2[i] / (passes - 1));
+        // Per-channel variance (trace / 3), the convention of β and of the uncertainty maps.
+        (*u_ep)[begin + i] += static_cast<float>(m2[i] / (3.0 * (passes - 1)));
       }
     }
   }

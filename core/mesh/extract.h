@@ -5,7 +5,8 @@
 //     closes;
 //  2. at every grid point with σ > iso, K MC-dropout passes (one mask per pass,
 //     DropoutMode::FixedPass) for D view directions give the point's colour mean,
-//     U_ep(x) = 1/(K−1) Σ_k ‖c_k − c̄‖² (averaged over the directions) and U_al(x) = mean β(x);
+//     U_ep(x) = 1/(3(K−1)) Σ_k ‖c_k − c̄‖² (per channel, averaged over the directions) and
+//     U_al(x) = mean β(x) (per channel too);
 //  3. filter (FilterRule): by default σ := 0 where the point's conformal colour half-width,
 //     filter_factor · q̂ · sqrt(U_total + ε), exceeds a colour tolerance τ (U_total = U_al + U_ep),
 //     i.e. where U_total > (τ / (filter_factor · q̂))² − ε. The paper's literal rule, U_total >

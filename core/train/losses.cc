@@ -73,7 +73,9 @@ LossResult<Scalar> EvaluateLoss(const LossOptions& options, std::span<const Scal
     }
     const bool clamped = !(beta[r] > min_beta);
     const Scalar b = clamped ? min_beta : beta[r];
-    const Scalar nll = sq / (Scalar(2) * b) + Scalar(0.5) * std::log(b);
+    // β is the variance of EACH colour channel (isotropic 3-D Gaussian N(ĉ, β I₃)): the log
+    // term is (3/2) log β, so the optimum for a fixed residual is β = ‖ĉ−c‖²/3.
+    const Scalar nll = sq / (Scalar(2) * b) + Scalar(1.5) * std::log(b);
     // β-NLL: weight w = β^γ, treated as a constant (stop-gradient) in the backward pass.
     const Scalar weight =
         options.kind == LossKind::kBetaNll && gamma != Scalar(0) ? std::pow(b, gamma) : Scalar(1);
@@ -81,7 +83,7 @@ LossResult<Scalar> EvaluateLoss(const LossOptions& options, std::span<const Scal
     if (want_grad) {
       const Scalar s = weight * inv_n;
       for (int k = 0; k < 3; ++k) d_pred[3 * r + k] = s * diff[k] / b;
-      d_beta[r] = clamped ? Scalar(0) : s * (Scalar(0.5) / b - sq / (Scalar(2) * b * b));
+      d_beta[r] = clamped ? Scalar(0) : s * (Scalar(1.5) / b - sq / (Scalar(2) * b * b));
     }
   }
   result.value = static_cast<Scalar>(value_sum / static_cast<double>(n));

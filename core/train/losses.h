@@ -1,6 +1,12 @@
 // Photometric losses of the trainer, each with its value and its gradient with respect to the
 // composited ray colour ĉ and the composited ray variance β (paper Eq. 5).
 //
+// Variance convention (the whole pipeline's): β is a PER-CHANNEL variance. The residual ĉ − c of a
+// ray is read as N(0, β I₃), so the NLL is ‖ĉ−c‖²/(2β) + (3/2) log β (constants dropped) and its
+// optimum for a fixed residual is β = ‖ĉ−c‖²/3, the mean squared error per channel. U_al (the
+// composited β) and U_ep (core/uncertainty) are both per-channel variances, so U_total = U_al + U_ep
+// is one too, and the χ₃ interval of radius χ₃⁻¹(1−α)·sqrt(U_total) has nominal coverage 1−α.
+//
 // All losses are means over the rays of a batch. The gradients are of that mean, so they already
 // carry the 1/|B| factor. They are templated on the scalar type so the tests can check them by
 // finite differences in double; the trainer uses float.
@@ -17,7 +23,7 @@ namespace plantnerf::train {
 
 // Which photometric loss drives training.
 enum class LossKind {
-  kNll,      // heteroscedastic Gaussian NLL (paper Eq. 5): ‖ĉ−c‖²/(2β) + ½ log β
+  kNll,      // heteroscedastic Gaussian NLL (paper Eq. 5, β per channel): ‖ĉ−c‖²/(2β) + (3/2) log β
   kBetaNll,  // β-NLL (Seitzer et al. 2022): the NLL of each ray weighted by stop-grad(β^γ)
   kMse,      // ‖ĉ−c‖² averaged over rays and channels; β gets no gradient
 };

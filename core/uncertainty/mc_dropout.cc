@@ -102,7 +102,8 @@ struct Accumulator {
     for (int64_t r = 0; r < n; ++r) {
       const int64_t o = begin + r;
       for (int c = 0; c < 3; ++c) out->rgb[3 * o + c] = static_cast<float>(mean_rgb[3 * r + c]);
-      const float ep = static_cast<float>(std::max(0.0, m2[r] * inv_k1));
+      // Per-channel variance (the pipeline's convention, as β): the trace over RGB divided by 3.
+      const float ep = static_cast<float>(std::max(0.0, m2[r] * inv_k1 / 3.0));
       const float al = static_cast<float>(u_al[r] * inv_k);
       out->u_ep[o] = ep;
       out->u_al[o] = al;

@@ -3,10 +3,12 @@
 // Pass k (k = 0 … K−1) renders every ray with ONE dropout mask for the whole render,
 // DropoutMode::FixedPass(DeriveSeed(seed, k)): a sampled network in Gal's sense. Per ray:
 //   ĉ       = 1/K Σ_k ĉ_k                               (mean colour)
-//   U_ep    = 1/(K−1) Σ_k ‖ĉ_k − ĉ‖²                     (paper Eq. 2; the squared norm SUMS the three
-//                                                       RGB channels, so U_ep is a variance in
-//                                                       colour units² summed over channels)
-//   U_al    = 1/K Σ_k Σ_i w_i β_i (+ β_min)              (paper Eq. 3: composited β, mean over passes)
+//   U_ep    = 1/(3(K−1)) Σ_k ‖ĉ_k − ĉ‖²                  (paper Eq. 2 divided by the 3 channels: the
+//                                                       mean over RGB of the per-channel sample
+//                                                       variances, colour units² PER CHANNEL, the
+//                                                       same convention as β and U_al)
+//   U_al    = 1/K Σ_k Σ_i w_i β_i (+ β_min)              (paper Eq. 3: composited β, mean over passes;
+//                                                       per channel, see core/train/losses.h)
 //   U_total = U_ep + U_al                                (computed as the float sum of the two maps,
 //                                                       so U_total == U_ep + U_al exactly)
 //   depth, opacity = mean over passes (dropout also acts on the density trunk, so they vary).

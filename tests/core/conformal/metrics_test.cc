@@ -215,25 +215,26 @@ TEST(EvaluateMethods, ConformalFixesMiscalibratedUncertainty) {
   EXPECT_THROW(EvaluateMethods(cal, test, bad), UserError);
 }
 
-TEST(EvaluateMethods, EpistemicChannelSumConvention) {
-  // U_ep stored as a trace (3 × the per-channel variance), U_al = 0, residuals exactly Gaussian
-  // with the per-channel variance: the uncalibrated baseline is nominal only when told.
+TEST(EvaluateMethods, TraceVarianceConvention) {
+  // U_al and U_ep stored as traces (3 × the per-channel variance, as files written before the
+  // per-channel convention), residuals exactly Gaussian with the per-channel variance: the
+  // uncalibrated baseline is nominal only when told; read as per-channel it is √3 too wide.
   Rng rng(testing::kTestSeed + 6);
   auto plant = [&](const std::string& name) {
     PlantResiduals p = GaussianPlant(name, 20000, 1.0, &rng);
     for (size_t j = 0; j < p.size(); ++j) {
-      p.u_ep[j] = 3.0f * (p.u_al[j] + p.u_ep[j]);
-      p.u_al[j] = 0.0f;
+      p.u_ep[j] *= 3.0f;
+      p.u_al[j] *= 3.0f;
     }
     return p;
   };
   const std::vector<PlantResiduals> cal = {plant("c")}, test = {plant("t")};
   CoverageOptions options;
   options.alphas = {0.1};
-  ASSERT_TRUE(options.u_ep_is_channel_sum);  // the project's convention (core/uncertainty)
-  const auto as_trace = EvaluateMethods(cal, test, options);
-  options.u_ep_is_channel_sum = false;
+  ASSERT_FALSE(options.trace_variances);  // the project's convention: per-channel variances
   const auto per_channel = EvaluateMethods(cal, test, options);
+  options.trace_variances = true;
+  const auto as_trace = EvaluateMethods(cal, test, options);
   ASSERT_EQ(as_trace[2].method.name, "mc_dropout");
   EXPECT_NEAR(as_trace[2].at_alpha[0].coverage.pooled, 0.9, 0.01);
   EXPECT_GT(per_channel[2].at_alpha[0].coverage.pooled, 0.98);  // √3 too wide

@@ -52,7 +52,9 @@ MeshOptions Options() {
   options.mc_passes = 6;
   options.view_directions = {Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitZ()};
   options.filter_rule = FilterRule::kPaper;
-  options.q_hat = 0.05;  // threshold 0.075: plant U_total = 0.01, floater ≈ 0.01 + 0.25
+  // Threshold 1.5 · 0.025 = 0.0375: plant U_total = 0.01, floater ≈ 0.01 + 1/12 (U_ep per channel:
+  // the pass colour is uniform in [0, 1] in each channel).
+  options.q_hat = 0.025;
   return options;
 }
 
@@ -79,7 +81,7 @@ TEST(ExtractMesh, PointUncertaintySeparatesPlantAndFloater) {
   PointUncertainty(field, pts, 2, Options(), &rgb, &u_al, &u_ep);
   EXPECT_NEAR(u_al[0], 0.01f, 1e-6f);
   EXPECT_NEAR(u_ep[0], 0.0f, 1e-9f);
-  EXPECT_GT(u_ep[1], 0.05f);
+  EXPECT_GT(u_ep[1], 0.02f);
   EXPECT_NEAR(rgb[1], 0.7f, 1e-5f);
 }
 
@@ -91,7 +93,7 @@ TEST(ExtractMesh, FilterRemovesFloaterKeepsPlant) {
   EXPECT_GT(s.points_inside, 0);
   EXPECT_GT(s.points_filtered, 0);
   EXPECT_LT(s.points_sampled, int64_t{s.grid_nx} * s.grid_ny * s.grid_nz);  // sparse
-  EXPECT_NEAR(s.threshold, 0.075, 1e-12);
+  EXPECT_NEAR(s.threshold, 0.0375, 1e-12);
   int n_unfiltered = 0, n_filtered = 0;
   FaceComponents(result.unfiltered, &n_unfiltered);
   FaceComponents(result.filtered, &n_filtered);
@@ -120,7 +122,7 @@ TEST(ExtractMesh, FilterRemovesFloaterKeepsPlant) {
     EXPECT_NEAR(result.filtered.vertex_colors[v].y(), 0.7f, 1e-4f);
   }
   const auto& u_ep_all = result.unfiltered.vertex_scalars.at(kUncertaintyEp);
-  EXPECT_GT(*std::max_element(u_ep_all.begin(), u_ep_all.end()), 0.05f);
+  EXPECT_GT(*std::max_element(u_ep_all.begin(), u_ep_all.end()), 0.02f);
 }
 
 TEST(ExtractMesh, HalfWidthRuleThresholdIsAColourTolerance) {

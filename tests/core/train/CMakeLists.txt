@@ -8,3 +8,5 @@ plantnerf_add_test(MODULE train NAME view_metrics SRCS view_metrics_test.cc DEPS
 plantnerf_add_test(MODULE train NAME resume SRCS resume_test.cc DEPS plantnerf_train TIMEOUT 600)
 plantnerf_add_test(MODULE train NAME dark_background SRCS dark_background_test.cc DEPS plantnerf_train plantnerf_synth)
 plantnerf_add_test(MODULE train NAME checkpoint_time SRCS checkpoint_time_test.cc DEPS plantnerf_train)
+plantnerf_add_test(MODULE train NAME nll_coverage SRCS nll_coverage_test.cc
+                   DEPS plantnerf_train plantnerf_conformal)

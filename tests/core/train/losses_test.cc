@@ -79,27 +79,36 @@ TEST(Losses, MseGradientMatchesFiniteDifferences) {
 }
 
 TEST(Losses, NllHandComputedValue) {
-  // One ray: diff (0.1, 0.2, −0.2), ‖·‖² = 0.09, β = 0.05:
-  // 0.09 / 0.1 + 0.5 log 0.05 = 0.9 − 1.497866136 = −0.597866136.
+  // One ray: diff (0.1, 0.2, −0.2), ‖·‖² = 0.09, β = 0.05 per channel:
+  // 0.09 / 0.1 + 1.5 log 0.05 = 0.9 − 4.493598408 = −3.593598408.
   LossOptions o;
   const std::vector<double> pred = {0.6, 0.7, 0.3}, target = {0.5, 0.5, 0.5}, beta = {0.05};
   const auto r = EvaluateLoss<double>(o, pred, target, beta, {}, {});
-  EXPECT_NEAR(r.value, 0.9 + 0.5 * std::log(0.05), 1e-12);
+  EXPECT_NEAR(r.value, 0.9 + 1.5 * std::log(0.05), 1e-12);
+  EXPECT_NEAR(r.value, -3.593598408, 1e-8);
   EXPECT_NEAR(r.mse, 0.03, 1e-12);
   o.kind = LossKind::kBetaNll;
   EXPECT_NEAR(EvaluateLoss<double>(o, pred, target, beta, {}, {}).value,
-              std::sqrt(0.05) * (0.9 + 0.5 * std::log(0.05)), 1e-12);
+              std::sqrt(0.05) * (0.9 + 1.5 * std::log(0.05)), 1e-12);
   o.kind = LossKind::kMse;
   EXPECT_NEAR(EvaluateLoss<double>(o, pred, target, beta, {}, {}).value, 0.03, 1e-12);
 }
 
-TEST(Losses, NllOptimalBetaIsTheSquaredError) {
-  // For a fixed residual, ∂L/∂β = 0 at β = ‖ĉ−c‖² (the variance the head should learn).
-  LossOptions o;
-  const std::vector<double> pred = {0.6, 0.7, 0.3}, target = {0.5, 0.5, 0.5};
-  std::vector<double> beta = {0.09}, d_pred(3), d_beta(1);
-  EvaluateLoss<double>(o, pred, target, beta, d_pred, d_beta);
-  EXPECT_NEAR(d_beta[0], 0.0, 1e-12);
+TEST(Losses, NllOptimalBetaIsThePerChannelSquaredError) {
+  // β is a per-channel variance: for a fixed residual ∂L/∂β = 0 at β = ‖ĉ−c‖²/3 (here 0.09/3),
+  // for the NLL and for β-NLL (its weight is a stop-gradient, so it only rescales ∂L/∂β). The
+  // summed squared error 0.09 is NOT a stationary point.
+  for (LossKind kind : {LossKind::kNll, LossKind::kBetaNll}) {
+    LossOptions o;
+    o.kind = kind;
+    const std::vector<double> pred = {0.6, 0.7, 0.3}, target = {0.5, 0.5, 0.5};
+    std::vector<double> beta = {0.03}, d_pred(3), d_beta(1);
+    EvaluateLoss<double>(o, pred, target, beta, d_pred, d_beta);
+    EXPECT_NEAR(d_beta[0], 0.0, 1e-12) << LossKindName(kind);
+    beta = {0.09};
+    EvaluateLoss<double>(o, pred, target, beta, d_pred, d_beta);
+    EXPECT_GT(d_beta[0], 1.0) << LossKindName(kind);
+  }
 }
 
 TEST(Losses, BetaBelowFloorIsClampedWithZeroGradient) {

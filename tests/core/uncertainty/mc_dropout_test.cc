@@ -130,7 +130,8 @@ TEST(McDropout, EstimatorMatchesSampleVarianceOfPassColours) {
     mean += c[k] / options.passes;
   }
   for (double x : c) m2 += (x - mean) * (x - mean);
-  const double expected_ep = 3.0 * m2 / (options.passes - 1);  // summed over the 3 channels
+  // Every channel carries the same colour, so the per-channel variance is that of one channel.
+  const double expected_ep = m2 / (options.passes - 1);
   ASSERT_GT(expected_ep, 1e-4);
   for (int r = 0; r < 16; ++r) {
     EXPECT_NEAR(u.rgb[3 * r], mean, 1e-5);
