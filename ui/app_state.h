@@ -83,9 +83,9 @@ struct ViewEntry {
 struct ViewMaps {
   int width = 0, height = 0;   // pixels
   std::vector<float> rgb;      // mean colour, interleaved RGB, linear [0, 1]
-  std::vector<float> u_al;     // U_al, colour units²
-  std::vector<float> u_ep;     // U_ep, colour units²
-  std::vector<float> u_total;  // U_total, colour units²
+  std::vector<float> u_al;     // U_al, colour units² per channel
+  std::vector<float> u_ep;     // U_ep, colour units² per channel
+  std::vector<float> u_total;  // U_total, colour units² per channel
   std::vector<float> depth;    // world units (empty when the file is missing)
   std::vector<float> gt;       // ground-truth colour (empty when none)
   bool empty() const { return width == 0; }

@@ -367,7 +367,7 @@ bool SceneColorBarPanel(AppState& state, UiOptions& /*options*/) {
     ImGui::Text("%.3g", lo);
   };
   if (state.scene.has_colorbar) {
-    bar(MeshColoringLabel(state.scene.options.coloring).c_str(), "colour units²",
+    bar(MeshColoringLabel(state.scene.options.coloring).c_str(), "colour units² per channel",
         state.scene.options.colormap, state.scene.min_value, state.scene.max_value, 0.0);
   }
   if (guidance) {

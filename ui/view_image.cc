@@ -82,15 +82,15 @@ void FillDepth(const AppState& state, Colormap, ViewImage* out) {
 }
 
 void FillUAl(const AppState& state, Colormap colormap, ViewImage* out) {
-  Heat(state.maps.u_al, state, colormap, "U_al", "colour units²", out);
+  Heat(state.maps.u_al, state, colormap, "U_al", "colour units² per channel", out);
 }
 
 void FillUEp(const AppState& state, Colormap colormap, ViewImage* out) {
-  Heat(state.maps.u_ep, state, colormap, "U_ep", "colour units²", out);
+  Heat(state.maps.u_ep, state, colormap, "U_ep", "colour units² per channel", out);
 }
 
 void FillUTotal(const AppState& state, Colormap colormap, ViewImage* out) {
-  Heat(state.maps.u_total, state, colormap, "U_total", "colour units²", out);
+  Heat(state.maps.u_total, state, colormap, "U_total", "colour units² per channel", out);
 }
 
 void FillHalfWidth(const AppState& state, Colormap, ViewImage* out) {
@@ -164,7 +164,7 @@ void FillSplitAlEp(const AppState& state, Colormap colormap, ViewImage* out) {
   out->second_min_value = range_ep.min_value;
   out->second_max_value = range_ep.max_value;
   out->label = "U_al | U_ep";
-  out->units = "colour units²";
+  out->units = "colour units² per channel";
 }
 
 }  // namespace

@@ -19,7 +19,8 @@ int64_t ConformalRank(int64_t n, double alpha) {
   THROW_CHECK_GE(n, 0);
   ValidateAlpha(alpha, "alpha");
   const double n1 = static_cast<double>(n + 1);  // exact for n < 2^53
-  // k = (n+1) − ⌊(n+1)(α + δ)⌋ equals ⌈(n+1)(1−α)⌉ up to the tolerance (see quantile.h).
+  // k = (n+1) − ⌊(n+1)(α + δ)⌋ equals ⌈(n+1)(1−α)⌉ except for α within δ below a multiple of
+  // 1/(n+1), which counts as that multiple (see quantile.h).
   const double m = std::floor(n1 * (alpha + kAlphaTolerance));
   const int64_t k = (n + 1) - static_cast<int64_t>(m);
   return std::clamp<int64_t>(k, 1, n + 1);

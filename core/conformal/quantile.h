@@ -8,15 +8,16 @@
 // continuous (tie-free) scores P(s ≤ q̂) = k/(n+1) ≤ 1−α + 1/(n+1).
 //
 // Floating point. k is computed as (n+1) − ⌊(n+1)·(α + δ)⌋ with δ = 1e-12 (kAlphaTolerance).
-// This is the same integer as ⌈(n+1)(1−α)⌉ except that an α within δ above an exact multiple of
-// 1/(n+1) counts as that multiple: α = 0.1 with n = 9 gives k = 9 (not 10), although 0.1 is not
-// exactly representable and 1 − 0.1 rounds. The price is a coverage change of at most
-// δ, far below anything measurable.
+// This is the same integer as ⌈(n+1)(1−α)⌉ except that an α within δ BELOW an exact multiple
+// j/(n+1) counts as that multiple (k = n+1−j instead of n+2−j): α = 1 − 0.9 = 0.09999999999999998
+// with n = 9 gives k = 9, as α = 0.1 does, not 10. An α at or above a multiple needs no tolerance
+// (⌊(n+1)α⌋ is already j). The price: for such α, P(s ≤ q̂) = 1 − j/(n+1) ≥ 1 − α − δ, a coverage
+// change of at most δ, far below anything measurable.
 //
 // Edge cases. α → 0: k = n+1 > n, so q̂ = +∞ (α = 1e-9 gives +∞ whenever n+1 < 1e9). α → 1:
-// k is clamped to at least 1, so q̂ is the smallest score (for α within δ of 1 the exact rule
-// would give k = 0, an empty interval; we return the smallest score instead, which is
-// conservative). n = 0 (no scores): q̂ = +∞ for every α. α outside (0, 1) or NaN is a UserError.
+// k is clamped to at least 1, so q̂ is the smallest score (for α within δ below 1 the tolerance
+// alone would give k = 0, an empty interval; the clamp restores the exact rule's k = 1).
+// n = 0 (no scores): q̂ = +∞ for every α. α outside (0, 1) or NaN is a UserError.
 #pragma once
 
 #include <cstdint>

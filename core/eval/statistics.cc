@@ -172,4 +172,29 @@ WilcoxonResult WilcoxonSignedRank(std::span<const double> x, std::span<const dou
   return r;
 }
 
+AdjustedPValues HolmAdjust(std::span<const double> p_values) {
+  AdjustedPValues out;
+  out.raw.assign(p_values.begin(), p_values.end());
+  const size_t m = out.raw.size();
+  for (size_t i = 0; i < m; ++i) {
+    const double p = out.raw[i];
+    if (!(p >= 0.0 && p <= 1.0)) {
+      throw UserError("Holm correction", fmt::format("p-value {} is invalid", i),
+                      fmt::format("{}", p), "a p-value in [0, 1]");
+    }
+  }
+  std::vector<size_t> order(m);
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return out.raw[a] < out.raw[b]; });
+  out.adjusted.assign(m, 0.0);
+  double running = 0.0;  // the step-down maximum keeps the adjusted values monotone
+  for (size_t r = 0; r < m; ++r) {
+    const double scaled = std::min(1.0, static_cast<double>(m - r) * out.raw[order[r]]);
+    running = std::max(running, scaled);
+    out.adjusted[order[r]] = running;
+  }
+  return out;
+}
+
 }  // namespace plantnerf::eval

@@ -80,4 +80,17 @@ struct WilcoxonResult {
 WilcoxonResult WilcoxonSignedRank(std::span<const double> x, std::span<const double> y,
                                   const WilcoxonOptions& options = {});
 
+// Raw and multiplicity-adjusted p-values of a family of tests.
+struct AdjustedPValues {
+  std::vector<double> raw;       // the p-values as given, in input order
+  std::vector<double> adjusted;  // Holm-adjusted, same order; adjusted[i] >= raw[i]
+};
+
+// Holm's step-down correction (controls the family-wise error rate at any level under any
+// dependence): with the m p-values sorted ascending p₍₁₎ ≤ … ≤ p₍ₘ₎,
+// adjusted₍ᵢ₎ = max_{j ≤ i} min(1, (m − j + 1)·p₍ⱼ₎), returned in input order (ties keep input
+// order). Reject hypothesis i at level a when adjusted[i] ≤ a. An empty family gives empty
+// vectors; a p-value outside [0, 1] or NaN is a UserError.
+AdjustedPValues HolmAdjust(std::span<const double> p_values);
+
 }  // namespace plantnerf::eval

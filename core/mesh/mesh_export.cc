@@ -16,13 +16,13 @@ void WriteMeshFiles(const std::filesystem::path& dir, const std::string& stem,
   gltf.extras = options.extras;
   gltf.extras["uncertainty"] =
       "_UNCERTAINTY_AL: aleatoric variance beta(x); _UNCERTAINTY_EP: epistemic variance over MC "
-      "dropout passes (colour units^2)";
+      "dropout passes (per colour channel, colour units^2)";
   WriteGlb(dir / (stem + ".glb"), mesh, gltf);
   PlyWriteOptions ply;
   ply.binary = true;
   ply.comments = {"UA-PlantNeRF mesh", "units " + options.units, "up_axis " + options.up_axis,
-                  "uncertainty_al: aleatoric variance beta(x) (colour units^2)",
-                  "uncertainty_ep: epistemic variance over MC dropout passes (colour units^2)"};
+                  "uncertainty_al: aleatoric variance beta(x) (per colour channel, colour units^2)",
+                  "uncertainty_ep: epistemic variance over MC dropout passes (per colour channel, colour units^2)"};
   WritePly(dir / (stem + ".ply"), mesh, ply);
 }
 

@@ -148,7 +148,7 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
       SaveImage(maps_dir / (s.stem + "_depth.tiff"), FloatImage(u.depth, w, h));
       SaveImage(maps_dir / (s.stem + "_opacity.tiff"), FloatImage(u.opacity, w, h));
       if (options.write_heatmaps) {
-        const std::string units = "colour variance";
+        const std::string units = "colour variance per channel";
         WriteHeatmap(maps_dir / (s.stem + "_u_al.png"), u.u_al, w, h, "U_al", units, options.colormap);
         WriteHeatmap(maps_dir / (s.stem + "_u_ep.png"), u.u_ep, w, h,
                      fmt::format("U_ep (K={})", options.mc.passes), units, options.colormap);

@@ -2,8 +2,8 @@
 // MC-Dropout (core/uncertainty/mc_dropout.h) over every pixel, written to the maps folder as
 //   <stem>_rgb.tiff      mean colour ĉ, 3 × float32 (linear RGB in [0, 1])
 //   <stem>_rgb.png       the same, 8-bit, for viewing
-//   <stem>_u_al.tiff     U_al  (composited β, colour units², float32)
-//   <stem>_u_ep.tiff     U_ep  (MC-Dropout variance summed over RGB, colour units², float32)
+//   <stem>_u_al.tiff     U_al  (composited β, colour units² per channel, float32)
+//   <stem>_u_ep.tiff     U_ep  (MC-Dropout variance per channel, colour units², float32)
 //   <stem>_u_total.tiff  U_total = U_ep + U_al (float32)
 //   <stem>_depth.tiff    Σ w_i t_i in world units (float32)
 //   <stem>_opacity.tiff  Σ w_i (float32)

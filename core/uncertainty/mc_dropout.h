@@ -57,8 +57,8 @@ struct McDropoutOptions {
 // Per-ray results of MC-Dropout inference (flat arrays, n rays).
 struct UncertaintyRays {
   std::vector<float> rgb;      // n×3: mean colour ĉ over the passes
-  std::vector<float> u_al;     // n: mean composited β (+ β_min), colour units²
-  std::vector<float> u_ep;     // n: 1/(K−1) Σ‖ĉ_k − ĉ‖² (summed over RGB), colour units²
+  std::vector<float> u_al;     // n: mean composited β (+ β_min), colour units² per channel
+  std::vector<float> u_ep;     // n: 1/(3(K−1)) Σ‖ĉ_k − ĉ‖², colour units² per channel
   std::vector<float> u_total;  // n: u_ep + u_al
   std::vector<float> depth;    // n: mean Σ w_i t_i in world units (not divided by opacity)
   std::vector<float> opacity;  // n: mean Σ w_i

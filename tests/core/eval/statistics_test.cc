@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -159,6 +160,47 @@ TEST(Wilcoxon, NormalApproximationWithTieCorrection) {
   EXPECT_NEAR(t.p_value, 2 * (1 - NormalCdf((1220 - 915 - 0.5) / std::sqrt(var))), 1e-12);
   EXPECT_THROW(WilcoxonSignedRank(d, std::vector<double>(3, 0.0)), UserError);
   EXPECT_EQ(WilcoxonSignedRank(zero, zero).p_value, 1.0);
+}
+
+TEST(Holm, HandComputedFamily) {
+  // m = 4, sorted 0.01, 0.02, 0.03, 0.5 → 4·0.01 = 0.04, 3·0.02 = 0.06, 2·0.03 = 0.06,
+  // 1·0.5 = 0.5 (already monotone); returned in input order.
+  const std::vector<double> p = {0.03, 0.5, 0.01, 0.02};
+  const AdjustedPValues a = HolmAdjust(p);
+  EXPECT_EQ(a.raw, p);
+  ASSERT_EQ(a.adjusted.size(), 4u);
+  EXPECT_DOUBLE_EQ(a.adjusted[0], 0.06);
+  EXPECT_DOUBLE_EQ(a.adjusted[1], 0.5);
+  EXPECT_DOUBLE_EQ(a.adjusted[2], 0.04);
+  EXPECT_DOUBLE_EQ(a.adjusted[3], 0.06);
+}
+
+TEST(Holm, StepDownMaximumCapAndEdges) {
+  // Sorted 0.01, 0.04, 0.045: 0.03, 0.08, 0.045 → the max keeps the last at 0.08; 3·0.4 caps at 1.
+  const AdjustedPValues a = HolmAdjust(std::vector<double>{0.045, 0.01, 0.04});
+  EXPECT_DOUBLE_EQ(a.adjusted[0], 0.08);
+  EXPECT_DOUBLE_EQ(a.adjusted[1], 0.03);
+  EXPECT_DOUBLE_EQ(a.adjusted[2], 0.08);
+  EXPECT_DOUBLE_EQ(HolmAdjust(std::vector<double>{0.4, 0.9, 0.5}).adjusted[0], 1.0);
+  EXPECT_DOUBLE_EQ(HolmAdjust(std::vector<double>{0.2}).adjusted[0], 0.2);  // m = 1: unchanged
+  EXPECT_TRUE(HolmAdjust(std::vector<double>{}).adjusted.empty());
+  EXPECT_THROW(HolmAdjust(std::vector<double>{0.1, 1.5}), UserError);
+  EXPECT_THROW(HolmAdjust(std::vector<double>{std::nan("")}), UserError);
+}
+
+TEST(Holm, ControlsTheFamilyWiseErrorUnderTheNull) {
+  // 10 true nulls with uniform p: P(any adjusted ≤ 0.05) ≤ 0.05 (Bonferroni-like bound).
+  Rng rng(testing::kTestSeed + 9);
+  int any = 0;
+  const int trials = 4000;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<double> p(10);
+    for (double& x : p) x = rng.UniformDouble();
+    const AdjustedPValues a = HolmAdjust(p);
+    any += *std::min_element(a.adjusted.begin(), a.adjusted.end()) <= 0.05 ? 1 : 0;
+  }
+  // Expected rate 1 − 0.995^10 ≈ 0.0489; binomial s.d. 0.0034, so < 0.05 + 3 s.d.
+  EXPECT_LT(static_cast<double>(any) / trials, 0.0603);
 }
 
 }  // namespace
