@@ -88,6 +88,7 @@ ViewUncertaintyFn FieldViewUncertainty(const model::ModelView& model, const Fiel
       }
       ++count;
     }
+    u.plant_pixels = count;
     if (count > 0) {
       u.mean_u_ep /= count;
       u.mean_u_al /= count;

@@ -145,6 +145,7 @@ Guidance ComputeGuidance(const GuidanceScene& scene, const GuidanceOptions& opti
     al.push_back(bin.uncertainty.mean_u_al);
     cov.push_back(bin.uncertainty.coverage_deg);
     coverage_measured = coverage_measured && bin.uncertainty.coverage_deg >= 0;
+    g.empty_views += bin.uncertainty.plant_pixels == 0 ? 1 : 0;
   }
   g.median_u_ep = Median(ep);
   g.median_u_al = Median(al);
@@ -175,14 +176,23 @@ Guidance ComputeGuidance(const GuidanceScene& scene, const GuidanceOptions& opti
     bin.advice = parts.empty() ? "ok" : fmt::format("{}", fmt::join(parts, "; "));
   }
   const GuidanceBin& top = g.bins[g.ranking[0]];
-  const std::string mc = fmt::format("U_ep {:.3g}, {}× the median", top.uncertainty.mean_u_ep,
-                                     g.median_u_ep > 0 ? fmt::format("{:.1f}", top.uncertainty.mean_u_ep / g.median_u_ep) : "inf");
+  const std::string mc =
+      g.median_u_ep > 0
+          ? fmt::format("U_ep {:.3g}, {:.1f}× the median", top.uncertainty.mean_u_ep,
+                        top.uncertainty.mean_u_ep / g.median_u_ep)
+          : fmt::format("U_ep {:.3g}, median 0", top.uncertainty.mean_u_ep);
   g.message = fmt::format("guidance: {} bins ranked by {}; most epistemic uncertainty at azimuth {:.0f}°, "
                           "elevation {:.0f}° ({}{}), {} training cameras there",
                           g.bins.size(), by_coverage ? "coverage angle" : "MC-Dropout U_ep", top.azimuth_deg,
                           top.elevation_deg,
                           by_coverage ? fmt::format("coverage angle {:.0f}°, median {:.0f}°; ", top.score, g.median_coverage_deg) : "",
                           mc, top.training_cameras);
+  if (g.empty_views > 0) {
+    // Said aloud: an empty view has no uncertainty to rank, so its bin's score means nothing.
+    g.message += fmt::format("; WARNING: {} of {} virtual views see no plant pixel (their bins are "
+                             "not ranked by what they show)",
+                             g.empty_views, g.bins.size());
+  }
   return g;
 }
 
@@ -198,7 +208,8 @@ Json Guidance::ToJson(const GuidanceScene& scene, const GuidanceOptions& options
                                          {"translation", vec(b.cam_from_world.translation)}}},
                      {"training_cameras", b.training_cameras}, {"u_ep", b.uncertainty.mean_u_ep},
                      {"u_al", b.uncertainty.mean_u_al}, {"coverage_deg", b.uncertainty.coverage_deg},
-                     {"unseen_fraction", b.uncertainty.unseen_fraction}, {"score", b.score},
+                     {"unseen_fraction", b.uncertainty.unseen_fraction},
+                     {"plant_pixels", b.uncertainty.plant_pixels}, {"score", b.score},
                      {"rank", b.rank}, {"film_more", b.film_more},
                      {"improve_light", b.improve_light}, {"advice", b.advice}});
   }
@@ -219,6 +230,7 @@ Json Guidance::ToJson(const GuidanceScene& scene, const GuidanceOptions& options
           {"elevation_range_deg", {options.min_elevation_deg, options.max_elevation_deg}},
           {"distance", distance}, {"median_u_ep", median_u_ep}, {"median_u_al", median_u_al},
           {"median_coverage_deg", median_coverage_deg}, {"ranking_score", ranking_score},
+          {"empty_views", empty_views},
           {"coverage_film_more_deg", options.coverage_film_more_deg},
           {"recommendations", recommendations}, {"bins", jbins}, {"message", message}};
 }

@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -40,6 +41,7 @@ struct ViewUncertainty {
   double mean_u_al = 0.0;        // mean aleatoric variance
   double coverage_deg = -1.0;    // mean coverage angle θ in degrees; < 0: not measured
   double unseen_fraction = 0.0;  // fraction of the plant pixels no training camera sees
+  int64_t plant_pixels = -1;     // pixels that see the plant (opacity ≥ min); < 0: not reported
 };
 
 // What the epistemic ranking uses.
@@ -102,6 +104,7 @@ struct Guidance {
   double distance = 0;             // virtual camera distance
   double median_u_ep = 0, median_u_al = 0;
   double median_coverage_deg = -1;  // < 0: not measured
+  int empty_views = 0;             // bins whose virtual view reported 0 plant pixels
   std::string message;             // one-line summary
   // guidance.json content.
   Json ToJson(const GuidanceScene& scene, const GuidanceOptions& options) const;

@@ -17,24 +17,6 @@
 namespace plantnerf::pipeline {
 namespace fs = std::filesystem;
 
-namespace {
-// Centre of the occupied cells' bounding box, in world (the scene box centre when none).
-Eigen::Vector3d PlantCenter(const model::LoadedModel& model) {
-  const OccupancyGrid& grid = *model.grid;
-  const int r = grid.resolution();
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(1.0f), hi = Eigen::Vector3f::Zero();
-  for (int k = 0; k < r; ++k)
-    for (int j = 0; j < r; ++j)
-      for (int i = 0; i < r; ++i)
-        if (grid.IsCellOccupied(i, j, k)) {
-          const Eigen::Vector3f c = (Eigen::Vector3f(i, j, k) + Eigen::Vector3f::Constant(0.5f)) / r;
-          lo = lo.cwiseMin(c);
-          hi = hi.cwiseMax(c);
-        }
-  const Eigen::Vector3f centre = (lo.x() <= hi.x()) ? Eigen::Vector3f(0.5f * (lo + hi)) : Eigen::Vector3f::Constant(0.5f);
-  return model.box.ToWorld(centre).cast<double>();
-}
-}  // namespace
 
 bool GuideStageOptions::IsValid(std::string* error) const {
   std::string e;
@@ -89,11 +71,16 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   scene.training_centers_in_world = loaded.camera_centers_in_world;
   const mesh::UpAxis& up = loaded.up;
   scene.up_in_world = up.up_in_world;
-  scene.plant_center_in_world = PlantCenter(model);
   scene.units = loaded.units;
-  // Guidance renders integrate the plant only (the largest occupied component), not floaters or
-  // background fog elsewhere in the scene box (guidance/plant_region.h).
-  const OccupancyGrid plant_grid = guidance::PlantOnlyGrid(*model.grid);
+  // Guidance renders integrate the plant only (the occupied component where the cameras look), not
+  // floaters or background fog elsewhere in the scene box (guidance/plant_region.h). The virtual
+  // cameras look at the centre of that component's box (of all occupied cells when it is empty).
+  std::vector<Rigid3> poses;
+  for (const auto& c : cameras) poses.push_back(c.cam_from_world);
+  const guidance::PlantRegion plant = guidance::FindPlantRegion(*model.grid, model.box, poses);
+  const OccupancyGrid& plant_grid = plant.grid;
+  const Eigen::Vector3d& look_at_in_world = plant.look_at_in_world;
+  scene.plant_center_in_world = plant.center_in_world;
   model::ModelView view = model.View();
   view.grid = &plant_grid;
   // The coverage angle tests visibility against the dataset cameras' depth maps through the same
@@ -108,6 +95,9 @@ GuideStageSummary RunGuideStage(const fs::path& project, const GuideStageOptions
   json["mc_passes"] = args.view.mc_passes;
   json["image_size"] = args.guidance.image_size;
   json["coverage_cameras"] = coverage.NumCameras();
+  json["cameras_look_at_in_world"] = {look_at_in_world.x(), look_at_in_world.y(), look_at_in_world.z()};
+  json["plant_grid_cells"] = plant_grid.NumOccupied();
+  json["occupied_cells"] = model.grid->NumOccupied();
   s.json_path = layout.GuidanceFile();
   s.map_path = layout.GuidanceImageFile();
   WriteJsonFile(s.json_path, json);
