@@ -7,8 +7,8 @@
 // near it. The plant is the component nearest to that look-at point, among the components that
 // are not tiny floaters. The largest component alone is not enough: on a white-background capture
 // trained with the `fast` preset the largest component can be a sheet of background fog along a
-// face of the scene box, larger than the plant (the demo plant: 4 931 cells of fog on the box's
-// y = max face against a plant in the middle), and every virtual view then misses the plant.
+// face of the scene box, larger than the plant (on the demo plant a fog sheet on the box's y = max
+// face, with the plant in the middle), and every virtual view then misses the plant.
 #pragma once
 
 #include <Eigen/Core>

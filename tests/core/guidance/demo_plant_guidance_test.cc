@@ -1,7 +1,7 @@
 // Guidance on a demo-like scene without training: a small plant in the middle of the scene box
 // and a LARGER occupied cap of background fog along the box's top face (what `fast` learns behind
 // a white-background capture: on the scripts/demo plant the largest occupied component was a fog
-// sheet on a face of the box, 4 931 cells). Training cameras ring the plant at 25° elevation.
+// sheet on a face of the box). Training cameras ring the plant at 25° elevation.
 // The previous rule — keep the largest occupied component, aim at the centre of all occupied
 // cells — keeps the fog and drops the plant, and the demo's 36 virtual views saw no plant pixel
 // (coverage 0°, U_ep 0, "inf× the median"). The plant region now is the component nearest to
