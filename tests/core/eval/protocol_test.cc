@@ -100,8 +100,8 @@ TEST(Protocol, ConformalCoverageOnExchangeableScoresIsNominal) {
     const int hi = BinomialQuantile(n_test, 1 - alpha, 1 - 0.5e-4);
     const double half = 0.5 * (hi - lo) / n_test * std::sqrt(1.0 + double(n_test) / n_cal);
     EXPECT_NEAR(s.pooled_coverage, 1 - alpha, half + 1.0 / (n_cal + 1)) << "alpha " << alpha;
-    // The uncalibrated Gaussian interval uses σ² = U_al + U_ep/3 < U_total while the errors are
-    // 2·sqrt(U_total) — far below nominal.
+    // The uncalibrated Gaussian interval uses σ² = U_total (per-channel variances) while the
+    // errors are 2·sqrt(U_total)·χ₃ — far below nominal.
     EXPECT_LT(r.methods[mc].at_alpha[a].pooled_coverage, 1 - alpha - 0.3);
     // Bootstrap interval of the per-plant mean contains it; estimate = plain mean.
     double mean = 0.0;

@@ -107,8 +107,11 @@ TEST(Resume, ToALargerTotalFollowsItsScheduleButNeverUnanneals) {
   EXPECT_EQ(resumed.config().value("annealing_floor", 0.0), 1.0);
   // Sphere scene: 26.33 vs 26.34 dB with the AVX-512 kernels, 25.95 vs 27.26 dB with the AVX2
   // ones (an AMD EPYC without AVX-512: the GEMM paths agree to rounding, not bits, and 300 steps
-  // from a different step-40 state spread that out). A collapse after resuming costs > 5 dB.
-  ExpectEndsLikeTheUninterruptedRun(runs, 1.5, 1.0);
+  // from a different step-40 state spread that out). With the per-channel NLL ((3/2) log β, whose
+  // optimum β is 3× smaller, so the colour gradient ‖ĉ−c‖/β is larger) the same AVX2 machine gives
+  // 25.26 vs 27.05 dB: a 1.79 dB deficit, past the 1.5 dB this bound had (set from the 1.31 dB
+  // above). The bound is 2.0 dB: still far from a collapse after resuming, which costs > 5 dB.
+  ExpectEndsLikeTheUninterruptedRun(runs, 2.0, 1.0);
 }
 
 // Step 100 of a run planned for 600, resumed to 200: no worse than an uninterrupted 200 (it is
