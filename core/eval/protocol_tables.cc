@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/eval/statistics.h"
@@ -54,12 +56,39 @@ std::string Wilcoxon(const WilcoxonResult& w) {
   return fmt::format("p = {} (n = {}, W+ = {:g})", P(w.p_value), w.n, w.w_plus);
 }
 
-// "−0.52 [−0.80, −0.20], p = 0.004 (n = 10)": a paired difference and its signed-rank test;
-// "ref" for the reference row, "—" when nothing pairs.
-std::string PairedCell(const GroupRow& row, const PairedComparison& c, int decimals, bool percent) {
+// "−0.52 [−0.80, −0.20], p = 0.004 (n = 10), Holm p = 0.016": a paired difference, its
+// signed-rank test and the Holm-adjusted p (`holm_p`; omitted when NaN); "ref" for the reference
+// row, "—" when nothing pairs.
+std::string PairedCell(const GroupRow& row, const PairedComparison& c, int decimals, bool percent,
+                       double holm_p) {
   if (row.reference) return "ref";
   if (c.pairs == 0) return "— (no paired base plant)";
-  return FormatOverPlants(c.difference, decimals, percent) + ", " + Wilcoxon(c.wilcoxon);
+  std::string cell = FormatOverPlants(c.difference, decimals, percent) + ", " + Wilcoxon(c.wilcoxon);
+  if (!std::isnan(holm_p)) cell += ", Holm p = " + P(holm_p);
+  return cell;
+}
+
+// Holm-adjusted p-values of a grouping's paired tests (ΔPSNR and Δcoverage of every non-reference
+// row with at least one non-zero difference: one family per grouping): per row, {PSNR, coverage};
+// NaN where a cell has no test.
+std::vector<std::array<double, 2>> HolmOfGrouping(const Grouping& g) {
+  std::vector<double> raw;
+  std::vector<std::pair<size_t, int>> where;
+  for (size_t i = 0; i < g.rows.size(); ++i) {
+    const GroupRow& row = g.rows[i];
+    if (row.reference) continue;
+    const PairedComparison* cells[2] = {&row.psnr_vs_reference, &row.coverage_vs_reference};
+    for (int k = 0; k < 2; ++k) {
+      if (cells[k]->pairs == 0 || cells[k]->wilcoxon.n == 0) continue;
+      raw.push_back(cells[k]->wilcoxon.p_value);
+      where.emplace_back(i, k);
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::array<double, 2>> out(g.rows.size(), {nan, nan});
+  const AdjustedPValues adjusted = HolmAdjust(raw);
+  for (size_t j = 0; j < where.size(); ++j) out[where[j].first][where[j].second] = adjusted.adjusted[j];
+  return out;
 }
 
 // Header cells of the paired comparisons.
@@ -70,7 +99,8 @@ std::string PairedNote(const ProtocolResult& r, const std::string& field) {
   return fmt::format("Rows: plants that agree with the reference configuration ({}) in every "
                      "configuration field but {}; calibrated and tested within their own "
                      "configuration. Δ = row − reference per base plant (\"{}\"), mean [95 % "
-                     "bootstrap CI]; Wilcoxon: two-sided signed-rank test of the paired values.",
+                     "bootstrap CI]; Wilcoxon: two-sided signed-rank test of the paired values; "
+                     "Holm p: adjusted over this grouping's paired tests (both columns, every row).",
                      r.reference_config, field, r.options.pair_field);
 }
 
@@ -80,14 +110,16 @@ void GroupTable(const ProtocolResult& r, const std::string& field, bool with_tim
     t.notes.push_back(WhyNoGrouping(r, field));
     return;
   }
-  for (const GroupRow& row : g->rows) {
+  const std::vector<std::array<double, 2>> holm = HolmOfGrouping(*g);
+  for (size_t i = 0; i < g->rows.size(); ++i) {
+    const GroupRow& row = g->rows[i];
     std::vector<std::string> cells = {row.value, std::to_string(row.plants),
                                       FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3)};
     if (with_time) cells.push_back(FormatOverPlants(row.train_seconds, 0));
     cells.push_back(FormatOverPlants(row.conformal_coverage, 1, true));
     cells.push_back(FormatOverPlants(row.mc_dropout_coverage, 1, true));
-    cells.push_back(PairedCell(row, row.psnr_vs_reference, 2, false));
-    cells.push_back(PairedCell(row, row.coverage_vs_reference, 1, true));
+    cells.push_back(PairedCell(row, row.psnr_vs_reference, 2, false, holm[i][0]));
+    cells.push_back(PairedCell(row, row.coverage_vs_reference, 1, true, holm[i][1]));
     t.rows.push_back(cells);
   }
   t.notes.push_back(PairedNote(r, field));
@@ -294,14 +326,16 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
         t.notes.push_back(label + WhyNoGrouping(r, field));
         continue;
       }
-      for (const GroupRow& row : g->rows) {
+      const std::vector<std::array<double, 2>> holm = HolmOfGrouping(*g);
+      for (size_t i = 0; i < g->rows.size(); ++i) {
+        const GroupRow& row = g->rows[i];
         t.rows.push_back({label + row.value, std::to_string(row.plants),
                           FormatOverPlants(row.psnr, 2), FormatOverPlants(row.ssim, 3),
                           FormatOverPlants(row.conformal_coverage, 1, true),
                           FormatOverPlants(row.conformal_width, 4), FormatOverPlants(row.ause, 4),
                           row.reference ? "ref"
-                                        : "PSNR: " + PairedCell(row, row.psnr_vs_reference, 2, false) +
-                                              "; cov.: " + PairedCell(row, row.coverage_vs_reference, 1, true)});
+                                        : "PSNR: " + PairedCell(row, row.psnr_vs_reference, 2, false, holm[i][0]) +
+                                              "; cov.: " + PairedCell(row, row.coverage_vs_reference, 1, true, holm[i][1])});
       }
       t.notes.push_back(PairedNote(r, field));
     }

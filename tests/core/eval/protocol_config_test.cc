@@ -97,6 +97,12 @@ TEST(ProtocolConfigs, CalibratesWithinAConfigurationAndPairsVariants) {
         found = true;
         EXPECT_NE(row.back().find("PSNR: -1.00"), std::string::npos) << row.back();
         EXPECT_NE(row.back().find("p = 0.031"), std::string::npos) << row.back();
+        // Holm over the variant grouping's two tests (ΔPSNR, Δcoverage): ≥ the raw p, ≤ 2× it.
+        const size_t holm = row.back().find("Holm p = ");
+        ASSERT_NE(holm, std::string::npos) << row.back();
+        const double adjusted = std::stod(row.back().substr(holm + 9));
+        EXPECT_GE(adjusted, 0.031) << row.back();
+        EXPECT_LE(adjusted, 0.0626) << row.back();
       }
       if (row[0] == "training: full") {
         EXPECT_EQ(row.back(), "ref");
