@@ -69,7 +69,7 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 # Core modules, in dependency order (each may depend only on modules before it).
 set(PLANTNERF_CORE_MODULES
   util geometry io conformal field
-  volume synth frames
+  volume synth frames masks
   model mesh project
   train uncertainty guidance
   eval pipeline)

@@ -1,7 +1,7 @@
 // `plantnerf run <video|image folder|dataset> -o <project> [--preset fast] [--n 30]
 //  [--strategy visar|uniform] [--time-budget 3m] [--iters N] [--poses-from DATASET] [--calibration DIR] [--alpha 0.1]
 //  [--from STAGE] [--to STAGE] [--force]`: one plant end to end (core/pipeline/runner.h):
-// select → pose → train → uncertainty → calibration → mesh → guide → report, resumable through
+// select → pose → masks → train → uncertainty → calibration → mesh → guide → report, resumable through
 // <project>/project.json. Ctrl-C (SIGTERM, SIGHUP) during training stops with a checkpoint (exit
 // 130; 75 after SIGTERM/SIGHUP); the next run
 // skips what is done and continues training from the checkpoint.
@@ -10,6 +10,7 @@
 
 #include "app/plantnerf/command.h"
 #include "app/plantnerf/option_flags.h"
+#include "core/masks/mask_options.h"
 #include "core/pipeline/interrupt.h"
 #include "core/pipeline/runner.h"
 #include "core/pipeline/train_stage.h"
@@ -28,6 +29,7 @@ struct RunArgs {
   std::string poses_from;
   std::string calibration;
   pipeline::RunOptions options;
+  Json masks = Json::object();  // flags made from masks::MaskOptions::Table()
 };
 
 int RunRun(const RunArgs& args, const GlobalFlags& flags) {
@@ -38,6 +40,8 @@ int RunRun(const RunArgs& args, const GlobalFlags& flags) {
   options.calibration = args.calibration;
   if (!args.time_budget.empty()) options.time_budget_s = ParseDuration(args.time_budget, "--time-budget");
   if (!args.background.empty()) options.background = pipeline::ParseBackground(args.background, "--background");
+  options.masks.UpdateFromJson(args.masks, "run");
+  if (!options.masks.masks_dir.empty()) options.masks.masks_dir = fs::absolute(options.masks.masks_dir);
   const fs::path project = fs::absolute(args.project).lexically_normal();
   const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
   const pipeline::StageContext& context = interruptible.context();
@@ -85,20 +89,21 @@ CommandRunner SetupRun(CLI::App* app, const GlobalFlags& flags) {
       ->check(IntegerIn(1, 256));
   app->add_option("--guide-size", o.guide_size, "Guidance virtual view size in pixels")->capture_default_str()
       ->check(IntegerIn(8, 2048));
-  app->add_option("--from", o.from_stage, "Rerun this stage and every later one (select, pose, train, "
+  app->add_option("--from", o.from_stage, "Rerun this stage and every later one (select, pose, masks, train, "
                                           "uncertainty, calibration, mesh, guide, report)");
   app->add_option("--to", o.to_stage, "Stop after this stage");
   app->add_flag("--force", o.force, "Rerun every stage, even those that are up to date");
   app->add_option("--checkpoint-minutes", o.checkpoint_minutes,
                   "Also write a training checkpoint every this many minutes (0: by steps only)");
   AddTableFlags(app, train::TrainOptions::Table(), &o.training);
+  AddTableFlags(app, masks::MaskOptions::Table(), &args->masks);
   return [args, &flags]() { return RunRun(*args, flags); };
 }
 
 }  // namespace
 
 PLANTNERF_REGISTER_COMMAND(run, "run",
-                           "One plant end to end: select, pose, train, uncertainty, calibration, "
+                           "One plant end to end: select, pose, masks, train, uncertainty, calibration, "
                            "mesh, guidance, report (resumable)",
                            SetupRun);
 

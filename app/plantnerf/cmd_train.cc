@@ -3,12 +3,14 @@
 // model/config.json, model/train_log.csv and model/train_summary.json. Ctrl-C (exit 130), SIGTERM
 // and SIGHUP (exit 75) stop cleanly
 // with a final checkpoint (resume with --resume). The work is pipeline::RunTrainStage, as in
-// `plantnerf run`.
+// `plantnerf run`. With a mask flag (--segmentation, --masks, …) the frames' plant masks are
+// written to <project>/masks first (pipeline::RunMasksStage, as `plantnerf segment`).
 #include <iostream>
 
 #include "app/plantnerf/command.h"
 #include "app/plantnerf/option_flags.h"
 #include "core/pipeline/interrupt.h"
+#include "core/pipeline/masks_stage.h"
 #include "core/pipeline/train_stage.h"
 #include "core/train/train_options.h"
 #include "core/project/layout.h"
@@ -35,6 +37,7 @@ struct TrainArgs {
   bool no_early_stop = false;
   std::string background;
   Json training = Json::object();  // flags made from TrainOptions::Table()
+  Json masks = Json::object();     // flags made from masks::MaskOptions::Table(); empty: no masks step
 };
 
 // The stage options the flags ask for.
@@ -59,6 +62,7 @@ pipeline::TrainStageOptions StageOptions(const TrainArgs& a) {
 }
 
 int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
+  namespace fs = std::filesystem;
   const pipeline::TrainStageOptions options = StageOptions(args);
   if (args.print_config && args.input.empty()) {
     std::cout << pipeline::PresetConfig(options, flags.threads).dump(2) << std::endl;
@@ -71,6 +75,15 @@ int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
   }
   const pipeline::InterruptibleRun interruptible(flags.threads, !flags.json && !flags.quiet);
   const pipeline::StageContext& context = interruptible.context();
+  if (!args.masks.empty()) {  // a mask flag was given: the masks step first, as `plantnerf segment`
+    pipeline::MasksStageOptions masks;
+    masks.input = args.input;
+    masks.masks.UpdateFromJson(args.masks, "train");
+    const fs::path project =
+        args.output.empty() ? project::ResolveProject(args.input, "").project : fs::path(args.output);
+    const masks::MaskSetSummary mask_summary = pipeline::RunMasksStage(project, masks, context);
+    if (!flags.json && !flags.quiet) std::cerr << mask_summary.BriefReport() << std::endl;
+  }
   const pipeline::TrainStageSummary summary = pipeline::RunTrainStage(args.output, options, context);
   PrintSummary(flags, summary.ToJson(), summary.BriefReport());
   if (summary.Interrupted()) return interruptible.ExitCode();
@@ -111,6 +124,7 @@ CommandRunner SetupTrain(CLI::App* app, const GlobalFlags& flags) {
                 "from the checkpoint's step on, annealing never undone; docs/formats.md §8)");
   app->add_flag("--no-early-stop", args->no_early_stop, "Do not stop on a held-out PSNR plateau");
   AddTableFlags(app, train::TrainOptions::Table(), &args->training);
+  AddTableFlags(app, masks::MaskOptions::Table(), &args->masks);
   app->add_flag("--print-config", args->print_config,
                 "Print the resolved config (preset + options; with a project also the capacity "
                 "rule and scene box) and exit");

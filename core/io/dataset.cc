@@ -8,6 +8,7 @@
 
 #include "core/io/colmap_model.h"
 #include "core/io/image.h"
+#include "core/io/mask_io.h"
 #include "core/io/romi.h"
 #include "core/io/transforms_json.h"
 #include "core/util/check.h"
@@ -133,6 +134,7 @@ Dataset LoadDataset(const fs::path& path, const LoadDatasetOptions& options) {
                     "(metadata/images/*.json)");
   }
   CheckDataset(dataset, options, where);
+  AttachDefaultMaskFolders(&dataset);  // masks/ beside the images, where the reader named none
   if (dataset.bounds.IsEmpty()) {
     dataset.bounds = ComputeSceneBounds(dataset, options);
     dataset.bounds_source = dataset.points_in_world.size() >= 8

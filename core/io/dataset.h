@@ -22,6 +22,12 @@ struct DatasetFrame {
   std::filesystem::path image_path;   // absolute or relative to the working directory
   int camera_index = 0;               // index into Dataset::cameras
   Rigid3 cam_from_world;              // x_in_cam = cam_from_world * x_in_world (OpenCV axes)
+  // The frame's plant mask as the source gave it (a `masks/` file, nerfstudio `mask_path`, a ROMI
+  // mask fileset); empty: none given. Read with core/io/mask_io.h (non-zero = plant).
+  std::filesystem::path mask_path;
+  // True when mask_path marks the background instead (non-zero = not plant), as ROMI's virtual
+  // scanner's `background` channel does (false).
+  bool mask_marks_background = false;
 };
 
 struct Dataset {

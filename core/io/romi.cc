@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -44,6 +45,36 @@ std::map<std::string, std::string> ImageFilesFromFilesJson(const fs::path& dir) 
       if (f.is_object() && f.contains("id") && f.contains("file") && f.at("id").is_string() &&
           f.at("file").is_string()) {
         files[f.at("id").get<std::string>()] = f.at("file").get<std::string>();
+      }
+    }
+  }
+  return files;
+}
+
+// id → mask file, from files.json filesets whose id names masks ("Masks_1__…", "*_mask*"): plantdb
+// stores a fileset's files in the folder named after the fileset id. Case-insensitive match.
+std::map<std::string, fs::path> MaskFilesFromFilesJson(const fs::path& dir) {
+  std::map<std::string, fs::path> files;
+  const fs::path path = dir / "files.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return files;
+  const Json j = ReadJsonFileLenient(path);
+  if (!j.is_object() || !j.contains("filesets") || !j.at("filesets").is_array()) return files;
+  for (const Json& fs_entry : j.at("filesets")) {
+    if (!fs_entry.is_object() || !fs_entry.contains("id") || !fs_entry.at("id").is_string()) continue;
+    const std::string set_id = fs_entry.at("id").get<std::string>();
+    std::string lower = set_id;
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (lower.find("mask") == std::string::npos || set_id.find('/') != std::string::npos ||
+        set_id == "." || set_id == "..") {
+      continue;
+    }
+    if (!fs_entry.contains("files") || !fs_entry.at("files").is_array()) continue;
+    for (const Json& f : fs_entry.at("files")) {
+      if (f.is_object() && f.contains("id") && f.contains("file") && f.at("id").is_string() &&
+          f.at("file").is_string()) {
+        files[f.at("id").get<std::string>()] = dir / set_id / f.at("file").get<std::string>();
       }
     }
   }
@@ -225,6 +256,9 @@ Dataset ReadRomiScan(const fs::path& dir, const std::string& channel) {
   }
 
   const auto listed = ImageFilesFromFilesJson(dir);
+  const auto listed_masks = MaskFilesFromFilesJson(dir);
+  std::set<std::string> ids;  // every view id, to find a view's `background` channel
+  for (const View& v : views) ids.insert(v.header.id);
   Dataset dataset;
   dataset.source_format = "romi";
   dataset.layout = RomiLayoutName(layout);
@@ -242,6 +276,22 @@ Dataset ReadRomiScan(const fs::path& dir, const std::string& channel) {
     frame.name = v.header.id;
     frame.image_path = FindImage(dir, v.header.id, listed);
     frame.cam_from_world = cam.cam_from_world;
+    // The plant mask: a mask fileset's file for this view, else the virtual scanner's exact
+    // `background` channel of the same shot (non-zero = background).
+    if (auto it = listed_masks.find(v.header.id); it != listed_masks.end()) {
+      frame.mask_path = it->second;
+    } else if (const std::string suffix = "_" + v.header.channel;
+               v.header.id.size() > suffix.size() &&
+               v.header.id.compare(v.header.id.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      const std::string background =
+          v.header.id.substr(0, v.header.id.size() - suffix.size()) + "_background";
+      std::error_code ec;
+      if (const fs::path p = FindImage(dir, background, listed);
+          ids.count(background) > 0 && fs::is_regular_file(p, ec)) {
+        frame.mask_path = p;
+        frame.mask_marks_background = true;
+      }
+    }
     int index = -1;
     for (size_t c = 0; c < dataset.cameras.size(); ++c) {
       if (dataset.cameras[c] == cam.camera) index = static_cast<int>(c);

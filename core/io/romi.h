@@ -20,6 +20,9 @@ bool IsRomiScanDir(const std::filesystem::path& dir);
 // scanner's requested positions), units and units_source: "mm" when scan.toml declares a CNC or
 // a 2019-2020 scan's cameras sit at its CNC positions, "unknown" for virtual scans or when the
 // cameras are not in the scanner's frame; bounds (and bounds_source) from metadata/images.json.
+// Each frame's mask_path: the file of a files.json fileset whose id names masks ("Masks…",
+// "*_mask*", stored in <scan>/<fileset id>/), else the virtual scanner's `background` channel of
+// the same shot (mask_marks_background set), else none.
 // Throws UserError naming the json file, the key and the value: a scan that mixes the layouts,
 // an angle in degrees where the layout expects radians, a missing camera block or key.
 // Does not check image files (LoadDataset does).

@@ -224,6 +224,15 @@ Dataset ReadTransformsJson(const fs::path& file) {
     frame.name = fs::path(file_path).lexically_normal().generic_string();
     frame.image_path = ResolveImagePath(json_dir, file_path);
     frame.cam_from_world = Rigid3::FromMatrix4(world_from_cam_cv).Inverse();
+    // nerfstudio's optional per-frame plant mask (relative to the json's folder; 0 = not plant).
+    if (f.contains("mask_path") && !f.at("mask_path").is_null()) {
+      const std::string mask_path =
+          JsonGet<std::string>(f, "mask_path", ctx, "the mask image path (a string)");
+      if (mask_path.empty() || mask_path.find('\0') != std::string::npos) {
+        throw UserError(ctx + ".mask_path", "is empty or contains a NUL byte", "", "a mask image path");
+      }
+      frame.mask_path = ResolveImagePath(json_dir, mask_path);
+    }
     frame.camera_index = AddCamera(&dataset, CameraFromIntrinsics(MergedIntrinsics(j, f), ctx, frame.image_path));
     dataset.frames.push_back(std::move(frame));
   }
@@ -272,6 +281,11 @@ Json TransformsJsonFromDataset(const Dataset& dataset, const fs::path& json_dir)
       file_path = rel.empty() ? fs::path(f.image_path).generic_string() : rel.generic_string();
     }
     jf["file_path"] = file_path;
+    if (!f.mask_path.empty() && !f.mask_marks_background) {
+      const fs::path rel = fs::absolute(f.mask_path).lexically_normal().lexically_relative(
+          fs::absolute(json_dir).lexically_normal());
+      jf["mask_path"] = rel.empty() ? f.mask_path.generic_string() : rel.generic_string();
+    }
     const Eigen::Matrix4d world_from_cam_gl = f.cam_from_world.Inverse().ToMatrix4() * OpenGlFromOpenCv();
     Json m = Json::array();
     for (int r = 0; r < 4; ++r) {

@@ -6,6 +6,6 @@ if(PLANTNERF_PIPELINE_SRCS)
   plantnerf_add_library(NAME plantnerf_pipeline
     SRCS ${PLANTNERF_PIPELINE_SRCS}
     DEPS plantnerf_eval plantnerf_guidance plantnerf_mesh plantnerf_conformal plantnerf_uncertainty
-         plantnerf_train plantnerf_project plantnerf_model plantnerf_frames plantnerf_synth plantnerf_io plantnerf_geometry
+         plantnerf_train plantnerf_project plantnerf_model plantnerf_masks plantnerf_frames plantnerf_synth plantnerf_io plantnerf_geometry
          plantnerf_util Eigen3::Eigen)
 endif()

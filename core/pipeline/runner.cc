@@ -11,6 +11,7 @@
 #include "core/io/dataset.h"
 #include "core/pipeline/calibration_stage.h"
 #include "core/pipeline/guide_stage.h"
+#include "core/pipeline/masks_stage.h"
 #include "core/pipeline/mesh_stage.h"
 #include "core/pipeline/pose_stage.h"
 #include "core/pipeline/report_stage.h"
@@ -113,6 +114,7 @@ bool RunOptions::IsValid(std::string* error) const {
   if (mesh_resolution < 16 || mesh_resolution > 1024) {
     return FailValidation(error, fmt::format("--mesh-resolution {} out of range, expected 16…1024", mesh_resolution));
   }
+  if (std::string why; !masks.IsValid(&why)) return FailValidation(error, "masks: " + why);
   if (!from_stage.empty()) PlantStageIndex(from_stage, "--from");  // throws for an unknown stage
   if (!to_stage.empty()) PlantStageIndex(to_stage, "--to");
   if (!from_stage.empty() && !to_stage.empty() &&
@@ -144,6 +146,7 @@ Json RunOptions::ToJson() const {
           {"force", force},
           {"checkpoint_minutes", checkpoint_minutes}};
   if (!training.empty()) j["training"] = training;  // absent: the record of older runs
+  j["masks"] = masks.ToJson();
   return j;
 }
 
@@ -152,7 +155,7 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
   static const std::vector<std::string> kKeys = {
       "input", "preset", "n", "strategy", "time_budget", "iters", "poses_from", "calibration", "alpha",
       "background", "downscale", "holdout_every", "K", "mesh_resolution", "guide_passes", "guide_size",
-      "checkpoint_minutes", "training"};
+      "checkpoint_minutes", "training", "masks"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
       throw UserError(context, "unknown option \"" + key + "\"", DescribeJson(value),
@@ -193,6 +196,10 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
   guide_size = JsonGetOr<int>(j, "guide_size", guide_size, context, "an integer ≥ 4");
   checkpoint_minutes =
       JsonGetOr<double>(j, "checkpoint_minutes", checkpoint_minutes, context, "minutes ≥ 0");
+  if (j.contains("masks")) {
+    masks.UpdateFromJson(j["masks"], context + ": masks");
+    if (!masks.masks_dir.empty()) masks.masks_dir = Resolve(base_dir, masks.masks_dir.string());
+  }
   if (j.contains("training")) {
     train::TrainOptions scratch;  // checks every key and value now, naming the manifest
     scratch.UpdateFromJson(j["training"], context + ": training");
@@ -230,6 +237,11 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
     pose.known_poses = options.poses_from;
     if (wanted("pose")) stages.push_back(MakePoseStage(project, pose));
   }
+  MasksStageOptions masks;
+  if (kind == InputKind::kDataset) masks.input = options.input;
+  masks.masks = options.masks;
+  if (wanted("masks")) stages.push_back(MakeMasksStage(project, masks));
+
   TrainStageOptions train;
   if (kind == InputKind::kDataset) train.input = options.input;
   train.preset = options.preset;

@@ -1,4 +1,4 @@
-// One plant end to end: select → pose → train → uncertainty →
+// One plant end to end: select → pose → masks → train → uncertainty →
 // calibration → mesh → guide → report, into a project folder, resumable through
 // <project>/project.json (stage_runner.h has the resume rule). `plantnerf run` is a thin wrapper.
 //
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/masks/mask_options.h"
 #include "core/pipeline/stage.h"
 #include "core/pipeline/stage_runner.h"
 #include "core/util/json.h"
@@ -52,6 +53,7 @@ struct RunOptions {
   double checkpoint_minutes = 0.0;   // > 0: a training checkpoint every this many minutes too
                                      // ("checkpoint_minutes"; does not change results)
   Json training = Json::object();    // further training overrides by TrainOptions key ("training")
+  masks::MaskOptions masks;          // plant masks of the frames ("masks": MaskOptions keys)
 
   // Ranges of every option; writes the first problem to `error`.
   bool IsValid(std::string* error) const;
@@ -59,7 +61,7 @@ struct RunOptions {
   Json ToJson() const;
   // Sets the options named in `j` (keys: preset, n, strategy, time_budget (seconds or "3m"), iters, input,
   // poses_from, calibration, alpha, background, downscale, holdout_every, K, mesh_resolution,
-  // guide_passes, guide_size, checkpoint_minutes, training). Relative paths are taken relative to `base_dir`. Throws UserError
+  // guide_passes, guide_size, checkpoint_minutes, training, masks). Relative paths are taken relative to `base_dir`. Throws UserError
   // naming `context` and the key for an unknown key or a value of the wrong type.
   void UpdateFromJson(const Json& j, const std::string& context,
                       const std::filesystem::path& base_dir);

@@ -22,8 +22,9 @@ std::string StageStatusName(StageStatus status) {
 }
 
 const std::vector<std::string>& PlantStageNames() {
-  static const std::vector<std::string> names = {"select", "pose",        "train", "uncertainty",
-                                                 "calibration", "mesh", "guide", "report"};
+  static const std::vector<std::string> names = {"select", "pose",        "masks", "train",
+                                                 "uncertainty", "calibration", "mesh", "guide",
+                                                 "report"};
   return names;
 }
 

@@ -15,6 +15,10 @@ constexpr const char* kMapsIndex = "uncertainty.json";
 fs::path ProjectLayout::RecordFile() const { return root_ / "project.json"; }
 fs::path ProjectLayout::FramesDir() const { return root_ / "frames"; }
 fs::path ProjectLayout::MasksDir() const { return root_ / "masks"; }
+fs::path ProjectLayout::MasksIndexFile() const { return MasksDir() / "masks.json"; }
+fs::path ProjectLayout::MaskFile(const std::string& frame_stem) const {
+  return MasksDir() / (frame_stem + ".png");
+}
 fs::path ProjectLayout::PosesDir() const { return root_ / "poses"; }
 fs::path ProjectLayout::PosesTransformsFile() const { return PosesDir() / "transforms.json"; }
 fs::path ProjectLayout::ModelDir() const { return root_ / "model"; }

@@ -2,7 +2,7 @@
 // spelled here and only here; code elsewhere asks a ProjectLayout for the path.
 //   <project>/project.json               the stage record (core/pipeline)
 //   <project>/frames/                    selected frames (+ selection.json)
-//   <project>/masks/                     plant masks, one per frame (same stem)
+//   <project>/masks/                     plant masks, one per frame (same stem, .png) + masks.json
 //   <project>/poses/transforms.json      the posed frames (or a COLMAP model in poses/)
 //   <project>/model/checkpoint.bin       the checkpoint (config inside)
 //   <project>/model/config.json          the resolved config, human-readable
@@ -36,6 +36,9 @@ class ProjectLayout {
   std::filesystem::path RecordFile() const;        // project.json
   std::filesystem::path FramesDir() const;         // frames/
   std::filesystem::path MasksDir() const;          // masks/
+  std::filesystem::path MasksIndexFile() const;    // masks/masks.json (source, method, fractions)
+  // masks/<frame_stem>.png: a frame's plant mask (8-bit, 255 = plant).
+  std::filesystem::path MaskFile(const std::string& frame_stem) const;
   std::filesystem::path PosesDir() const;          // poses/
   std::filesystem::path PosesTransformsFile() const;  // poses/transforms.json
   std::filesystem::path ModelDir() const;          // model/

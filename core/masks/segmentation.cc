@@ -1,0 +1,286 @@
+#include "core/masks/segmentation.h"
+
+#include <fmt/format.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/util/check.h"
+
+namespace plantnerf::masks {
+namespace {
+
+// Plant where value > threshold (NaN: background).
+Mask ThresholdValues(const std::vector<float>& values, int width, int height, double threshold) {
+  Mask mask(width, height);
+  for (size_t i = 0; i < values.size(); ++i) {
+    mask.pixels[i] = values[i] > threshold ? 255 : 0;  // NaN compares false
+  }
+  return mask;
+}
+
+cv::Mat AsBgr(const cv::Mat& image) {
+  THROW_CHECK(image.depth() == CV_8U && (image.channels() == 3 || image.channels() == 4));
+  if (image.channels() == 3) return image;
+  cv::Mat bgr;
+  cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+  return bgr;
+}
+
+// One method's candidate: Otsu on `values`, threshold, clean-up, and whether it is plausible.
+struct Candidate {
+  SegmentationResult result;
+  bool plausible = false;
+};
+
+// `min_level`: the least mean value of the upper (plant) class; -inf: any.
+Candidate Evaluate(const std::string& method, const std::vector<float>& values, int width,
+                   int height, double min_contrast, double min_level, const MaskOptions& options) {
+  Candidate c;
+  c.result.method = method;
+  const OtsuResult otsu = options.midpoint_threshold ? MidpointThreshold(values, OtsuThreshold(values))
+                                                     : OtsuThreshold(values);
+  if (!otsu.ok) {
+    c.result.note = method + ": the image has one value only";
+    return c;
+  }
+  c.result.threshold = otsu.threshold;
+  c.result.contrast = otsu.mean_above - otsu.mean_below;
+  c.result.mask = ThresholdValues(values, width, height, otsu.threshold);
+  CleanUpMask(&c.result.mask, options.morph_radius_px, options.min_component_fraction);
+  c.result.plant_fraction = PlantFraction(c.result.mask);
+  if (c.result.contrast < min_contrast) {
+    c.result.note = fmt::format("{}: class contrast {:.3g} < {:.3g}", method, c.result.contrast,
+                                min_contrast);
+  } else if (otsu.mean_above < min_level) {
+    c.result.note = fmt::format("{}: plant class mean {:.3g} < {:.3g} (not greener than grey)",
+                                method, otsu.mean_above, min_level);
+  } else if (c.result.plant_fraction < options.min_plant_fraction) {
+    c.result.note = fmt::format("{}: plant fraction {:.3g} < {:.3g}", method,
+                                c.result.plant_fraction, options.min_plant_fraction);
+  } else if (c.result.plant_fraction > options.max_plant_fraction) {
+    c.result.note = fmt::format("{}: plant fraction {:.3g} > {:.3g}", method,
+                                c.result.plant_fraction, options.max_plant_fraction);
+  } else {
+    c.plausible = true;
+  }
+  return c;
+}
+
+}  // namespace
+
+OtsuResult OtsuThreshold(const std::vector<float>& values, int bins) {
+  THROW_CHECK(bins >= 2);
+  OtsuResult out;
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (float v : values) {
+    if (!std::isfinite(v)) continue;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (!(hi > lo)) return out;
+  const double width = (static_cast<double>(hi) - lo) / bins;
+  std::vector<double> hist(bins, 0.0);
+  for (float v : values) {
+    if (!std::isfinite(v)) continue;
+    const int b = std::min(bins - 1, static_cast<int>((v - lo) / width));
+    hist[b] += 1;
+  }
+  double total = 0, sum = 0;
+  for (int b = 0; b < bins; ++b) {
+    total += hist[b];
+    sum += hist[b] * (lo + (b + 0.5) * width);
+  }
+  const double mean = sum / total;
+  double var_total = 0;
+  for (int b = 0; b < bins; ++b) {
+    const double d = lo + (b + 0.5) * width - mean;
+    var_total += hist[b] * d * d;
+  }
+  var_total /= total;
+  double w0 = 0, s0 = 0, best = -1;
+  int best_k = 0;
+  for (int k = 0; k < bins - 1; ++k) {
+    w0 += hist[k];
+    s0 += hist[k] * (lo + (k + 0.5) * width);
+    const double w1 = total - w0;
+    if (w0 <= 0 || w1 <= 0) continue;
+    const double m0 = s0 / w0, m1 = (sum - s0) / w1;
+    const double between = w0 * w1 * (m0 - m1) * (m0 - m1) / (total * total);
+    if (between > best) {
+      best = between;
+      best_k = k;
+    }
+  }
+  out.threshold = lo + (best_k + 1) * width;
+  // The class means from the values themselves (not the bin centres).
+  double n_below = 0, n_above = 0, s_below = 0, s_above = 0;
+  for (float v : values) {
+    if (!std::isfinite(v)) continue;
+    if (v > out.threshold) {
+      n_above += 1;
+      s_above += v;
+    } else {
+      n_below += 1;
+      s_below += v;
+    }
+  }
+  out.mean_below = n_below > 0 ? s_below / n_below : out.threshold;
+  out.mean_above = n_above > 0 ? s_above / n_above : out.threshold;
+  out.separability = var_total > 0 ? std::clamp(best / var_total, 0.0, 1.0) : 0.0;
+  out.ok = true;
+  return out;
+}
+
+OtsuResult MidpointThreshold(const std::vector<float>& values, const OtsuResult& start) {
+  if (!start.ok) return start;
+  OtsuResult out = start;
+  const double range = std::max(1e-12, std::abs(start.mean_above - start.mean_below));
+  for (int step = 0; step < 50; ++step) {
+    double n_below = 0, n_above = 0, s_below = 0, s_above = 0;
+    for (float v : values) {
+      if (!std::isfinite(v)) continue;
+      if (v > out.threshold) {
+        n_above += 1;
+        s_above += v;
+      } else {
+        n_below += 1;
+        s_below += v;
+      }
+    }
+    if (n_below == 0 || n_above == 0) break;
+    out.mean_below = s_below / n_below;
+    out.mean_above = s_above / n_above;
+    const double next = 0.5 * (out.mean_below + out.mean_above);
+    const bool done = std::abs(next - out.threshold) < 1e-6 * range;
+    out.threshold = next;
+    if (done) break;
+  }
+  return out;
+}
+
+std::vector<float> ColourIndex(const cv::Mat& image, const std::string& method, double dark_level) {
+  THROW_CHECK(method == "exg" || method == "exg_exr");
+  const cv::Mat bgr = AsBgr(image);
+  const bool exr = method == "exg_exr";
+  std::vector<float> out(static_cast<size_t>(bgr.rows) * bgr.cols);
+  const float dark_sum = static_cast<float>(3.0 * 255.0 * dark_level);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const float b = row[x][0], g = row[x][1], r = row[x][2];
+      const float s = r + g + b;
+      float v = std::numeric_limits<float>::quiet_NaN();
+      if (s > dark_sum && s > 0) {
+        const float rn = r / s, gn = g / s, bn = b / s;
+        v = exr ? 3.0f * gn - 2.4f * rn - bn : 2.0f * gn - rn - bn;
+      }
+      out[static_cast<size_t>(y) * bgr.cols + x] = v;
+    }
+  }
+  return out;
+}
+
+std::vector<float> BorderDistance(const cv::Mat& image, double border_fraction) {
+  const cv::Mat bgr = AsBgr(image);
+  const int w = bgr.cols, h = bgr.rows;
+  const int band = std::clamp(static_cast<int>(std::lround(border_fraction * std::min(w, h))), 2,
+                              std::max(1, std::min(w, h) / 2));
+  std::vector<uint8_t> channel[3];
+  for (int y = 0; y < h; ++y) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    const bool edge_row = y < band || y >= h - band;
+    for (int x = 0; x < w; ++x) {
+      if (!edge_row && x >= band && x < w - band) continue;
+      for (int c = 0; c < 3; ++c) channel[c].push_back(row[x][c]);
+    }
+  }
+  float median[3];
+  for (int c = 0; c < 3; ++c) {
+    auto mid = channel[c].begin() + channel[c].size() / 2;
+    std::nth_element(channel[c].begin(), mid, channel[c].end());
+    median[c] = *mid / 255.0f;
+  }
+  std::vector<float> out(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < w; ++x) {
+      float d2 = 0;
+      for (int c = 0; c < 3; ++c) {
+        const float d = row[x][c] / 255.0f - median[c];
+        d2 += d * d;
+      }
+      out[static_cast<size_t>(y) * w + x] = std::sqrt(d2);
+    }
+  }
+  return out;
+}
+
+void CleanUpMask(Mask* mask, int radius_px, double min_component_fraction) {
+  if (mask->empty()) return;
+  cv::Mat m(mask->height, mask->width, CV_8UC1, mask->pixels.data());
+  if (radius_px > 0) {
+    const cv::Mat disc = cv::getStructuringElement(
+        cv::MORPH_ELLIPSE, cv::Size(2 * radius_px + 1, 2 * radius_px + 1));
+    cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc);
+    cv::morphologyEx(m, m, cv::MORPH_OPEN, disc);
+  }
+  if (min_component_fraction > 0) {
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+    const double min_area = min_component_fraction * mask->width * mask->height;
+    std::vector<uint8_t> keep(n, 0);
+    for (int i = 1; i < n; ++i) keep[i] = stats.at<int>(i, cv::CC_STAT_AREA) >= min_area;
+    for (int y = 0; y < m.rows; ++y) {
+      const int* l = labels.ptr<int>(y);
+      uint8_t* row = m.ptr<uint8_t>(y);
+      for (int x = 0; x < m.cols; ++x) row[x] = keep[l[x]] ? 255 : 0;
+    }
+  }
+}
+
+SegmentationResult SegmentImage(const cv::Mat& image, const MaskOptions& options) {
+  const int w = image.cols, h = image.rows;
+  std::vector<std::string> notes;
+  const auto finish = [&](Candidate c) {
+    notes.push_back(c.result.note);
+    c.result.note.clear();
+    for (const std::string& n : notes) {
+      if (!n.empty()) c.result.note += (c.result.note.empty() ? "" : "; ") + n;
+    }
+    return c.result;
+  };
+  const auto index = [&](const std::string& method) {
+    // A grey pixel's index: 0 for ExG, 3/3 − 2.4/3 − 1/3 for ExG − ExR.
+    const double grey = method == "exg" ? 0.0 : (3.0 - 2.4 - 1.0) / 3.0;
+    return Evaluate(method, ColourIndex(image, method, options.dark_level), w, h,
+                    options.min_index_contrast, grey + options.min_plant_index, options);
+  };
+  const auto border = [&]() {
+    return Evaluate("border", BorderDistance(image, options.border_fraction), w, h,
+                    options.min_border_contrast, -std::numeric_limits<double>::infinity(),
+                    options);
+  };
+  std::vector<Candidate> tried;
+  if (options.method == "best") {
+    tried.push_back(index("exg"));
+    if (!tried.back().plausible) tried.push_back(border());
+  } else if (options.method == "border") {
+    tried.push_back(border());
+  } else {
+    tried.push_back(index(options.method));
+  }
+  for (Candidate& c : tried) {
+    if (c.plausible) return finish(std::move(c));
+    notes.push_back(c.result.note);
+  }
+  Candidate none;
+  none.result.mask = Mask(w, h);
+  none.result.method = "none";
+  return finish(std::move(none));
+}
+
+}  // namespace plantnerf::masks

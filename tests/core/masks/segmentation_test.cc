@@ -1,0 +1,117 @@
+#include "core/masks/segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include "core/util/rng.h"
+#include "tests/core/masks/synthetic_plant.h"
+#include "tests/testing.h"
+
+namespace plantnerf::masks {
+namespace {
+
+using testing::MakeSyntheticPlant;
+
+TEST(MaskOptions, DefaultsAreValidAndRoundTrip) {
+  MaskOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.segmentation = "given";
+  o.masks_dir = "/tmp/m";
+  o.min_plant_fraction = 0.01;
+  MaskOptions back;
+  back.UpdateFromJson(o.ToJson(), "test");
+  EXPECT_EQ(back.ToJson(), o.ToJson());
+}
+
+TEST(MaskOptions, RejectsBadValues) {
+  MaskOptions o;
+  o.segmentation = "maybe";
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("segmentation"), std::string::npos) << error;
+  o = MaskOptions();
+  o.min_plant_fraction = 0.5;
+  o.max_plant_fraction = 0.4;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THROW(o.UpdateFromJson(Json{{"no_such_option", 1}}, "test"), UserError);
+}
+
+TEST(Otsu, SplitsTwoClusters) {
+  Rng rng(testing::kTestSeed);
+  std::vector<float> v;
+  for (int i = 0; i < 3000; ++i) v.push_back(0.1f + 0.05f * rng.Uniform());
+  for (int i = 0; i < 1000; ++i) v.push_back(0.8f + 0.05f * rng.Uniform());
+  const OtsuResult r = OtsuThreshold(v);
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(r.threshold, 0.15);
+  EXPECT_LT(r.threshold, 0.8);
+  EXPECT_NEAR(r.mean_below, 0.125, 0.01);
+  EXPECT_NEAR(r.mean_above, 0.825, 0.01);
+  EXPECT_GT(r.separability, 0.95);
+  EXPECT_FALSE(OtsuThreshold(std::vector<float>(10, 1.0f)).ok);
+}
+
+TEST(Segmentation, ExgFindsAGreenPlant) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const auto plant = MakeSyntheticPlant(320, 240, cv::Scalar(40, 150, 60),
+                                          cv::Scalar(90, 110, 130), seed);
+    const SegmentationResult r = SegmentImage(plant.bgr, MaskOptions());
+    EXPECT_EQ(r.method, "exg") << r.note;
+    const double iou = MaskIoU(r.mask, plant.truth);
+    EXPECT_GE(iou, 0.9) << "seed " << seed;
+    EXPECT_NEAR(r.plant_fraction, PlantFraction(plant.truth), 0.02);
+  }
+}
+
+TEST(Segmentation, ExgExrFindsAGreenPlant) {
+  const auto plant = MakeSyntheticPlant(320, 240, cv::Scalar(40, 150, 60),
+                                        cv::Scalar(90, 110, 130), 7);
+  MaskOptions o;
+  o.method = "exg_exr";
+  const SegmentationResult r = SegmentImage(plant.bgr, o);
+  EXPECT_EQ(r.method, "exg_exr");
+  EXPECT_GE(MaskIoU(r.mask, plant.truth), 0.9);
+}
+
+TEST(Segmentation, BorderModelFindsAPurplePlant) {
+  // A purple plant on a grey backdrop: the colour index sees no green, the border model does.
+  const auto plant = MakeSyntheticPlant(320, 240, cv::Scalar(140, 40, 150),
+                                        cv::Scalar(120, 120, 120), 4);
+  const SegmentationResult r = SegmentImage(plant.bgr, MaskOptions());
+  EXPECT_EQ(r.method, "border") << r.note;
+  EXPECT_NE(r.note.find("exg"), std::string::npos) << "why the colour index was not taken";
+  EXPECT_GE(MaskIoU(r.mask, plant.truth), 0.9);
+}
+
+TEST(Segmentation, NoPlantInAnEmptyRoom) {
+  const auto empty = MakeSyntheticPlant(200, 150, cv::Scalar(0, 0, 0), cv::Scalar(110, 115, 120),
+                                        5, 12.0, /*leaves=*/0);
+  cv::Mat room = empty.bgr.clone();  // no leaves; the stem line is removed by repainting it
+  cv::line(room, cv::Point(100, 149), cv::Point(100, 75), cv::Scalar(110, 115, 120), 3);
+  const SegmentationResult r = SegmentImage(room, MaskOptions());
+  EXPECT_EQ(r.method, "none") << r.note;
+  EXPECT_EQ(PlantFraction(r.mask), 0.0);
+  EXPECT_FALSE(r.note.empty());
+}
+
+TEST(Segmentation, CleanUpDropsSpecksAndKeepsTheBlob) {
+  Mask m(100, 100);
+  for (int y = 30; y < 70; ++y) {
+    for (int x = 30; x < 70; ++x) m.pixels[y * 100 + x] = 255;
+  }
+  m.pixels[5 * 100 + 5] = 255;  // a speck
+  m.pixels[50 * 100 + 50] = 0;  // a pinhole
+  CleanUpMask(&m, 1, 0.001);
+  EXPECT_FALSE(m.at(5, 5));
+  EXPECT_TRUE(m.at(50, 50));
+  EXPECT_NEAR(PlantFraction(m), 0.16, 0.005);
+}
+
+TEST(Segmentation, DarkPixelsAreBackgroundForTheColourIndex) {
+  cv::Mat img(10, 10, CV_8UC3, cv::Scalar(1, 3, 1));  // almost black, greenish by ratio
+  const std::vector<float> v = ColourIndex(img, "exg", 0.04);
+  for (float x : v) EXPECT_TRUE(std::isnan(x));
+}
+
+}  // namespace
+}  // namespace plantnerf::masks
