@@ -11,6 +11,7 @@
 #include "app/plantnerf/option_flags.h"
 #include "core/masks/mask_options.h"
 #include "core/pipeline/masks_stage.h"
+#include "core/project/layout.h"
 
 namespace plantnerf::cli {
 namespace {
@@ -35,7 +36,7 @@ CommandRunner SetupSegment(CLI::App* app, const GlobalFlags& flags) {
     options.input = args->input;
     options.masks.UpdateFromJson(args->masks, "segment");
     const fs::path project = args->output.empty()
-                                 ? project::ResolveProject(args->input, "").project
+                                 ? plantnerf::project::ResolveProject(args->input, "").project
                                  : fs::path(args->output);
     pipeline::StageContext context;
     context.num_threads = flags.threads;

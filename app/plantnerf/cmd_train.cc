@@ -80,7 +80,7 @@ int RunTrain(const TrainArgs& args, const GlobalFlags& flags) {
     masks.input = args.input;
     masks.masks.UpdateFromJson(args.masks, "train");
     const fs::path project =
-        args.output.empty() ? project::ResolveProject(args.input, "").project : fs::path(args.output);
+        args.output.empty() ? plantnerf::project::ResolveProject(args.input, "").project : fs::path(args.output);
     const masks::MaskSetSummary mask_summary = pipeline::RunMasksStage(project, masks, context);
     if (!flags.json && !flags.quiet) std::cerr << mask_summary.BriefReport() << std::endl;
   }

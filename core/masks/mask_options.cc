@@ -26,6 +26,10 @@ OptionTable<MaskOptions> MakeTable() {
            "colour index: least plant class mean above a grey pixel's index")
       .Add("min_border_contrast", &T::min_border_contrast, r::InRange(0.0, 2.0),
            "border model: least plant-minus-background mean colour distance")
+      .Add("border_noise_k", &T::border_noise_k, r::InRange(0.0, 100.0),
+           "border model: threshold at most median + k robust sigmas of the border; 0: off")
+      .Add("plain_border_level", &T::plain_border_level, r::InRange(0.0, 2.0),
+           "best: a border noise floor at most this is a plain backdrop (border model first)")
       .Add("dark_level", &T::dark_level, r::InRange(0.0, 1.0),
            "colour index: darker pixels are background")
       .Add("border_fraction", &T::border_fraction, r::InHalfOpenRange(0.0, 0.25),
@@ -33,7 +37,7 @@ OptionTable<MaskOptions> MakeTable() {
       .Add("midpoint_threshold", &T::midpoint_threshold, r::Any<bool>(),
            "refine Otsu's threshold to the midpoint of the class means")
       .Add("morph_radius_px", &T::morph_radius_px, r::NonNegative(32),
-           "radius of the close-then-open clean-up in pixels; 0: none")
+           "radius of the clean-up closing in pixels; 0: none")
       .Add("min_component_fraction", &T::min_component_fraction, r::InRange(0.0, 0.5),
            "plant regions smaller than this fraction of the image are dropped")
       .AddCheck([](const T& o, std::string* error) {

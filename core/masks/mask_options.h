@@ -20,8 +20,8 @@ struct MaskOptions {
   // A folder of masks named after the frames (<stem>.png, any image extension, or COLMAP's
   // <image name>.png; non-zero = plant); it overrides the dataset's own masks. Empty: none ("").
   std::filesystem::path masks_dir;
-  // Automatic method: "best" (the colour index, else the border-colour model when the colour
-  // index finds no plausible plant), "exg" (2g − r − b), "exg_exr" (ExG − ExR = 3g − 2.4r − b) or
+  // Automatic method: "best" (the border-colour model on a plain backdrop, else the colour
+  // index, else the border model when the colour index finds no plausible plant), "exg" (2g − r − b), "exg_exr" (ExG − ExR = 3g − 2.4r − b) or
   // "border" (distance to the image border's median colour), each thresholded by Otsu ("best").
   std::string method = "best";
   // A frame whose automatic mask covers less than this fraction has no plant (0.001); a dataset
@@ -38,6 +38,13 @@ struct MaskOptions {
   // The border model counts only when the plant class's mean colour distance exceeds the
   // background's by this much (rgb in [0, 1], 0.1).
   double min_border_contrast = 0.1;
+  // Border model: the threshold is at most the border's own distances' median + this many robust
+  // standard deviations (1.4826 · MAD), so a plain backdrop keeps faint plant pixels; 0: Otsu
+  // alone (4).
+  double border_noise_k = 4.0;
+  // "best": when the border's noise floor (above) is at most this colour distance, the backdrop
+  // is plain and the border model is taken before the colour index (0.2).
+  double plain_border_level = 0.2;
   // Pixels darker than this mean intensity (in [0, 1]) are background for the colour index
   // (their chromaticity is noise) (0.04).
   double dark_level = 0.04;
@@ -46,8 +53,9 @@ struct MaskOptions {
   // Move Otsu's threshold to the midpoint of the two class means (Ridler–Calvard), so that an
   // edge pixel is plant when the plant covers more than half of it (true).
   bool midpoint_threshold = true;
-  // Radius in pixels of the morphological close-then-open clean-up; 0: none (1).
-  int morph_radius_px = 1;
+  // Radius in pixels of the morphological closing of the clean-up; 0: none (0: a closing joins
+  // neighbouring stems and leaflets, which costs more IoU on synth and ROMI plants than it gains).
+  int morph_radius_px = 0;
   // Connected plant regions smaller than this fraction of the image are dropped (0.0002).
   double min_component_fraction = 0.0002;
 

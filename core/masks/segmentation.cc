@@ -37,8 +37,10 @@ struct Candidate {
 };
 
 // `min_level`: the least mean value of the upper (plant) class; -inf: any.
+// `cap`: the threshold is at most this (the background's noise floor; +inf: no cap).
 Candidate Evaluate(const std::string& method, const std::vector<float>& values, int width,
-                   int height, double min_contrast, double min_level, const MaskOptions& options) {
+                   int height, double min_contrast, double min_level, const MaskOptions& options,
+                   double cap = std::numeric_limits<double>::infinity()) {
   Candidate c;
   c.result.method = method;
   const OtsuResult otsu = options.midpoint_threshold ? MidpointThreshold(values, OtsuThreshold(values))
@@ -47,9 +49,9 @@ Candidate Evaluate(const std::string& method, const std::vector<float>& values, 
     c.result.note = method + ": the image has one value only";
     return c;
   }
-  c.result.threshold = otsu.threshold;
+  c.result.threshold = std::min(otsu.threshold, cap);
   c.result.contrast = otsu.mean_above - otsu.mean_below;
-  c.result.mask = ThresholdValues(values, width, height, otsu.threshold);
+  c.result.mask = ThresholdValues(values, width, height, c.result.threshold);
   CleanUpMask(&c.result.mask, options.morph_radius_px, options.min_component_fraction);
   c.result.plant_fraction = PlantFraction(c.result.mask);
   if (c.result.contrast < min_contrast) {
@@ -184,7 +186,8 @@ std::vector<float> ColourIndex(const cv::Mat& image, const std::string& method, 
   return out;
 }
 
-std::vector<float> BorderDistance(const cv::Mat& image, double border_fraction) {
+std::vector<float> BorderDistance(const cv::Mat& image, double border_fraction, double noise_k,
+                                  double* noise_floor) {
   const cv::Mat bgr = AsBgr(image);
   const int w = bgr.cols, h = bgr.rows;
   const int band = std::clamp(static_cast<int>(std::lround(border_fraction * std::min(w, h))), 2,
@@ -216,6 +219,24 @@ std::vector<float> BorderDistance(const cv::Mat& image, double border_fraction) 
       out[static_cast<size_t>(y) * w + x] = std::sqrt(d2);
     }
   }
+  if (noise_floor != nullptr) {
+    *noise_floor = 0;
+    if (noise_k > 0) {
+      std::vector<float> band_d;
+      for (int y = 0; y < h; ++y) {
+        const bool edge_row = y < band || y >= h - band;
+        for (int x = 0; x < w; ++x) {
+          if (edge_row || x < band || x >= w - band) band_d.push_back(out[static_cast<size_t>(y) * w + x]);
+        }
+      }
+      auto mid = band_d.begin() + band_d.size() / 2;
+      std::nth_element(band_d.begin(), mid, band_d.end());
+      const float median = *mid;
+      for (float& d : band_d) d = std::abs(d - median);
+      std::nth_element(band_d.begin(), mid, band_d.end());
+      *noise_floor = median + noise_k * 1.4826 * std::max(*mid, 1.0f / 255.0f);
+    }
+  }
   return out;
 }
 
@@ -225,8 +246,8 @@ void CleanUpMask(Mask* mask, int radius_px, double min_component_fraction) {
   if (radius_px > 0) {
     const cv::Mat disc = cv::getStructuringElement(
         cv::MORPH_ELLIPSE, cv::Size(2 * radius_px + 1, 2 * radius_px + 1));
+    // No opening: it would cut the thin stems; specks go with the small regions below.
     cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc);
-    cv::morphologyEx(m, m, cv::MORPH_OPEN, disc);
   }
   if (min_component_fraction > 0) {
     cv::Mat labels, stats, centroids;
@@ -259,15 +280,26 @@ SegmentationResult SegmentImage(const cv::Mat& image, const MaskOptions& options
     return Evaluate(method, ColourIndex(image, method, options.dark_level), w, h,
                     options.min_index_contrast, grey + options.min_plant_index, options);
   };
+  double border_floor = 0;  // the border band's noise floor (set by border())
   const auto border = [&]() {
-    return Evaluate("border", BorderDistance(image, options.border_fraction), w, h,
-                    options.min_border_contrast, -std::numeric_limits<double>::infinity(),
-                    options);
+    const std::vector<float> d =
+        BorderDistance(image, options.border_fraction, options.border_noise_k, &border_floor);
+    return Evaluate("border", d, w, h, options.min_border_contrast,
+                    -std::numeric_limits<double>::infinity(), options,
+                    options.border_noise_k > 0 ? border_floor : std::numeric_limits<double>::infinity());
   };
   std::vector<Candidate> tried;
   if (options.method == "best") {
+    // A plain backdrop (a scanner's black cloth, a studio wall): the border model sees every
+    // organ, green or not. Otherwise the colour index first, the border model as the fallback.
+    Candidate b = border();
+    if (b.plausible && options.border_noise_k > 0 && border_floor <= options.plain_border_level) {
+      b.result.note = fmt::format("plain border (noise floor {:.3g} ≤ {:.3g})", border_floor,
+                                  options.plain_border_level);
+      return finish(std::move(b));
+    }
     tried.push_back(index("exg"));
-    if (!tried.back().plausible) tried.push_back(border());
+    tried.push_back(std::move(b));
   } else if (options.method == "border") {
     tried.push_back(border());
   } else {

@@ -4,9 +4,10 @@
 //  * a border-colour background model for plants that are not green: the image border is
 //    background in an orbit capture, so a pixel's distance to the border's median colour,
 //    thresholded by Otsu, separates the plant;
-//  * each followed by a morphological clean-up (close, open, small regions dropped).
-// "best" takes the colour index when it gives a plausible plant (fraction and class contrast in
-// the options' ranges), else the border model when that does, else no plant.
+//  * each followed by a morphological clean-up (close, small regions dropped).
+// "best" takes the border model when the border is a plain backdrop (its noise floor is low) and
+// the model gives a plausible plant (fraction and class contrast in the options' ranges), else
+// the colour index when it is plausible, else the border model when it is, else no plant.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -41,11 +42,15 @@ OtsuResult MidpointThreshold(const std::vector<float>& values, const OtsuResult&
 std::vector<float> ColourIndex(const cv::Mat& bgr8, const std::string& method, double dark_level);
 
 // Each pixel's Euclidean rgb distance (in [0, √3], rgb in [0, 1]) to the median colour of the
-// image's border band of width max(2, border_fraction · shorter side).
-std::vector<float> BorderDistance(const cv::Mat& bgr8, double border_fraction);
+// image's border band of width max(2, border_fraction · shorter side). `noise_floor` (if not
+// null) receives median + k · 1.4826 · MAD of the band's own distances with k = noise_k: the
+// distance the background itself reaches (0 when noise_k is 0).
+std::vector<float> BorderDistance(const cv::Mat& bgr8, double border_fraction,
+                                  double noise_k = 0, double* noise_floor = nullptr);
 
-// Closes then opens the mask with a disc of `radius_px` (0: skipped) and drops connected plant
-// regions smaller than `min_component_fraction` of the image.
+// Closes the mask with a disc of `radius_px` (0: skipped; fills pinholes and hairline gaps) and
+// drops connected plant regions smaller than `min_component_fraction` of the image (specks). No
+// opening: it would cut stems one or two pixels wide.
 void CleanUpMask(Mask* mask, int radius_px, double min_component_fraction);
 
 // One automatic mask and how it was found.

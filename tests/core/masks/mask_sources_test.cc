@@ -79,9 +79,16 @@ TEST(MaskSources, LoadMaskFileValuesAndInversion) {
   const Mask plant = LoadMaskFile(tmp / "m.png");
   EXPECT_TRUE(plant.at(3, 2));
   EXPECT_NEAR(PlantFraction(plant), 1.0 / 48, 1e-12);
-  const Mask inverted = LoadMaskFile(tmp / "m.png", /*marks_background=*/true);
-  EXPECT_FALSE(inverted.at(3, 2));
-  EXPECT_NEAR(PlantFraction(inverted), 47.0 / 48, 1e-12);
+  // A soft background coverage: full coverage is background, anything less is plant.
+  cv::Mat bg(6, 8, CV_8UC1, cv::Scalar(255));
+  bg.at<uint8_t>(1, 1) = 0;
+  bg.at<uint8_t>(4, 6) = 200;  // a partly covered edge pixel
+  WriteMat(tmp / "bg.png", bg);
+  const Mask inverted = LoadMaskFile(tmp / "bg.png", /*marks_background=*/true);
+  EXPECT_TRUE(inverted.at(1, 1));
+  EXPECT_TRUE(inverted.at(6, 4));
+  EXPECT_FALSE(inverted.at(0, 0));
+  EXPECT_NEAR(PlantFraction(inverted), 2.0 / 48, 1e-12);
   EXPECT_THROW(LoadMaskFile(tmp / "none.png"), UserError);
   fs::create_directories(tmp / "bad");
   WriteFileAtomic(tmp / "bad/x.png", "not a png");
