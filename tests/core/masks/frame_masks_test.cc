@@ -71,7 +71,7 @@ TEST(FrameMasks, AutoSegmentsFramesWithoutMasks) {
   EXPECT_EQ(set.summary.source, "auto");
   EXPECT_EQ(set.summary.num_auto, 3);
   for (size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(set.summary.frames[i].method, "exg");
+    EXPECT_EQ(set.summary.frames[i].method, "border");  // a plain backdrop
     EXPECT_GE(MaskIoU(set.masks[i], truth[i]), 0.9);
   }
   EXPECT_TRUE(set.summary.warnings.empty());

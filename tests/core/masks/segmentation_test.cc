@@ -51,16 +51,53 @@ TEST(Otsu, SplitsTwoClusters) {
   EXPECT_FALSE(OtsuThreshold(std::vector<float>(10, 1.0f)).ok);
 }
 
+// Paints random non-green rectangles (a cluttered room) on the background of `plant`.
+void Clutter(testing::SyntheticPlant* plant, uint64_t seed) {
+  Rng rng(seed);
+  cv::Mat room = plant->bgr.clone();
+  for (int i = 0; i < 40; ++i) {
+    const int x = static_cast<int>(rng.Uniform() * room.cols), y = static_cast<int>(rng.Uniform() * room.rows);
+    const cv::Rect r(x, y, 10 + static_cast<int>(60 * rng.Uniform()), 10 + static_cast<int>(60 * rng.Uniform()));
+    const double grey = 40 + 180 * rng.Uniform();
+    const cv::Scalar colour(grey * (0.6 + 0.6 * rng.Uniform()), grey * (0.5 + 0.3 * rng.Uniform()),
+                            grey * (0.6 + 0.6 * rng.Uniform()));  // never greener than red and blue
+    cv::rectangle(room, r, colour, cv::FILLED);
+  }
+  for (int y = 0; y < room.rows; ++y) {
+    for (int x = 0; x < room.cols; ++x) {
+      if (!plant->truth.at(x, y)) plant->bgr.at<cv::Vec3b>(y, x) = room.at<cv::Vec3b>(y, x);
+    }
+  }
+}
+
 TEST(Segmentation, ExgFindsAGreenPlant) {
+  MaskOptions o;
+  o.method = "exg";
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const auto plant = MakeSyntheticPlant(320, 240, cv::Scalar(40, 150, 60),
                                           cv::Scalar(90, 110, 130), seed);
-    const SegmentationResult r = SegmentImage(plant.bgr, MaskOptions());
+    const SegmentationResult r = SegmentImage(plant.bgr, o);
     EXPECT_EQ(r.method, "exg") << r.note;
     const double iou = MaskIoU(r.mask, plant.truth);
     EXPECT_GE(iou, 0.9) << "seed " << seed;
     EXPECT_NEAR(r.plant_fraction, PlantFraction(plant.truth), 0.02);
   }
+}
+
+TEST(Segmentation, BestTakesTheBorderModelOnAPlainBackdropAndExgInAClutteredRoom) {
+  auto plant = MakeSyntheticPlant(320, 240, cv::Scalar(40, 150, 60), cv::Scalar(90, 110, 130), 8);
+  const SegmentationResult plain = SegmentImage(plant.bgr, MaskOptions());
+  EXPECT_EQ(plain.method, "border") << plain.note;
+  EXPECT_NE(plain.note.find("plain border"), std::string::npos) << plain.note;
+  EXPECT_GE(MaskIoU(plain.mask, plant.truth), 0.9);
+  Clutter(&plant, 9);
+  const SegmentationResult room = SegmentImage(plant.bgr, MaskOptions());
+  EXPECT_EQ(room.method, "exg") << room.note;
+  EXPECT_GE(MaskIoU(room.mask, plant.truth), 0.9);
+  MaskOptions border;
+  border.method = "border";
+  EXPECT_LT(MaskIoU(SegmentImage(plant.bgr, border).mask, plant.truth), 0.9)
+      << "the border model alone is worse in clutter (why best prefers ExG there)";
 }
 
 TEST(Segmentation, ExgExrFindsAGreenPlant) {
@@ -79,8 +116,15 @@ TEST(Segmentation, BorderModelFindsAPurplePlant) {
                                         cv::Scalar(120, 120, 120), 4);
   const SegmentationResult r = SegmentImage(plant.bgr, MaskOptions());
   EXPECT_EQ(r.method, "border") << r.note;
-  EXPECT_NE(r.note.find("exg"), std::string::npos) << "why the colour index was not taken";
   EXPECT_GE(MaskIoU(r.mask, plant.truth), 0.9);
+  // Without the plain-backdrop rule the colour index is tried first, finds no plausible plant
+  // and the border model is the fallback.
+  MaskOptions o;
+  o.plain_border_level = 0;
+  const SegmentationResult fallback = SegmentImage(plant.bgr, o);
+  EXPECT_EQ(fallback.method, "border");
+  EXPECT_NE(fallback.note.find("exg"), std::string::npos) << "why the colour index was not taken";
+  EXPECT_GE(MaskIoU(fallback.mask, plant.truth), 0.9);
 }
 
 TEST(Segmentation, NoPlantInAnEmptyRoom) {
