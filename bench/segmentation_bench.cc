@@ -81,15 +81,19 @@ int Main(int argc, char** argv) {
   int n = 0;
   for (size_t i = 0; i < dataset.frames.size(); i += every) {
     const DatasetFrame& f = dataset.frames[i];
-    if (f.mask_path.empty() && !organs) {
-      throw UserError(f.image_path.string(), "frame has no given mask to compare with");
-    }
-    const Mask truth =
-        organs ? RomiOrganUnion(f.image_path) : LoadMaskFile(f.mask_path, f.mask_marks_background);
+    // No given mask (a real capture): the automatic mask is described, IoU is not computed.
+    const bool has_truth = organs || !f.mask_path.empty();
+    const Mask truth = organs        ? RomiOrganUnion(f.image_path)
+                       : has_truth ? LoadMaskFile(f.mask_path, f.mask_marks_background)
+                                   : Mask();
     const cv::Mat bgr = cv::imread(f.image_path.string(), cv::IMREAD_COLOR);
     const auto t0 = std::chrono::steady_clock::now();
     const masks::SegmentationResult r = masks::SegmentImage(bgr, options);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!has_truth) {
+      fmt::print("{:<28} plant {:.4f}  {}  {}\n", f.name, r.plant_fraction, r.method, r.note);
+      continue;
+    }
     const double iou = MaskIoU(r.mask, truth);
     fmt::print("{:<28} IoU {:.4f}  plant {:.4f} (truth {:.4f})  {}  {}\n", f.name, iou,
                r.plant_fraction, PlantFraction(truth), r.method, r.note);
@@ -97,6 +101,7 @@ int Main(int argc, char** argv) {
     worst = std::min(worst, iou);
     ++n;
   }
+  if (n == 0) return 0;
   fmt::print("frames {}  mean IoU {:.4f}  min IoU {:.4f}  ({:.1f} ms per frame, method {})\n", n,
              sum / n, worst, 1e3 * seconds / n, options.method);
   return 0;
