@@ -27,8 +27,10 @@ struct MaskOptions {
   // A frame whose automatic mask covers less than this fraction has no plant (0.001); a dataset
   // where every frame does gets no masks ("no plant found").
   double min_plant_fraction = 0.001;
-  // An automatic mask covering more than this fraction is implausible (0.9).
-  double max_plant_fraction = 0.9;
+  // An automatic mask covering more than this fraction is implausible (0.6): in an orbit capture
+  // the plant leaves room around it (a border model that took ROMI's dark cloth for the plant,
+  // beside the letterbox bands of the real scan, covers 0.75).
+  double max_plant_fraction = 0.6;
   // The colour index counts only when the plant class's mean index exceeds the background's by
   // this much (normalised rgb units, 0.05); below it the index separates nothing.
   double min_index_contrast = 0.05;
