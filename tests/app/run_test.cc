@@ -45,13 +45,13 @@ TEST_F(RunCli, AllStagesThenNothingRedoneThenOnlyWhatChanged) {
   for (const char* f : {"frames/selection.json", "poses/transforms.json", "model/checkpoint.bin",
                         "model/train_summary.json", "maps/uncertainty.json", "maps/residuals.bin",
                         "mesh/plant.glb", "mesh/traits.json", "guidance.json", "guidance.png",
-                        "report.html", "project.json"}) {
+                        "report.html", "project.json", "masks/masks.json"}) {
     EXPECT_TRUE(fs::exists(project() / f)) << f;
   }
   EXPECT_NE(r.output.find("== time per stage"), std::string::npos) << r.output;
   Json record = Record();
-  for (const std::string stage : {"select", "pose", "train", "uncertainty", "calibration", "mesh",
-                                  "guide", "report"}) {
+  for (const std::string stage : {"select", "pose", "masks", "train", "uncertainty", "calibration",
+                                  "mesh", "guide", "report"}) {
     EXPECT_EQ(record["stages"][stage]["status"], "done") << stage;
     EXPECT_EQ(record["stages"][stage]["options_hash"].get<std::string>().size(), 16u);
   }
@@ -63,7 +63,7 @@ TEST_F(RunCli, AllStagesThenNothingRedoneThenOnlyWhatChanged) {
   // Rerun: every stage skipped, nothing rewritten.
   r = testing::RunPlantnerf(Args("--iters 30"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(Count(r.output, "skipped (up to date)"), 2 * 8) << r.output;  // progress lines + table
+  EXPECT_EQ(Count(r.output, "skipped (up to date)"), 2 * 9) << r.output;  // progress lines + table
   EXPECT_EQ(Count(r.output, ": running"), 0) << r.output;
   EXPECT_EQ(fs::last_write_time(project() / "model/checkpoint.bin"), checkpoint_mtime);
   EXPECT_EQ(fs::last_write_time(project() / "report.html"), report_mtime);
@@ -72,19 +72,19 @@ TEST_F(RunCli, AllStagesThenNothingRedoneThenOnlyWhatChanged) {
   // A mesh option changed: mesh, guide and report rerun; the model is untouched.
   r = testing::RunPlantnerf(Args("--iters 30 --alpha 0.2"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("[4/8] uncertainty: skipped (up to date)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("[6/8] mesh: running (options changed)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("[7/8] guide: running (an earlier stage ran)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("[8/8] report: running"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[5/9] uncertainty: skipped (up to date)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[7/9] mesh: running (options changed)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[8/9] guide: running (an earlier stage ran)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[9/9] report: running"), std::string::npos) << r.output;
   EXPECT_EQ(fs::last_write_time(project() / "model/checkpoint.bin"), checkpoint_mtime);
   EXPECT_EQ(Record()["stages"]["mesh"]["options"]["alpha"], 0.2);
 
-  // More iterations: train and everything after it rerun, select and pose do not.
+  // More iterations: train and everything after it rerun, select, pose and masks do not.
   const std::string select_finished = Finished("select");
   r = testing::RunPlantnerf(Args("--iters 40 --alpha 0.2"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("[3/8] train: running (options changed)"), std::string::npos) << r.output;
-  EXPECT_EQ(Count(r.output, "skipped (up to date)"), 2 * 2) << r.output;
+  EXPECT_NE(r.output.find("[4/9] train: running (options changed)"), std::string::npos) << r.output;
+  EXPECT_EQ(Count(r.output, "skipped (up to date)"), 2 * 3) << r.output;
   EXPECT_EQ(Finished("select"), select_finished);
   EXPECT_EQ(ReadCheckpoint(project() / "model/checkpoint.bin").step, 40);
 }
@@ -108,9 +108,9 @@ TEST_F(RunCli, SigintDuringTrainingThenResume) {
 
   const auto r = testing::RunPlantnerf(args);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("[1/8] select: skipped (up to date)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("[2/8] pose: skipped (up to date)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("[3/8] train: running (was interrupted)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[1/9] select: skipped (up to date)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[2/9] pose: skipped (up to date)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[4/9] train: running (was interrupted)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("resuming from step"), std::string::npos) << r.output;
   const Json summary = ReadJsonFile(project() / "model/train_summary.json");
   EXPECT_EQ(summary["resumed"], true);
@@ -149,7 +149,7 @@ TEST_F(RunCli, SigkillDuringTrainingLeavesParsableFilesAndResumes) {
 
   const auto r = testing::RunPlantnerf(args);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("[2/8] pose: skipped (up to date)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[2/9] pose: skipped (up to date)"), std::string::npos) << r.output;
   const Json summary = ReadJsonFile(project() / "model/train_summary.json");
   EXPECT_EQ(summary["resumed"], true);
   EXPECT_EQ(summary["start_iteration"], killed_at);
