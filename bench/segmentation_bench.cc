@@ -1,9 +1,10 @@
 // Automatic segmentation against known masks: segments every frame of a dataset with
 // core/masks (ignoring the given masks) and compares each with the frame's given mask (synth
 // plants: masks/ beside the images; ROMI virtual: the inverted `background` channel, or with
-// --romi-organs the organ channels leaf, stem, flower, fruit, pedicel: any non-zero).
+// --romi-organs the organ channels leaf, stem, flower, fruit, pedicel: any non-zero; with
+// --coverage a synth plant's coverage/ files, the exact masks of its motion-blurred frames).
 //
-//   bench_segmentation DATASET [--method best|exg|exg_exr|border] [--every N] [--romi-organs]
+//   bench_segmentation DATASET [--method best|exg|exg_exr|border] [--every N] [--romi-organs|--coverage]
 //                      [--set '{"morph_radius_px": 0}'] (any MaskOptions keys)
 //
 // Prints one line per frame (IoU, plant fractions, method) and the mean and minimum IoU; docs/results.md
@@ -52,6 +53,18 @@ Mask RomiOrganUnion(const fs::path& rgb) {
   return out;
 }
 
+// A synth coverage file (plantnerf synth --coverage): plant where more than half the shutter's
+// sub-frames see it.
+Mask CoverageMask(const fs::path& path) {
+  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw UserError(path.string(), "coverage file not found or unreadable");
+  Mask out(m.cols, m.rows);
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x) out.pixels[static_cast<size_t>(y) * m.cols + x] = m.at<uint8_t>(y, x) > 127 ? 255 : 0;
+  }
+  return out;
+}
+
 int Main(int argc, char** argv) {
   if (argc < 2) {
     std::cerr << "usage: bench_segmentation DATASET [--method M] [--every N] [--romi-organs]\n";
@@ -60,6 +73,7 @@ int Main(int argc, char** argv) {
   masks::MaskOptions options;
   int every = 1;
   bool organs = false;
+  bool coverage = false;  // truth from <root>/coverage/<stem>.png (synth --coverage): > 127 = plant
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--method" && i + 1 < argc) {
@@ -68,10 +82,12 @@ int Main(int argc, char** argv) {
       every = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--set" && i + 1 < argc) {
       options.UpdateFromJson(Json::parse(argv[++i]), "--set");
+    } else if (a == "--coverage" ) {
+      coverage = true;
     } else if (a == "--romi-organs") {
       organs = true;
     } else {
-      throw UserError(a, "unknown argument", "", "--method, --every, --set JSON, --romi-organs");
+      throw UserError(a, "unknown argument", "", "--method, --every, --set JSON, --romi-organs, --coverage");
     }
   }
   std::string error;
@@ -82,8 +98,10 @@ int Main(int argc, char** argv) {
   for (size_t i = 0; i < dataset.frames.size(); i += every) {
     const DatasetFrame& f = dataset.frames[i];
     // No given mask (a real capture): the automatic mask is described, IoU is not computed.
-    const bool has_truth = organs || !f.mask_path.empty();
-    const Mask truth = organs        ? RomiOrganUnion(f.image_path)
+    const bool has_truth = organs || coverage || !f.mask_path.empty();
+    const Mask truth = organs     ? RomiOrganUnion(f.image_path)
+                       : coverage ? CoverageMask(dataset.root / "coverage" /
+                                                 (f.image_path.stem().string() + ".png"))
                        : has_truth ? LoadMaskFile(f.mask_path, f.mask_marks_background)
                                    : Mask();
     const cv::Mat bgr = cv::imread(f.image_path.string(), cv::IMREAD_COLOR);

@@ -123,6 +123,10 @@ class FrameWriter {
     if (options_.write_masks && !f.labels.empty()) {
       WritePng(out_ / "masks" / FrameName(index), cv::Mat(f.height, f.width, CV_8UC1, f.labels.data()));
     }
+    if (options_.write_coverage && !f.coverage.empty()) {
+      WritePng(out_ / "coverage" / FrameName(index),
+               cv::Mat(f.height, f.width, CV_8UC1, f.coverage.data()));
+    }
     if (options_.write_depth && !f.depth.empty()) {
       cv::Mat depth(f.height, f.width, CV_16UC1);
       for (int i = 0; i < f.width * f.height; ++i) {
@@ -148,7 +152,7 @@ class FrameWriter {
 // Removes frame files NNNNN.png with index >= num_frames left by an earlier, longer run, so the
 // folder always describes one run.
 void RemoveStaleFrames(const fs::path& out, int num_frames) {
-  for (const char* sub : {"images", "masks", "depth"}) {
+  for (const char* sub : {"images", "masks", "depth", "coverage"}) {
     const fs::path dir = out / sub;
     if (!fs::is_directory(dir)) continue;
     for (const auto& entry : fs::directory_iterator(dir)) {
@@ -299,7 +303,7 @@ SynthSummary RunSynthJob(const SynthJobOptions& input, const fs::path& output_di
     const bool aux = options.write_masks || options.write_depth;
     for (int i = 0; i < trajectory.num_frames(); ++i) {
       const auto t = Clock::now();
-      SynthFrame frame = renderer.RenderFrame(i, aux);
+      SynthFrame frame = renderer.RenderFrame(i, aux, options.write_coverage);
       render_seconds += Seconds(t);
       writer.Push(i, std::move(frame));
       reporter.Add(1);

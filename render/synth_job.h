@@ -5,6 +5,8 @@
 //   <out>/images/NNNNN.png   the raw frames (identical to the video's source frames)
 //   <out>/masks/NNNNN.png    per-view organ labels at the frame time (0 background, 1 leaf, 2 stem, 3 fruit/flower)
 //   <out>/depth/NNNNN.png    optional: camera-z depth, uint16 in units of 0.1 mm (0 = background)
+//   <out>/coverage/NNNNN.png optional: 255 × the share of the motion-blur sub-frames that see the
+//                            plant (> 127: the exact mask of the blurred frame)
 //   <out>/transforms.json    the exact cameras (instant-ngp convention, via core/io)
 //   <out>/gt_mesh.ply        GT mesh, metres, z up: face `label`, vertex colour, `edge_distance_m`,
 //                            `region` (RegionLabel) and `views_seen` scalars
@@ -38,6 +40,7 @@ struct SynthJobOptions {
   bool write_images = true;             // images/
   bool write_masks = true;              // masks/
   bool write_depth = false;             // depth/
+  bool write_coverage = false;          // coverage/: the blurred frame's plant coverage (255 = all sub-frames)
   Backend backend = Backend::kAuto;     // OpenGL backend (headless by default)
 
   // True when every field (and nested options) is valid; otherwise writes why to *error.

@@ -69,7 +69,7 @@ double SynthRenderer::ExposureAt(int index) const {
   return 1.0 + options_.exposure_variation * wave;
 }
 
-SynthFrame SynthRenderer::RenderFrame(int index, bool with_labels_depth) {
+SynthFrame SynthRenderer::RenderFrame(int index, bool with_labels_depth, bool with_coverage) {
   THROW_CHECK(index >= 0 && index < trajectory_.num_frames());
   const Camera& camera = trajectory_.camera();
   SynthFrame frame;
@@ -80,6 +80,8 @@ SynthFrame SynthRenderer::RenderFrame(int index, bool with_labels_depth) {
   const double t0 = trajectory_.FrameTime(index);
   const double frame_dt = trajectory_.FrameTime(1) - trajectory_.FrameTime(0);  // 1 / fps
   accumulator_.assign(n, 0);
+  std::vector<uint16_t> plant_count;  // sub-frames in which each pixel sees the plant
+  if (with_coverage) plant_count.assign(n / 3, 0);
   for (int s = 0; s < k; ++s) {
     // Sub-frame times centred on the frame time, spread over the shutter interval.
     const double offset = k > 1 ? (static_cast<double>(s) / (k - 1) - 0.5) * options_.shutter * frame_dt : 0.0;
@@ -92,6 +94,17 @@ SynthFrame SynthRenderer::RenderFrame(int index, bool with_labels_depth) {
     }
     rasterizer_->RenderColor(jittered, cam_from_world, &sub_frame_);
     for (size_t i = 0; i < n; ++i) accumulator_[i] = static_cast<uint16_t>(accumulator_[i] + sub_frame_[i]);
+    if (with_coverage) {
+      std::vector<uint8_t> sub_labels;
+      rasterizer_->RenderLabelsDepth(jittered, cam_from_world, &sub_labels, nullptr);
+      for (size_t i = 0; i < plant_count.size(); ++i) plant_count[i] += sub_labels[i] != 0;
+    }
+  }
+  if (with_coverage) {
+    frame.coverage.resize(plant_count.size());
+    for (size_t i = 0; i < plant_count.size(); ++i) {
+      frame.coverage[i] = static_cast<uint8_t>(std::lround(255.0 * plant_count[i] / k));
+    }
   }
   frame.exposure = ExposureAt(index);
   // Exposure and noise, in 1/255 units. Noise: a per-frame random window (sequential, cache

@@ -49,6 +49,9 @@ struct SynthFrame {
   std::vector<uint8_t> rgb;     // width·height·3, the "video" frame (blur, exposure, noise)
   std::vector<uint8_t> labels;  // width·height OrganLabel at the frame time (if requested)
   std::vector<float> depth;     // width·height camera-z distance, 0 = background (if requested)
+  // width·height: 255 × the share of the shutter's sub-frames in which the pixel sees the plant
+  // (the exact plant mask of a motion-blurred frame: > 127 = plant most of the exposure; if requested)
+  std::vector<uint8_t> coverage;
   double exposure = 1.0;        // the exposure gain applied to this frame
 };
 
@@ -60,9 +63,10 @@ class SynthRenderer {
   SynthRenderer(Context* context, const synth::SynthPlant& plant,
                 const synth::HandheldTrajectory& trajectory, const SynthRenderOptions& options);
 
-  // Renders frame `index`; labels and depth too when `with_labels_depth`. Deterministic: the
+  // Renders frame `index`; labels and depth too when `with_labels_depth`, the plant coverage over
+  // the sub-frames when `with_coverage` (one label pass per sub-frame). Deterministic: the
   // same index, options and seed give the same bytes.
-  SynthFrame RenderFrame(int index, bool with_labels_depth);
+  SynthFrame RenderFrame(int index, bool with_labels_depth, bool with_coverage = false);
 
   // Exposure gain of frame `index` (1 ± exposure_variation, smooth in time).
   double ExposureAt(int index) const;

@@ -32,7 +32,7 @@ struct JobArgs {
   int height = 480;
   double fps = 30.0;
   std::string backend = "auto";
-  bool no_video = false, no_images = false, no_masks = false, depth = false;
+  bool no_video = false, no_images = false, no_masks = false, depth = false, coverage = false;
   bool no_noise = false, no_blur = false;
   bool no_fruits = false;
   std::string background = "1,1,1";
@@ -59,6 +59,9 @@ void AddJobOptions(CLI::App* app, JobArgs* a) {
   app->add_flag("--no-images", a->no_images, "Do not write images/");
   app->add_flag("--no-masks", a->no_masks, "Do not write masks/");
   app->add_flag("--depth", a->depth, "Also write depth/ (uint16 PNG, 0.1 mm units)");
+  app->add_flag("--coverage", a->coverage,
+                "Also write coverage/: the plant's share of the motion-blur sub-frames per pixel "
+                "(255 = all; > 127 is the exact mask of the blurred frame)");
   app->add_option("--gl", a->backend, "OpenGL backend: auto, osmesa, egl, glfw")->capture_default_str();
 }
 
@@ -89,6 +92,7 @@ render::SynthJobOptions ResolveJob(const JobArgs& a) {
   job.write_images = !a.no_images;
   job.write_masks = !a.no_masks;
   job.write_depth = a.depth;
+  job.write_coverage = a.coverage;
   const auto backend = render::BackendFromName(a.backend);
   if (!backend) throw UserError("--gl", "unknown OpenGL backend", a.backend, "auto, osmesa, egl or glfw");
   job.backend = *backend;

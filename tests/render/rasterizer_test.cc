@@ -177,6 +177,35 @@ TEST_P(RasterizerTest, SynthFramesAreDeterministicBlurredAndNoisy) {
   for (int i = 0; i < 30; ++i) EXPECT_NEAR(a.ExposureAt(i), 1.0, o.exposure_variation + 1e-9);
 }
 
+TEST_P(RasterizerTest, SynthCoverageIsTheBlurredFramesPlantMask) {
+  PLANTNERF_CONTEXT_OR_SKIP(context, GetParam());
+  const PlantScene scene = MakeScene(synth::Species::kRosette, 160, 120);
+  SynthRenderOptions o;
+  o.motion_blur_samples = 4;
+  SynthRenderer r(context.get(), scene.plant, *scene.trajectory, o);
+  EXPECT_TRUE(r.RenderFrame(5, true).coverage.empty());  // only when asked for
+  const SynthFrame f = r.RenderFrame(5, true, true);
+  ASSERT_EQ(f.coverage.size(), f.labels.size());
+  size_t plant = 0, covered = 0, partial = 0;
+  for (size_t i = 0; i < f.labels.size(); ++i) {
+    plant += f.labels[i] != 0;
+    covered += f.coverage[i] > 127;
+    partial += f.coverage[i] > 0 && f.coverage[i] < 255;
+  }
+  ASSERT_GT(plant, 200u);
+  EXPECT_NEAR(static_cast<double>(covered) / plant, 1.0, 0.3);
+  EXPECT_GT(partial, 0u) << "sub-frames differ: blur and jitter give partial coverage";
+  // One sub-frame without jitter: coverage is the labels' silhouette exactly.
+  SynthRenderOptions sharp = o;
+  sharp.motion_blur_samples = 1;
+  sharp.jitter_antialias = false;
+  SynthRenderer s(context.get(), scene.plant, *scene.trajectory, sharp);
+  const SynthFrame g = s.RenderFrame(5, true, true);
+  for (size_t i = 0; i < g.labels.size(); ++i) {
+    ASSERT_EQ(g.coverage[i], g.labels[i] != 0 ? 255 : 0) << i;
+  }
+}
+
 TEST_P(RasterizerTest, CpuRaycastRendererMatchesGl) {
   PLANTNERF_CONTEXT_OR_SKIP(context, GetParam());
   const PlantScene scene = MakeScene(synth::Species::kStrapLeaf, 200, 150);
