@@ -4,7 +4,7 @@
 // --romi-organs the organ channels leaf, stem, flower, fruit, pedicel: any non-zero; with
 // --coverage a synth plant's coverage/ files, the exact masks of its motion-blurred frames).
 //
-//   bench_segmentation DATASET [--method best|exg|exg_exr|border] [--every N] [--romi-organs|--coverage]
+//   bench_segmentation DATASET [--method best|exg|exg_exr|border] [--every N] [--romi-organs|--coverage [--coverage-threshold T]]
 //                      [--set '{"morph_radius_px": 0}'] (any MaskOptions keys)
 //
 // Prints one line per frame (IoU, plant fractions, method) and the mean and minimum IoU; docs/results.md
@@ -53,14 +53,14 @@ Mask RomiOrganUnion(const fs::path& rgb) {
   return out;
 }
 
-// A synth coverage file (plantnerf synth --coverage): plant where more than half the shutter's
-// sub-frames see it.
-Mask CoverageMask(const fs::path& path) {
+// A synth coverage file (plantnerf synth --coverage): plant where the coverage is above
+// `threshold` (127: more than half the shutter's sub-frames see it; 0: any of them).
+Mask CoverageMask(const fs::path& path, int threshold) {
   const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw UserError(path.string(), "coverage file not found or unreadable");
   Mask out(m.cols, m.rows);
   for (int y = 0; y < m.rows; ++y) {
-    for (int x = 0; x < m.cols; ++x) out.pixels[static_cast<size_t>(y) * m.cols + x] = m.at<uint8_t>(y, x) > 127 ? 255 : 0;
+    for (int x = 0; x < m.cols; ++x) out.pixels[static_cast<size_t>(y) * m.cols + x] = m.at<uint8_t>(y, x) > threshold ? 255 : 0;
   }
   return out;
 }
@@ -73,7 +73,8 @@ int Main(int argc, char** argv) {
   masks::MaskOptions options;
   int every = 1;
   bool organs = false;
-  bool coverage = false;  // truth from <root>/coverage/<stem>.png (synth --coverage): > 127 = plant
+  bool coverage = false;  // truth from <root>/coverage/<stem>.png (synth --coverage)
+  int coverage_threshold = 127;  // plant where the coverage is above this (0: any sub-frame)
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--method" && i + 1 < argc) {
@@ -82,8 +83,11 @@ int Main(int argc, char** argv) {
       every = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--set" && i + 1 < argc) {
       options.UpdateFromJson(Json::parse(argv[++i]), "--set");
-    } else if (a == "--coverage" ) {
+    } else if (a == "--coverage") {
       coverage = true;
+    } else if (a == "--coverage-threshold" && i + 1 < argc) {
+      coverage = true;
+      coverage_threshold = std::atoi(argv[++i]);
     } else if (a == "--romi-organs") {
       organs = true;
     } else {
@@ -101,7 +105,7 @@ int Main(int argc, char** argv) {
     const bool has_truth = organs || coverage || !f.mask_path.empty();
     const Mask truth = organs     ? RomiOrganUnion(f.image_path)
                        : coverage ? CoverageMask(dataset.root / "coverage" /
-                                                 (f.image_path.stem().string() + ".png"))
+                                                 (f.image_path.stem().string() + ".png"), coverage_threshold)
                        : has_truth ? LoadMaskFile(f.mask_path, f.mask_marks_background)
                                    : Mask();
     const cv::Mat bgr = cv::imread(f.image_path.string(), cv::IMREAD_COLOR);
