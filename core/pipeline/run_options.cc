@@ -60,7 +60,7 @@ OptionTable<RunOptions> MakeTable() {
       .Add("guide_size", &T::guide_size, r::InRange(4, 2048),
            "guidance virtual view size in pixels", "--guide-size")
       .Add("from", &T::from_stage, r::Any<std::string>(),
-           "rerun this stage and every later one (select, pose, train, uncertainty, "
+           "rerun this stage and every later one (select, pose, masks, train, uncertainty, "
            "calibration, mesh, guide, report)",
            "--from")
       .Add("to", &T::to_stage, r::Any<std::string>(), "stop after this stage", "--to")
@@ -70,6 +70,7 @@ OptionTable<RunOptions> MakeTable() {
            "also write a training checkpoint every this many minutes; 0: by steps only",
            "--checkpoint-minutes")
       .AddCheck([](const T& o, std::string* error) {
+        if (std::string why; !o.masks.IsValid(&why)) return FailValidation(error, "masks: " + why);
         if (o.input.empty()) {
           return FailValidation(error, "no input (a video, a folder of images or a dataset)");
         }
@@ -101,6 +102,7 @@ bool RunOptions::IsValid(std::string* error) const { return Table().IsValid(*thi
 Json RunOptions::ToJson() const {
   Json j = Table().ToJson(*this);
   if (!training.empty()) j["training"] = training;  // absent: the record of older runs
+  j["masks"] = masks.ToJson();
   return j;
 }
 
@@ -128,7 +130,16 @@ void RunOptions::UpdateFromJson(const Json& j, const std::string& context, const
     train::TrainOptions scratch;  // checks every key and value now, naming the manifest
     scratch.UpdateFromJson(overrides, context + ": training");
   }
+  Json mask_fields;
+  if (fields.contains("masks")) {
+    mask_fields = fields["masks"];
+    fields.erase("masks");
+  }
   Table().UpdateFromJson(this, fields, context, "option");
+  if (!mask_fields.is_null()) {
+    masks.UpdateFromJson(mask_fields, context + ": masks");
+    if (!masks.masks_dir.empty()) masks.masks_dir = Resolve(base_dir, masks.masks_dir);
+  }
   // Paths in a manifest are relative to the manifest's folder.
   if (fields.contains("poses_from")) poses_from = Resolve(base_dir, poses_from);
   if (fields.contains("calibration")) calibration = Resolve(base_dir, calibration);

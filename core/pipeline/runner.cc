@@ -11,6 +11,7 @@
 #include "core/io/dataset.h"
 #include "core/pipeline/calibration_stage.h"
 #include "core/pipeline/guide_stage.h"
+#include "core/pipeline/masks_stage.h"
 #include "core/pipeline/mesh_stage.h"
 #include "core/pipeline/pose_stage.h"
 #include "core/pipeline/report_stage.h"
@@ -114,6 +115,11 @@ std::vector<StageSpec> BuildPlantStages(const fs::path& project, const RunOption
     pose.known_poses = options.poses_from;
     if (wanted("pose")) stages.push_back(MakePoseStage(project, pose));
   }
+  MasksStageOptions masks;
+  if (kind == InputKind::kDataset) masks.input = options.input;
+  masks.masks = options.masks;
+  if (wanted("masks")) stages.push_back(MakeMasksStage(project, masks));
+
   TrainStageOptions train;
   if (kind == InputKind::kDataset) train.input = options.input;
   train.preset = options.preset;
