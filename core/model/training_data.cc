@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "core/io/image_limits.h"
+#include "core/io/mask_io.h"
 #include "core/util/check.h"
 #include "core/util/logging.h"
 
@@ -30,6 +31,27 @@ bool TrainingDataOptions::IsValid(std::string* error) const {
 }
 
 namespace {
+
+// `mask` (full resolution) at the training resolution: a block is plant when it holds any plant
+// pixel, so 1-pixel stems survive a downscale. Empty (with a warning) when its size is not the
+// image's: a mask of another frame must not decide which pixels are plant.
+std::vector<uint8_t> DownscaledMask(const Mask& mask, int downscale, int width, int height,
+                                    const std::filesystem::path& path) {
+  if (ScaledSize(mask.width, 1.0 / downscale) != width || ScaledSize(mask.height, 1.0 / downscale) != height) {
+    LogWarning("{}: mask is {}x{}, the image {}x{} at downscale {}; the mask is ignored", path.string(),
+               mask.width, mask.height, width, height, downscale);
+    return {};
+  }
+  std::vector<uint8_t> out(static_cast<size_t>(width) * height, 0);
+  for (int y = 0; y < mask.height; ++y) {
+    const int by = std::min(height - 1, static_cast<int>(int64_t{y} * height / mask.height));
+    for (int x = 0; x < mask.width; ++x) {
+      const int bx = std::min(width - 1, static_cast<int>(int64_t{x} * width / mask.width));
+      if (mask.at(x, y)) out[static_cast<size_t>(by) * width + bx] = 1;
+    }
+  }
+  return out;
+}
 
 void CheckOptions(const TrainingDataOptions& options) {
   std::string error;
@@ -139,6 +161,11 @@ TrainingData TrainingData::FromDataset(const Dataset& dataset, const TrainingDat
     if (options.downscale > 1) camera = camera.Scaled(1.0 / options.downscale);
     data.views_.push_back(MakeView(frame.name, camera, frame.cam_from_world, image,
                                    options.background, frame.image_path.string()));
+    if (!frame.mask_path.empty()) {
+      data.views_.back().mask =
+          DownscaledMask(LoadMaskFile(frame.mask_path, frame.mask_marks_background),
+                         options.downscale, image.width, image.height, frame.mask_path);
+    }
   }
   AlignedBox bounds = dataset.bounds;
   if (bounds.IsEmpty()) bounds = ComputeSceneBounds(dataset);

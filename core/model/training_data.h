@@ -43,6 +43,9 @@ struct TrainingView {
   Rigid3 cam_from_world;           // pose
   bool heldout = false;            // not used for training
   std::vector<uint16_t> rgb;       // height × width × 3, value / 65535
+  // Plant mask, height × width, 1 = plant (a block holding any plant pixel when downscaled);
+  // empty: the frame has no mask.
+  std::vector<uint8_t> mask;
   std::shared_ptr<const PixelDirectionTable> directions;  // per-pixel unit directions (camera)
   Eigen::Matrix3f world_from_cam_rotation = Eigen::Matrix3f::Identity();  // rotates directions
   Eigen::Vector3f center_in_world = Eigen::Vector3f::Zero();              // ray origin

@@ -12,6 +12,7 @@
 #include "core/eval/image_metrics.h"
 #include "core/field/field_backend.h"
 #include "core/io/dataset.h"
+#include "core/io/mask_io.h"
 #include "core/model/background_estimate.h"
 #include "core/model/model_loading.h"
 #include "core/train/losses.h"
@@ -303,7 +304,14 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   data_options.max_frames = options.max_frames;
   data_options.bounds_margin = resolved.bounds_margin;
   for (int c = 0; c < 3; ++c) data_options.background[c] = resolved.background[c];
-  const Dataset dataset = LoadDataset(prepared.paths.dataset);
+  Dataset dataset = LoadDataset(prepared.paths.dataset);
+  // The project's masks (the masks stage's choice, given or automatic) decide the plant pixels
+  // of the held-out scores.
+  if (fs::exists(prepared.paths.layout.MasksIndexFile())) {
+    const int attached = AttachMaskFolder(&dataset, prepared.paths.layout.MasksDir(), /*overwrite=*/true);
+    LogInfo("train: plant masks of {} of {} frames from {}", attached, dataset.frames.size(),
+            prepared.paths.layout.MasksDir().string());
+  }
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
           prepared.paths.dataset.string(), options.downscale);
   prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));

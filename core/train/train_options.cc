@@ -188,6 +188,7 @@ std::string TrainSummary::BriefReport() const {
     out += fmt::format(". Held-out views in full ({}): PSNR {:.2f} dB", heldout_views.size(),
                        heldout_image_psnr);
     out += std::isfinite(heldout_ssim) ? fmt::format(", SSIM {:.4f}", heldout_ssim) : ", SSIM -";
+    if (std::isfinite(heldout_psnr_plant)) out += fmt::format(", plant pixels {:.2f} dB", heldout_psnr_plant);
   }
   out += fmt::format(". Occupancy {:.1f} %.", 100.0 * occupied_fraction);
   if (rollbacks > 0) out += fmt::format(" {} NaN/Inf rollback(s).", rollbacks);
@@ -211,10 +212,12 @@ Json TrainSummary::ToJson() const {
   j["occupied_fraction"] = occupied_fraction;
   j["heldout_image_psnr"] = finite_or_null(heldout_image_psnr);
   j["heldout_ssim"] = finite_or_null(heldout_ssim);
+  j["heldout_psnr_plant"] = finite_or_null(heldout_psnr_plant);
   Json views = Json::array();
   for (const ViewMetrics& v : heldout_views) {
     views.push_back({{"view", v.view}, {"name", v.name}, {"psnr", finite_or_null(v.psnr)},
-                     {"ssim", finite_or_null(v.ssim)}});
+                     {"ssim", finite_or_null(v.ssim)}, {"psnr_plant", finite_or_null(v.psnr_plant)},
+                     {"plant_pixels", v.plant_pixels}});
   }
   j["heldout_views"] = views;
   j["message"] = message;

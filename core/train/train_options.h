@@ -110,6 +110,9 @@ struct ViewMetrics {
   bool heldout = false;    // a held-out view
   double psnr = 0.0;       // PSNR of the full render against the image (dB)
   double ssim = std::numeric_limits<double>::quiet_NaN();  // mean SSIM (NaN when no SSIM function was given or the view is tiny)
+  // PSNR over the view's plant pixels (its mask); NaN when the view has no mask or no plant.
+  double psnr_plant = std::numeric_limits<double>::quiet_NaN();
+  int64_t plant_pixels = 0;  // plant pixels of the view's mask
 };
 
 // Why a run ended.
@@ -141,6 +144,8 @@ struct TrainSummary {
   // (TrainOptions::heldout_image_eval); NaN when not evaluated (SSIM: no SSIM function given).
   double heldout_image_psnr = std::numeric_limits<double>::quiet_NaN();
   double heldout_ssim = std::numeric_limits<double>::quiet_NaN();
+  // PSNR over the plant pixels of the held-out views, all pooled (their masks); NaN: no masks.
+  double heldout_psnr_plant = std::numeric_limits<double>::quiet_NaN();
   std::vector<ViewMetrics> heldout_views;  // per held-out view (empty: not evaluated)
   std::string message;             // human-readable notes: warnings, rollbacks, why it stopped
 

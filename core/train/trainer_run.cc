@@ -237,8 +237,12 @@ TrainSummary Trainer::Run() {
     summary.heldout_views = EvaluateViews(View(), *data_, data_->heldout_views(), ssim_, pool_.get());
     summary.heldout_image_psnr = MeanPsnr(summary.heldout_views);
     summary.heldout_ssim = MeanSsim(summary.heldout_views);
-    LogInfo("held-out views in full ({}): PSNR {:.2f} dB, SSIM {:.4f} ({:.1f} s to render)",
+    summary.heldout_psnr_plant = PooledPlantPsnr(summary.heldout_views);
+    LogInfo("held-out views in full ({}): PSNR {:.2f} dB, SSIM {:.4f}{} ({:.1f} s to render)",
             summary.heldout_views.size(), summary.heldout_image_psnr, summary.heldout_ssim,
+            std::isfinite(summary.heldout_psnr_plant)
+                ? fmt::format(", plant pixels {:.2f} dB", summary.heldout_psnr_plant)
+                : std::string(),
             Seconds(Clock::now() - e0));
   }
   for (const auto& note : notes) {

@@ -48,6 +48,18 @@ std::vector<ViewMetrics> EvaluateViews(const model::ModelView& model, const mode
       sq += d * d;
     }
     m.psnr = model::PsnrFromMse(sq / static_cast<double>(std::max<size_t>(1, rays.rgb.size())));
+    if (view.mask.size() * 3 == rays.rgb.size()) {
+      double plant_sq = 0;
+      for (size_t p = 0; p < view.mask.size(); ++p) {
+        if (!view.mask[p]) continue;
+        ++m.plant_pixels;
+        for (size_t c = 3 * p; c < 3 * p + 3; ++c) {
+          const double d = static_cast<double>(r.rgb[c]) - rays.rgb[c];
+          plant_sq += d * d;
+        }
+      }
+      if (m.plant_pixels > 0) m.psnr_plant = model::PsnrFromMse(plant_sq / (3.0 * m.plant_pixels));
+    }
     const int w = view.camera.width, h = view.camera.height;
     constexpr int kSsimWindow = 11;  // eval::SsimOptions' default window
     if (ssim && w >= kSsimWindow && h >= kSsimWindow) {
@@ -61,5 +73,15 @@ std::vector<ViewMetrics> EvaluateViews(const model::ModelView& model, const mode
 
 double MeanPsnr(const std::vector<ViewMetrics>& metrics) { return MeanOf(metrics, &ViewMetrics::psnr); }
 double MeanSsim(const std::vector<ViewMetrics>& metrics) { return MeanOf(metrics, &ViewMetrics::ssim); }
+
+double PooledPlantPsnr(const std::vector<ViewMetrics>& metrics) {
+  double sq = 0, n = 0;
+  for (const ViewMetrics& m : metrics) {
+    if (m.plant_pixels <= 0 || !std::isfinite(m.psnr_plant)) continue;
+    sq += static_cast<double>(m.plant_pixels) * std::pow(10.0, -m.psnr_plant / 10.0);
+    n += static_cast<double>(m.plant_pixels);
+  }
+  return n > 0 ? model::PsnrFromMse(sq / n) : std::numeric_limits<double>::quiet_NaN();
+}
 
 }  // namespace plantnerf::train

@@ -33,5 +33,8 @@ std::vector<ViewMetrics> EvaluateViews(const model::ModelView& model, const mode
 // Mean PSNR and mean SSIM over `metrics` (NaN when empty / when no view has that metric).
 double MeanPsnr(const std::vector<ViewMetrics>& metrics);
 double MeanSsim(const std::vector<ViewMetrics>& metrics);
+// PSNR over the plant pixels of all views with a mask, pooled (every plant pixel counts once);
+// NaN when no view has plant pixels.
+double PooledPlantPsnr(const std::vector<ViewMetrics>& metrics);
 
 }  // namespace plantnerf::train

@@ -51,12 +51,13 @@ TEST(BatchCluster, AFailingPlantIsRecordedAndTheOthersFinish) {
   EXPECT_EQ(r.exit_code, 1) << r.output;  // a plant failed: exit 1, after the others ran
   EXPECT_NE(r.output.find("calibration from 1 of 2 calibration plants"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("== 1 failed plant"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("bad1 (plants, stage train)"), std::string::npos) << r.output;
+  // The broken image is met first by the masks stage (it reads every frame), before training.
+  EXPECT_NE(r.output.find("bad1 (plants, stage masks)"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(batch / "test1/report.html"));
   EXPECT_TRUE(fs::exists(batch / "cal1/report.html"));
   const Json bad = ReadJsonFile(batch / "status/bad1.json");
   EXPECT_EQ(bad["state"], "failed");
-  EXPECT_EQ(bad["stage"], "train");
+  EXPECT_EQ(bad["stage"], "masks");
   EXPECT_NE(bad["reason"].get<std::string>().find("view_01.png"), std::string::npos) << bad.dump();
   EXPECT_EQ(ReadJsonFile(batch / "status/test1.json")["state"], "done");
   EXPECT_EQ(ReadJsonFile(batch / "status/test1.json")["phase"], "test");

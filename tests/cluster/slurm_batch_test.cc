@@ -198,7 +198,7 @@ TEST(SlurmBatch, ResultsEqualALocalRunWithAFailedPlantAndARequeuedTask) {
   // The failure is recorded with its reason; the calibration says how many plants it used.
   const Json bad = ReadJsonFile(batch / "status/bad.json");
   EXPECT_EQ(bad["state"], "failed");
-  EXPECT_EQ(bad["stage"], "train");
+  EXPECT_EQ(bad["stage"], "masks");  // the masks stage reads every frame first
   EXPECT_NE(bad["reason"].get<std::string>().find("view_01.png"), std::string::npos) << bad.dump();
   EXPECT_NE(bad["job"].get<std::string>().find(plants + "_2"), std::string::npos) << bad.dump();
   const std::string cal_log = ReadFileToString(batch / ("slurm/logs/calibrate_" + calibrate + ".out"));
