@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -31,24 +32,35 @@ bool IsRomiScanDir(const fs::path& dir) {
 
 namespace {
 
-// id → image file, from files.json (fileset "images") when present.
-std::map<std::string, std::string> ImageFilesFromFilesJson(const fs::path& dir) {
-  std::map<std::string, std::string> files;
+// Calls visit(fileset id, id, file) for every file entry of every well-formed fileset of
+// files.json (none when it is missing).
+void ForEachFilesetFile(const fs::path& dir,
+                        const std::function<void(const std::string&, const std::string&,
+                                                 const std::string&)>& visit) {
   const fs::path path = dir / "files.json";
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return files;
+  if (!fs::is_regular_file(path, ec)) return;
   const Json j = ReadJsonFileLenient(path);
-  if (!j.is_object() || !j.contains("filesets") || !j.at("filesets").is_array()) return files;
+  if (!j.is_object() || !j.contains("filesets") || !j.at("filesets").is_array()) return;
   for (const Json& fs_entry : j.at("filesets")) {
-    if (!fs_entry.is_object() || fs_entry.value("id", "") != "images") continue;
+    if (!fs_entry.is_object() || !fs_entry.contains("id") || !fs_entry.at("id").is_string()) continue;
     if (!fs_entry.contains("files") || !fs_entry.at("files").is_array()) continue;
+    const std::string set_id = fs_entry.at("id").get<std::string>();
     for (const Json& f : fs_entry.at("files")) {
       if (f.is_object() && f.contains("id") && f.contains("file") && f.at("id").is_string() &&
           f.at("file").is_string()) {
-        files[f.at("id").get<std::string>()] = f.at("file").get<std::string>();
+        visit(set_id, f.at("id").get<std::string>(), f.at("file").get<std::string>());
       }
     }
   }
+}
+
+// id → image file, from files.json (fileset "images") when present.
+std::map<std::string, std::string> ImageFilesFromFilesJson(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  ForEachFilesetFile(dir, [&](const std::string& set_id, const std::string& id, const std::string& file) {
+    if (set_id == "images") files[id] = file;
+  });
   return files;
 }
 
@@ -56,29 +68,16 @@ std::map<std::string, std::string> ImageFilesFromFilesJson(const fs::path& dir) 
 // stores a fileset's files in the folder named after the fileset id. Case-insensitive match.
 std::map<std::string, fs::path> MaskFilesFromFilesJson(const fs::path& dir) {
   std::map<std::string, fs::path> files;
-  const fs::path path = dir / "files.json";
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return files;
-  const Json j = ReadJsonFileLenient(path);
-  if (!j.is_object() || !j.contains("filesets") || !j.at("filesets").is_array()) return files;
-  for (const Json& fs_entry : j.at("filesets")) {
-    if (!fs_entry.is_object() || !fs_entry.contains("id") || !fs_entry.at("id").is_string()) continue;
-    const std::string set_id = fs_entry.at("id").get<std::string>();
+  ForEachFilesetFile(dir, [&](const std::string& set_id, const std::string& id, const std::string& file) {
     std::string lower = set_id;
     std::transform(lower.begin(), lower.end(), lower.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (lower.find("mask") == std::string::npos || set_id.find('/') != std::string::npos ||
         set_id == "." || set_id == "..") {
-      continue;
+      return;
     }
-    if (!fs_entry.contains("files") || !fs_entry.at("files").is_array()) continue;
-    for (const Json& f : fs_entry.at("files")) {
-      if (f.is_object() && f.contains("id") && f.contains("file") && f.at("id").is_string() &&
-          f.at("file").is_string()) {
-        files[f.at("id").get<std::string>()] = dir / set_id / f.at("file").get<std::string>();
-      }
-    }
-  }
+    files[id] = dir / set_id / file;
+  });
   return files;
 }
 

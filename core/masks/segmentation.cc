@@ -72,6 +72,25 @@ Candidate Evaluate(const std::string& method, const std::vector<float>& values, 
   return c;
 }
 
+// The counts and sums of the finite values at or below `threshold` and above it.
+struct ClassSums {
+  double n_below = 0, n_above = 0, s_below = 0, s_above = 0;
+};
+ClassSums SplitAt(const std::vector<float>& values, double threshold) {
+  ClassSums c;
+  for (float v : values) {
+    if (!std::isfinite(v)) continue;
+    if (v > threshold) {
+      c.n_above += 1;
+      c.s_above += v;
+    } else {
+      c.n_below += 1;
+      c.s_below += v;
+    }
+  }
+  return c;
+}
+
 }  // namespace
 
 OtsuResult OtsuThreshold(const std::vector<float>& values, int bins) {
@@ -119,19 +138,9 @@ OtsuResult OtsuThreshold(const std::vector<float>& values, int bins) {
   }
   out.threshold = lo + (best_k + 1) * width;
   // The class means from the values themselves (not the bin centres).
-  double n_below = 0, n_above = 0, s_below = 0, s_above = 0;
-  for (float v : values) {
-    if (!std::isfinite(v)) continue;
-    if (v > out.threshold) {
-      n_above += 1;
-      s_above += v;
-    } else {
-      n_below += 1;
-      s_below += v;
-    }
-  }
-  out.mean_below = n_below > 0 ? s_below / n_below : out.threshold;
-  out.mean_above = n_above > 0 ? s_above / n_above : out.threshold;
+  const ClassSums c = SplitAt(values, out.threshold);
+  out.mean_below = c.n_below > 0 ? c.s_below / c.n_below : out.threshold;
+  out.mean_above = c.n_above > 0 ? c.s_above / c.n_above : out.threshold;
   out.separability = var_total > 0 ? std::clamp(best / var_total, 0.0, 1.0) : 0.0;
   out.ok = true;
   return out;
@@ -142,20 +151,10 @@ OtsuResult MidpointThreshold(const std::vector<float>& values, const OtsuResult&
   OtsuResult out = start;
   const double range = std::max(1e-12, std::abs(start.mean_above - start.mean_below));
   for (int step = 0; step < 50; ++step) {
-    double n_below = 0, n_above = 0, s_below = 0, s_above = 0;
-    for (float v : values) {
-      if (!std::isfinite(v)) continue;
-      if (v > out.threshold) {
-        n_above += 1;
-        s_above += v;
-      } else {
-        n_below += 1;
-        s_below += v;
-      }
-    }
-    if (n_below == 0 || n_above == 0) break;
-    out.mean_below = s_below / n_below;
-    out.mean_above = s_above / n_above;
+    const ClassSums c = SplitAt(values, out.threshold);
+    if (c.n_below == 0 || c.n_above == 0) break;
+    out.mean_below = c.s_below / c.n_below;
+    out.mean_above = c.s_above / c.n_above;
     const double next = 0.5 * (out.mean_below + out.mean_above);
     const bool done = std::abs(next - out.threshold) < 1e-6 * range;
     out.threshold = next;
