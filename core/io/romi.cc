@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -13,6 +15,7 @@
 #include "core/io/romi_view.h"
 #include "core/util/check.h"
 #include "core/util/file.h"
+#include "core/util/logging.h"
 
 namespace plantnerf {
 namespace fs = std::filesystem;
@@ -29,24 +32,52 @@ bool IsRomiScanDir(const fs::path& dir) {
 
 namespace {
 
-// id → image file, from files.json (fileset "images") when present.
-std::map<std::string, std::string> ImageFilesFromFilesJson(const fs::path& dir) {
-  std::map<std::string, std::string> files;
+// Calls visit(fileset id, id, file) for every file entry of every well-formed fileset of
+// files.json (none when it is missing).
+void ForEachFilesetFile(const fs::path& dir,
+                        const std::function<void(const std::string&, const std::string&,
+                                                 const std::string&)>& visit) {
   const fs::path path = dir / "files.json";
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return files;
+  if (!fs::is_regular_file(path, ec)) return;
   const Json j = ReadJsonFileLenient(path);
-  if (!j.is_object() || !j.contains("filesets") || !j.at("filesets").is_array()) return files;
+  if (!j.is_object() || !j.contains("filesets") || !j.at("filesets").is_array()) return;
   for (const Json& fs_entry : j.at("filesets")) {
-    if (!fs_entry.is_object() || fs_entry.value("id", "") != "images") continue;
+    if (!fs_entry.is_object() || !fs_entry.contains("id") || !fs_entry.at("id").is_string()) continue;
     if (!fs_entry.contains("files") || !fs_entry.at("files").is_array()) continue;
+    const std::string set_id = fs_entry.at("id").get<std::string>();
     for (const Json& f : fs_entry.at("files")) {
       if (f.is_object() && f.contains("id") && f.contains("file") && f.at("id").is_string() &&
           f.at("file").is_string()) {
-        files[f.at("id").get<std::string>()] = f.at("file").get<std::string>();
+        visit(set_id, f.at("id").get<std::string>(), f.at("file").get<std::string>());
       }
     }
   }
+}
+
+// id → image file, from files.json (fileset "images") when present.
+std::map<std::string, std::string> ImageFilesFromFilesJson(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  ForEachFilesetFile(dir, [&](const std::string& set_id, const std::string& id, const std::string& file) {
+    if (set_id == "images") files[id] = file;
+  });
+  return files;
+}
+
+// id → mask file, from files.json filesets whose id names masks ("Masks_1__…", "*_mask*"): plantdb
+// stores a fileset's files in the folder named after the fileset id. Case-insensitive match.
+std::map<std::string, fs::path> MaskFilesFromFilesJson(const fs::path& dir) {
+  std::map<std::string, fs::path> files;
+  ForEachFilesetFile(dir, [&](const std::string& set_id, const std::string& id, const std::string& file) {
+    std::string lower = set_id;
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (lower.find("mask") == std::string::npos || set_id.find('/') != std::string::npos ||
+        set_id == "." || set_id == "..") {
+      return;
+    }
+    files[id] = dir / set_id / file;
+  });
   return files;
 }
 
@@ -81,6 +112,47 @@ bool ScanUsesPhysicalScanner(const fs::path& dir) {
     line = end + 1;
   }
   return false;
+}
+
+// "" when `toml` reads as TOML at the level this reader needs (table headers, key = value lines,
+// multi-line arrays, comments); else the first line that does not, for a warning: a broken
+// scan.toml hides the CNC table, and the units would silently fall back to "unknown".
+std::string ScanTomlProblem(const fs::path& toml) {
+  std::error_code ec;
+  if (!fs::is_regular_file(toml, ec)) return "";
+  const std::string text = ReadFileToString(toml);
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return "the file is empty";
+  int depth = 0;  // open brackets of a multi-line array
+  size_t start = 0;
+  for (int number = 1; start < text.size(); ++number) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (line.find('\0') != std::string::npos) return fmt::format("line {} holds a NUL byte", number);
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos && line.find('"') == std::string::npos) line.resize(hash);
+    const size_t a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
+    if (a == std::string::npos) continue;
+    line = line.substr(a, b - a + 1);
+    const auto brackets = [](const std::string& t) {
+      return static_cast<int>(std::count(t.begin(), t.end(), '[')) -
+             static_cast<int>(std::count(t.begin(), t.end(), ']'));
+    };
+    if (depth > 0) {
+      depth += brackets(line);
+      continue;
+    }
+    if (line.front() == '[' && line.back() == ']') continue;  // [table] or [[array of tables]]
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      return fmt::format("line {} is neither a [table] nor key = value: \"{}\"", number,
+                         line.substr(0, 60));
+    }
+    depth = std::max(0, brackets(line.substr(eq + 1)));
+  }
+  if (depth > 0) return "an array is not closed at the end of the file";
+  return "";
 }
 
 // ROMI's metadata/images.json gives the plant's box: "bounding_box" (virtual) or "workspace".
@@ -137,6 +209,12 @@ void DescribePosesAndUnits(const fs::path& dir, RomiLayout layout,
                                     : "COLMAP (colmap_camera blocks)";
   const bool cnc = ScanUsesPhysicalScanner(dir);
   const bool virtual_scan = exact && !colmap && !cnc;
+  const std::string toml_problem = ScanTomlProblem(dir / "scan.toml");
+  if (!toml_problem.empty()) {
+    LogWarning("{}: not readable as TOML ({}); the scanner it declares is unknown, so the "
+               "units may be wrong (check `plantnerf info`, or fix the file)",
+               (dir / "scan.toml").string(), toml_problem);
+  }
   std::optional<bool> agree;
   if (!scanner.empty() && scanner.size() == dataset->frames.size()) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -176,6 +254,7 @@ void DescribePosesAndUnits(const fs::path& dir, RomiLayout layout,
     dataset->units = "unknown";
     dataset->units_source = "neither a CNC in scan.toml nor scanner positions that match the cameras";
   }
+  if (!toml_problem.empty()) dataset->units_source += " (scan.toml is broken: " + toml_problem + ")";
 }
 
 }  // namespace
@@ -225,6 +304,9 @@ Dataset ReadRomiScan(const fs::path& dir, const std::string& channel) {
   }
 
   const auto listed = ImageFilesFromFilesJson(dir);
+  const auto listed_masks = MaskFilesFromFilesJson(dir);
+  std::set<std::string> ids;  // every view id, to find a view's `background` channel
+  for (const View& v : views) ids.insert(v.header.id);
   Dataset dataset;
   dataset.source_format = "romi";
   dataset.layout = RomiLayoutName(layout);
@@ -242,6 +324,22 @@ Dataset ReadRomiScan(const fs::path& dir, const std::string& channel) {
     frame.name = v.header.id;
     frame.image_path = FindImage(dir, v.header.id, listed);
     frame.cam_from_world = cam.cam_from_world;
+    // The plant mask: a mask fileset's file for this view, else the virtual scanner's exact
+    // `background` channel of the same shot (non-zero = background).
+    if (auto it = listed_masks.find(v.header.id); it != listed_masks.end()) {
+      frame.mask_path = it->second;
+    } else if (const std::string suffix = "_" + v.header.channel;
+               v.header.id.size() > suffix.size() &&
+               v.header.id.compare(v.header.id.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      const std::string background =
+          v.header.id.substr(0, v.header.id.size() - suffix.size()) + "_background";
+      std::error_code ec;
+      if (const fs::path p = FindImage(dir, background, listed);
+          ids.count(background) > 0 && fs::is_regular_file(p, ec)) {
+        frame.mask_path = p;
+        frame.mask_marks_background = true;
+      }
+    }
     int index = -1;
     for (size_t c = 0; c < dataset.cameras.size(); ++c) {
       if (dataset.cameras[c] == cam.camera) index = static_cast<int>(c);

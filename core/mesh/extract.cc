@@ -115,6 +115,7 @@ Json MeshSummary::ToJson() const {
           {"u_total_quantiles", {{"p50", u_total_p50}, {"p90", u_total_p90}, {"p99", u_total_p99}}},
           {"filter_rule", filter_rule}, {"faces_unfiltered", faces_unfiltered},
           {"faces_filtered", faces_filtered}, {"components_removed", components_removed},
+          {"voxel_size", voxel_size},
           {"seconds", seconds}, {"message", message}};
 }
 
@@ -155,7 +156,8 @@ void PointUncertainty(Field& field, const float* positions, int64_t n, const Mes
       }
       for (int64_t i = 0; i < m; ++i) {
         for (int c = 0; c < 3; ++c) (*rgb)[3 * (begin + i) + c] += static_cast<float>(mean[3 * i + c]);
-        (*u_ep)[begin + i] += static_cast<float>(m2[i] / (passes - 1));
+        // Per-channel variance (trace / 3), the convention of β and of the uncertainty maps.
+        (*u_ep)[begin + i] += static_cast<float>(m2[i] / (3.0 * (passes - 1)));
       }
     }
   }
@@ -201,6 +203,7 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   grid.Resize(dims.x(), dims.y(), dims.z(), 0.0f);
   grid.spacing = Eigen::Vector3f::Constant(h);
   grid.origin = lo - Eigen::Vector3f::Constant(h);
+  summary.voxel_size = static_cast<double>(h) * box.scale;
   summary.grid_nx = dims.x();
   summary.grid_ny = dims.y();
   summary.grid_nz = dims.z();

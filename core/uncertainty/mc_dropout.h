@@ -3,10 +3,12 @@
 // Pass k (k = 0 … K−1) renders every ray with ONE dropout mask for the whole render,
 // DropoutMode::FixedPass(DeriveSeed(seed, k)): a sampled network in Gal's sense. Per ray:
 //   ĉ       = 1/K Σ_k ĉ_k                               (mean colour)
-//   U_ep    = 1/(K−1) Σ_k ‖ĉ_k − ĉ‖²                     (paper Eq. 2; the squared norm SUMS the three
-//                                                       RGB channels, so U_ep is a variance in
-//                                                       colour units² summed over channels)
-//   U_al    = 1/K Σ_k Σ_i w_i β_i (+ β_min)              (paper Eq. 3: composited β, mean over passes)
+//   U_ep    = 1/(3(K−1)) Σ_k ‖ĉ_k − ĉ‖²                  (paper Eq. 2 divided by the 3 channels: the
+//                                                       mean over RGB of the per-channel sample
+//                                                       variances, colour units² PER CHANNEL, the
+//                                                       same convention as β and U_al)
+//   U_al    = 1/K Σ_k Σ_i w_i β_i (+ β_min)              (paper Eq. 3: composited β, mean over passes;
+//                                                       per channel, see core/train/losses.h)
 //   U_total = U_ep + U_al                                (computed as the float sum of the two maps,
 //                                                       so U_total == U_ep + U_al exactly)
 //   depth, opacity = mean over passes (dropout also acts on the density trunk, so they vary).
@@ -55,8 +57,8 @@ struct McDropoutOptions {
 // Per-ray results of MC-Dropout inference (flat arrays, n rays).
 struct UncertaintyRays {
   std::vector<float> rgb;      // n×3: mean colour ĉ over the passes
-  std::vector<float> u_al;     // n: mean composited β (+ β_min), colour units²
-  std::vector<float> u_ep;     // n: 1/(K−1) Σ‖ĉ_k − ĉ‖² (summed over RGB), colour units²
+  std::vector<float> u_al;     // n: mean composited β (+ β_min), colour units² per channel
+  std::vector<float> u_ep;     // n: 1/(3(K−1)) Σ‖ĉ_k − ĉ‖², colour units² per channel
   std::vector<float> u_total;  // n: u_ep + u_al
   std::vector<float> depth;    // n: mean Σ w_i t_i in world units (not divided by opacity)
   std::vector<float> opacity;  // n: mean Σ w_i
