@@ -200,7 +200,7 @@ bool ColorBarPanel(const ViewImage& view, AppState& state, UiOptions& options) {
   ImGui::SetNextWindowBgAlpha(0.8f);
   ImGui::Begin("Colour bar", nullptr, kFixedWindow | ImGuiWindowFlags_NoTitleBar);
   ImGui::TextUnformatted(view.label.c_str());
-  ImGui::Text("[%s]", view.units.c_str());
+  ImGui::TextWrapped("[%s]", view.units.c_str());  // "colour units² per channel" is wider than the strip
   if (view.has_second_range) {
     ImGui::Text("%.3g | %.3g", view.max_value, view.second_max_value);
   } else {
