@@ -43,6 +43,7 @@ cli::CommandRunner SetupSelect(CLI::App* app, const cli::GlobalFlags& flags) {
     int num_frames = frames::FrameSelectionOptions{}.num_frames;
     std::string strategy = "visar";
     int omega = frames::FrameSelectionOptions{}.nms_window;
+    int max_gap = frames::FrameSelectionOptions{}.max_gap;
     std::string weights = "0.4,0.3,0.3";
     std::string normalization = "robust_minmax";
     double blur_ratio = frames::FrameSelectionOptions{}.blur_ratio;
@@ -61,6 +62,10 @@ cli::CommandRunner SetupSelect(CLI::App* app, const cli::GlobalFlags& flags) {
       ->capture_default_str();
   app->add_option("--omega", args->omega, "Temporal NMS window: kept frames are >= omega apart")
       ->capture_default_str();
+  app->add_option("--max-gap", args->max_gap,
+                  "Neighbouring kept frames at most this many frames apart (0: automatic, "
+                  "ceil(1.5 x frames / N))")
+      ->capture_default_str();
   app->add_option("--weights", args->weights, "Weights of sharpness, motion, coverage")
       ->capture_default_str();
   app->add_option("--normalization", args->normalization,
@@ -77,6 +82,7 @@ cli::CommandRunner SetupSelect(CLI::App* app, const cli::GlobalFlags& flags) {
     options.num_frames = args->num_frames;
     options.strategy = frames::ParseStrategy(args->strategy, "--strategy");
     options.nms_window = args->omega;
+    options.max_gap = args->max_gap;
     options.weights = ParseWeights(args->weights);
     options.normalization = frames::ParseNormalization(args->normalization, "--normalization");
     options.blur_ratio = args->blur_ratio;

@@ -47,6 +47,8 @@ std::string VerdictName(FrameVerdict verdict) {
       return "rank";
     case FrameVerdict::kUniform:
       return "uniform";
+    case FrameVerdict::kSpacing:
+      return "spacing";
   }
   return "unknown";
 }
@@ -72,6 +74,7 @@ bool FrameSelectionOptions::IsValid(std::string* error) const {
   }
   if (!(weight_sum > 0.0)) return fail("weights: at least one weight must be > 0 (got 0,0,0)");
   if (nms_window < 1) return fail(fmt::format("nms_window = {}: must be >= 1", nms_window));
+  if (max_gap < 0) return fail(fmt::format("max_gap = {}: must be >= 0 (0: automatic)", max_gap));
   if (sharpness_max_side != 0 && sharpness_max_side < 32) {
     return fail(
         fmt::format("sharpness_max_side = {}: must be 0 (full size) or >= 32", sharpness_max_side));
@@ -118,6 +121,7 @@ Json FrameSelectionOptions::ToJson() const {
               {"blur_ratio", blur_ratio},
               {"blur_window", blur_window},
               {"relax_nms_when_short", relax_nms_when_short},
+              {"max_gap", max_gap},
               {"image_format", image_format}};
 }
 
@@ -184,7 +188,105 @@ std::vector<double> NormalizeScores(const std::vector<double>& values,
   return out;
 }
 
+int ResolvedMaxGap(const FrameSelectionOptions& options, int64_t num_decoded) {
+  if (options.max_gap > 0) return options.max_gap;
+  const int64_t n = std::max(1, options.num_frames);
+  return static_cast<int>(std::max<int64_t>(1, (3 * num_decoded + 2 * n - 1) / (2 * n)));
+}
+
 namespace {
+
+// The spacing rule: while two neighbouring kept frames (or a video end and its nearest kept
+// frame) lie more than g frames apart, keep the best usable frame that splits the gap into parts
+// of at most g (else the usable frame nearest its middle), and, when that makes more than
+// n, drop the lowest-scored kept frame whose removal opens no gap wider than g. A gap without a
+// usable frame, or one that no removal can pay for, is left as it is.
+void EnforceMaxGap(int g, int omega, int64_t n, std::vector<bool>* kept_flags,
+                   SelectionResult* result) {
+  std::vector<bool>& kept = *kept_flags;
+  auto& decisions = result->decisions;
+  const int64_t t = static_cast<int64_t>(kept.size());
+  const auto usable = [&](int64_t i) {
+    const FrameVerdict v = decisions[static_cast<size_t>(i)].verdict;
+    return !kept[i] && (v == FrameVerdict::kNms || v == FrameVerdict::kRank ||
+                        v == FrameVerdict::kSpacing);
+  };
+  // The gap (a, b) around position i: a = previous kept frame (or −1 meaning "the start"), b =
+  // next kept frame (or t, "the end"). Its width in frames: b − a, with an end counting as one
+  // frame beyond the video so that a kept first frame makes a start gap of 1.
+  const auto too_wide = [&](int64_t a, int64_t b) { return b - a > g; };
+  std::vector<bool> hopeless(static_cast<size_t>(t + 1), false);  // by gap start a + 1
+  for (int64_t round = 0; round < 4 * t; ++round) {
+    // The widest fixable gap.
+    int64_t best_a = 0, best_b = 0;
+    for (int64_t a = -1, i = 0; i <= t; ++i) {
+      if (i < t && !kept[i]) continue;
+      if (too_wide(a, i) && !hopeless[static_cast<size_t>(a + 1)] && i - a > best_b - best_a) {
+        best_a = a;
+        best_b = i;
+      }
+      a = i;
+    }
+    if (best_b - best_a <= 0) break;
+    // The frame that closes it.
+    // Preference: splits the gap, then keeps ω from the gap's kept ends (NMS), then the higher
+    // score (splitting frames) or the nearer to the middle (others).
+    int64_t pick = -1;
+    bool pick_splits = false, pick_spaced = false;
+    const double middle = 0.5 * static_cast<double>(best_a + best_b);
+    for (int64_t c = best_a + 1; c < best_b; ++c) {
+      if (!usable(c)) continue;
+      const bool splits = !too_wide(best_a, c) && !too_wide(c, best_b);
+      const bool spaced = (best_a < 0 || c - best_a >= omega) && (best_b >= t || best_b - c >= omega);
+      const auto better = [&] {
+        if (pick < 0) return true;
+        if (splits != pick_splits) return splits;
+        if (spaced != pick_spaced) return spaced;
+        if (splits) return decisions[static_cast<size_t>(c)].score > decisions[static_cast<size_t>(pick)].score;
+        return std::abs(c - middle) < std::abs(pick - middle);
+      };
+      if (better()) {
+        pick = c;
+        pick_splits = splits;
+        pick_spaced = spaced;
+      }
+    }
+    if (pick < 0) {
+      hopeless[static_cast<size_t>(best_a + 1)] = true;
+      continue;
+    }
+    kept[pick] = true;
+    int64_t count = std::count(kept.begin(), kept.end(), true);
+    if (count > n) {
+      // The lowest-scored kept frame whose neighbours stay within g of each other.
+      int64_t drop = -1;
+      for (int64_t k = 0, prev = -1; k < t; ++k) {
+        if (!kept[k]) continue;
+        int64_t next = k + 1;
+        while (next < t && !kept[next]) ++next;
+        if (k != pick && !too_wide(prev, next) &&
+            (drop < 0 || decisions[static_cast<size_t>(k)].score < decisions[static_cast<size_t>(drop)].score)) {
+          drop = k;
+        }
+        prev = k;
+      }
+      if (drop < 0) {
+        kept[pick] = false;
+        hopeless[static_cast<size_t>(best_a + 1)] = true;
+        continue;
+      }
+      kept[drop] = false;
+      auto& dropped = decisions[static_cast<size_t>(drop)];
+      dropped.verdict = FrameVerdict::kSpacing;
+      if (dropped.kept_for_spacing) --result->spacing_added;
+      dropped.kept_by_relaxed_nms = dropped.kept_for_spacing = false;
+    }
+    auto& d = decisions[static_cast<size_t>(pick)];
+    d.verdict = FrameVerdict::kKept;
+    d.kept_for_spacing = true;
+    ++result->spacing_added;
+  }
+}
 
 SelectionResult SelectUniform(const std::vector<RawFrameScores>& scores,
                               const FrameSelectionOptions& options, SelectionResult result) {
@@ -332,8 +434,14 @@ SelectionResult SelectFromScores(const std::vector<RawFrameScores>& scores,
       result.nms_relaxed = true;
     }
   }
+  result.max_gap = ResolvedMaxGap(options, t);
+  EnforceMaxGap(result.max_gap, options.nms_window, options.num_frames, &kept, &result);
   for (int64_t i = 0; i < t; ++i) {
     if (kept[i]) result.kept.push_back(i);
+  }
+  num_kept = static_cast<int64_t>(result.kept.size());
+  for (size_t k = 1; k < result.kept.size(); ++k) {
+    result.widest_gap = std::max<int>(result.widest_gap, static_cast<int>(result.kept[k] - result.kept[k - 1]));
   }
   if (num_kept < 3) {
     throw UserError(

@@ -13,7 +13,11 @@
 //    ±`blur_window` frames): motion blur or focus hunting.
 // Then temporal non-maximum suppression: frames are visited by decreasing score and a frame is
 // kept only if no kept frame lies fewer than ω frames away ("nms"); once N frames are kept the
-// rest are dropped ("rank"). This file is pure arithmetic on scores (no images), so it is tested
+// rest are dropped ("rank"). Last, a spacing rule (not in the paper): no two neighbouring kept
+// frames may lie more than G frames apart, because structure from motion chains neighbours and a
+// gap breaks the chain (a 60-frame real orbit with N = 30 kept clusters from NMS + top-N and
+// registered 14 of 30). Each too-wide gap gets its best frame that splits it, and the
+// lowest-scored kept frame whose removal opens no gap makes room ("spacing"). This file is pure arithmetic on scores (no images), so it is tested
 // exhaustively on hand-made score tables.
 #pragma once
 
@@ -93,6 +97,11 @@ struct FrameSelectionOptions {
   // NMS-suppressed frames (never with duplicates or blurred frames). Default true; the summary
   // says when it happened.
   bool relax_nms_when_short = true;
+  // G: neighbouring kept frames (and the first / last kept frame from the video's ends) lie at
+  // most this many frames apart, where usable frames allow. 0 (default): automatic,
+  // ceil(1.5 · frames / N), so kept frames stay spread over the whole video; a value ≥ the
+  // number of frames turns the rule off.
+  int max_gap = 0;
 
   // Worker threads for scoring (0 = all cores). Results do not depend on it.
   int num_threads = 0;
@@ -142,9 +151,10 @@ enum class FrameVerdict {
   kNms,        // a better kept frame lies closer than ω
   kRank,       // eligible, but N better frames were kept
   kUniform,    // uniform strategy: not on the evenly spaced grid
+  kSpacing,    // dropped to make room for a frame that closes a gap wider than max_gap
 };
 
-// "kept", "duplicate", "blurred", "nms", "rank", "uniform".
+// "kept", "duplicate", "blurred", "nms", "rank", "uniform", "spacing".
 std::string VerdictName(FrameVerdict verdict);
 
 // The decision about one frame, with everything that led to it.
@@ -161,6 +171,8 @@ struct FrameDecision {
   FrameVerdict verdict = FrameVerdict::kRank;
   // True when the frame was kept only because NMS was relaxed (too few candidates).
   bool kept_by_relaxed_nms = false;
+  // True when the frame was kept to close a gap wider than max_gap.
+  bool kept_for_spacing = false;
 };
 
 // The outcome of selecting from a table of scores.
@@ -174,9 +186,18 @@ struct SelectionResult {
   int num_blurred = 0;
   // True when NMS had to be relaxed to reach N.
   bool nms_relaxed = false;
+  // G used by the spacing rule, the frames it added, and the widest gap left between
+  // neighbouring kept frames (in frames).
+  int max_gap = 0;
+  int spacing_added = 0;
+  int widest_gap = 0;
   // Empty, or why fewer than N frames were kept.
   std::string message;
 };
+
+// G of the spacing rule for a video of `num_decoded` frames: options.max_gap, or when 0
+// ceil(1.5 · num_decoded / num_frames).
+int ResolvedMaxGap(const FrameSelectionOptions& options, int64_t num_decoded);
 
 // Maps `values` to [0, 1] with `normalization` (robust min-max: constant input → all 0).
 std::vector<double> NormalizeScores(const std::vector<double>& values,

@@ -38,6 +38,7 @@ Json DecisionToJson(const FrameDecision& d, const std::string& file) {
       {"normalized", {{"sharpness", d.sharpness}, {"motion", d.motion}, {"coverage", d.coverage}}}};
   if (!file.empty()) j["file"] = file;
   if (d.kept_by_relaxed_nms) j["kept_by_relaxed_nms"] = true;
+  if (d.kept_for_spacing) j["kept_for_spacing"] = true;
   return j;
 }
 
@@ -111,6 +112,9 @@ Json FrameSelectionSummary::ToJson() const {
               {"num_duplicates", num_duplicates},
               {"num_blurred", num_blurred},
               {"nms_relaxed", nms_relaxed},
+              {"max_gap", max_gap},
+              {"spacing_added", spacing_added},
+              {"widest_gap", widest_gap},
               {"width", width},
               {"height", height},
               {"decode_seconds", decode_seconds},
@@ -126,12 +130,14 @@ Json FrameSelectionSummary::ToJson() const {
 std::string FrameSelectionSummary::BriefReport() const {
   std::string text = fmt::format(
       "selected {} of {} frames ({}) from {}\n"
-      "  dropped: {} duplicates, {} blurred{}\n"
+      "  dropped: {} duplicates, {} blurred{}; widest gap {} frames (at most {}, {} added to "
+      "keep it)\n"
       "  scoring: {:.1f} frames/s at {}x{} on {} threads (decode {:.2f} s, score {:.2f} s), "
       "total {:.2f} s\n"
       "  written to {}",
       num_selected, num_decoded, strategy, source, num_duplicates, num_blurred,
-      nms_relaxed ? ", NMS relaxed to reach N" : "", scoring_frames_per_second, width, height,
+      nms_relaxed ? ", NMS relaxed to reach N" : "", widest_gap, max_gap, spacing_added,
+      scoring_frames_per_second, width, height,
       num_threads, decode_seconds, score_seconds, total_seconds, output_dir);
   if (!message.empty()) text += "\n  warning: " + message;
   return text;
@@ -179,6 +185,9 @@ FrameSelectionSummary SelectFrames(const fs::path& input, const fs::path& output
   summary.num_duplicates = result.num_duplicates;
   summary.num_blurred = result.num_blurred;
   summary.nms_relaxed = result.nms_relaxed;
+  summary.max_gap = result.max_gap;
+  summary.spacing_added = result.spacing_added;
+  summary.widest_gap = result.widest_gap;
   summary.message = result.message;
   summary.selected = result.kept;
   summary.num_selected = static_cast<int>(result.kept.size());

@@ -31,6 +31,9 @@ struct FrameSelectionSummary {
   int num_duplicates = 0;          // frames dropped as duplicates
   int num_blurred = 0;             // frames dropped as blurred
   bool nms_relaxed = false;        // NMS had to be relaxed to reach N
+  int max_gap = 0;                 // G of the spacing rule (frames)
+  int spacing_added = 0;           // frames kept to close gaps wider than G
+  int widest_gap = 0;              // widest gap between neighbouring selected frames (frames)
   int width = 0;                   // frame size
   int height = 0;
   double decode_seconds = 0.0;  // decoding (first pass)

@@ -207,7 +207,7 @@ const OptionTable<ColmapRunnerOptions>& ColmapRunnerOptions::Table() {
                "retry with exhaustive matching when the first run fails", "--no-exhaustive-fallback")
           .Add("register_remaining", &T::register_remaining, r::Any<bool>(),
                "run COLMAP's image_registrator for frames the mapper left out",
-               "--register-remaining")
+               "--no-register-remaining")
           .Add("sequential_overlap", &T::sequential_overlap, r::Positive(100'000),
                "sequential matching: frames each frame is matched with", "--overlap")
           .Add("camera_model", &T::camera_model,
@@ -234,6 +234,23 @@ const OptionTable<ColmapRunnerOptions>& ColmapRunnerOptions::Table() {
           .Add("mask_dir", &T::mask_dir, r::Any<std::filesystem::path>(),
                "folder of COLMAP feature masks (<image name>.png; black: no features)",
                "--colmap-masks")
+          .WrittenWhenSet()
+          .Add("domain_size_pooling", &T::domain_size_pooling, r::Any<bool>(),
+               "DSP-SIFT descriptors (better matches on thin plant structure)",
+               "--no-domain-size-pooling")
+          .WrittenWhenSet()
+          .Add("guided_matching", &T::guided_matching, r::Any<bool>(),
+               "guided matching along the two-view geometry (more inliers)", "--no-guided-matching")
+          .WrittenWhenSet()
+          .Add("min_pose_inliers", &T::min_pose_inliers, r::InRange(6, 1000),
+               "mapper: 2D-3D inliers a frame needs to register", "--min-pose-inliers")
+          .WrittenWhenSet()
+          .Add("init_min_inliers", &T::init_min_inliers, r::InRange(10, 10000),
+               "mapper: inliers of the initial pair")
+          .WrittenWhenSet()
+          .Add("min_pose_inlier_ratio", &T::min_pose_inlier_ratio,
+               {[](double v) { return v > 0.0 && v < 1.0; }, "must lie in (0, 1)"},
+               "mapper: inlier ratio a frame's pose needs")
           .WrittenWhenSet();
   return table;
 }
@@ -375,6 +392,9 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                   std::to_string(options.max_num_features),
                   "--SiftExtraction.peak_threshold",
                   fmt::format("{}", options.sift_peak_threshold)};
+  if (options.domain_size_pooling) {
+    extract.insert(extract.end(), {"--SiftExtraction.domain_size_pooling", "1"});
+  }
   if (!options.mask_dir.empty()) {
     extract.insert(extract.end(),
                    {"--ImageReader.mask_path", fs::absolute(options.mask_dir).string()});
@@ -396,7 +416,9 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
                                            "--SiftMatching.use_gpu",
                                            "0",
                                            "--SiftMatching.num_threads",
-                                           threads};
+                                           threads,
+                                           "--SiftMatching.guided_matching",
+                                           options.guided_matching ? "1" : "0"};
     if (matcher == "sequential") {
       match_args.insert(match_args.end(),
                         {"--SequentialMatching.overlap", std::to_string(options.sequential_overlap),
@@ -417,7 +439,10 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
     const ProcessResult mapped =
         run({"mapper", "--database_path", database.string(), "--image_path", image_dir.string(),
              "--image_list_path", image_list.string(), "--output_path", sparse.string(),
-             "--Mapper.num_threads", threads},
+             "--Mapper.num_threads", threads, "--Mapper.abs_pose_min_num_inliers",
+             std::to_string(options.min_pose_inliers), "--Mapper.init_min_num_inliers",
+             std::to_string(options.init_min_inliers), "--Mapper.abs_pose_min_inlier_ratio",
+             fmt::format("{}", options.min_pose_inlier_ratio)},
             "mapper", ColmapStep::kRegister, "COLMAP registered");
     // The mapper exits non-zero when it builds no model at all; that is a policy failure.
     std::vector<ModelStats> models;
@@ -440,7 +465,9 @@ ColmapRunSummary RunColmap(const fs::path& image_dir, const std::vector<std::str
       fs::create_directories(reg, ec);
       const ProcessResult r =
           run({"image_registrator", "--database_path", database.string(), "--input_path",
-               best.dir.string(), "--output_path", reg.string(), "--Mapper.num_threads", threads},
+               best.dir.string(), "--output_path", reg.string(), "--Mapper.num_threads", threads,
+               "--Mapper.abs_pose_min_num_inliers", std::to_string(options.min_pose_inliers),
+               "--Mapper.abs_pose_min_inlier_ratio", fmt::format("{}", options.min_pose_inlier_ratio)},
               "image_registrator", ColmapStep::kRegister, "COLMAP image_registrator");
       if (r.exit_code == 0 && IsColmapModelDir(reg) &&
           run({"bundle_adjuster", "--input_path", reg.string(), "--output_path", reg.string()},

@@ -40,8 +40,9 @@ struct ColmapRunnerOptions {
   // Retry with exhaustive matching when the first run fails the policy. Default true.
   bool exhaustive_fallback = true;
   // When the mapper's model leaves frames out: register them against it with COLMAP's
-  // image_registrator, then bundle-adjust (kept only when more frames registered). Default false.
-  bool register_remaining = false;
+  // image_registrator, then bundle-adjust (kept only when more frames registered). Default true
+  // (it costs nothing when every frame registered).
+  bool register_remaining = true;
   // Images matched to each image by the sequential matcher (SequentialMatching.overlap).
   // Default 10.
   int sequential_overlap = 10;
@@ -70,6 +71,22 @@ struct ColmapRunnerOptions {
   // `<mask_dir>/a/b.png.png`, and features are not extracted where the mask is black (a
   // turning background, a tag, the turntable). Empty (default): no masks.
   std::filesystem::path mask_dir;
+  // DSP-SIFT descriptors (SiftExtraction.domain_size_pooling): pooled over several patch sizes,
+  // they match thin, self-similar plant structure across wider baselines. Default true.
+  bool domain_size_pooling = true;
+  // Guided matching (SiftMatching.guided_matching): after the two-view geometry is found,
+  // matches are searched again along it, which adds inliers on low-texture frames. Default true.
+  bool guided_matching = true;
+  // Mapper: a frame registers with this many 2D–3D inliers (Mapper.abs_pose_min_num_inliers;
+  // COLMAP's 30 drops the frames of a plant on a plain backdrop, whose tracks are short).
+  // Default 12.
+  int min_pose_inliers = 12;
+  // Mapper: the initial pair needs this many inliers (Mapper.init_min_num_inliers; COLMAP's
+  // 100). Default 40.
+  int init_min_inliers = 40;
+  // Mapper: and this inlier ratio for a new frame's pose (Mapper.abs_pose_min_inlier_ratio;
+  // COLMAP's 0.25). Default 0.15.
+  double min_pose_inlier_ratio = 0.15;
 
   // The fields (JSON key, member, rule, help, CLI flag): IsValid, ToJson, UpdateFromJson and the
   // `plantnerf pose` flags come from this one table.
@@ -142,8 +159,10 @@ struct PoseStageOptions {
   bool force_colmap = false;
   // Bridge frames (core/io/colmap_bridge.h): up to this many video frames from each gap between
   // two selected frames join structure from motion (not the project's posed frames), so that
-  // frames far apart on a low-texture orbit still register. 0 = none. Default 0.
-  int bridge_frames_per_gap = 0;
+  // frames far apart on a low-texture orbit still register. 0 = none. Default 1: on the real
+  // 60-frame ROMI orbit with N = 30, 22 of 30 selected frames registered without bridge frames
+  // and all 30 with one per gap (COLMAP CPU time 103 s → 173 s).
+  int bridge_frames_per_gap = 1;
 
   // The stage's own fields (the `colmap` block has its own table): --from, --force-colmap and
   // --bridge of `plantnerf pose` come from here.

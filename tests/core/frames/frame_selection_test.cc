@@ -133,6 +133,7 @@ TEST(ComposeCoverage, MultipliesConsecutiveHomographies) {
 TEST(SelectFromScores, KeepsNFramesAtLeastOmegaApart) {
   FrameSelectionOptions options;
   options.num_frames = 15;
+  options.max_gap = 1000;  // the spacing rule off: NMS + top-N alone
   const auto scores = MovingVideo(200);
   const auto result = SelectFromScores(scores, options);
   ASSERT_EQ(result.kept.size(), 15u);
@@ -235,6 +236,7 @@ TEST(SelectFromScores, RelaxesNmsOrKeepsFewerWhenShort) {
   // 20 frames, N = 8, ω = 5: at most 4 frames fit 5 apart, so NMS must be relaxed.
   FrameSelectionOptions options;
   options.num_frames = 8;
+  options.max_gap = 1000;  // the spacing rule off: NMS + top-N alone
   const auto relaxed = SelectFromScores(MovingVideo(20), options);
   EXPECT_EQ(relaxed.kept.size(), 8u);
   EXPECT_TRUE(relaxed.nms_relaxed);
@@ -248,6 +250,67 @@ TEST(SelectFromScores, RelaxesNmsOrKeepsFewerWhenShort) {
   EXPECT_FALSE(strict.message.empty());
   for (size_t k = 1; k < strict.kept.size(); ++k) {
     EXPECT_GE(strict.kept[k] - strict.kept[k - 1], 5);
+  }
+}
+
+// Scores that favour one stretch of the video: NMS + top-N keeps clusters there and leaves gaps.
+std::vector<RawFrameScores> ClusteredVideo(int t) {
+  std::vector<RawFrameScores> scores = MovingVideo(t);
+  for (int i = 0; i < t; ++i) {
+    scores[i].sharpness = (i % 20 < 6) ? 200.0 + i : 100.0 + 0.01 * i;  // sharp stretches
+  }
+  return scores;
+}
+
+int WidestGap(const SelectionResult& result, int t) {
+  int widest = static_cast<int>(result.kept.front()) + 1;  // from the start
+  for (size_t k = 1; k < result.kept.size(); ++k) {
+    widest = std::max<int>(widest, static_cast<int>(result.kept[k] - result.kept[k - 1]));
+  }
+  return std::max<int>(widest, t - static_cast<int>(result.kept.back()));  // to the end
+}
+
+TEST(SelectFromScores, SpacingRuleClosesGapsAndKeepsN) {
+  // 60 frames, N = 30 (a real 60-frame orbit): automatic G = ceil(1.5 · 60 / 30) = 3.
+  const int t = 60;
+  FrameSelectionOptions options;
+  options.num_frames = 30;
+  options.max_gap = 1000;
+  const auto nms_only = SelectFromScores(ClusteredVideo(t), options);
+  ASSERT_EQ(nms_only.kept.size(), 30u);
+  EXPECT_GT(WidestGap(nms_only, t), 3);  // the failure the rule is for
+  options.max_gap = 0;
+  const auto spaced = SelectFromScores(ClusteredVideo(t), options);
+  EXPECT_EQ(spaced.max_gap, 3);
+  ASSERT_EQ(spaced.kept.size(), 30u);
+  EXPECT_LE(WidestGap(spaced, t), 3);
+  EXPECT_LE(spaced.widest_gap, 3);
+  EXPECT_GT(spaced.spacing_added, 0);
+  int flagged = 0, dropped = 0;
+  for (const auto& d : spaced.decisions) {
+    flagged += d.kept_for_spacing ? 1 : 0;
+    dropped += d.verdict == FrameVerdict::kSpacing ? 1 : 0;
+    if (d.kept_for_spacing) EXPECT_EQ(d.verdict, FrameVerdict::kKept);
+  }
+  EXPECT_EQ(flagged, spaced.spacing_added);
+  EXPECT_GT(dropped, 0);
+  EXPECT_EQ(VerdictName(FrameVerdict::kSpacing), "spacing");
+}
+
+TEST(SelectFromScores, SpacingRuleNeverKeepsBlurredOrDuplicateFrames) {
+  // Frames 10…29 are blurred: the gap across them cannot be closed, and is left as it is.
+  const int t = 60;
+  std::vector<RawFrameScores> scores = MovingVideo(t);
+  for (int i = 10; i < 30; ++i) scores[i].sharpness = 1.0;
+  FrameSelectionOptions options;
+  options.num_frames = 20;
+  options.blur_window = 30;
+  const auto result = SelectFromScores(scores, options);
+  for (int64_t k : result.kept) EXPECT_TRUE(k < 10 || k >= 30) << k;
+  EXPECT_EQ(result.kept.size(), 20u);
+  for (size_t k = 1; k < result.kept.size(); ++k) {
+    if (result.kept[k - 1] < 10 && result.kept[k] >= 30) continue;  // the blurred stretch
+    EXPECT_LE(result.kept[k] - result.kept[k - 1], result.max_gap);
   }
 }
 

@@ -69,8 +69,8 @@ TEST(ColmapRunnerOptions, RejectsBadValues) {
 
 TEST(PoseStageOptions, BridgeFramesPerGapIsChecked) {
   PoseStageOptions options;
-  EXPECT_EQ(options.bridge_frames_per_gap, 0);
-  EXPECT_FALSE(options.colmap.register_remaining);
+  EXPECT_EQ(options.bridge_frames_per_gap, 1);
+  EXPECT_TRUE(options.colmap.register_remaining);
   options.bridge_frames_per_gap = -1;
   std::string error;
   EXPECT_FALSE(options.IsValid(&error));
