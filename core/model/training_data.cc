@@ -190,6 +190,9 @@ TrainingData TrainingData::FromImages(std::vector<ViewInput> views,
     }
     data.views_.push_back(MakeView(v.name, camera, v.cam_from_world, image, options.background,
                                    "view " + v.name));
+    if (options.downscale == 1 && v.mask.size() == static_cast<size_t>(image.width) * image.height) {
+      data.views_.back().mask = std::move(v.mask);
+    }
   }
   data.Finish(bounds_in_world, options);
   return data;
@@ -228,6 +231,13 @@ void TrainingData::Finish(const AlignedBox& bounds_in_world, const TrainingDataO
     for (uint16_t c : view.rgb) color_sum += c;
   }
   THROW_CHECK_LT(NumTrainRays(), int64_t{1} << 32);
+  train_plant_pixels_.clear();
+  for (size_t k = 0; k < train_views_.size(); ++k) {
+    const std::vector<uint8_t>& mask = views_[train_views_[k]].mask;
+    for (size_t p = 0; p < mask.size(); ++p) {
+      if (mask[p]) train_plant_pixels_.push_back(static_cast<uint32_t>(train_pixel_offsets_[k] + p));
+    }
+  }
   mean_color_ = color_sum / (65535.0 * 3.0 * static_cast<double>(NumTrainRays()));
   if (mean_color_ == 0.0) {
     notes_.push_back("all training images are black: the field can only learn empty space");
@@ -284,11 +294,16 @@ void TrainingData::FillRay(const TrainingView& view, int64_t pixel, RayBatch* ou
   }
 }
 
-void TrainingData::SampleTrainBatch(int64_t n, Rng* rng, RayBatch* out) const {
+void TrainingData::SampleTrainBatch(int64_t n, Rng* rng, RayBatch* out,
+                                    double plant_fraction) const {
   out->Resize(n);
   const uint32_t total = static_cast<uint32_t>(NumTrainRays());
+  const uint32_t plant = static_cast<uint32_t>(train_plant_pixels_.size());
+  const int64_t from_plant =
+      plant == 0 ? 0 : std::llround(static_cast<double>(n) * std::clamp(plant_fraction, 0.0, 1.0));
   for (int64_t i = 0; i < n; ++i) {
-    const int64_t idx = rng->UniformInt(total);
+    const int64_t idx = i < from_plant ? train_plant_pixels_[rng->UniformInt(plant)]
+                                       : rng->UniformInt(total);
     const auto it = std::upper_bound(train_pixel_offsets_.begin(), train_pixel_offsets_.end(), idx);
     const size_t k = static_cast<size_t>(it - train_pixel_offsets_.begin()) - 1;
     FillRay(views_[train_views_[k]], idx - train_pixel_offsets_[k], out, i);

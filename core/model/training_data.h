@@ -77,6 +77,8 @@ struct ViewInput {
   Camera camera;          // must match the image size
   Rigid3 cam_from_world;  // pose
   Image image;            // RGB or RGBA (grey is replicated)
+  // Plant mask at the image's size (1 = plant), or empty; used only when `downscale` is 1.
+  std::vector<uint8_t> mask;
 };
 
 // The training data of one scene.
@@ -106,8 +108,12 @@ class TrainingData {
   // Notes for the summary (e.g. "only one view: nothing held out"), one per line.
   const std::vector<std::string>& notes() const { return notes_; }
 
-  // Draws n training rays uniformly over all training pixels with `rng`.
-  void SampleTrainBatch(int64_t n, Rng* rng, RayBatch* out) const;
+  // Draws n training rays with `rng`: round(n · plant_fraction) uniformly over the training
+  // views' plant pixels (when any view has a mask with plant), the rest uniformly over all
+  // training pixels. plant_fraction 0 draws exactly as a uniform sampler does.
+  void SampleTrainBatch(int64_t n, Rng* rng, RayBatch* out, double plant_fraction = 0.0) const;
+  // Number of plant pixels of the training views (0: no masks).
+  int64_t NumTrainPlantRays() const { return static_cast<int64_t>(train_plant_pixels_.size()); }
   // A fixed subset of up to n rays of the training (heldout = false) or held-out views, drawn
   // from `seed` (the same rays every call). Empty when there are no such views.
   void FixedRays(bool heldout, int64_t n, uint64_t seed, RayBatch* out) const;
@@ -133,6 +139,7 @@ class TrainingData {
   std::vector<int> train_views_;
   std::vector<int> heldout_views_;
   std::vector<int64_t> train_pixel_offsets_;  // prefix sums over train views (size + 1)
+  std::vector<uint32_t> train_plant_pixels_;  // indices (as in train_pixel_offsets_) of plant pixels
   double hit_fraction_ = 0;
   double mean_color_ = 0;
   double pixel_footprint_ = 0;

@@ -46,8 +46,9 @@ OptionTable<RunOptions> MakeTable() {
             },
             "must be empty or r,g,b each in [0, 1]"},
            "training background r,g,b; empty: the preset's, else the images' border colour", "--background")
-      .Add("downscale", &T::downscale, r::InRange(1, 64),
-           "downscale images for training by this factor", "--downscale")
+      .Add("downscale", &T::downscale, r::InRange(0, 64),
+           "downscale images for training by this factor; 0: automatic (longer side ≤ 640 px, "
+           "≤ 480 px under a time budget < 10 min)", "--downscale")
       .Add("holdout_every", &T::holdout_every, r::InRange(1, 100'000),
            "hold out frame i when i % N == 0 (the maps and calibration use held-out views)",
            "--holdout-every")

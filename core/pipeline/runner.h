@@ -42,7 +42,7 @@ struct RunOptions {
   std::filesystem::path calibration; // calibration store to apply; empty: none
   double alpha = 0.1;                // miscoverage level of the mesh filter, in (0, 1)
   std::vector<double> background;    // training background r, g, b; empty: the preset's
-  int downscale = 1;                 // image downscale factor for training (≥ 1)
+  int downscale = 0;                 // image downscale factor for training (≥ 1); 0: automatic
   int holdout_every = 8;             // hold out frame i when i % N == 0 (≥ 1: calibration needs held-out views)
   int uncertainty_passes = 20;       // MC-Dropout passes K of the maps ("K", ≥ 2)
   int mesh_resolution = 192;         // marching-cubes grid points along the longest side

@@ -157,8 +157,8 @@ bool TrainStageOptions::IsValid(std::string* error) const {
   for (double c : background) {
     if (!(c >= 0 && c <= 1)) return FailValidation(error, fmt::format("--background value {} not in [0, 1]", c));
   }
-  if (downscale < 1 || downscale > 64) {
-    return FailValidation(error, fmt::format("--downscale {} is out of range (expected 1 to 64)", downscale));
+  if (downscale < 0 || downscale > 64) {
+    return FailValidation(error, fmt::format("--downscale {} is out of range (expected 1 to 64, or 0: automatic)", downscale));
   }
   if (!(learning_rate >= 0) || !std::isfinite(learning_rate) || learning_rate > 10) {
     return FailValidation(error, fmt::format("--lr {} is out of range (expected a number > 0 and ≤ 10; "
@@ -227,7 +227,7 @@ TrainStageOptions TrainStageOptions::FromJson(const Json& record, const std::str
 
 void TrainStageOptions::UpdateDataOptionsFromJson(const Json& j, const std::string& context) {
   RequireObject(j, context);
-  downscale = static_cast<int>(IntegerOr(j, "downscale", downscale, 1, context));
+  downscale = static_cast<int>(IntegerOr(j, "downscale", downscale, 0, context));
   holdout_every = static_cast<int>(IntegerOr(j, "holdout_every", holdout_every, 0, context));
   max_frames = static_cast<int>(IntegerOr(j, "max_frames", max_frames, 0, context));
 }
@@ -287,6 +287,11 @@ Json PresetConfig(const TrainStageOptions& options, int num_threads) {
   return config;
 }
 
+int AutoDownscale(int max_image_side, double time_budget_s) {
+  const int target = time_budget_s > 0 && time_budget_s < 600 ? 480 : 640;
+  return std::clamp((max_image_side + target - 1) / target, 1, 64);
+}
+
 PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOptions& options,
                                  int num_threads) {
   std::string error;
@@ -312,8 +317,16 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
     LogInfo("train: plant masks of {} of {} frames from {}", attached, dataset.frames.size(),
             prepared.paths.layout.MasksDir().string());
   }
+  if (data_options.downscale == 0) {
+    int side = 0;
+    for (const Camera& camera : dataset.cameras) side = std::max({side, camera.width, camera.height});
+    data_options.downscale = AutoDownscale(side, options.time_budget_s);
+    LogInfo("train: downscale {} picked for {} px images (training at ≤ {} px; --downscale 1 "
+            "trains at full resolution)",
+            data_options.downscale, side, (side + data_options.downscale - 1) / data_options.downscale);
+  }
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
-          prepared.paths.dataset.string(), options.downscale);
+          prepared.paths.dataset.string(), data_options.downscale);
   prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));
   Json overrides = options.Overrides(num_threads);
   const bool preset_sets_background =

@@ -44,7 +44,8 @@ struct TrainStageOptions {
   bool early_stop = true;           // false: never stop on a held-out PSNR plateau
   std::vector<double> background;   // empty: the preset's if it sets one, else the
                                     // images' border colour (EstimateBackground); else r, g, b
-  int downscale = 1;                // downscale images by this integer factor (≥ 1)
+  int downscale = 1;                // downscale images by this integer factor (≥ 1); 0:
+                                    // automatic (AutoDownscale)
   int holdout_every = 8;            // hold out frame i when i % N == 0 (0: none)
   int max_frames = 0;               // use at most N frames, evenly spaced (0: all)
   Json training = Json::object();   // further overrides of the preset's "training" section, by
@@ -89,6 +90,11 @@ Json PresetConfig(const TrainStageOptions& options, int num_threads);
 
 // Loads the dataset of `project` / options.input and resolves the config (see
 // project::ResolveProject for how `project` and options.input combine; either may be empty).
+// The automatic downscale: the smallest integer factor that brings the longer image side to at
+// most 640 px (480 px when a time budget under 10 minutes is set). 720×540 video → 2,
+// 1440×1080 scan → 3, 200×200 synth → 1.
+int AutoDownscale(int max_image_side, double time_budget_s);
+
 PreparedTraining PrepareTraining(const std::filesystem::path& project,
                                  const TrainStageOptions& options, int num_threads);
 

@@ -100,6 +100,10 @@ OptionTable<TrainOptions> MakeTable() {
            },
            "each channel must lie in [0, 1]"},
           "colour behind the scene, r,g,b in [0, 1]")
+      .Add("plant_ray_fraction", &T::plant_ray_fraction, r::InHalfOpenRange(0.0, 1.0),
+           "share of each batch drawn from plant pixels (masks); the rest uniform",
+           "--plant-ray-fraction")
+      .WrittenWhenSet()
       .Add("eval_interval", &T::eval_interval, r::NonNegative<int64_t>(kMaxSteps),
            "steps between held-out evaluations; 0: never", "--eval-interval")
       .Add("eval_rays", &T::eval_rays, r::Positive(1 << 24), "held-out rays per evaluation")

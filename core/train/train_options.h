@@ -63,6 +63,10 @@ struct TrainOptions {
   bool auto_capacity = true;               // choose hash-table size and finest grid resolution
                                            // from the scene extent and image resolution
   float background[3] = {0.0f, 0.0f, 0.0f};// colour behind the scene (rgb in [0,1])
+  // Share of each batch drawn from the training views' plant pixels (their masks), the rest
+  // uniformly over all pixels, so a plant covering a few % of the frame still gets trained
+  // (thin stems); in [0, 1). Views without masks: uniform.
+  double plant_ray_fraction = 0.25;
 
   // Evaluation and early stopping.
   int64_t eval_interval = 250;             // steps between held-out evaluations; 0: never

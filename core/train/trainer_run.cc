@@ -98,7 +98,7 @@ TrainSummary Trainer::Run() {
       step_runner_->SetMarchStepScale(
           grid_warmup ? static_cast<float>(options_.warmup_march_step_factor) : 1.0f);
     }
-    data_->SampleTrainBatch(options_.batch_rays, &rng_, &batch);
+    data_->SampleTrainBatch(options_.batch_rays, &rng_, &batch, options_.plant_ray_fraction);
     StepLoss loss;
     loss.photometric = options_.loss;
     if (step_ < options_.mse_warmup_steps) loss.photometric.kind = LossKind::kMse;

@@ -45,6 +45,51 @@ TEST(TrainingData, SplitBoxAndRays) {
   EXPECT_EQ(all.size(), 2 * 256);  // every held-out pixel when fewer than asked
 }
 
+TEST(TrainingData, PlantRaysTakeTheirShareOfTheBatch) {
+  // Masks mark the left quarter of each image as plant (an eighth of the pixels per view).
+  std::vector<model::ViewInput> views = scene::MakeSphereViews(9, 16);
+  for (model::ViewInput& v : views) {
+    v.mask.assign(16 * 16, 0);
+    for (int row = 0; row < 8; ++row) {
+      for (int col = 0; col < 4; ++col) v.mask[row * 16 + col] = 1;
+    }
+  }
+  const model::TrainingData data =
+      model::TrainingData::FromImages(views, scene::SphereBounds(), {});
+  EXPECT_EQ(data.NumTrainPlantRays(), 7 * 32);
+  const auto plant_share = [&](double fraction) {
+    model::RayBatch batch;
+    Rng rng(3);
+    data.SampleTrainBatch(8000, &rng, &batch, fraction);
+    int plant = 0;
+    for (int64_t i = 0; i < batch.size(); ++i) {
+      // A plant ray's pixel lies in the masked quarter: find it by its colour and direction.
+      bool found = false;
+      for (int v : data.train_views()) {
+        const model::TrainingView& view = data.views()[v];
+        if ((view.center_in_world - Eigen::Map<const Eigen::Vector3f>(&batch.origins[3 * i])).norm() > 1e-6f) continue;
+        for (int p = 0; p < 256 && !found; ++p) {
+          if (!view.mask[p]) continue;
+          const Ray ray = data.PixelWorldRay(v, p % 16, p / 16);
+          found = (ray.direction - Eigen::Map<const Eigen::Vector3f>(&batch.directions[3 * i])).norm() < 1e-5f;
+        }
+      }
+      plant += found ? 1 : 0;
+    }
+    return static_cast<double>(plant) / static_cast<double>(batch.size());
+  };
+  // Uniform: an eighth of the rays; with 0.5: half from the plant plus an eighth of the rest.
+  EXPECT_NEAR(plant_share(0.0), 0.125, 0.02);
+  EXPECT_NEAR(plant_share(0.5), 0.5 + 0.5 * 0.125, 0.02);
+  // Fraction 0 draws exactly as the uniform sampler.
+  model::RayBatch a, b;
+  Rng r1(9), r2(9);
+  data.SampleTrainBatch(64, &r1, &a);
+  data.SampleTrainBatch(64, &r2, &b, 0.0);
+  EXPECT_EQ(a.origins, b.origins);
+  EXPECT_EQ(a.directions, b.directions);
+}
+
 TEST(TrainingData, DownscaleHalvesTheImages) {
   model::TrainingDataOptions o;
   o.downscale = 2;
