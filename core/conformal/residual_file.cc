@@ -16,6 +16,10 @@ namespace {
 constexpr char kMagic[8] = {'P', 'N', 'R', 'E', 'S', 'I', 'D', '1'};
 constexpr uint32_t kFloatsPerRay = 8;
 constexpr size_t kHeaderBytes = 24;
+// Version 3 adds a uint32 column mask and a reserved uint32 to the header.
+constexpr size_t kHeaderBytesV3 = 32;
+constexpr uint32_t kColumnRegions = 1u;
+constexpr uint32_t kColumnPlant = 2u;
 // Region labels are synth::RegionLabel values 0 (none) to 5 (occluded).
 constexpr int kMaxRegionLabel = 5;
 // A stored colour beyond this magnitude is a corrupt file (colours lie in [0, 1]).
@@ -35,7 +39,8 @@ std::filesystem::path ResidualFilePath(const std::filesystem::path& plant_dir) {
 
 void WriteResidualFile(const std::filesystem::path& path, std::span<const float> pred_rgb,
                        std::span<const float> true_rgb, std::span<const float> u_al,
-                       std::span<const float> u_ep, std::span<const uint8_t> regions) {
+                       std::span<const float> u_ep, std::span<const uint8_t> regions,
+                       std::span<const uint8_t> plant) {
   // Validates sizes and values, naming the file.
   (void)MakePlantResiduals("", pred_rgb, true_rgb, u_al, u_ep, path.string());
   const uint64_t n = u_al.size();
@@ -43,13 +48,27 @@ void WriteResidualFile(const std::filesystem::path& path, std::span<const float>
     throw UserError(path.string(), "region labels do not match the rays",
                     fmt::format("{} labels", regions.size()), fmt::format("{} (one per ray)", n));
   }
-  const uint32_t version = regions.empty() ? 1u : kResidualFileVersion;
+  if (!plant.empty() && plant.size() != n) {
+    throw UserError(path.string(), "plant flags do not match the rays",
+                    fmt::format("{} flags", plant.size()), fmt::format("{} (one per ray)", n));
+  }
+  for (size_t j = 0; j < plant.size(); ++j) {
+    if (plant[j] > 1) {
+      throw UserError(path.string(), fmt::format("ray {} has a bad plant flag", j),
+                      std::to_string(plant[j]), "0 (background) or 1 (plant)");
+    }
+  }
+  const uint32_t version = !plant.empty() ? 3u : !regions.empty() ? 2u : 1u;
   std::string bytes;
-  bytes.reserve(kHeaderBytes + n * kFloatsPerRay * sizeof(float) + regions.size());
+  bytes.reserve(kHeaderBytesV3 + n * kFloatsPerRay * sizeof(float) + regions.size() + plant.size());
   bytes.append(kMagic, sizeof(kMagic));
   Append(&bytes, version);
   Append(&bytes, kFloatsPerRay);
   Append(&bytes, n);
+  if (version >= 3) {
+    Append(&bytes, (regions.empty() ? 0u : kColumnRegions) | kColumnPlant);
+    Append(&bytes, uint32_t{0});
+  }
   for (uint64_t j = 0; j < n; ++j) {
     const float ray[kFloatsPerRay] = {pred_rgb[3 * j],
                                       pred_rgb[3 * j + 1],
@@ -62,6 +81,7 @@ void WriteResidualFile(const std::filesystem::path& path, std::span<const float>
     bytes.append(reinterpret_cast<const char*>(ray), sizeof(ray));
   }
   bytes.append(reinterpret_cast<const char*>(regions.data()), regions.size());
+  bytes.append(reinterpret_cast<const char*>(plant.data()), plant.size());
   WriteFileAtomic(path, bytes);
 }
 
@@ -84,23 +104,42 @@ ResidualFileData ReadResidualFileData(const std::filesystem::path& path,
                     fmt::format("version {}, {} floats per ray", version, floats),
                     fmt::format("version 1 … {}, 8 floats per ray", kResidualFileVersion));
   }
+  // Version 3: a longer header naming the byte columns that follow the floats.
+  uint32_t columns = version == 2 ? kColumnRegions : 0u;
+  size_t header = kHeaderBytes;
+  if (version >= 3) {
+    header = kHeaderBytesV3;
+    if (bytes.size() < header) {
+      throw UserError(where, "residual file has the wrong size (truncated header)",
+                      fmt::format("{} bytes", bytes.size()), "a 32-byte version 3 header");
+    }
+    std::memcpy(&columns, bytes.data() + 24, 4);
+    if ((columns & ~(kColumnRegions | kColumnPlant)) != 0) {
+      throw UserError(where, "unknown residual file columns", fmt::format("mask {}", columns),
+                      "bit 0 (region labels) and bit 1 (plant flags) only");
+    }
+  }
+  const bool has_regions = (columns & kColumnRegions) != 0;
+  const bool has_plant = (columns & kColumnPlant) != 0;
   // Checked: a corrupt n (2^59 + 10) must not wrap the size below (and allocate max_size()).
-  const uint64_t bytes_per_ray = kFloatsPerRay * sizeof(float) + (version >= 2 ? 1 : 0);
-  if (n > (bytes.size() - kHeaderBytes) / bytes_per_ray) {
+  const uint64_t bytes_per_ray =
+      kFloatsPerRay * sizeof(float) + (has_regions ? 1 : 0) + (has_plant ? 1 : 0);
+  if (n > (bytes.size() - header) / bytes_per_ray) {
     throw UserError(where, "residual file has the wrong size (truncated or corrupt)",
                     fmt::format("{} bytes", bytes.size()),
                     fmt::format("{} bytes each for the {} rays the header declares", bytes_per_ray,
                                 n));
   }
-  const size_t label_bytes = version >= 2 ? n : 0;
-  const size_t expected = kHeaderBytes + n * kFloatsPerRay * sizeof(float) + label_bytes;
+  const size_t label_bytes = has_regions ? n : 0;
+  const size_t plant_bytes = has_plant ? n : 0;
+  const size_t expected = header + n * kFloatsPerRay * sizeof(float) + label_bytes + plant_bytes;
   if (bytes.size() != expected) {
     throw UserError(where, "residual file has the wrong size (truncated or corrupt)",
                     fmt::format("{} bytes", bytes.size()),
                     fmt::format("{} bytes for {} rays", expected, n));
   }
   std::vector<float> raw(n * kFloatsPerRay);
-  std::memcpy(raw.data(), bytes.data() + kHeaderBytes, raw.size() * sizeof(float));
+  std::memcpy(raw.data(), bytes.data() + header, raw.size() * sizeof(float));
   std::vector<float> pred(3 * n), truth(3 * n), u_al(n), u_ep(n);
   for (uint64_t j = 0; j < n; ++j) {
     const float* r = raw.data() + j * kFloatsPerRay;
@@ -121,8 +160,15 @@ ResidualFileData ReadResidualFileData(const std::filesystem::path& path,
   ResidualFileData data;
   data.version = version;
   data.residuals = MakePlantResiduals(plant, pred, truth, u_al, u_ep, where);
-  const char* labels = bytes.data() + kHeaderBytes + raw.size() * sizeof(float);
+  const char* labels = bytes.data() + header + raw.size() * sizeof(float);
   data.regions.assign(labels, labels + label_bytes);
+  data.plant.assign(labels + label_bytes, labels + label_bytes + plant_bytes);
+  for (size_t j = 0; j < data.plant.size(); ++j) {
+    if (data.plant[j] > 1) {
+      throw UserError(where, fmt::format("ray {} has a bad plant flag", j),
+                      std::to_string(data.plant[j]), "0 (background) or 1 (plant)");
+    }
+  }
   for (size_t j = 0; j < data.regions.size(); ++j) {
     if (data.regions[j] > kMaxRegionLabel) {
       throw UserError(where, fmt::format("ray {} has an unknown region label", j),
