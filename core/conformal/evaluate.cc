@@ -159,6 +159,29 @@ std::vector<MethodEvaluation> EvaluateWithStore(const CalibrationStore& store,
   return out;
 }
 
+std::vector<StratumCoverage> EvaluateStrataWithStore(const CalibrationStore& store,
+                                                     const std::vector<StratifiedResiduals>& test,
+                                                     const CoverageOptions& options) {
+  std::vector<StratumCoverage> out;
+  if (!AllHaveStrata(test)) return out;
+  const double eps = store.metadata.epsilon;
+  const UncertaintySource source = store.metadata.source;
+  for (const std::string& name : store.StratumNames()) {
+    const CalibrationStratum s = ParseStratum(name, "calibration store stratum");
+    const ConformalQuantile q = store.StratumQuantile(name);
+    if (s != CalibrationStratum::kAll) {
+      out.push_back(EvaluateStratum(name, q, SelectStratumOfPlants(test, s), options.alphas, eps,
+                                    source));
+      continue;
+    }
+    for (CalibrationStratum t : {CalibrationStratum::kPlant, CalibrationStratum::kBackground}) {
+      out.push_back(EvaluateStratum(std::string(StratumName(t)) + "_pooled_q", q,
+                                    SelectStratumOfPlants(test, t), options.alphas, eps, source));
+    }
+  }
+  return out;
+}
+
 Json EvaluationToJson(const std::vector<MethodEvaluation>& evaluations) {
   Json methods = Json::array();
   for (const MethodEvaluation& ev : evaluations) {

@@ -12,6 +12,7 @@
 #include "core/conformal/calibration_store.h"
 #include "core/conformal/metrics.h"
 #include "core/conformal/scores.h"
+#include "core/conformal/strata.h"
 #include "core/util/json.h"
 
 namespace plantnerf::conformal {
@@ -63,6 +64,14 @@ std::vector<MethodEvaluation> EvaluateMethods(
 std::vector<MethodEvaluation> EvaluateWithStore(const CalibrationStore& store,
                                                 const std::vector<PlantResiduals>& test,
                                                 const CoverageOptions& options);
+
+// Per stratum of `store` (core/conformal/strata.h): each stratum's q̂ on the test plants' rays of
+// that stratum; for a pooled store ("all"), its one q̂ on the plant rays and on the background
+// rays separately ("plant_pooled_q", "background_pooled_q"). Empty when a test plant has no plant
+// flags. ε and the uncertainty source are the store's.
+std::vector<StratumCoverage> EvaluateStrataWithStore(const CalibrationStore& store,
+                                                     const std::vector<StratifiedResiduals>& test,
+                                                     const CoverageOptions& options);
 
 // The evaluation as JSON (infinite values as "inf"): one object per method with per-α pooled
 // and per-plant coverage, widths, ECE, AUSE and NLL.
