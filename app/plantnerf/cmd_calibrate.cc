@@ -1,8 +1,9 @@
 // `plantnerf calibrate --plants <p1> <p2> … -o cal/ [--epsilon 1e-6] [--uncertainty total]
-//  [--preset fast] [--frames 30]`: split-conformal calibration on held-out calibration plants
-// (core/conformal). Reads each plant's `<plant>/maps/residuals.bin` (or a residuals.bin path
-// given directly), writes the calibration store cal/scores.bin + cal/calibration.json. The work is
-// pipeline::CalibrateFromPlants, as in `plantnerf batch`.
+//  [--preset fast] [--frames 30] [--calibrate-on plant|all|background]`: split-conformal
+// calibration on held-out calibration plants (core/conformal). Reads each plant's
+// `<plant>/maps/residuals.bin` (or a residuals.bin path given directly), writes the calibration
+// store cal/scores.bin + cal/calibration.json (+ scores_<stratum>.bin for the other stratum when
+// the plants have masks). The work is pipeline::CalibrateFromPlants, as in `plantnerf batch`.
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -24,6 +25,7 @@ cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) 
     std::string uncertainty = "total";
     std::string preset;
     int frames = 0;
+    std::string calibrate_on = "plant";
   };
   auto args = std::make_shared<Args>();
   app->add_option("--plants", args->plants,
@@ -39,6 +41,11 @@ cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) 
   app->add_option("--preset", args->preset, "Field preset the plants were trained with (recorded)");
   app->add_option("--frames", args->frames, "Frames per plant N (recorded)")
       ->check(cli::IntegerIn(0, 100000));
+  app->add_option("--calibrate-on", args->calibrate_on,
+                  "Rays that give q̂ when the plants have masks: plant (the background rays kept "
+                  "as their own stratum), all (pooled) or background; without masks: all")
+      ->check(CLI::IsMember({"plant", "all", "background"}))
+      ->capture_default_str();
 
   return [args, &flags]() {
     conformal::CalibrationOptions options;
@@ -46,6 +53,7 @@ cli::CommandRunner SetupCalibrate(CLI::App* app, const cli::GlobalFlags& flags) 
     options.source = conformal::ParseUncertaintySource(args->uncertainty, "--uncertainty");
     options.preset = args->preset;
     options.frames_per_plant = args->frames;
+    options.calibrate_on = conformal::ParseStratum(args->calibrate_on, "--calibrate-on");
     const std::vector<std::filesystem::path> plants(args->plants.begin(), args->plants.end());
     const conformal::CalibrationSummary summary =
         pipeline::CalibrateFromPlants(plants, options, args->output);

@@ -43,7 +43,8 @@ struct BatchCalibrationOptions {
             {"epsilon", calibration.epsilon},
             {"uncertainty", std::string(conformal::UncertaintySourceName(calibration.source))},
             {"preset", calibration.preset},
-            {"frames_per_plant", calibration.frames_per_plant}};
+            {"frames_per_plant", calibration.frames_per_plant},
+            {"calibrate_on", std::string(conformal::StratumName(calibration.calibrate_on))}};
   }
 };
 

@@ -69,6 +69,16 @@ conformal::PlantResiduals ReadPlantResidualsArgument(const fs::path& path) {
   return conformal::ReadPlantResiduals(path);
 }
 
+conformal::StratifiedResiduals ReadStratifiedResidualsArgument(const fs::path& path) {
+  if (fs::is_regular_file(path)) {
+    const fs::path plant_dir = path.parent_path().parent_path();
+    const std::string name =
+        plant_dir.filename().empty() ? path.stem().string() : plant_dir.filename().string();
+    return conformal::ToStratified(conformal::ReadResidualFileData(path, name));
+  }
+  return conformal::ToStratified(conformal::ReadPlantResidualData(path));
+}
+
 conformal::CalibrationSummary CalibrateFromPlants(const std::vector<fs::path>& plants,
                                                   const conformal::CalibrationOptions& options,
                                                   const fs::path& output) {
@@ -84,13 +94,48 @@ conformal::CalibrationSummary CalibrateFromPlants(const std::vector<fs::path>& p
     }
     seen.push_back(key);
   }
-  std::vector<conformal::PlantScores> scores;
+  std::vector<conformal::StratifiedResiduals> residuals;
+  std::vector<std::string> unmasked;  // plants without plant flags
   for (const fs::path& p : plants) {
-    const conformal::PlantResiduals residuals = ReadPlantResidualsArgument(p);
-    LogInfo("calibration plant {}: {} rays", residuals.plant, residuals.size());
-    scores.push_back(residuals.Scores(options.source, options.epsilon, p.string()));
+    residuals.push_back(ReadStratifiedResidualsArgument(p));
+    const conformal::StratifiedResiduals& r = residuals.back();
+    if (!r.HasStrata()) unmasked.push_back(r.residuals.plant);
+    LogInfo("calibration plant {}: {} rays{}", r.residuals.plant, r.residuals.size(),
+            r.HasStrata() ? fmt::format(" ({} plant rays)",
+                                        std::count(r.plant.begin(), r.plant.end(), uint8_t{1}))
+                          : " (no plant mask)");
   }
-  const conformal::CalibrationStore store = conformal::BuildCalibrationStore(scores, options);
+  using conformal::CalibrationStratum;
+  CalibrationStratum main = options.calibrate_on;
+  std::string note;
+  if (main != CalibrationStratum::kAll && !unmasked.empty()) {
+    std::string names;
+    for (const std::string& n : unmasked) names += (names.empty() ? "" : ", ") + n;
+    note = fmt::format("pooled over all rays: no plant mask for {}", names);
+    LogWarning("calibrate: --calibrate-on {} needs plant masks; {} (calibrating on all rays, "
+               "as before masks)",
+               conformal::StratumName(main), note);
+    main = CalibrationStratum::kAll;
+  }
+  auto scores_of = [&](CalibrationStratum s) {
+    std::vector<conformal::PlantScores> scores;
+    for (size_t i = 0; i < residuals.size(); ++i) {
+      const conformal::PlantResiduals part = conformal::SelectStratum(residuals[i], s);
+      scores.push_back(part.Scores(options.source, options.epsilon, plants[i].string()));
+    }
+    return scores;
+  };
+  conformal::CalibrationStore store = conformal::BuildCalibrationStore(
+      scores_of(main), options, std::string(conformal::StratumName(main)));
+  store.metadata.note = note;
+  if (main != CalibrationStratum::kAll) {
+    const CalibrationStratum other = main == CalibrationStratum::kPlant
+                                         ? CalibrationStratum::kBackground
+                                         : CalibrationStratum::kPlant;
+    conformal::AddStratum(&store, std::string(conformal::StratumName(other)), scores_of(other));
+  } else if (note.empty() && unmasked.empty()) {
+    store.metadata.note = "pooled over all rays (--calibrate-on all)";
+  }
   conformal::SaveCalibrationStore(store, output);
   return conformal::SummarizeCalibration(store);
 }
@@ -98,9 +143,15 @@ conformal::CalibrationSummary CalibrateFromPlants(const std::vector<fs::path>& p
 std::string CalibrationReport(const conformal::CalibrationSummary& summary, const fs::path& output) {
   std::string text = summary.message + "\n";
   for (size_t i = 0; i < summary.alphas.size(); ++i) {
-    text += fmt::format("  alpha {:.2f}: q̂ = {:.4g}   plant-level λ̂ = {:.4g}\n", summary.alphas[i],
+    text += fmt::format("  alpha {:.2f}: q̂ = {:.4g}   plant-level λ̂ = {:.4g}", summary.alphas[i],
                         summary.q_hat[i], summary.plant_threshold[i]);
+    for (size_t s = 1; s < summary.strata.size(); ++s) {
+      text += fmt::format("   q̂[{}] = {:.4g}", summary.strata[s], summary.strata_q_hat[s][i]);
+    }
+    text += "\n";
   }
+  text += fmt::format("  calibrated on: {} rays{}\n", summary.stratum,
+                      summary.note.empty() ? "" : " — " + summary.note);
   text += fmt::format("store written to {}", output.string());
   return text;
 }

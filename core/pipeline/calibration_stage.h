@@ -53,9 +53,15 @@ StageSpec MakeCalibrationStage(const std::filesystem::path& project,
 // plant is named after the folder two levels up (<plant>/maps/residuals.bin), else its stem.
 conformal::PlantResiduals ReadPlantResidualsArgument(const std::filesystem::path& path);
 
+// As ReadPlantResidualsArgument, with each ray's plant flag (conformal::ToStratified).
+conformal::StratifiedResiduals ReadStratifiedResidualsArgument(const std::filesystem::path& path);
+
 // Builds a calibration store from `plants` (folders or residual files) with `options` and writes
-// it to `output` (scores.bin + calibration.json). Throws UserError for invalid options or a bad
-// residual file (naming it).
+// it to `output` (scores.bin + calibration.json). With plant flags on every plant, the main
+// stratum is options.calibrate_on and the other one (plant / background) is kept as a further
+// stratum; with "all", or when any plant has no flags (no masks), the store is pooled over all
+// rays, with a note saying why. Throws UserError for invalid options or a bad residual file
+// (naming it).
 conformal::CalibrationSummary CalibrateFromPlants(const std::vector<std::filesystem::path>& plants,
                                                   const conformal::CalibrationOptions& options,
                                                   const std::filesystem::path& output);
