@@ -45,6 +45,7 @@ Json MapsSummary::ToJson() const {
               {"residual_rays", residual_rays},
               {"residual_file", residual_file.string()},
               {"residual_region_counts", residual_region_counts},
+              {"residual_plant_rays", residual_plant_rays},
               {"seconds", seconds},
               {"message", message}};
 }
@@ -109,7 +110,9 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
   summary.dropout_p = model.field->DropoutProbability();
   std::vector<float> res_pred, res_true, res_al, res_ep;
   std::vector<uint8_t> res_region;
+  std::vector<uint8_t> res_plant;  // plant flags from the held-out views' masks
   bool all_labelled = static_cast<bool>(regions);
+  bool all_masked = true;
   for (int v : views) {
     const model::TrainingView& view = data.views()[v];
     model::RayBatch rays;
@@ -163,6 +166,11 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
       res_true.insert(res_true.end(), rays.rgb.begin(), rays.rgb.end());
       res_al.insert(res_al.end(), u.u_al.begin(), u.u_al.end());
       res_ep.insert(res_ep.end(), u.u_ep.begin(), u.u_ep.end());
+      if (all_masked && static_cast<int64_t>(view.mask.size()) == rays.size()) {
+        for (uint8_t m : view.mask) res_plant.push_back(m != 0 ? 1 : 0);
+      } else {
+        all_masked = false;
+      }
       if (all_labelled) {
         const std::vector<uint8_t> labels = regions(v, rays);
         all_labelled = static_cast<int64_t>(labels.size()) == rays.size();
@@ -181,8 +189,12 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
     } else {
       summary.residual_file = maps_dir / "residuals.bin";
       if (!all_labelled) res_region.clear();
+      if (!all_masked) res_plant.clear();
       conformal::WriteResidualFile(summary.residual_file, res_pred, res_true, res_al, res_ep,
-                                   res_region);
+                                   res_region, res_plant);
+      if (!res_plant.empty()) {
+        summary.residual_plant_rays = std::count(res_plant.begin(), res_plant.end(), uint8_t{1});
+      }
       summary.residual_rays = static_cast<int64_t>(res_al.size());
       for (uint8_t r : res_region) {
         if (r >= summary.residual_region_counts.size()) summary.residual_region_counts.resize(r + 1);
@@ -199,6 +211,9 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
     summary.message += fmt::format("; {} held-out rays → {}{}", summary.residual_rays,
                                    summary.residual_file.string(),
                                    summary.residual_region_counts.empty() ? "" : " (with region labels)");
+    summary.message += summary.residual_plant_rays >= 0
+                           ? fmt::format("; {} plant rays (masks)", summary.residual_plant_rays)
+                           : "; no plant masks on every held-out view: no plant flags";
   }
   Json report = summary.ToJson();
   report["options"] = options.ToJson();

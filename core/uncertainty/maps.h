@@ -11,7 +11,7 @@
 // where <stem> = "<view index, 3 digits>_<frame name>". Also the maps index (ProjectLayout::MapsIndexFile: options, per-view
 // PSNR and mean U's, timings) and — from the held-out views, whose pixels were never trained on —
 // the plant's residual file (core/conformal/residual_file.h: every held-out pixel's prediction,
-// ground truth, U_al, U_ep), which `plantnerf calibrate` and `plantnerf coverage` read.
+// ground truth, U_al, U_ep, and its plant flag when the views have masks), which `plantnerf calibrate` and `plantnerf coverage` read.
 #pragma once
 
 #include <cstdint>
@@ -73,6 +73,9 @@ struct MapsSummary {
   // Rays per region label (index = label, core/synth/regions.h) in the residual file; empty when
   // the file has no region labels.
   std::vector<int64_t> residual_region_counts;
+  // Plant rays (plant mask) in the residual file; -1 when a held-out view has no mask and the
+  // file has no plant flags.
+  int64_t residual_plant_rays = -1;
   double seconds = 0.0;                // wall time of everything
   std::string message;                 // one line per view plus a total, for the CLI
   // JSON object with every field.
@@ -87,7 +90,8 @@ using RayRegionFn = std::function<std::vector<uint8_t>(int view, const model::Ra
 // header comment into `maps_dir` (created when missing), atomically. The residual file is
 // `maps_dir`/residuals.bin (the conformal convention when maps_dir is <project>/maps); when
 // `regions` is given and labels every held-out view, the file carries a region label per ray
-// (residual file version 2). Throws UserError for invalid options, an out-of-range view, or no
+// (residual file version 2); when every held-out view has a plant mask (TrainingView::mask), each
+// ray's plant flag too (version 3). Throws UserError for invalid options, an out-of-range view, or no
 // views.
 MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::TrainingData& data,
                                  const std::vector<int>& views,
