@@ -1,7 +1,11 @@
 // `plantnerf coverage --cal cal/ --plants <p3> … [--alpha 0.05,0.1,0.15,0.2] [-o coverage.json]`
 // or `--cal-plants <p1> <p2> …` instead of --cal: coverage (pooled and per plant), mean interval
 // width, ECE, AUSE and NLL of conformal vs uncalibrated MC-Dropout (and the aleatoric-only /
-// epistemic-only baselines) on the test plants' maps/residuals.bin (core/conformal).
+// epistemic-only baselines) on the test plants' maps/residuals.bin (core/conformal). When the
+// plants have plant flags (masks, or synth region labels), the method table is on the rays of
+// the calibration stratum (a store's own, or `--calibrate-on` with --cal-plants: plant by
+// default), and a strata table gives plant and background coverage, each under its own q̂
+// (Mondrian) and under one pooled q̂, pooled over the test plants and per plant.
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -36,10 +40,28 @@ std::vector<double> ParseAlphas(const std::string& text) {
   return alphas;
 }
 
-std::vector<conformal::PlantResiduals> ReadPlants(const std::vector<std::string>& dirs) {
-  std::vector<conformal::PlantResiduals> plants;
-  for (const std::string& d : dirs) plants.push_back(conformal::ReadPlantResiduals(d));
+std::vector<conformal::StratifiedResiduals> ReadPlants(const std::vector<std::string>& dirs) {
+  std::vector<conformal::StratifiedResiduals> plants;
+  for (const std::string& d : dirs) {
+    plants.push_back(conformal::ToStratified(conformal::ReadPlantResidualData(d)));
+  }
   return plants;
+}
+
+std::string StrataTable(const std::vector<conformal::StratumCoverage>& strata) {
+  if (strata.empty()) return "";
+  std::string text = fmt::format("\n{:<22} {:>5} {:>9} {:>9} {:>8} {:>9} {:>17}\n", "stratum",
+                                 "alpha", "cal rays", "test rays", "q", "coverage",
+                                 "per-plant min-max");
+  for (const auto& s : strata) {
+    for (size_t i = 0; i < s.alphas.size(); ++i) {
+      const auto& c = s.coverage[i];
+      text += fmt::format("{:<22} {:>5.2f} {:>9} {:>9} {:>8.4g} {:>8.2f}% {:>7.2f}%-{:>6.2f}%\n",
+                          s.stratum, s.alphas[i], s.calibration_rays, s.test_rays, s.q_hat[i],
+                          100 * c.pooled, 100 * c.min_per_plant, 100 * c.max_per_plant);
+    }
+  }
+  return text;
 }
 
 std::string Table(const std::vector<conformal::MethodEvaluation>& evaluations) {
@@ -70,6 +92,7 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
     double epsilon = conformal::kDefaultEpsilon;
     std::string output;
     bool trace_variances = false;
+    std::string calibrate_on = "plant";
   };
   auto args = std::make_shared<Args>();
   auto* cal = app->add_option("--cal", args->cal, "Calibration store folder (plantnerf calibrate)");
@@ -85,6 +108,11 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
                   "ε of the scores (with --cal-plants; a store has its own)")
       ->capture_default_str();
   app->add_option("-o,--output", args->output, "Also write the full evaluation as JSON here");
+  app->add_option("--calibrate-on", args->calibrate_on,
+                  "With --cal-plants and plant masks: the rays that calibrate and are tested in "
+                  "the method table (plant, all or background); the strata table has both")
+      ->check(CLI::IsMember({"plant", "all", "background"}))
+      ->capture_default_str();
   app->add_flag("--trace-variances", args->trace_variances,
                 "U_al and U_ep in the residual files are sums over RGB (files written before the "
                 "per-channel convention; default: per-channel variances); affects the "
@@ -97,19 +125,62 @@ cli::CommandRunner SetupCoverage(CLI::App* app, const cli::GlobalFlags& flags) {
     options.trace_variances = args->trace_variances;
     std::string error;
     if (!options.IsValid(&error)) throw UserError("coverage", error);
-    const std::vector<conformal::PlantResiduals> test = ReadPlants(args->plants);
+    using conformal::CalibrationStratum;
+    const std::vector<conformal::StratifiedResiduals> test = ReadPlants(args->plants);
     std::vector<conformal::MethodEvaluation> evaluations;
+    std::vector<conformal::StratumCoverage> strata;
+    std::string stratum = "all";
+    std::string note;
     if (!args->cal.empty()) {
-      evaluations =
-          conformal::EvaluateWithStore(conformal::LoadCalibrationStore(args->cal), test, options);
+      const conformal::CalibrationStore store = conformal::LoadCalibrationStore(args->cal);
+      std::vector<conformal::PlantResiduals> method_test = conformal::ResidualsOf(test);
+      if (store.metadata.stratum != "all") {
+        if (conformal::AllHaveStrata(test)) {
+          stratum = store.metadata.stratum;
+          method_test = conformal::SelectStratumOfPlants(
+              test, conformal::ParseStratum(stratum, "calibration store stratum"));
+        } else {
+          note = fmt::format("the store is calibrated on {} rays but a test plant has no plant "
+                             "mask: the method table is on all its rays",
+                             store.metadata.stratum);
+        }
+      } else if (!store.metadata.note.empty()) {
+        note = store.metadata.note;
+      }
+      evaluations = conformal::EvaluateWithStore(store, method_test, options);
+      strata = conformal::EvaluateStrataWithStore(store, test, options);
     } else if (!args->cal_plants.empty()) {
-      evaluations = conformal::EvaluateMethods(ReadPlants(args->cal_plants), test, options);
+      const std::vector<conformal::StratifiedResiduals> cal = ReadPlants(args->cal_plants);
+      const CalibrationStratum on = conformal::ParseStratum(args->calibrate_on, "--calibrate-on");
+      const bool masked = conformal::AllHaveStrata(cal) && conformal::AllHaveStrata(test);
+      if (masked) {
+        strata = conformal::EvaluatePlantBackgroundStrata(cal, test, options.alphas,
+                                                          options.epsilon);
+        const auto pooled =
+            conformal::EvaluatePooledOnStrata(cal, test, options.alphas, options.epsilon);
+        strata.insert(strata.end(), pooled.begin(), pooled.end());
+      }
+      if (masked && on != CalibrationStratum::kAll) {
+        stratum = std::string(conformal::StratumName(on));
+        evaluations = conformal::EvaluateMethods(conformal::SelectStratumOfPlants(cal, on),
+                                                 conformal::SelectStratumOfPlants(test, on),
+                                                 options);
+      } else {
+        if (!masked) note = "no plant masks on every plant: pooled over all rays";
+        evaluations = conformal::EvaluateMethods(conformal::ResidualsOf(cal),
+                                                 conformal::ResidualsOf(test), options);
+      }
     } else {
       throw UserError("coverage", "no calibration given", "", "--cal <store> or --cal-plants <p…>");
     }
-    const Json json = conformal::EvaluationToJson(evaluations);
+    Json json = conformal::EvaluationToJson(evaluations);
+    json["stratum"] = stratum;
+    json["note"] = note;
+    json["strata"] = conformal::StrataToJson(strata);
     if (!args->output.empty()) WriteJsonFile(args->output, json);
-    cli::PrintSummary(flags, json, Table(evaluations));
+    const std::string header = fmt::format("methods on {} rays{}\n", stratum,
+                                           note.empty() ? "" : " (" + note + ")");
+    cli::PrintSummary(flags, json, header + Table(evaluations) + StrataTable(strata));
     return static_cast<int>(kExitOk);
   };
 }
