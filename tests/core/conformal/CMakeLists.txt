@@ -8,3 +8,4 @@ plantnerf_add_test(MODULE conformal NAME cli SRCS cli_test.cc DEPS plantnerf_con
 if(TARGET plantnerf)
   add_dependencies(test_conformal_cli plantnerf)
 endif()
+plantnerf_add_test(MODULE conformal NAME strata SRCS strata_test.cc DEPS plantnerf_conformal)
