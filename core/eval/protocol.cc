@@ -383,8 +383,11 @@ std::vector<MethodSummary> SummarizeMethods(const std::vector<const PlantResult*
 // One test plant: every method calibrated on `calibration`, sparsification, regions.
 void TestPlant(const std::vector<conformal::PlantResiduals>& calibration,
                const conformal::PlantResiduals& r, const std::vector<uint8_t>& regions,
+               const std::vector<conformal::StratifiedResiduals>& calibration_strata,
+               const conformal::StratifiedResiduals& test_strata,
                const ProtocolOptions& options, PlantResult* pr,
                std::vector<std::string>* method_names) {
+  pr->strata = ComputePlantStrata(calibration_strata, test_strata, options);
   conformal::CoverageOptions cov;
   cov.alphas = options.alphas;
   cov.epsilon = options.epsilon;
@@ -424,6 +427,7 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
   // Per plant: configuration, base plant, quality, residuals.
   std::vector<conformal::PlantResiduals> residuals;
   std::vector<std::vector<uint8_t>> region_labels;
+  std::vector<std::vector<uint8_t>> plant_flags;  // per ray 1 plant / 0 background; empty: none
   std::vector<int> residual_plant;  // index into result.plants
   std::vector<std::string> bases;   // base plants with residuals, first-appearance order
   for (const BenchmarkPlant& bp : benchmark.plants) {
@@ -455,6 +459,10 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
         result.notes.push_back(fmt::format("{}: maps/residuals.bin has no rays", bp.name));
       } else {
         pr.rays = static_cast<int64_t>(d.residuals.size());
+        plant_flags.push_back(conformal::PlantFlagsOf(d));
+        if (!plant_flags.back().empty()) {
+          pr.plant_rays = std::count(plant_flags.back().begin(), plant_flags.back().end(), 1);
+        }
         residual_plant.push_back(static_cast<int>(result.plants.size()));
         residuals.push_back(std::move(d.residuals));
         region_labels.push_back(std::move(d.regions));
@@ -480,6 +488,7 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
     for (const std::string& config : result.configs) {
       for (int k = 0; k < result.folds_used; ++k) {
         std::vector<conformal::PlantResiduals> calibration;
+        std::vector<conformal::StratifiedResiduals> calibration_strata;
         std::vector<int> test;
         for (int i = 0; i < n_res; ++i) {
           const PlantResult& pr = result.plants[residual_plant[i]];
@@ -488,6 +497,7 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
             test.push_back(i);
           } else {
             calibration.push_back(residuals[i]);
+            calibration_strata.push_back({residuals[i], plant_flags[i]});
           }
         }
         if (test.empty()) continue;
@@ -501,7 +511,8 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
         for (int i : test) {
           PlantResult& pr = result.plants[residual_plant[i]];
           pr.fold = k;
-          TestPlant(calibration, residuals[i], region_labels[i], options, &pr, &method_names);
+          TestPlant(calibration, residuals[i], region_labels[i], calibration_strata,
+                    {residuals[i], plant_flags[i]}, options, &pr, &method_names);
         }
       }
     }
@@ -537,6 +548,7 @@ ProtocolResult RunProtocol(const Benchmark& benchmark, const ProtocolOptions& op
   result.ssim = SummarizeOverPlants(ssim, options.bootstrap);
   result.groupings = ComputeGroupings(result);
   result.regions = SummarizeRegions(result);
+  result.strata = SummarizeStrata(result);
 
   // Real projects: within-scene split and the reference plants across domains.
   std::vector<conformal::PlantResiduals> reference_residuals;

@@ -39,6 +39,7 @@
 
 #include "core/conformal/metrics.h"
 #include "core/conformal/scores.h"
+#include "core/conformal/strata.h"
 #include "core/eval/statistics.h"
 #include "core/util/json.h"
 
@@ -133,6 +134,17 @@ struct RegionStats {
   std::vector<double> coverage;   // conformal coverage per α (the plant's fold's q)
 };
 
+// One calibration stratum of one test plant (Mondrian split conformal, core/conformal/strata.h):
+// "plant" and "background" each under the q̂ of the same stratum of the fold's calibration
+// plants, and "plant_pooled_q" / "background_pooled_q" under the one q̂ of all their rays.
+struct PlantStratumCoverage {
+  std::string stratum;             // see above
+  int64_t rays = 0;                // test rays of the stratum on this plant
+  int64_t calibration_rays = 0;    // calibration scores behind q̂ (n_s)
+  std::vector<double> coverage;    // per α (NaN when the plant has no ray of the stratum)
+  std::vector<double> q_hat;       // per α
+};
+
 // Everything about one benchmark plant.
 struct PlantResult {
   std::string name;                          // plant name
@@ -148,6 +160,8 @@ struct PlantResult {
   conformal::SparsificationCurve sparsification_aleatoric;  // by U_al
   conformal::SparsificationCurve sparsification_epistemic;  // by U_ep
   std::vector<RegionStats> regions;          // labels present (empty: unlabelled residual file)
+  int64_t plant_rays = -1;                   // rays with plant flag 1 (-1: no flags)
+  std::vector<PlantStratumCoverage> strata;  // empty: this or a calibration plant has no flags
 };
 
 // A statistic over plants: mean with its bootstrap interval, plus extremes.
@@ -219,6 +233,15 @@ struct RegionSummary {
   OverPlants coverage;           // per-plant conformal coverage at α = 0.10
 };
 
+// A stratum over the test plants of the reference configuration.
+struct StratumSummary {
+  std::string stratum;                   // as PlantStratumCoverage
+  int plants = 0;                        // test plants with rays of the stratum
+  int64_t rays = 0;                      // their rays of the stratum
+  std::vector<double> pooled_coverage;   // per α: covered / rays over those plants
+  std::vector<OverPlants> coverage;      // per α: per-plant coverage
+};
+
 // Coverage and width of two methods on a real plant, per α.
 struct RealCalibration {
   std::string description;        // what calibrated and what was tested
@@ -252,6 +275,7 @@ struct ProtocolResult {
   OverPlants psnr, ssim;                    // over the reference configuration's plants
   std::vector<Grouping> groupings;          // fields with ≥ 2 values
   std::vector<RegionSummary> regions;       // Table 11 (empty: no labelled residual file)
+  std::vector<StratumSummary> strata;       // plant / background strata (empty: no plant flags)
   std::vector<RealPlantResult> real;        // real projects
   conformal::SparsificationCurve mean_sparsification_total;      // mean over plants
   conformal::SparsificationCurve mean_sparsification_aleatoric;  // mean over plants
@@ -307,6 +331,15 @@ std::vector<Grouping> ComputeGroupings(const ProtocolResult& result);
 std::vector<RegionStats> ComputeRegionStats(const conformal::PlantResiduals& residuals,
                                             const std::vector<uint8_t>& regions,
                                             const PlantMethodMetrics& conformal, double epsilon);
+
+// The strata of one test plant `test` under the fold's `calibration` plants (see
+// PlantStratumCoverage); empty unless every plant has plant flags.
+std::vector<PlantStratumCoverage> ComputePlantStrata(
+    const std::vector<conformal::StratifiedResiduals>& calibration,
+    const conformal::StratifiedResiduals& test, const ProtocolOptions& options);
+
+// The strata over the reference configuration's test plants.
+std::vector<StratumSummary> SummarizeStrata(const ProtocolResult& result);
 
 // Table 11 rows over the reference configuration's test plants.
 std::vector<RegionSummary> SummarizeRegions(const ProtocolResult& result);

@@ -66,6 +66,15 @@ Json ExtrasJson(const ProtocolResult& r) {
                        {"conformal_coverage", OverPlantsJson(s.coverage)}});
   }
   j["regions"] = regions;
+  Json strata = Json::array();
+  for (const StratumSummary& st : r.strata) {
+    Json pooled = Json::array(), cov = Json::array();
+    for (double v : st.pooled_coverage) pooled.push_back(Num(v));
+    for (const OverPlants& o : st.coverage) cov.push_back(OverPlantsJson(o));
+    strata.push_back({{"stratum", st.stratum}, {"plants", st.plants}, {"rays", st.rays},
+                      {"pooled_coverage", pooled}, {"coverage_per_plant", cov}});
+  }
+  j["strata"] = strata;
   Json real = Json::array();
   for (const RealPlantResult& p : r.real) {
     real.push_back({{"name", p.name}, {"dir", p.dir.string()}, {"rays", p.rays},
@@ -115,6 +124,16 @@ Json ProtocolResult::ToJson() const {
                     {"mean_u_ep", s.mean_u_ep}, {"conformal_coverage", s.coverage}});
     }
     if (!p.regions.empty()) pj["regions"] = rj;
+    pj["plant_rays"] = p.plant_rays;
+    Json sj = Json::array();
+    for (const PlantStratumCoverage& st : p.strata) {
+      Json cov = Json::array(), q = Json::array();
+      for (double v : st.coverage) cov.push_back(Num(v));
+      for (double v : st.q_hat) q.push_back(Num(v));
+      sj.push_back({{"stratum", st.stratum}, {"rays", st.rays},
+                    {"calibration_rays", st.calibration_rays}, {"coverage", cov}, {"q_hat", q}});
+    }
+    if (!p.strata.empty()) pj["strata"] = sj;
     if (!p.methods.empty()) {
       pj["ause_total"] = Num(p.sparsification_total.ause);
       pj["ause_aleatoric"] = Num(p.sparsification_aleatoric.ause);

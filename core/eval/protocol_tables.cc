@@ -184,6 +184,75 @@ TextTable RealTable(const ProtocolResult& r) {
   return t;
 }
 
+// Plant and background strata over the reference configuration's test plants, per α.
+TextTable StrataTable(const ProtocolResult& r) {
+  TextTable t = NewTable("strata", "Plant and background rays — Mondrian split conformal",
+                         {"stratum", "q̂ from", "α", "target %", "plants", "rays",
+                          "pooled coverage %", "per-plant coverage %", "per-plant min–max %"});
+  for (const StratumSummary& s : r.strata) {
+    const bool pooled_q = s.stratum.find("_pooled_q") != std::string::npos;
+    const std::string name = pooled_q ? s.stratum.substr(0, s.stratum.find("_pooled_q")) : s.stratum;
+    for (size_t a = 0; a < r.options.alphas.size(); ++a) {
+      const OverPlants& c = s.coverage[a];
+      t.rows.push_back({name, pooled_q ? "all rays (pooled)" : name + " rays",
+                        F(r.options.alphas[a], 2), F(100 * (1 - r.options.alphas[a]), 1),
+                        std::to_string(s.plants), std::to_string(s.rays),
+                        F(100 * s.pooled_coverage[a], 2), FormatOverPlants(c, 1, true),
+                        F(100 * c.min, 1) + "–" + F(100 * c.max, 1)});
+    }
+  }
+  if (r.strata.empty()) {
+    t.notes.push_back("No data: no test plant's maps/residuals.bin has plant flags (version 3, "
+                      "from plant masks) or region labels (version 2, synth).");
+  }
+  t.notes.push_back("Stratum of a ray: its plant flag (the view's plant mask), else its synth "
+                    "region label (> 0: the ray hits the plant). q̂ from \"plant rays\": the fold's "
+                    "calibration plants' plant rays only (likewise background); \"all rays "
+                    "(pooled)\": one q̂ from every calibration ray, as before strata. Pooled "
+                    "coverage: covered / rays over all test plants of the reference configuration; "
+                    "per-plant: " + std::string(kCi) + ". Guarantee per stratum s (exchangeable "
+                    "plants): coverage in [1−α, 1−α + 1/(n_s+1)] in expectation.");
+  return t;
+}
+
+// Per plant: each stratum's coverage under its own q̂ and under the pooled q̂.
+TextTable PlantStrataTable(const ProtocolResult& r) {
+  std::vector<std::string> header = {"plant", "fold", "plant rays", "background rays"};
+  for (double a : r.options.alphas) header.push_back(fmt::format("plant α={:.2f} %", a));
+  for (double a : r.options.alphas) header.push_back(fmt::format("background α={:.2f} %", a));
+  header.push_back("plant, pooled q̂, α=0.10 %");
+  TextTable t = NewTable("plant_strata", "Per plant — plant and background strata", header);
+  const int a10 = r.AlphaIndex(0.10);
+  for (const PlantResult& p : r.plants) {
+    if (p.strata.empty()) continue;
+    auto find = [&](const std::string& name) -> const PlantStratumCoverage* {
+      for (const PlantStratumCoverage& s : p.strata) {
+        if (s.stratum == name) return &s;
+      }
+      return nullptr;
+    };
+    const PlantStratumCoverage* plant = find("plant");
+    const PlantStratumCoverage* bg = find("background");
+    const PlantStratumCoverage* pooled = find("plant_pooled_q");
+    std::vector<std::string> row = {p.name, p.fold >= 0 ? std::to_string(p.fold + 1) : "—",
+                                    plant ? std::to_string(plant->rays) : "—",
+                                    bg ? std::to_string(bg->rays) : "—"};
+    for (const PlantStratumCoverage* s : {plant, bg}) {
+      for (size_t a = 0; a < r.options.alphas.size(); ++a) {
+        row.push_back(s && a < s->coverage.size() ? F(100 * s->coverage[a], 1) : "—");
+      }
+    }
+    row.push_back(pooled && a10 >= 0 ? F(100 * pooled->coverage[a10], 1) : "—");
+    t.rows.push_back(std::move(row));
+  }
+  if (t.rows.empty()) t.notes.push_back("No data: no plant flags (see the strata table).");
+  t.notes.push_back("Each plant as a test plant of its fold; coverage under the q̂ of the same "
+                    "stratum of the fold's calibration plants (last column: today's pooled q̂ on "
+                    "the plant rays). Per-plant coverage is conditional on the plant and has no "
+                    "guarantee.");
+  return t;
+}
+
 }  // namespace
 
 std::string FormatOverPlants(const OverPlants& o, int decimals, bool percent) {
@@ -412,6 +481,8 @@ std::vector<TextTable> ProtocolTables(const ProtocolResult& r) {
     tables.push_back(std::move(t));
   }
 
+  tables.push_back(StrataTable(r));
+  tables.push_back(PlantStrataTable(r));
   tables.push_back(RealTable(r));
 
   // Per-plant.

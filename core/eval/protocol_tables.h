@@ -24,7 +24,8 @@ struct TextTable {
 // for none. With `percent` the values are ×100 and the interval reads "91.2 [89.0, 93.1]".
 std::string FormatOverPlants(const OverPlants& o, int decimals, bool percent = false);
 
-// Every table of the protocol result (always the same seven plus a per-plant table, in order).
+// Every table of the protocol result (always the same seven, the two strata tables, the real
+// projects and a per-plant table, in order).
 std::vector<TextTable> ProtocolTables(const ProtocolResult& result);
 
 // The tables as a markdown document; `command` (the command line that produced them) is written
