@@ -149,7 +149,28 @@ TEST(ProtocolRegions, StatsPerLabelAndTable11) {
     if (t.id == "table11") {
       EXPECT_EQ(t.rows.size(), 4u);
     }
+    if (t.id == "strata") EXPECT_EQ(t.rows.size(), 4 * p.options.alphas.size());
+    if (t.id == "plant_strata") EXPECT_EQ(t.rows.size(), 12u);  // every tested plant
   }
+
+  // Strata from the region labels (label > 0 = plant): 3 of 4 rays are plant rays.
+  ASSERT_EQ(p.strata.size(), 4u);
+  EXPECT_EQ(p.strata[0].stratum, "plant");
+  EXPECT_EQ(p.strata[1].stratum, "background");
+  EXPECT_EQ(p.strata[2].stratum, "plant_pooled_q");
+  EXPECT_EQ(p.strata[0].plants, 6);  // reference plants only
+  EXPECT_EQ(p.strata[0].rays, 6 * 1500 * 3 / 4);
+  EXPECT_EQ(p.strata[1].rays, 6 * 1500 / 4);
+  const int a10 = p.AlphaIndex(0.10);
+  EXPECT_NEAR(p.strata[0].pooled_coverage[a10], 0.9, 0.03);
+  EXPECT_NEAR(p.strata[1].pooled_coverage[a10], 0.9, 0.05);
+  for (const PlantResult& pr : p.plants) {
+    EXPECT_EQ(pr.plant_rays, 1500 * 3 / 4);
+    ASSERT_EQ(pr.strata.size(), 4u);
+    EXPECT_EQ(pr.strata[0].calibration_rays + pr.strata[1].calibration_rays,
+              pr.strata[2].calibration_rays);
+  }
+  EXPECT_EQ(p.ToJson()["strata"].size(), 4u);
 }
 
 TEST(ProtocolReal, WithinSceneSplitAndSynthToReal) {
