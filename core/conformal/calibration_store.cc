@@ -438,6 +438,11 @@ CalibrationStore LoadCalibrationStore(const std::filesystem::path& dir) {
       ScoreStratum st;
       st.name = JsonGet<std::string>(strata[i], "name", sctx, "a stratum name");
       (void)ParseStratum(st.name, sctx + ": name");
+      for (const std::string& seen : store.StratumNames()) {
+        if (seen == st.name) {
+          throw UserError(sctx + ": name", "stratum given twice", st.name, "each stratum once");
+        }
+      }
       const int64_t n = JsonGet<int64_t>(strata[i], "n", sctx, "the number of scores");
       st.rays_per_plant =
           JsonGet<std::vector<int64_t>>(strata[i], "rays_per_plant", sctx, "a count per plant");
