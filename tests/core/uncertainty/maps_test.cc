@@ -77,6 +77,12 @@ TEST(UncertaintyMaps, WritesFloatMapsHeatmapsAndResiduals) {
   EXPECT_EQ(summary.residual_rays, 2 * 12 * 12);
   const conformal::PlantResiduals r = conformal::ReadResidualFile(maps / "residuals.bin", "plant");
   EXPECT_EQ(r.size(), 2u * 12 * 12);
+  // The views have no plant masks: no plant flags (the file stays version 1), said in the summary.
+  const conformal::ResidualFileData d = conformal::ReadResidualFileData(maps / "residuals.bin", "p");
+  EXPECT_EQ(d.version, 1u);
+  EXPECT_TRUE(d.plant.empty());
+  EXPECT_EQ(summary.residual_plant_rays, -1);
+  EXPECT_NE(summary.message.find("no plant flags"), std::string::npos) << summary.message;
 }
 
 TEST(UncertaintyMaps, BadInputIsAUserError) {
