@@ -1,4 +1,4 @@
-// `plantnerf mesh <project> [--alpha 0.1] [--factor 1.5] [--no-filter] [--resolution N]`:
+// `plantnerf mesh <project> [--alpha 0.1] [--factor 1.5] [--no-filter] [--resolution N] [--no-masks]`:
 // uncertainty-filtered marching cubes of a trained model. A thin wrapper around
 // pipeline::RunMeshStage (core/pipeline/mesh_stage.h), which writes
 //   <project>/mesh/plant.glb, plant.ply                       (filtered)
@@ -19,11 +19,13 @@ struct MeshArgs {
   std::string project;
   pipeline::MeshStageOptions options;
   bool no_filter = false;
+  bool no_masks = false;
 };
 
 int RunMesh(const MeshArgs& args, const GlobalFlags& flags) {
   pipeline::MeshStageOptions options = args.options;
   options.filter = !args.no_filter;
+  options.use_masks = !args.no_masks;
   if (!(options.alpha > 0 && options.alpha < 1)) {
     throw UserError("--alpha", "miscoverage level out of range", fmt::format("{}", options.alpha), "in (0, 1)");
   }
@@ -46,8 +48,19 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
       ->capture_default_str();
   app->add_option("--tau", o.color_tolerance, "Colour tolerance τ of the halfwidth rule (RGB in [0, 1])")->capture_default_str();
   app->add_flag("--no-filter", args->no_filter, "Do not filter (plant.* equals plant_unfiltered.*)");
-  app->add_option("--resolution", o.resolution, "Grid points along the longest side")->capture_default_str()
-      ->check(IntegerIn(8, 1024));
+  app->add_option("--resolution", o.resolution,
+                  "Grid points along the plant box's longest side (16…1024); 0: automatic, one "
+                  "training pixel at the plant (times --voxel-factor)")
+      ->capture_default_str()->check(IntegerIn(0, 1024));
+  app->add_option("--voxel-factor", o.voxel_factor, "Automatic voxel in training pixels at the plant")
+      ->capture_default_str();
+  app->add_flag("--no-masks", args->no_masks,
+                "Mesh the occupancy grid's box, not the plant masks' visual hull");
+  app->add_option("--hull-fraction", o.hull.min_inside_fraction,
+                  "A hull cell is plant when inside the masks in this fraction of the views seeing it")
+      ->capture_default_str();
+  app->add_option("--hull-dilate", o.hull.dilate_px, "Masks are grown by this many pixels for the hull")
+      ->capture_default_str();
   app->add_option("--iso", o.iso, "Density iso-level (unit-box units; 0: ln 2 / grid spacing)")->capture_default_str();
   app->add_option("--passes", o.passes, "MC-dropout passes per point")->capture_default_str()
       ->check(IntegerIn(2, 256));

@@ -79,6 +79,8 @@ bool MeshOptions::IsValid(std::string* error) const {
     return false;
   };
   if (resolution < 16 || resolution > 1024) return fail(fmt::format("resolution must be in [16, 1024] (got {})", resolution));
+  if (!(voxel_size >= 0) || !std::isfinite(voxel_size)) return fail(fmt::format("voxel_size must be >= 0 (got {})", voxel_size));
+  if (max_grid_points < 4096) return fail(fmt::format("max_grid_points must be >= 4096 (got {})", max_grid_points));
   if (!std::isfinite(iso) || iso < 0.0f) return fail(fmt::format("iso must be a density >= 0 (0: automatic; got {})", iso));
   if (!(filter_factor > 0.0) || !std::isfinite(filter_factor)) return fail(fmt::format("filter_factor must be > 0 (got {})", filter_factor));
   if (!(color_tolerance > 0.0) || !std::isfinite(color_tolerance)) return fail(fmt::format("color_tolerance must be > 0 (got {})", color_tolerance));
@@ -97,7 +99,14 @@ bool MeshOptions::IsValid(std::string* error) const {
 Json MeshOptions::ToJson() const {
   Json dirs = Json::array();
   for (const auto& d : view_directions) dirs.push_back({d.x(), d.y(), d.z()});
-  return {{"resolution", resolution}, {"iso", iso}, {"filter", filter},
+  Json region = nullptr;
+  if (!region_in_world.IsEmpty()) {
+    region = {{"min", {region_in_world.min.x(), region_in_world.min.y(), region_in_world.min.z()}},
+              {"max", {region_in_world.max.x(), region_in_world.max.y(), region_in_world.max.z()}}};
+  }
+  return {{"resolution", resolution}, {"region_in_world", region}, {"voxel_size", voxel_size},
+          {"max_grid_points", max_grid_points}, {"keep_in_world", static_cast<bool>(keep_in_world)},
+          {"iso", iso}, {"filter", filter},
           {"filter_rule", FilterRuleName(filter_rule)}, {"filter_factor", filter_factor},
           {"color_tolerance", color_tolerance}, {"epsilon", epsilon},
           {"q_hat", std::isfinite(q_hat) ? Json(q_hat) : Json("inf")},
@@ -110,6 +119,7 @@ Json MeshOptions::ToJson() const {
 Json MeshSummary::ToJson() const {
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
+          {"points_outside_keep", points_outside_keep}, {"grid_note", grid_note},
           {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")}, {"iso", iso},
           {"mean_u_total_inside", mean_u_total_inside},
           {"u_total_quantiles", {{"p50", u_total_p50}, {"p90", u_total_p90}, {"p99", u_total_p99}}},
@@ -167,6 +177,22 @@ void PointUncertainty(Field& field, const float* positions, int64_t n, const Mes
   for (auto& x : *u_al) x /= nd * passes;
 }
 
+bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi) {
+  const int occ_res = occupancy.resolution();
+  Eigen::Vector3i cmin = Eigen::Vector3i::Constant(occ_res), cmax = Eigen::Vector3i::Constant(-1);
+  for (int k = 0; k < occ_res; ++k)
+    for (int j = 0; j < occ_res; ++j)
+      for (int i = 0; i < occ_res; ++i)
+        if (occupancy.IsCellOccupied(i, j, k)) {
+          cmin = cmin.cwiseMin(Eigen::Vector3i(i, j, k));
+          cmax = cmax.cwiseMax(Eigen::Vector3i(i, j, k));
+        }
+  if (cmax.x() < 0) return false;
+  *lo = ((cmin.array() - 1).cast<float>() / occ_res).max(0.0f).matrix();
+  *hi = ((cmax.array() + 2).cast<float>() / occ_res).min(1.0f).matrix();
+  return true;
+}
+
 MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const SceneBox& box,
                        const MeshOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -175,28 +201,39 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   MeshResult result;
   MeshSummary& summary = result.summary;
 
-  // 1. Region: occupied cells' bounding box plus one cell, in the unit box.
+  // 1. Region: the given world box, else the occupied cells' bounding box plus one cell, in the
+  // unit box.
   Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Ones();
-  int occ_res = 0;
-  if (occupancy) {
-    occ_res = occupancy->resolution();
-    Eigen::Vector3i cmin = Eigen::Vector3i::Constant(occ_res), cmax = Eigen::Vector3i::Constant(-1);
-    for (int k = 0; k < occ_res; ++k)
-      for (int j = 0; j < occ_res; ++j)
-        for (int i = 0; i < occ_res; ++i)
-          if (occupancy->IsCellOccupied(i, j, k)) {
-            cmin = cmin.cwiseMin(Eigen::Vector3i(i, j, k));
-            cmax = cmax.cwiseMax(Eigen::Vector3i(i, j, k));
-          }
-    if (cmax.x() < 0) {
-      summary.message = "the occupancy grid has no occupied cell: empty mesh";
+  const int occ_res = occupancy ? occupancy->resolution() : 0;
+  if (occupancy && !OccupiedRegion(*occupancy, &lo, &hi)) {
+    summary.message = "the occupancy grid has no occupied cell: empty mesh";
+    return result;
+  }
+  if (!options.region_in_world.IsEmpty()) {
+    lo = box.ToUnit(options.region_in_world.min.cast<float>()).cwiseMax(0.0f);
+    hi = box.ToUnit(options.region_in_world.max.cast<float>()).cwiseMin(1.0f);
+    if ((hi.array() <= lo.array()).any()) {
+      summary.message = "the mesh region lies outside the scene box: empty mesh";
       return result;
     }
-    lo = ((cmin.array() - 1).cast<float>() / occ_res).max(0.0f).matrix();
-    hi = ((cmax.array() + 2).cast<float>() / occ_res).min(1.0f).matrix();
   }
   const Eigen::Vector3f extent = hi - lo;
-  const float h = extent.maxCoeff() / (options.resolution - 1);
+  float h = extent.maxCoeff() / (options.resolution - 1);
+  summary.grid_note = fmt::format("{} points along the longest side", options.resolution);
+  if (options.voxel_size > 0) {
+    h = static_cast<float>(options.voxel_size / box.scale);
+    summary.grid_note = fmt::format("voxel {:.4g} (given)", options.voxel_size);
+    if (extent.maxCoeff() / h + 1 > 1024) {
+      h = extent.maxCoeff() / 1023;
+      summary.grid_note += fmt::format(", capped to {:.4g} by the 1024-point side limit", h * box.scale);
+    }
+    const double points = static_cast<double>((extent / h).array().ceil().prod()) ;
+    if (points > static_cast<double>(options.max_grid_points)) {
+      h *= static_cast<float>(std::cbrt(points / static_cast<double>(options.max_grid_points)) * 1.01);
+      summary.grid_note += fmt::format(", capped to {:.4g} by the {} M grid-point budget", h * box.scale,
+                                       options.max_grid_points >> 20);
+    }
+  }
   // One padding layer on each side (always outside, so the surface closes).
   const Eigen::Vector3i dims = ((extent / h).array().ceil().cast<int>() + 3).matrix();
   ScalarGrid grid;
@@ -243,6 +280,12 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
           for (int j = std::max(jb * bs, 1); j <= std::min((jb + 1) * bs, dims.y() - 2); ++j)
             for (int i = std::max(ib * bs, 1); i <= std::min((ib + 1) * bs, dims.x() - 2); ++i) {
               const int64_t id = grid.Index(i, j, k);
+              if (!listed[id] && options.keep_in_world &&
+                  !options.keep_in_world(box.ToWorld(grid.Position(i, j, k)))) {
+                listed[id] = 1;
+                ++summary.points_outside_keep;
+                continue;
+              }
               if (!listed[id]) {
                 listed[id] = 1;
                 point_ids.push_back(id);
@@ -322,9 +365,9 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.components_removed = filtered_cs.components_before - filtered_cs.components_kept;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.message = fmt::format(
-      "mesh: grid {}x{}x{}, iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
+      "mesh: grid {}x{}x{} ({}), iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
       "{} faces filtered / {} unfiltered, {} tiny components dropped, {:.1f} s",
-      dims.x(), dims.y(), dims.z(), iso, summary.points_sampled, summary.points_inside,
+      dims.x(), dims.y(), dims.z(), summary.grid_note, iso, summary.points_sampled, summary.points_inside,
       summary.points_filtered, summary.threshold, summary.filter_rule, summary.faces_filtered, summary.faces_unfiltered,
       summary.components_removed, summary.seconds);
   LogInfo("{}", summary.message);

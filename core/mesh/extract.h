@@ -1,8 +1,9 @@
 // Uncertainty-filtered mesh extraction from a trained field (paper §3.5):
-//  1. the grid covers the bounding box of the occupancy grid's occupied cells (plus one cell),
-//     `resolution` points along its longest side; density σ is sampled only in blocks that
-//     overlap occupied cells (the rest is empty) and the outer layer is set to 0 so every surface
-//     closes;
+//  1. the grid covers the bounding box of the occupancy grid's occupied cells (plus one cell), or
+//     `region_in_world` when set (the plant box of the visual hull), with `resolution` points
+//     along its longest side or a spacing of `voxel_size`; density σ is sampled only in blocks
+//     that overlap occupied cells (the rest is empty), σ := 0 where `keep_in_world` says no (outside
+//     the hull), and the outer layer is set to 0 so every surface closes;
 //  2. at every grid point with σ > iso, K MC-dropout passes (one mask per pass,
 //     DropoutMode::FixedPass) for D view directions give the point's colour mean,
 //     U_ep(x) = 1/(3(K−1)) Σ_k ‖c_k − c̄‖² (per channel, averaged over the directions) and
@@ -21,12 +22,14 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "core/field/field.h"
 #include "core/field/occupancy_grid.h"
+#include "core/geometry/aabb.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/util/json.h"
@@ -60,6 +63,14 @@ bool ParseFilterRule(const std::string& name, FilterRule* rule);
 // Options of ExtractMesh.
 struct MeshOptions {
   int resolution = 192;        // grid points along the longest side of the occupied region (16…1024)
+  // World box to sample instead of the occupied cells' box; empty (default): the occupancy's box.
+  AlignedBox region_in_world;
+  // > 0: the grid spacing in world units, instead of `resolution` (0). Capped so the longest side
+  // has at most 1024 points and the grid at most max_grid_points (the summary says so).
+  double voxel_size = 0.0;
+  int64_t max_grid_points = int64_t{64} << 20;  // dense grid points (memory: ~9 bytes each), ≥ 4096
+  // Where σ may be non-zero (world point → true); empty (default): everywhere.
+  std::function<bool(const Eigen::Vector3f&)> keep_in_world;
   // Density iso-level σ (unit-box units, per unit of t in the unit box); 0: automatic,
   // ln 2 / grid spacing — the density at which a ray crossing one grid cell is 50 % opaque.
   float iso = 0.0f;
@@ -91,6 +102,8 @@ struct MeshSummary {
   int grid_nx = 0, grid_ny = 0, grid_nz = 0;  // sample points per axis
   int64_t points_sampled = 0;     // grid points whose density was evaluated
   int64_t points_inside = 0;      // of those, σ > iso
+  int64_t points_outside_keep = 0;  // grid points in sampled blocks set to 0 by keep_in_world
+  std::string grid_note;          // how the spacing was chosen, and whether it was capped
   int64_t points_filtered = 0;    // inside points zeroed by the uncertainty filter
   double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
   double iso = 0.0;               // density iso-level used (resolved when MeshOptions::iso is 0)
@@ -125,6 +138,10 @@ void PointUncertainty(Field& field, const float* positions_in_unit_box, int64_t 
 // The U_total threshold of `options` (step 3): +∞ when q̂ is not finite (nothing is removed),
 // threshold_override when set, else the rule's value (≥ 0).
 double FilterThreshold(const MeshOptions& options);
+
+// The occupied cells' bounding box plus one cell, in the unit box (step 1's default region);
+// false when no cell is occupied.
+bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi);
 
 // Runs the extraction. `grid` may be null (the whole unit box is sampled). Throws UserError for
 // invalid options.

@@ -7,6 +7,8 @@
 
 #include "core/conformal/calibration_store.h"
 #include "core/io/dataset.h"
+#include "core/io/mask_io.h"
+#include "core/mesh/footprint.h"
 #include "core/mesh/mesh_export.h"
 #include "core/mesh/mesh_topology.h"
 #include "core/model/checkpoint.h"
@@ -20,7 +22,41 @@ namespace fs = std::filesystem;
 
 namespace {
 Json FiniteOrInf(double v) { return std::isfinite(v) ? Json(v) : Json("inf"); }
+
+Json BoxJson(const AlignedBox& b) {
+  if (b.IsEmpty()) return nullptr;
+  return {{"min", {b.min.x(), b.min.y(), b.min.z()}}, {"max", {b.max.x(), b.max.y(), b.max.z()}}};
+}
+
+// Extent of a box along a unit direction.
+double ExtentAlong(const AlignedBox& b, const Eigen::Vector3d& up) {
+  return b.Size().cwiseProduct(up.cwiseAbs()).sum();
+}
 }  // namespace
+
+std::vector<mesh::MaskedView> LoadMaskedViews(const fs::path& project, Dataset dataset) {
+  const project::ProjectLayout layout(project);
+  if (fs::exists(layout.MasksIndexFile())) {
+    for (DatasetFrame& f : dataset.frames) f.mask_path.clear();
+    AttachMaskFolder(&dataset, layout.MasksDir(), /*overwrite=*/true);
+  }
+  std::vector<mesh::MaskedView> views;
+  for (size_t i = 0; i < dataset.frames.size(); ++i) {
+    const DatasetFrame& f = dataset.frames[i];
+    mesh::MaskedView v;
+    v.camera = dataset.camera(i);
+    v.cam_from_world = f.cam_from_world;
+    if (!f.mask_path.empty()) {
+      try {
+        v.mask = LoadMaskFile(f.mask_path, f.mask_marks_background);
+      } catch (const UserError& e) {
+        LogWarning("mesh: the mask of frame {} is not used: {}", f.name, e.what());
+      }
+    }
+    views.push_back(std::move(v));
+  }
+  return views;
+}
 
 bool MeshStageOptions::IsValid(std::string* error) const {
   if (!(alpha > 0 && alpha < 1)) return FailValidation(error, fmt::format("--alpha {} out of range, expected in (0, 1)", alpha));
@@ -32,7 +68,9 @@ bool MeshStageOptions::IsValid(std::string* error) const {
   if (!(color_tolerance > 0) || !std::isfinite(color_tolerance)) {
     return FailValidation(error, fmt::format("--tau {} must be a finite number > 0", color_tolerance));
   }
-  if (resolution < 16 || resolution > 1024) return FailValidation(error, fmt::format("--resolution {} out of range, expected 16…1024", resolution));
+  if (resolution != 0 && (resolution < 16 || resolution > 1024)) return FailValidation(error, fmt::format("--resolution {} out of range, expected 0 (automatic) or 16…1024", resolution));
+  if (!(voxel_factor > 0) || !std::isfinite(voxel_factor)) return FailValidation(error, fmt::format("--voxel-factor {} must be a finite number > 0", voxel_factor));
+  if (!hull.IsValid(error)) return false;
   if (!(iso >= 0) || !std::isfinite(iso)) return FailValidation(error, fmt::format("--iso {} must be ≥ 0", iso));
   if (passes < 2) return FailValidation(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
   return true;
@@ -42,6 +80,7 @@ Json MeshStageOptions::ToJson() const {
   return {{"checkpoint", checkpoint}, {"cal", cal},       {"units", units},
           {"alpha", alpha},           {"factor", factor}, {"filter_rule", filter_rule},
           {"color_tolerance", color_tolerance}, {"filter", filter}, {"resolution", resolution},
+          {"voxel_factor", voxel_factor}, {"use_masks", use_masks}, {"hull", hull.ToJson()},
           {"iso", iso},               {"passes", passes}};
 }
 
@@ -65,7 +104,59 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   const mesh::UpAxis& up = loaded.up;
 
   mesh::MeshOptions options;
-  options.resolution = args.resolution;
+  // The plant box: the masks' visual hull inside the scene box, else the occupied cells' box.
+  const AlignedBox scene_box(model.box.min_in_world.cast<double>(),
+                             (model.box.min_in_world + Eigen::Vector3f::Constant(model.box.scale)).cast<double>());
+  std::vector<mesh::MaskedView> views;
+  if (loaded.dataset) views = LoadMaskedViews(project, *loaded.dataset);
+  const int masked = static_cast<int>(std::count_if(views.begin(), views.end(), [](const mesh::MaskedView& v) { return !v.mask.empty(); }));
+  std::string box_source = "occupancy", box_note;
+  auto hull = std::make_shared<mesh::VisualHull>();
+  if (args.use_masks && masked > 0) {
+    *hull = mesh::ComputeVisualHull(views, scene_box, args.hull);
+    if (hull->ok) {
+      box_source = "visual_hull";
+      options.region_in_world = hull->plant_box;
+      options.keep_in_world = [hull](const Eigen::Vector3f& x) { return hull->Contains(x.cast<double>()); };
+      box_note = fmt::format("visual hull of {} masked views, {} fine cells of {:.4g}",
+                             hull->views_with_masks, hull->fine_plant_cells, hull->cell);
+    } else {
+      box_note = hull->reason;
+      LogWarning("mesh: {}: meshing the occupancy grid's box instead", hull->reason);
+    }
+  } else {
+    box_note = !args.use_masks ? "masks not used (--no-masks)" : "no frame has a plant mask";
+    if (args.use_masks) LogWarning("mesh: {}: meshing the occupancy grid's box instead", box_note);
+  }
+  if (box_source == "occupancy") {
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Ones();
+    if (!model.grid || mesh::OccupiedRegion(*model.grid, &lo, &hi)) {
+      options.region_in_world = AlignedBox(model.box.ToWorld(lo).cast<double>(), model.box.ToWorld(hi).cast<double>());
+    }
+  }
+  // The voxel: the explicit resolution, else the training pixel's footprint at the plant.
+  std::string voxel_rule = fmt::format("--resolution {}", args.resolution);
+  options.resolution = args.resolution > 0 ? args.resolution : 192;
+  if (args.resolution == 0) {
+    std::vector<Camera> cameras;
+    std::vector<Rigid3> poses;
+    if (loaded.dataset) {
+      for (size_t i = 0; i < loaded.dataset->frames.size(); ++i) {
+        cameras.push_back(loaded.dataset->camera(i));
+        poses.push_back(loaded.dataset->frames[i].cam_from_world);
+      }
+    }
+    const int downscale = std::max(1, loaded.trained.data_options.downscale);
+    const Eigen::Vector3d centre = options.region_in_world.IsEmpty() ? scene_box.Center() : options.region_in_world.Center();
+    const double footprint = mesh::MedianPixelFootprint(cameras, poses, centre, downscale);
+    if (footprint > 0) {
+      options.voxel_size = args.voxel_factor * footprint;
+      voxel_rule = fmt::format("{} × the training pixel at the plant ({:.4g}, downscale {})", args.voxel_factor,
+                               footprint, downscale);
+    } else {
+      voxel_rule = "no cameras: 192 points along the longest side";
+    }
+  }
   options.iso = args.iso;
   options.mc_passes = args.passes;
   options.filter_factor = args.factor;
@@ -131,14 +222,35 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
       component_of.empty() ? 0.0 : static_cast<double>(largest) / static_cast<double>(component_of.size());
   traits["largest_component_face_fraction"] = largest_fraction;
   traits["voxel_size"] = result.summary.voxel_size;
+  traits["voxel_rule"] = voxel_rule;
+  traits["grid_note"] = result.summary.grid_note;
+  traits["units"] = units;
+  traits["plant_box"] = BoxJson(options.region_in_world);
+  traits["box_source"] = box_source;
+  traits["box_note"] = box_note;
+  traits["hull"] = hull->ToJson();
+  // How much of the mesh the masks disown, and how much of the plant box's height it spans.
+  Json outside = nullptr;
+  if (masked > 0) {
+    const mesh::OutsideMasksSummary o = mesh::VerticesOutsideMasks(result.filtered.vertices, views);
+    outside = o.Fraction();
+    traits["vertices_seen_by_masks"] = o.vertices;
+  }
+  traits["vertices_outside_masks_fraction"] = outside;
+  const double box_height = options.region_in_world.IsEmpty() ? 0.0 : ExtentAlong(options.region_in_world, up.up_in_world);
+  const double height_fraction = box_height > 0 ? s.filtered.height / box_height : 0.0;
+  traits["height_fraction_of_plant_box"] = height_fraction;
   WriteJsonFile(layout.TraitsFile(), traits);
   s.report = std::move(traits);
   s.message = fmt::format(
-      "{}\nvoxel {:.4g} {}; {} component(s), the largest with {:.1f} % of the faces\n"
+      "{}\nplant box from {} ({}); voxel {:.4g} {} ({})\n"
+      "{} component(s), the largest with {:.1f} % of the faces; {} of the vertices outside the masks; "
+      "height {:.1f} % of the plant box's\n"
       "height {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"
       "wrote {}/plant.glb, plant.ply, plant_unfiltered.*, traits.json\n",
-      result.summary.message, result.summary.voxel_size, units, components,
-      100.0 * largest_fraction, s.filtered.height, units,
+      result.summary.message, box_source, box_note, result.summary.voxel_size, units, voxel_rule, components,
+      100.0 * largest_fraction, outside.is_null() ? std::string("— (no masks)") : fmt::format("{:.2f} %", 100.0 * outside.get<double>()),
+      100.0 * height_fraction, s.filtered.height, units,
       s.unfiltered.height, s.filtered.hull_volume, units, s.filtered.surface_area, units,
       s.out_dir.string());
   return s;

@@ -1,5 +1,7 @@
 // The mesh stage: uncertainty-filtered marching cubes of a trained
-// project's model, exports and traits. Writes
+// project's model, exports and traits. The grid covers the plant box of the masks' visual hull
+// (density zeroed outside the hull) with a voxel of one training pixel at the plant; without
+// usable masks, the occupancy grid's box (traits.json "box_source" says which). Writes
 //   <project>/mesh/plant.glb, plant.ply                       (filtered, see MeshOptions)
 //   <project>/mesh/plant_unfiltered.glb, plant_unfiltered.ply
 //   <project>/mesh/traits.json                                (traits, ranges, options, summary)
@@ -10,8 +12,10 @@
 #include <filesystem>
 #include <string>
 
+#include "core/io/dataset.h"
 #include "core/mesh/extract.h"
 #include "core/mesh/traits.h"
+#include "core/mesh/visual_hull.h"
 #include "core/util/json.h"
 
 namespace plantnerf {
@@ -32,7 +36,15 @@ struct MeshStageOptions {
   std::string filter_rule = "halfwidth";
   double color_tolerance = 1.2;  // τ of the "halfwidth" rule (MeshOptions::color_tolerance), > 0
   bool filter = true;      // false: plant.* equals plant_unfiltered.*
-  int resolution = 192;    // grid points along the longest side (16…1024)
+  // Grid points along the longest side of the plant box (16…1024); 0 (default): automatic, the
+  // voxel is `voxel_factor` training pixels at the plant (mesh/footprint.h), capped by the
+  // 1024-point side and the grid-point budget.
+  int resolution = 0;
+  double voxel_factor = 1.0;  // automatic voxel in training pixels at the plant, > 0
+  // Mesh the plant box of the masks' visual hull and zero the density outside the hull (true);
+  // without usable masks, or false: the occupancy grid's box, as before.
+  bool use_masks = true;
+  mesh::VisualHullOptions hull;  // the visual hull's options
   float iso = 0.0f;        // density iso-level (unit-box units); 0: ln 2 / grid spacing
   int passes = 8;          // MC-dropout passes per point (≥ 2)
   // Validates the options; writes what is wrong to `error` (may be null).
@@ -55,6 +67,10 @@ struct MeshStageSummary {
   // traits.json content (the report).
   Json ToJson() const;
 };
+
+// The project's posed frames with their plant masks (masks/ when the masks stage ran, else the
+// dataset's own; frames whose mask cannot be read get none, with a warning).
+std::vector<mesh::MaskedView> LoadMaskedViews(const std::filesystem::path& project, Dataset dataset);
 
 // Runs the stage on `project` (needs model/checkpoint.bin or options.checkpoint). `pool` may be
 // null (one thread). Throws UserError for invalid options or inputs.

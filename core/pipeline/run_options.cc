@@ -53,8 +53,10 @@ OptionTable<RunOptions> MakeTable() {
            "--holdout-every")
       .Add("K", &T::uncertainty_passes, r::InRange(2, 256),
            "MC-Dropout passes of the uncertainty maps", "--K")
-      .Add("mesh_resolution", &T::mesh_resolution, r::InRange(16, 1024),
-           "marching-cubes grid points along the longest side", "--mesh-resolution")
+      .Add("mesh_resolution", &T::mesh_resolution,
+           {[](int v) { return v == 0 || (v >= 16 && v <= 1024); }, "must be 0 or lie in [16, 1024]"},
+           "marching-cubes grid points along the plant box's longest side; 0: automatic (one "
+           "training pixel at the plant)", "--mesh-resolution")
       .Add("guide_passes", &T::guide_passes, r::InRange(2, 256),
            "MC-Dropout passes per guidance view", "--guide-passes")
       .Add("guide_size", &T::guide_size, r::InRange(4, 2048),

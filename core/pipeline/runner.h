@@ -45,7 +45,7 @@ struct RunOptions {
   int downscale = 1;                 // image downscale factor for training (≥ 1)
   int holdout_every = 8;             // hold out frame i when i % N == 0 (≥ 1: calibration needs held-out views)
   int uncertainty_passes = 20;       // MC-Dropout passes K of the maps ("K", ≥ 2)
-  int mesh_resolution = 192;         // marching-cubes grid points along the longest side
+  int mesh_resolution = 0;           // marching-cubes grid points along the longest side; 0: automatic
   int guide_passes = 8;              // MC-Dropout passes per guidance view (≥ 2)
   int guide_size = 32;               // guidance virtual view size in pixels
   std::string from_stage;            // rerun this stage and all later ones; empty: only what changed
