@@ -61,7 +61,13 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
       ->capture_default_str();
   app->add_option("--hull-dilate", o.hull.dilate_px, "Masks are grown by this many pixels for the hull")
       ->capture_default_str();
-  app->add_option("--iso", o.iso, "Density iso-level (unit-box units; 0: ln 2 / grid spacing)")->capture_default_str();
+  app->add_option("--iso", o.iso,
+                  "Density iso-level (unit-box units; 0: the highest ln 2 / (k · grid spacing), k = 1, "
+                  "√2, 2 … 32, whose largest component holds --connected-fraction of the faces)")
+      ->capture_default_str();
+  app->add_option("--connected-fraction", o.connected_fraction,
+                  "Automatic iso: the face fraction of the largest component to reach (0: ln 2 / spacing)")
+      ->capture_default_str();
   app->add_option("--passes", o.passes, "MC-dropout passes per point")->capture_default_str()
       ->check(IntegerIn(2, 256));
   app->add_option("--cal", o.cal, "Calibration store (default: <project>/calibration)");

@@ -87,6 +87,8 @@ bool MeshOptions::IsValid(std::string* error) const {
   if (!(epsilon > 0.0 && epsilon <= 1.0)) return fail(fmt::format("epsilon must be in (0, 1] (got {})", epsilon));
   if (std::isnan(q_hat) || q_hat < 0.0) return fail(fmt::format("q_hat must be >= 0 or +inf (got {})", q_hat));
   if (!(threshold_override >= 0.0) || !std::isfinite(threshold_override)) return fail(fmt::format("threshold_override must be >= 0 (got {})", threshold_override));
+  if (!(connected_fraction >= 0 && connected_fraction <= 1)) return fail(fmt::format("connected_fraction must be in [0, 1] (got {})", connected_fraction));
+  if (max_iso_divisor < 1 || max_iso_divisor > 1024) return fail(fmt::format("max_iso_divisor must be in [1, 1024] (got {})", max_iso_divisor));
   if (mc_passes < 2) return fail(fmt::format("mc_passes must be >= 2 (got {})", mc_passes));
   for (const auto& d : view_directions) {
     if (!d.allFinite() || d.norm() == 0.0f) return fail("view_directions must be finite and non-zero");
@@ -106,7 +108,8 @@ Json MeshOptions::ToJson() const {
   }
   return {{"resolution", resolution}, {"region_in_world", region}, {"voxel_size", voxel_size},
           {"max_grid_points", max_grid_points}, {"keep_in_world", static_cast<bool>(keep_in_world)},
-          {"iso", iso}, {"filter", filter},
+          {"iso", iso}, {"connected_fraction", connected_fraction}, {"max_iso_divisor", max_iso_divisor},
+          {"filter", filter},
           {"filter_rule", FilterRuleName(filter_rule)}, {"filter_factor", filter_factor},
           {"color_tolerance", color_tolerance}, {"epsilon", epsilon},
           {"q_hat", std::isfinite(q_hat) ? Json(q_hat) : Json("inf")},
@@ -117,10 +120,13 @@ Json MeshOptions::ToJson() const {
 }
 
 Json MeshSummary::ToJson() const {
+  Json trials = Json::array();
+  for (const auto& [t_iso, t_fraction] : iso_trials) trials.push_back({{"iso", t_iso}, {"largest_component_face_fraction", t_fraction}});
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
           {"points_outside_keep", points_outside_keep}, {"grid_note", grid_note},
           {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")}, {"iso", iso},
+          {"iso_note", iso_note}, {"iso_trials", trials},
           {"mean_u_total_inside", mean_u_total_inside},
           {"u_total_quantiles", {{"p50", u_total_p50}, {"p90", u_total_p90}, {"p99", u_total_p99}}},
           {"filter_rule", filter_rule}, {"faces_unfiltered", faces_unfiltered},
@@ -175,6 +181,15 @@ void PointUncertainty(Field& field, const float* positions, int64_t n, const Mes
   for (auto& x : *rgb) x /= nd;
   for (auto& x : *u_ep) x /= nd;
   for (auto& x : *u_al) x /= nd * passes;
+}
+
+double LargestComponentFraction(const TriangleMesh& mesh) {
+  int n = 0;
+  const std::vector<int> of = FaceComponents(mesh, &n);
+  if (of.empty()) return 0.0;
+  std::vector<int64_t> faces(static_cast<size_t>(n), 0);
+  for (int c : of) ++faces[static_cast<size_t>(c)];
+  return static_cast<double>(*std::max_element(faces.begin(), faces.end())) / static_cast<double>(of.size());
 }
 
 bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi) {
@@ -246,7 +261,7 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.grid_nz = dims.z();
 
   // Block mask: a block is sampled when it overlaps an occupied cell (dilated by one cell).
-  const float iso = options.iso > 0.0f ? options.iso : static_cast<float>(std::log(2.0) / h);
+  float iso = options.iso > 0.0f ? options.iso : static_cast<float>(std::log(2.0) / h);
   summary.iso = iso;
   MarchingCubesOptions mc;
   mc.iso = iso;
@@ -311,6 +326,31 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   }
   for (size_t p = 0; p < point_ids.size(); ++p) grid.values[point_ids[p]] = sigma[p];
 
+  // 1b. Automatic iso: the highest rung of ln 2 / (k h) whose mesh is one plant.
+  if (options.iso <= 0.0f && options.connected_fraction > 0) {
+    double best_fraction = -1.0;
+    float best_iso = iso;
+    for (double k = 1; k <= options.max_iso_divisor * 1.0001; k *= std::sqrt(2.0)) {
+      MarchingCubesOptions trial = mc;
+      trial.iso = static_cast<float>(std::log(2.0) / (k * h));
+      const TriangleMesh m = RemoveSmallComponents(MarchingCubes(grid, trial), options.components);
+      const double fraction = LargestComponentFraction(m);
+      summary.iso_trials.push_back({trial.iso, fraction});
+      if (fraction > best_fraction + 1e-9) {
+        best_fraction = fraction;
+        best_iso = trial.iso;
+      }
+      if (fraction >= options.connected_fraction) break;
+    }
+    iso = best_iso;
+    mc.iso = iso;
+    summary.iso = iso;
+    summary.iso_note = fmt::format("ln 2 / ({:.3g} voxels): largest component {:.1f} % of the faces{}",
+                                   std::log(2.0) / (iso * h), 100.0 * best_fraction,
+                                   best_fraction >= options.connected_fraction ? "" : fmt::format(
+                                       " (no rung reached {:.0f} %)", 100.0 * options.connected_fraction));
+  }
+
   // 2–3. Uncertainty at the inside points, filter.
   ScalarGrid filtered = grid;
   summary.threshold = FilterThreshold(options);
@@ -365,9 +405,9 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.components_removed = filtered_cs.components_before - filtered_cs.components_kept;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.message = fmt::format(
-      "mesh: grid {}x{}x{} ({}), iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
+      "mesh: grid {}x{}x{} ({}), iso {:.4g} ({}), {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
       "{} faces filtered / {} unfiltered, {} tiny components dropped, {:.1f} s",
-      dims.x(), dims.y(), dims.z(), summary.grid_note, iso, summary.points_sampled, summary.points_inside,
+      dims.x(), dims.y(), dims.z(), summary.grid_note, iso, summary.iso_note.empty() ? "given" : summary.iso_note, summary.points_sampled, summary.points_inside,
       summary.points_filtered, summary.threshold, summary.filter_rule, summary.faces_filtered, summary.faces_unfiltered,
       summary.components_removed, summary.seconds);
   LogInfo("{}", summary.message);

@@ -4,6 +4,8 @@
 //     along its longest side or a spacing of `voxel_size`; density σ is sampled only in blocks
 //     that overlap occupied cells (the rest is empty), σ := 0 where `keep_in_world` says no (outside
 //     the hull), and the outer layer is set to 0 so every surface closes;
+//  1b. with iso 0, the iso is the highest rung of ln 2 / (k · spacing), k = 1, √2, 2 …, whose mesh is one plant
+//     (MeshOptions::connected_fraction);
 //  2. at every grid point with σ > iso, K MC-dropout passes (one mask per pass,
 //     DropoutMode::FixedPass) for D view directions give the point's colour mean,
 //     U_ep(x) = 1/(3(K−1)) Σ_k ‖c_k − c̄‖² (per channel, averaged over the directions) and
@@ -24,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -71,9 +74,16 @@ struct MeshOptions {
   int64_t max_grid_points = int64_t{64} << 20;  // dense grid points (memory: ~9 bytes each), ≥ 4096
   // Where σ may be non-zero (world point → true); empty (default): everywhere.
   std::function<bool(const Eigen::Vector3f&)> keep_in_world;
-  // Density iso-level σ (unit-box units, per unit of t in the unit box); 0: automatic,
-  // ln 2 / grid spacing — the density at which a ray crossing one grid cell is 50 % opaque.
+  // Density iso-level σ (unit-box units, per unit of t in the unit box); 0: automatic, from
+  // ln 2 / grid spacing — the density at which a ray crossing one grid cell is 50 % opaque —
+  // down the rungs below (connected_fraction).
   float iso = 0.0f;
+  // With iso 0: the highest of ln 2 / (k · spacing), k = 1, √2, 2, 2√2 … max_iso_divisor, whose mesh's
+  // largest component holds at least this fraction of the faces (a plant is one connected
+  // object; thin stems of a field trained on pixels that they only partly cover sit below ln 2 /
+  // spacing), else the rung with the largest such fraction. 0: ln 2 / spacing as is.
+  double connected_fraction = 0.9;
+  int max_iso_divisor = 32;    // the lowest rung is ln 2 / (max_iso_divisor · spacing), 1…1024
   bool filter = true;          // build the uncertainty-filtered mesh (else it equals the unfiltered one)
   FilterRule filter_rule = FilterRule::kHalfWidth;  // how q̂ becomes a U_total threshold
   double filter_factor = 1.5;  // the paper's 1.5: multiplies q̂ in either rule (> 0)
@@ -107,6 +117,8 @@ struct MeshSummary {
   int64_t points_filtered = 0;    // inside points zeroed by the uncertainty filter
   double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
   double iso = 0.0;               // density iso-level used (resolved when MeshOptions::iso is 0)
+  std::string iso_note;           // how the automatic iso was chosen (empty: given or ln 2 / spacing)
+  std::vector<std::pair<double, double>> iso_trials;  // (iso, largest component face fraction) tried
   double mean_u_total_inside = 0; // mean U_total over the inside points
   // U_total quantiles (50 %, 90 %, 99 %) over the inside points (0 when not filtering).
   double u_total_p50 = 0, u_total_p90 = 0, u_total_p99 = 0;
@@ -142,6 +154,9 @@ double FilterThreshold(const MeshOptions& options);
 // The occupied cells' bounding box plus one cell, in the unit box (step 1's default region);
 // false when no cell is occupied.
 bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi);
+
+// The fraction of the faces in the largest connected component (0 for an empty mesh).
+double LargestComponentFraction(const TriangleMesh& mesh);
 
 // Runs the extraction. `grid` may be null (the whole unit box is sampled). Throws UserError for
 // invalid options.

@@ -193,6 +193,10 @@ Json VisualHull::ToJson() const {
   Json j = {{"ok", ok}, {"reason", reason}, {"views_with_masks", views_with_masks},
             {"coarse_plant_cells", coarse_plant_cells}, {"coarse_fill_fraction", coarse_fill_fraction},
             {"fine_plant_cells", fine_plant_cells}, {"cell", cell}, {"grid", {nx, ny, nz}}};
+  if (!plant_cells_box.IsEmpty()) {
+    j["plant_cells_box"] = {{"min", {plant_cells_box.min.x(), plant_cells_box.min.y(), plant_cells_box.min.z()}},
+                            {"max", {plant_cells_box.max.x(), plant_cells_box.max.y(), plant_cells_box.max.z()}}};
+  }
   if (!plant_box.IsEmpty()) {
     j["plant_box"] = {{"min", {plant_box.min.x(), plant_box.min.y(), plant_box.min.z()}},
                       {"max", {plant_box.max.x(), plant_box.max.y(), plant_box.max.z()}}};
@@ -268,6 +272,7 @@ VisualHull ComputeVisualHull(const std::vector<MaskedView>& views, const Aligned
           plant.Extend(cells.min + fine * Eigen::Vector3d(i + 1, j + 1, k + 1));
         }
   const Eigen::Vector3d grow = o.margin * plant.Size() + Eigen::Vector3d::Constant(o.occupancy_dilation * fine);
+  hull.plant_cells_box = plant;
   hull.plant_box = AlignedBox(plant.min - grow, plant.max + grow);
   Dilate(&fine_occ, nf, o.occupancy_dilation);
   hull.origin = cells.min;

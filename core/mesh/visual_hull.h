@@ -64,7 +64,8 @@ struct VisualHull {
   bool ok = false;             // false: no usable hull; `reason` says why
   std::string reason;          // why not (or empty)
   int views_with_masks = 0;    // masked views used
-  AlignedBox plant_box;        // world box of the plant cells, grown by the margin
+  AlignedBox plant_cells_box;  // world box of the fine plant cells (the plant's extent)
+  AlignedBox plant_box;        // plant_cells_box grown by the margin and the dilation
   // Fine occupancy over plant_box: nx·ny·nz cells of edge `cell` from `origin`, x fastest,
   // dilated by occupancy_dilation cells.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();

@@ -72,6 +72,7 @@ bool MeshStageOptions::IsValid(std::string* error) const {
   if (!(voxel_factor > 0) || !std::isfinite(voxel_factor)) return FailValidation(error, fmt::format("--voxel-factor {} must be a finite number > 0", voxel_factor));
   if (!hull.IsValid(error)) return false;
   if (!(iso >= 0) || !std::isfinite(iso)) return FailValidation(error, fmt::format("--iso {} must be ≥ 0", iso));
+  if (!(connected_fraction >= 0 && connected_fraction <= 1)) return FailValidation(error, fmt::format("--connected-fraction {} must be in [0, 1]", connected_fraction));
   if (passes < 2) return FailValidation(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
   return true;
 }
@@ -81,7 +82,7 @@ Json MeshStageOptions::ToJson() const {
           {"alpha", alpha},           {"factor", factor}, {"filter_rule", filter_rule},
           {"color_tolerance", color_tolerance}, {"filter", filter}, {"resolution", resolution},
           {"voxel_factor", voxel_factor}, {"use_masks", use_masks}, {"hull", hull.ToJson()},
-          {"iso", iso},               {"passes", passes}};
+          {"iso", iso},               {"connected_fraction", connected_fraction}, {"passes", passes}};
 }
 
 Json MeshStageSummary::ToJson() const { return report; }
@@ -158,6 +159,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
     }
   }
   options.iso = args.iso;
+  options.connected_fraction = args.connected_fraction;
   options.mc_passes = args.passes;
   options.filter_factor = args.factor;
   options.filter = args.filter;
@@ -237,7 +239,10 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
     traits["vertices_seen_by_masks"] = o.vertices;
   }
   traits["vertices_outside_masks_fraction"] = outside;
-  const double box_height = options.region_in_world.IsEmpty() ? 0.0 : ExtentAlong(options.region_in_world, up.up_in_world);
+  // The plant's own extent: the hull's plant cells (without the margin), else the meshed box.
+  const AlignedBox& plant_extent = box_source == "visual_hull" ? hull->plant_cells_box : options.region_in_world;
+  const double box_height = plant_extent.IsEmpty() ? 0.0 : ExtentAlong(plant_extent, up.up_in_world);
+  traits["plant_height_of_box"] = box_height;
   const double height_fraction = box_height > 0 ? s.filtered.height / box_height : 0.0;
   traits["height_fraction_of_plant_box"] = height_fraction;
   WriteJsonFile(layout.TraitsFile(), traits);
@@ -245,7 +250,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   s.message = fmt::format(
       "{}\nplant box from {} ({}); voxel {:.4g} {} ({})\n"
       "{} component(s), the largest with {:.1f} % of the faces; {} of the vertices outside the masks; "
-      "height {:.1f} % of the plant box's\n"
+      "height {:.1f} % of the plant's (its hull cells' box along up)\n"
       "height {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"
       "wrote {}/plant.glb, plant.ply, plant_unfiltered.*, traits.json\n",
       result.summary.message, box_source, box_note, result.summary.voxel_size, units, voxel_rule, components,

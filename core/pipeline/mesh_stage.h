@@ -45,7 +45,10 @@ struct MeshStageOptions {
   // without usable masks, or false: the occupancy grid's box, as before.
   bool use_masks = true;
   mesh::VisualHullOptions hull;  // the visual hull's options
-  float iso = 0.0f;        // density iso-level (unit-box units); 0: ln 2 / grid spacing
+  // Density iso-level (unit-box units); 0: automatic, the highest ln 2 / (k · grid spacing),
+  // k = 1, √2, 2 … 32, whose mesh's largest component holds connected_fraction of the faces.
+  float iso = 0.0f;
+  double connected_fraction = 0.9;  // of the automatic iso, in [0, 1]; 0: ln 2 / grid spacing
   int passes = 8;          // MC-dropout passes per point (≥ 2)
   // Validates the options; writes what is wrong to `error` (may be null).
   bool IsValid(std::string* error = nullptr) const;
