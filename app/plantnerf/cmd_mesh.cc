@@ -65,6 +65,10 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
                   "Density iso-level (unit-box units; 0: the highest ln 2 / (k · grid spacing), k = 1, "
                   "√2, 2 … 32, whose largest component holds --connected-fraction of the faces)")
       ->capture_default_str();
+  app->add_option("--connected-height", o.connected_height,
+                  "Automatic iso: the height of the largest component to reach, as a fraction of the "
+                  "visual hull's plant height (0: none)")
+      ->capture_default_str();
   app->add_option("--connected-fraction", o.connected_fraction,
                   "Automatic iso: the face fraction of the largest component to reach (0: ln 2 / spacing)")
       ->capture_default_str();

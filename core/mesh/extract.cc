@@ -88,6 +88,8 @@ bool MeshOptions::IsValid(std::string* error) const {
   if (std::isnan(q_hat) || q_hat < 0.0) return fail(fmt::format("q_hat must be >= 0 or +inf (got {})", q_hat));
   if (!(threshold_override >= 0.0) || !std::isfinite(threshold_override)) return fail(fmt::format("threshold_override must be >= 0 (got {})", threshold_override));
   if (!(connected_fraction >= 0 && connected_fraction <= 1)) return fail(fmt::format("connected_fraction must be in [0, 1] (got {})", connected_fraction));
+  if (!up_in_world.allFinite()) return fail("up_in_world must be finite");
+  if (!(connected_height >= 0) || !std::isfinite(connected_height)) return fail(fmt::format("connected_height must be >= 0 (got {})", connected_height));
   if (max_iso_divisor < 1 || max_iso_divisor > 1024) return fail(fmt::format("max_iso_divisor must be in [1, 1024] (got {})", max_iso_divisor));
   if (mc_passes < 2) return fail(fmt::format("mc_passes must be >= 2 (got {})", mc_passes));
   for (const auto& d : view_directions) {
@@ -109,6 +111,7 @@ Json MeshOptions::ToJson() const {
   return {{"resolution", resolution}, {"region_in_world", region}, {"voxel_size", voxel_size},
           {"max_grid_points", max_grid_points}, {"keep_in_world", static_cast<bool>(keep_in_world)},
           {"iso", iso}, {"connected_fraction", connected_fraction}, {"max_iso_divisor", max_iso_divisor},
+          {"up_in_world", {up_in_world.x(), up_in_world.y(), up_in_world.z()}}, {"connected_height", connected_height},
           {"filter", filter},
           {"filter_rule", FilterRuleName(filter_rule)}, {"filter_factor", filter_factor},
           {"color_tolerance", color_tolerance}, {"epsilon", epsilon},
@@ -121,7 +124,9 @@ Json MeshOptions::ToJson() const {
 
 Json MeshSummary::ToJson() const {
   Json trials = Json::array();
-  for (const auto& [t_iso, t_fraction] : iso_trials) trials.push_back({{"iso", t_iso}, {"largest_component_face_fraction", t_fraction}});
+  for (const auto& [t_iso, t_fraction, t_height] : iso_trials) {
+    trials.push_back({{"iso", t_iso}, {"largest_component_face_fraction", t_fraction}, {"largest_component_height", t_height}});
+  }
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
           {"points_outside_keep", points_outside_keep}, {"grid_note", grid_note},
@@ -183,13 +188,33 @@ void PointUncertainty(Field& field, const float* positions, int64_t n, const Mes
   for (auto& x : *u_al) x /= nd * passes;
 }
 
-double LargestComponentFraction(const TriangleMesh& mesh) {
+LargestComponent LargestComponentOf(const TriangleMesh& mesh, const Eigen::Vector3f& up) {
+  LargestComponent out;
   int n = 0;
   const std::vector<int> of = FaceComponents(mesh, &n);
-  if (of.empty()) return 0.0;
+  if (of.empty()) return out;
   std::vector<int64_t> faces(static_cast<size_t>(n), 0);
   for (int c : of) ++faces[static_cast<size_t>(c)];
-  return static_cast<double>(*std::max_element(faces.begin(), faces.end())) / static_cast<double>(of.size());
+  const auto largest = std::max_element(faces.begin(), faces.end());
+  const int id = static_cast<int>(largest - faces.begin());
+  out.face_fraction = static_cast<double>(*largest) / static_cast<double>(of.size());
+  if (up.squaredNorm() > 0) {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (size_t f = 0; f < of.size(); ++f) {
+      if (of[f] != id) continue;
+      for (int k = 0; k < 3; ++k) {
+        const float h = mesh.vertices[mesh.faces[f][k]].dot(up.normalized());
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+      }
+    }
+    out.height = hi - lo;
+  }
+  return out;
+}
+
+double LargestComponentFraction(const TriangleMesh& mesh) {
+  return LargestComponentOf(mesh, Eigen::Vector3f::Zero()).face_fraction;
 }
 
 bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi) {
@@ -326,29 +351,40 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   }
   for (size_t p = 0; p < point_ids.size(); ++p) grid.values[point_ids[p]] = sigma[p];
 
-  // 1b. Automatic iso: the highest rung of ln 2 / (k h) whose mesh is one plant.
+  // 1b. Automatic iso: the highest rung of ln 2 / (k h) whose mesh is one plant, as tall as the
+  // plant when its height is given (unit-box vertices: heights are scaled to world units).
   if (options.iso <= 0.0f && options.connected_fraction > 0) {
-    double best_fraction = -1.0;
+    double best_score = -1.0, best_fraction = 0.0, best_height = 0.0;
     float best_iso = iso;
+    bool reached = false;
     for (double k = 1; k <= options.max_iso_divisor * 1.0001; k *= std::sqrt(2.0)) {
       MarchingCubesOptions trial = mc;
       trial.iso = static_cast<float>(std::log(2.0) / (k * h));
       const TriangleMesh m = RemoveSmallComponents(MarchingCubes(grid, trial), options.components);
-      const double fraction = LargestComponentFraction(m);
-      summary.iso_trials.push_back({trial.iso, fraction});
-      if (fraction > best_fraction + 1e-9) {
-        best_fraction = fraction;
+      const LargestComponent c = LargestComponentOf(m, options.up_in_world);
+      const double height = c.height * box.scale;
+      const double height_ratio = options.connected_height > 0 ? std::min(1.0, height / options.connected_height) : 1.0;
+      summary.iso_trials.push_back({trial.iso, c.face_fraction, height});
+      const double score = std::min(1.0, c.face_fraction / options.connected_fraction) * height_ratio;
+      if (score > best_score + 1e-9) {
+        best_score = score;
         best_iso = trial.iso;
+        best_fraction = c.face_fraction;
+        best_height = height;
       }
-      if (fraction >= options.connected_fraction) break;
+      if (c.face_fraction >= options.connected_fraction && height_ratio >= 1.0) {
+        reached = true;
+        break;
+      }
     }
     iso = best_iso;
     mc.iso = iso;
     summary.iso = iso;
-    summary.iso_note = fmt::format("ln 2 / ({:.3g} voxels): largest component {:.1f} % of the faces{}",
-                                   std::log(2.0) / (iso * h), 100.0 * best_fraction,
-                                   best_fraction >= options.connected_fraction ? "" : fmt::format(
-                                       " (no rung reached {:.0f} %)", 100.0 * options.connected_fraction));
+    summary.iso_note = fmt::format(
+        "ln 2 / ({:.3g} voxels): largest component {:.1f} % of the faces{}{}", std::log(2.0) / (iso * h),
+        100.0 * best_fraction,
+        options.connected_height > 0 ? fmt::format(", {:.4g} of {:.4g} tall", best_height, options.connected_height) : "",
+        reached ? "" : " (no rung reached the targets: the best one)");
   }
 
   // 2–3. Uncertainty at the inside points, filter.

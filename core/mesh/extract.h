@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <tuple>
 #include <utility>
 #include <string>
 #include <vector>
@@ -84,6 +85,12 @@ struct MeshOptions {
   // spacing), else the rung with the largest such fraction. 0: ln 2 / spacing as is.
   double connected_fraction = 0.9;
   int max_iso_divisor = 32;    // the lowest rung is ln 2 / (max_iso_divisor · spacing), 1…1024
+  // With connected_height > 0, a rung must also make the largest component this tall (world
+  // units) along up_in_world: a connected blob at the plant's foot is not the plant. A ladder
+  // that reaches neither target takes the rung with the best min(1, fraction / target) ·
+  // min(1, height / target).
+  Eigen::Vector3f up_in_world = Eigen::Vector3f::Zero();
+  double connected_height = 0.0;
   bool filter = true;          // build the uncertainty-filtered mesh (else it equals the unfiltered one)
   FilterRule filter_rule = FilterRule::kHalfWidth;  // how q̂ becomes a U_total threshold
   double filter_factor = 1.5;  // the paper's 1.5: multiplies q̂ in either rule (> 0)
@@ -118,7 +125,8 @@ struct MeshSummary {
   double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
   double iso = 0.0;               // density iso-level used (resolved when MeshOptions::iso is 0)
   std::string iso_note;           // how the automatic iso was chosen (empty: given or ln 2 / spacing)
-  std::vector<std::pair<double, double>> iso_trials;  // (iso, largest component face fraction) tried
+  // The rungs tried: (iso, largest component's face fraction, its height in world units).
+  std::vector<std::tuple<double, double, double>> iso_trials;
   double mean_u_total_inside = 0; // mean U_total over the inside points
   // U_total quantiles (50 %, 90 %, 99 %) over the inside points (0 when not filtering).
   double u_total_p50 = 0, u_total_p90 = 0, u_total_p99 = 0;
@@ -155,6 +163,13 @@ double FilterThreshold(const MeshOptions& options);
 // false when no cell is occupied.
 bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi);
 
+// The largest connected component of a mesh: its share of the faces, its extent along `up`.
+struct LargestComponent {
+  double face_fraction = 0.0;  // 0 for an empty mesh
+  double height = 0.0;         // max − min of vertex · up (mesh units); 0 when `up` is zero
+};
+// The largest component of `mesh`; `up` need not be unit (zero: no height).
+LargestComponent LargestComponentOf(const TriangleMesh& mesh, const Eigen::Vector3f& up);
 // The fraction of the faces in the largest connected component (0 for an empty mesh).
 double LargestComponentFraction(const TriangleMesh& mesh);
 

@@ -73,6 +73,7 @@ bool MeshStageOptions::IsValid(std::string* error) const {
   if (!hull.IsValid(error)) return false;
   if (!(iso >= 0) || !std::isfinite(iso)) return FailValidation(error, fmt::format("--iso {} must be ≥ 0", iso));
   if (!(connected_fraction >= 0 && connected_fraction <= 1)) return FailValidation(error, fmt::format("--connected-fraction {} must be in [0, 1]", connected_fraction));
+  if (!(connected_height >= 0 && connected_height <= 1)) return FailValidation(error, fmt::format("--connected-height {} must be in [0, 1]", connected_height));
   if (passes < 2) return FailValidation(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
   return true;
 }
@@ -82,7 +83,8 @@ Json MeshStageOptions::ToJson() const {
           {"alpha", alpha},           {"factor", factor}, {"filter_rule", filter_rule},
           {"color_tolerance", color_tolerance}, {"filter", filter}, {"resolution", resolution},
           {"voxel_factor", voxel_factor}, {"use_masks", use_masks}, {"hull", hull.ToJson()},
-          {"iso", iso},               {"connected_fraction", connected_fraction}, {"passes", passes}};
+          {"iso", iso},               {"connected_fraction", connected_fraction},
+          {"connected_height", connected_height}, {"passes", passes}};
 }
 
 Json MeshStageSummary::ToJson() const { return report; }
@@ -134,6 +136,11 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
     if (!model.grid || mesh::OccupiedRegion(*model.grid, &lo, &hi)) {
       options.region_in_world = AlignedBox(model.box.ToWorld(lo).cast<double>(), model.box.ToWorld(hi).cast<double>());
     }
+  }
+  // The automatic iso wants one component as tall as the hull's plant (90 % of it).
+  options.up_in_world = up.up_in_world.cast<float>();
+  if (box_source == "visual_hull") {
+    options.connected_height = args.connected_height * ExtentAlong(hull->plant_cells_box, up.up_in_world);
   }
   // The voxel: the explicit resolution, else the training pixel's footprint at the plant.
   std::string voxel_rule = fmt::format("--resolution {}", args.resolution);

@@ -49,6 +49,9 @@ struct MeshStageOptions {
   // k = 1, √2, 2 … 32, whose mesh's largest component holds connected_fraction of the faces.
   float iso = 0.0f;
   double connected_fraction = 0.9;  // of the automatic iso, in [0, 1]; 0: ln 2 / grid spacing
+  // The automatic iso also wants the largest component this fraction of the visual hull's plant
+  // height tall, in [0, 1] (0: no height target; unused without a hull).
+  double connected_height = 0.9;
   int passes = 8;          // MC-dropout passes per point (≥ 2)
   // Validates the options; writes what is wrong to `error` (may be null).
   bool IsValid(std::string* error = nullptr) const;
