@@ -69,6 +69,10 @@ CommandRunner SetupMesh(CLI::App* app, const GlobalFlags& flags) {
                   "Automatic iso: the height of the largest component to reach, as a fraction of the "
                   "visual hull's plant height (0: none)")
       ->capture_default_str();
+  app->add_option("--max-outside", o.max_outside_fraction,
+                  "Automatic iso: stop before a rung whose fraction of vertices outside the plant masks "
+                  "exceeds the first rung's by more than this (1: never)")
+      ->capture_default_str();
   app->add_option("--connected-fraction", o.connected_fraction,
                   "Automatic iso: the face fraction of the largest component to reach (0: ln 2 / spacing)")
       ->capture_default_str();

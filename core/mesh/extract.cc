@@ -90,6 +90,7 @@ bool MeshOptions::IsValid(std::string* error) const {
   if (!(connected_fraction >= 0 && connected_fraction <= 1)) return fail(fmt::format("connected_fraction must be in [0, 1] (got {})", connected_fraction));
   if (!up_in_world.allFinite()) return fail("up_in_world must be finite");
   if (!(connected_height >= 0) || !std::isfinite(connected_height)) return fail(fmt::format("connected_height must be >= 0 (got {})", connected_height));
+  if (!(max_outside_fraction >= 0 && max_outside_fraction <= 1)) return fail(fmt::format("max_outside_fraction must be in [0, 1] (got {})", max_outside_fraction));
   if (max_iso_divisor < 1 || max_iso_divisor > 1024) return fail(fmt::format("max_iso_divisor must be in [1, 1024] (got {})", max_iso_divisor));
   if (mc_passes < 2) return fail(fmt::format("mc_passes must be >= 2 (got {})", mc_passes));
   for (const auto& d : view_directions) {
@@ -112,6 +113,7 @@ Json MeshOptions::ToJson() const {
           {"max_grid_points", max_grid_points}, {"keep_in_world", static_cast<bool>(keep_in_world)},
           {"iso", iso}, {"connected_fraction", connected_fraction}, {"max_iso_divisor", max_iso_divisor},
           {"up_in_world", {up_in_world.x(), up_in_world.y(), up_in_world.z()}}, {"connected_height", connected_height},
+          {"outside_fraction", static_cast<bool>(outside_fraction)}, {"max_outside_fraction", max_outside_fraction},
           {"filter", filter},
           {"filter_rule", FilterRuleName(filter_rule)}, {"filter_factor", filter_factor},
           {"color_tolerance", color_tolerance}, {"epsilon", epsilon},
@@ -124,8 +126,10 @@ Json MeshOptions::ToJson() const {
 
 Json MeshSummary::ToJson() const {
   Json trials = Json::array();
-  for (const auto& [t_iso, t_fraction, t_height] : iso_trials) {
-    trials.push_back({{"iso", t_iso}, {"largest_component_face_fraction", t_fraction}, {"largest_component_height", t_height}});
+  for (const auto& [t_iso, t_fraction, t_height, t_outside] : iso_trials) {
+    trials.push_back({{"iso", t_iso}, {"largest_component_face_fraction", t_fraction},
+                      {"largest_component_height", t_height},
+                      {"vertices_outside_masks_fraction", t_outside >= 0 ? Json(t_outside) : Json(nullptr)}});
   }
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
@@ -357,6 +361,8 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
     double best_score = -1.0, best_fraction = 0.0, best_height = 0.0;
     float best_iso = iso;
     bool reached = false;
+    std::string stopped_by_masks;
+    double first_outside = -1.0;
     for (double k = 1; k <= options.max_iso_divisor * 1.0001; k *= std::sqrt(2.0)) {
       MarchingCubesOptions trial = mc;
       trial.iso = static_cast<float>(std::log(2.0) / (k * h));
@@ -364,14 +370,28 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
       const LargestComponent c = LargestComponentOf(m, options.up_in_world);
       const double height = c.height * box.scale;
       const double height_ratio = options.connected_height > 0 ? std::min(1.0, height / options.connected_height) : 1.0;
-      summary.iso_trials.push_back({trial.iso, c.face_fraction, height});
+      double outside = -1.0;
+      if (options.outside_fraction) {
+        std::vector<Eigen::Vector3f> world(m.vertices.size());
+        for (size_t v = 0; v < world.size(); ++v) world[v] = box.ToWorld(m.vertices[v]);
+        outside = options.outside_fraction(world);
+      }
+      summary.iso_trials.push_back({trial.iso, c.face_fraction, height, outside});
       const double score = std::min(1.0, c.face_fraction / options.connected_fraction) * height_ratio;
+      // A rung the masks disown (more vertices outside them than the first rung's, by more than
+      // max_outside_fraction) ends the ladder: lower rungs only grow the surface outwards.
+      if (first_outside < 0) first_outside = outside;
+      const bool disowned = outside > first_outside + options.max_outside_fraction;
+      if (disowned) stopped_by_masks = fmt::format(", stopped by the masks: {:.1f} % of the vertices outside at iso {:.4g}",
+                                                   100.0 * outside, trial.iso);
+      if (disowned && best_score >= 0) break;
       if (score > best_score + 1e-9) {
         best_score = score;
         best_iso = trial.iso;
         best_fraction = c.face_fraction;
         best_height = height;
       }
+      if (disowned) break;
       if (c.face_fraction >= options.connected_fraction && height_ratio >= 1.0) {
         reached = true;
         break;
@@ -381,10 +401,10 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
     mc.iso = iso;
     summary.iso = iso;
     summary.iso_note = fmt::format(
-        "ln 2 / ({:.3g} voxels): largest component {:.1f} % of the faces{}{}", std::log(2.0) / (iso * h),
+        "ln 2 / ({:.3g} voxels): largest component {:.1f} % of the faces{}{}{}", std::log(2.0) / (iso * h),
         100.0 * best_fraction,
         options.connected_height > 0 ? fmt::format(", {:.4g} of {:.4g} tall", best_height, options.connected_height) : "",
-        reached ? "" : " (no rung reached the targets: the best one)");
+        stopped_by_masks, reached ? "" : " (no rung reached the targets: the best one)");
   }
 
   // 2–3. Uncertainty at the inside points, filter.

@@ -91,6 +91,12 @@ struct MeshOptions {
   // min(1, height / target).
   Eigen::Vector3f up_in_world = Eigen::Vector3f::Zero();
   double connected_height = 0.0;
+  // Optional: the fraction of a rung's vertices (world coordinates) that the plant masks disown
+  // (VerticesOutsideMasks). The ladder stops before a rung whose fraction exceeds the first
+  // rung's by more than max_outside_fraction: a low iso that joins the plant through fog is not
+  // the plant (the first rung's own fraction is the masks' disagreement with the densest surface).
+  std::function<double(const std::vector<Eigen::Vector3f>&)> outside_fraction;
+  double max_outside_fraction = 0.02;  // in [0, 1]
   bool filter = true;          // build the uncertainty-filtered mesh (else it equals the unfiltered one)
   FilterRule filter_rule = FilterRule::kHalfWidth;  // how q̂ becomes a U_total threshold
   double filter_factor = 1.5;  // the paper's 1.5: multiplies q̂ in either rule (> 0)
@@ -125,8 +131,9 @@ struct MeshSummary {
   double threshold = 0.0;         // U_total threshold used (+∞: no filtering)
   double iso = 0.0;               // density iso-level used (resolved when MeshOptions::iso is 0)
   std::string iso_note;           // how the automatic iso was chosen (empty: given or ln 2 / spacing)
-  // The rungs tried: (iso, largest component's face fraction, its height in world units).
-  std::vector<std::tuple<double, double, double>> iso_trials;
+  // The rungs tried: (iso, largest component's face fraction, its height in world units, the
+  // fraction of vertices outside the masks or −1 when not measured).
+  std::vector<std::tuple<double, double, double, double>> iso_trials;
   double mean_u_total_inside = 0; // mean U_total over the inside points
   // U_total quantiles (50 %, 90 %, 99 %) over the inside points (0 when not filtering).
   double u_total_p50 = 0, u_total_p90 = 0, u_total_p99 = 0;

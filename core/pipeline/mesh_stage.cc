@@ -74,6 +74,7 @@ bool MeshStageOptions::IsValid(std::string* error) const {
   if (!(iso >= 0) || !std::isfinite(iso)) return FailValidation(error, fmt::format("--iso {} must be ≥ 0", iso));
   if (!(connected_fraction >= 0 && connected_fraction <= 1)) return FailValidation(error, fmt::format("--connected-fraction {} must be in [0, 1]", connected_fraction));
   if (!(connected_height >= 0 && connected_height <= 1)) return FailValidation(error, fmt::format("--connected-height {} must be in [0, 1]", connected_height));
+  if (!(max_outside_fraction >= 0 && max_outside_fraction <= 1)) return FailValidation(error, fmt::format("--max-outside {} must be in [0, 1]", max_outside_fraction));
   if (passes < 2) return FailValidation(error, fmt::format("--passes {} too small, expected ≥ 2", passes));
   return true;
 }
@@ -84,7 +85,8 @@ Json MeshStageOptions::ToJson() const {
           {"color_tolerance", color_tolerance}, {"filter", filter}, {"resolution", resolution},
           {"voxel_factor", voxel_factor}, {"use_masks", use_masks}, {"hull", hull.ToJson()},
           {"iso", iso},               {"connected_fraction", connected_fraction},
-          {"connected_height", connected_height}, {"passes", passes}};
+          {"connected_height", connected_height}, {"max_outside_fraction", max_outside_fraction},
+          {"passes", passes}};
 }
 
 Json MeshStageSummary::ToJson() const { return report; }
@@ -141,6 +143,13 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   options.up_in_world = up.up_in_world.cast<float>();
   if (box_source == "visual_hull") {
     options.connected_height = args.connected_height * ExtentAlong(hull->plant_cells_box, up.up_in_world);
+  }
+  // ... and no rung whose surface the masks disown.
+  if (masked > 0 && args.max_outside_fraction < 1) {
+    options.max_outside_fraction = args.max_outside_fraction;
+    options.outside_fraction = [&views](const std::vector<Eigen::Vector3f>& vertices) {
+      return mesh::VerticesOutsideMasks(vertices, views).Fraction();
+    };
   }
   // The voxel: the explicit resolution, else the training pixel's footprint at the plant.
   std::string voxel_rule = fmt::format("--resolution {}", args.resolution);

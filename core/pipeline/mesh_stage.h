@@ -52,6 +52,10 @@ struct MeshStageOptions {
   // The automatic iso also wants the largest component this fraction of the visual hull's plant
   // height tall, in [0, 1] (0: no height target; unused without a hull).
   double connected_height = 0.9;
+  // The automatic iso stops before a rung with more of its vertices outside the plant masks
+  // than the first rung (ln 2 / spacing) by more than this fraction, in [0, 1] (1: no such stop;
+  // unused without masks).
+  double max_outside_fraction = 0.02;
   int passes = 8;          // MC-dropout passes per point (≥ 2)
   // Validates the options; writes what is wrong to `error` (may be null).
   bool IsValid(std::string* error = nullptr) const;
