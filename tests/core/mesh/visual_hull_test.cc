@@ -1,7 +1,8 @@
 // The visual hull from masks (a sphere and a thin stem seen by a ring of cameras with exact
 // masks: it contains the object and is within a computed bound of it), its fallbacks, the
-// distance transform, the vertices-outside-masks measure, the footprint voxel rule and the
-// mesh grid on a given region with the density zeroed outside a keep predicate.
+// distance transform, the vertices-outside-masks measure, the footprint voxel rule, the mesh
+// grid on a given region with the density zeroed outside a keep predicate, and the automatic iso
+// ladder (one piece, a height target, the masks' stop).
 #include "core/mesh/visual_hull.h"
 
 #include <gtest/gtest.h>
@@ -252,6 +253,59 @@ TEST(ExtractOnRegion, VoxelSizeRegionAndKeep) {
   EXPECT_NE(capped.summary.grid_note.find("budget"), std::string::npos) << capped.summary.grid_note;
   EXPECT_LE(int64_t{capped.summary.grid_nx - 3} * (capped.summary.grid_ny - 3) * (capped.summary.grid_nz - 3),
             o.max_grid_points);
+}
+
+// The analytic plant and floater balls joined by a thin rod of low density (5, unit-box units).
+class BridgedField : public testing::AnalyticField {
+ public:
+  void DensityOnly(const float* positions, int64_t n, float* sigma) const override {
+    AnalyticField::DensityOnly(positions, n, sigma);
+    for (int64_t i = 0; i < n; ++i) {
+      const float* x = positions + 3 * i;
+      const float r = std::hypot(x[1] - 0.5f, x[2] - 0.5f);
+      if (x[0] > 0.5f && x[0] < 0.72f && r < 0.025f) sigma[i] = std::max(sigma[i], 5.0f);
+    }
+  }
+};
+
+TEST(ExtractOnRegion, AutomaticIsoWalksDownUntilOnePiece) {
+  BridgedField field;
+  SceneBox box;
+  box.min_in_world = Eigen::Vector3f(-1, -1, -1);
+  box.scale = 2.0f;
+  MeshOptions o;
+  o.mc_passes = 2;
+  o.filter = false;
+  o.region_in_world = AlignedBox(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
+  o.voxel_size = 0.02;  // spacing 0.01 in the unit box: ln 2 / spacing ≈ 69, far above the rod's 5
+  o.connected_fraction = 0.0;  // ln 2 / spacing as is: two balls
+  const MeshResult plain = ExtractMesh(field, nullptr, box, o);
+  EXPECT_NEAR(plain.summary.iso, std::log(2.0) / 0.01, 0.5);
+  EXPECT_LT(LargestComponentFraction(plain.unfiltered), 0.9);
+  // The ladder: rungs ln 2 / (k · 0.01) stay above 5 up to k = 11.3; k = 16 (4.33) joins the rod.
+  o.connected_fraction = 0.9;
+  const MeshResult joined = ExtractMesh(field, nullptr, box, o);
+  EXPECT_NEAR(joined.summary.iso, std::log(2.0) / 0.16, 0.05) << joined.summary.iso_note;
+  EXPECT_GT(LargestComponentFraction(joined.unfiltered), 0.99);
+  EXPECT_EQ(joined.summary.iso_trials.size(), 9u);
+  // A height target the plant cannot reach: every rung is tried, the best one is kept.
+  o.up_in_world = Eigen::Vector3f::UnitZ();
+  o.connected_height = 10.0;
+  const MeshResult tall = ExtractMesh(field, nullptr, box, o);
+  EXPECT_EQ(tall.summary.iso_trials.size(), 11u);
+  EXPECT_NE(tall.summary.iso_note.find("no rung reached"), std::string::npos) << tall.summary.iso_note;
+  // Masks that disown every rung below iso 10 stop the ladder before the rod joins.
+  o.connected_height = 0.0;
+  int calls = 0;
+  o.outside_fraction = [&](const std::vector<Eigen::Vector3f>& vertices) {
+    ++calls;
+    return calls <= 6 && !vertices.empty() ? 0.01 : 0.5;  // rungs 1–6 (iso ≥ 12.3): 1 %
+  };
+  const MeshResult stopped = ExtractMesh(field, nullptr, box, o);
+  EXPECT_EQ(calls, 7);
+  EXPECT_GT(stopped.summary.iso, 10.0);
+  EXPECT_LT(LargestComponentFraction(stopped.unfiltered), 0.9);
+  EXPECT_NE(stopped.summary.iso_note.find("stopped by the masks"), std::string::npos) << stopped.summary.iso_note;
 }
 
 }  // namespace
