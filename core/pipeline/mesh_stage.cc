@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -145,7 +146,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
     options.connected_height = args.connected_height * ExtentAlong(hull->plant_cells_box, up.up_in_world);
   }
   // ... and no rung whose surface the masks disown.
-  if (masked > 0 && args.max_outside_fraction < 1) {
+  if (args.use_masks && masked > 0 && args.max_outside_fraction < 1) {
     options.max_outside_fraction = args.max_outside_fraction;
     options.outside_fraction = [&views](const std::vector<Eigen::Vector3f>& vertices) {
       return mesh::VerticesOutsideMasks(vertices, views).Fraction();
