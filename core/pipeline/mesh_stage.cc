@@ -267,12 +267,12 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   s.message = fmt::format(
       "{}\nplant box from {} ({}); voxel {:.4g} {} ({})\n"
       "{} component(s), the largest with {:.1f} % of the faces; {} of the vertices outside the masks; "
-      "height {:.1f} % of the plant's (its hull cells' box along up)\n"
+      "height {:.1f} % of the plant's ({} along up)\n"
       "height {:.4g} {} (unfiltered {:.4g}), hull volume {:.4g} {}^3, area {:.4g} {}^2\n"
       "wrote {}/plant.glb, plant.ply, plant_unfiltered.*, traits.json\n",
       result.summary.message, box_source, box_note, result.summary.voxel_size, units, voxel_rule, components,
       100.0 * largest_fraction, outside.is_null() ? std::string("— (no masks)") : fmt::format("{:.2f} %", 100.0 * outside.get<double>()),
-      100.0 * height_fraction, s.filtered.height, units,
+      100.0 * height_fraction, box_source == "visual_hull" ? "the hull's plant cells" : "the occupancy box", s.filtered.height, units,
       s.unfiltered.height, s.filtered.hull_volume, units, s.filtered.surface_area, units,
       s.out_dir.string());
   return s;
