@@ -43,33 +43,9 @@ void Edt1d(const float* f, int n, float* d, std::vector<int>& v, std::vector<flo
   }
 }
 
-// A masked view ready for projection: the distance transform at the mask's resolution and the
-// intrinsics' scale to it.
-struct PreparedView {
-  const MaskedView* view = nullptr;
-  std::vector<float> distance;  // MaskDistanceTransform(mask)
-  double sx = 1.0, sy = 1.0;    // mask pixels per camera pixel
-  double focal = 1.0;           // mean focal length in mask pixels
-};
-
-std::vector<PreparedView> Prepare(const std::vector<MaskedView>& views) {
-  std::vector<PreparedView> out;
-  for (const MaskedView& v : views) {
-    if (v.mask.empty() || v.camera.width <= 0 || v.camera.height <= 0) continue;
-    PreparedView p;
-    p.view = &v;
-    p.distance = MaskDistanceTransform(v.mask);
-    p.sx = static_cast<double>(v.mask.width) / v.camera.width;
-    p.sy = static_cast<double>(v.mask.height) / v.camera.height;
-    p.focal = 0.5 * (v.camera.fx * p.sx + v.camera.fy * p.sy);
-    out.push_back(std::move(p));
-  }
-  return out;
-}
-
 // Projects x into a prepared view: false when behind the camera or outside the image; else the
 // mask pixel index, the distance there and the depth.
-bool Look(const PreparedView& p, const Eigen::Vector3d& x_in_world, float* distance, double* depth) {
+bool Look(const PreparedMaskView& p, const Eigen::Vector3d& x_in_world, float* distance, double* depth) {
   const Eigen::Vector3d x = p.view->cam_from_world * x_in_world;
   if (x.z() <= 1e-9) return false;
   const Eigen::Vector2d px = p.view->camera.Project(x);
@@ -84,34 +60,45 @@ bool Look(const PreparedView& p, const Eigen::Vector3d& x_in_world, float* dista
 
 // Carves a grid of cells of edge `cell` from `origin`; `candidate(i, j, k)` false skips a cell.
 template <typename Candidate>
-std::vector<uint8_t> Carve(const std::vector<PreparedView>& views, const Eigen::Vector3d& origin,
+std::vector<uint8_t> Carve(const std::vector<PreparedMaskView>& views, const Eigen::Vector3d& origin,
                            double cell, const Eigen::Vector3i& n, const VisualHullOptions& o,
-                           Candidate candidate, int64_t* count) {
+                           Candidate candidate, ThreadPool* pool, int64_t* count) {
   std::vector<uint8_t> occ(static_cast<size_t>(n.x()) * n.y() * n.z(), 0);
   const double radius = 0.5 * std::sqrt(3.0) * cell;
   const double max_outside = (1.0 - o.min_inside_fraction) * static_cast<double>(views.size());
+  // Slices of k carved independently; each writes only its own cells and counts its own.
+  const int threads = pool ? pool->num_threads() : 1;
+  std::vector<int64_t> counts(static_cast<size_t>(threads), 0);
+  auto slices = [&](int64_t k_begin, int64_t k_end, int thread) {
+    for (int k = static_cast<int>(k_begin); k < k_end; ++k)
+      for (int j = 0; j < n.y(); ++j)
+        for (int i = 0; i < n.x(); ++i) {
+          if (!candidate(i, j, k)) continue;
+          const Eigen::Vector3d c = origin + cell * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
+          int seen = 0, outside = 0;
+          for (const PreparedMaskView& p : views) {
+            float d;
+            double depth;
+            if (!Look(p, c, &d, &depth)) continue;
+            ++seen;
+            // The cell's disc in this view (sphere radius), the growth, and half a pixel diagonal.
+            const double reach = p.focal * radius / depth + o.dilate_px + 0.7072;
+            if (d > reach && ++outside > max_outside) break;
+          }
+          if (seen < o.min_views || outside > max_outside) continue;
+          if (seen - outside >= o.min_inside_fraction * seen - 1e-9) {
+            occ[i + static_cast<size_t>(n.x()) * (j + static_cast<size_t>(n.y()) * k)] = 1;
+            ++counts[static_cast<size_t>(thread)];
+          }
+        }
+  };
+  if (pool) {
+    pool->ParallelFor(0, n.z(), slices);
+  } else {
+    slices(0, n.z(), 0);
+  }
   *count = 0;
-  for (int k = 0; k < n.z(); ++k)
-    for (int j = 0; j < n.y(); ++j)
-      for (int i = 0; i < n.x(); ++i) {
-        if (!candidate(i, j, k)) continue;
-        const Eigen::Vector3d c = origin + cell * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
-        int seen = 0, outside = 0;
-        for (const PreparedView& p : views) {
-          float d;
-          double depth;
-          if (!Look(p, c, &d, &depth)) continue;
-          ++seen;
-          // The cell's disc in this view (sphere radius), the growth, and half a pixel diagonal.
-          const double reach = p.focal * radius / depth + o.dilate_px + 0.7072;
-          if (d > reach && ++outside > max_outside) break;
-        }
-        if (seen < o.min_views || outside > max_outside) continue;
-        if (seen - outside >= o.min_inside_fraction * seen - 1e-9) {
-          occ[i + static_cast<size_t>(n.x()) * (j + static_cast<size_t>(n.y()) * k)] = 1;
-          ++*count;
-        }
-      }
+  for (int64_t c : counts) *count += c;
   return occ;
 }
 
@@ -204,13 +191,39 @@ Json VisualHull::ToJson() const {
   return j;
 }
 
+std::vector<PreparedMaskView> PrepareMaskViews(const std::vector<MaskedView>& views, ThreadPool* pool) {
+  std::vector<PreparedMaskView> out;
+  for (const MaskedView& v : views) {
+    if (v.mask.empty() || v.camera.width <= 0 || v.camera.height <= 0) continue;
+    PreparedMaskView p;
+    p.view = &v;
+    p.sx = static_cast<double>(v.mask.width) / v.camera.width;
+    p.sy = static_cast<double>(v.mask.height) / v.camera.height;
+    p.focal = 0.5 * (v.camera.fx * p.sx + v.camera.fy * p.sy);
+    out.push_back(std::move(p));
+  }
+  auto transform = [&out](int64_t begin, int64_t end, int) {
+    for (int64_t i = begin; i < end; ++i) out[i].distance = MaskDistanceTransform(out[i].view->mask);
+  };
+  if (pool) {
+    pool->ParallelFor(0, static_cast<int64_t>(out.size()), transform);
+  } else {
+    transform(0, static_cast<int64_t>(out.size()), 0);
+  }
+  return out;
+}
+
 VisualHull ComputeVisualHull(const std::vector<MaskedView>& views, const AlignedBox& box,
                              const VisualHullOptions& o) {
+  return ComputeVisualHull(PrepareMaskViews(views), box, o, nullptr);
+}
+
+VisualHull ComputeVisualHull(const std::vector<PreparedMaskView>& prepared, const AlignedBox& box,
+                             const VisualHullOptions& o, ThreadPool* pool) {
   std::string error;
   if (!o.IsValid(&error)) throw UserError("visual hull", error);
   THROW_CHECK(!box.IsEmpty());
   VisualHull hull;
-  const std::vector<PreparedView> prepared = Prepare(views);
   hull.views_with_masks = static_cast<int>(prepared.size());
   if (prepared.empty()) {
     hull.reason = "no frame has a plant mask";
@@ -225,7 +238,7 @@ VisualHull ComputeVisualHull(const std::vector<MaskedView>& views, const Aligned
   const Eigen::Vector3i nc = CellsFor(box.Size(), coarse);
   int64_t coarse_count = 0;
   const std::vector<uint8_t> coarse_occ =
-      Carve(prepared, box.min, coarse, nc, o, [](int, int, int) { return true; }, &coarse_count);
+      Carve(prepared, box.min, coarse, nc, o, [](int, int, int) { return true; }, pool, &coarse_count);
   hull.coarse_plant_cells = coarse_count;
   hull.coarse_fill_fraction = static_cast<double>(coarse_count) / static_cast<double>(coarse_occ.size());
   if (coarse_count == 0) {
@@ -257,7 +270,7 @@ VisualHull ComputeVisualHull(const std::vector<MaskedView>& views, const Aligned
     return coarse_grown[g.x() + static_cast<size_t>(nc.x()) * (g.y() + static_cast<size_t>(nc.y()) * g.z())] != 0;
   };
   int64_t fine_count = 0;
-  std::vector<uint8_t> fine_occ = Carve(prepared, cells.min, fine, nf, o, candidate, &fine_count);
+  std::vector<uint8_t> fine_occ = Carve(prepared, cells.min, fine, nf, o, candidate, pool, &fine_count);
   hull.fine_plant_cells = fine_count;
   if (fine_count == 0) {
     hull.reason = "the fine visual hull is empty";
@@ -287,20 +300,40 @@ VisualHull ComputeVisualHull(const std::vector<MaskedView>& views, const Aligned
 
 OutsideMasksSummary VerticesOutsideMasks(const std::vector<Eigen::Vector3f>& vertices,
                                          const std::vector<MaskedView>& views, double tolerance_px) {
-  const std::vector<PreparedView> prepared = Prepare(views);
-  OutsideMasksSummary s;
-  for (const Eigen::Vector3f& v : vertices) {
-    int seen = 0, outside = 0;
-    for (const PreparedView& p : prepared) {
-      float d;
-      double depth;
-      if (!Look(p, v.cast<double>(), &d, &depth)) continue;
-      ++seen;
-      if (d > tolerance_px) ++outside;
+  return VerticesOutsideMasks(vertices, PrepareMaskViews(views), tolerance_px, nullptr);
+}
+
+OutsideMasksSummary VerticesOutsideMasks(const std::vector<Eigen::Vector3f>& vertices,
+                                         const std::vector<PreparedMaskView>& prepared,
+                                         double tolerance_px, ThreadPool* pool) {
+  const int threads = pool ? pool->num_threads() : 1;
+  std::vector<OutsideMasksSummary> parts(static_cast<size_t>(threads));
+  auto count = [&](int64_t begin, int64_t end, int thread) {
+    OutsideMasksSummary& s = parts[static_cast<size_t>(thread)];
+    for (int64_t i = begin; i < end; ++i) {
+      const Eigen::Vector3d x = vertices[static_cast<size_t>(i)].cast<double>();
+      int seen = 0, outside = 0;
+      for (const PreparedMaskView& p : prepared) {
+        float d;
+        double depth;
+        if (!Look(p, x, &d, &depth)) continue;
+        ++seen;
+        if (d > tolerance_px) ++outside;
+      }
+      if (seen == 0) continue;
+      ++s.vertices;
+      if (2 * outside > seen) ++s.outside;
     }
-    if (seen == 0) continue;
-    ++s.vertices;
-    if (2 * outside > seen) ++s.outside;
+  };
+  if (pool) {
+    pool->ParallelFor(0, static_cast<int64_t>(vertices.size()), count);
+  } else {
+    count(0, static_cast<int64_t>(vertices.size()), 0);
+  }
+  OutsideMasksSummary s;
+  for (const OutsideMasksSummary& p : parts) {
+    s.vertices += p.vertices;
+    s.outside += p.outside;
   }
   return s;
 }

@@ -25,6 +25,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/io/mask_io.h"
 #include "core/util/json.h"
+#include "core/util/threads.h"
 
 namespace plantnerf::mesh {
 
@@ -38,6 +39,22 @@ struct MaskedView {
 // Distance, in pixels, from every pixel centre to the nearest plant pixel centre (0 on plant;
 // a large value everywhere when the mask has no plant pixel). Row-major, width·height.
 std::vector<float> MaskDistanceTransform(const Mask& mask);
+
+// A masked view ready for projection: its mask's distance transform and the intrinsics' scale to
+// the mask. Holds a pointer to the MaskedView it was made from, which must outlive it.
+struct PreparedMaskView {
+  const MaskedView* view = nullptr;
+  std::vector<float> distance;  // MaskDistanceTransform(view->mask)
+  double sx = 1.0, sy = 1.0;    // mask pixels per camera pixel
+  double focal = 1.0;           // mean focal length in mask pixels
+};
+
+// Prepares every view of `views` that has a mask (the others are left out), the distance
+// transforms in parallel on `pool` when given. Compute this once and pass it to ComputeVisualHull
+// and VerticesOutsideMasks: a distance transform of a 1440×1080 mask costs tens of milliseconds,
+// and the iso ladder measures every rung against the same masks.
+std::vector<PreparedMaskView> PrepareMaskViews(const std::vector<MaskedView>& views,
+                                               ThreadPool* pool = nullptr);
 
 // Options of ComputeVisualHull.
 struct VisualHullOptions {
@@ -86,6 +103,10 @@ struct VisualHull {
 // false and a reason. Throws UserError for invalid options.
 VisualHull ComputeVisualHull(const std::vector<MaskedView>& views, const AlignedBox& box_in_world,
                              const VisualHullOptions& options = {});
+// The same on views already prepared, the cells carved in parallel on `pool` when given (the
+// result does not depend on the thread count).
+VisualHull ComputeVisualHull(const std::vector<PreparedMaskView>& views, const AlignedBox& box_in_world,
+                             const VisualHullOptions& options, ThreadPool* pool);
 
 // What VerticesOutsideMasks found.
 struct OutsideMasksSummary {
@@ -99,5 +120,9 @@ struct OutsideMasksSummary {
 OutsideMasksSummary VerticesOutsideMasks(const std::vector<Eigen::Vector3f>& vertices_in_world,
                                          const std::vector<MaskedView>& views,
                                          double tolerance_px = 2.0);
+// The same on views already prepared, the vertices split over `pool` when given.
+OutsideMasksSummary VerticesOutsideMasks(const std::vector<Eigen::Vector3f>& vertices_in_world,
+                                         const std::vector<PreparedMaskView>& views,
+                                         double tolerance_px, ThreadPool* pool);
 
 }  // namespace plantnerf::mesh

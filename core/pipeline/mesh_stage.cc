@@ -116,10 +116,12 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   std::vector<mesh::MaskedView> views;
   if (loaded.dataset) views = LoadMaskedViews(project, *loaded.dataset);
   const int masked = static_cast<int>(std::count_if(views.begin(), views.end(), [](const mesh::MaskedView& v) { return !v.mask.empty(); }));
+  // Every mask's distance transform once, for the hull, each rung of the iso ladder and the traits.
+  const std::vector<mesh::PreparedMaskView> prepared = mesh::PrepareMaskViews(views, pool);
   std::string box_source = "occupancy", box_note;
   auto hull = std::make_shared<mesh::VisualHull>();
   if (args.use_masks && masked > 0) {
-    *hull = mesh::ComputeVisualHull(views, scene_box, args.hull);
+    *hull = mesh::ComputeVisualHull(prepared, scene_box, args.hull, pool);
     if (hull->ok) {
       box_source = "visual_hull";
       options.region_in_world = hull->plant_box;
@@ -148,8 +150,8 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   // ... and no rung whose surface the masks disown.
   if (args.use_masks && masked > 0 && args.max_outside_fraction < 1) {
     options.max_outside_fraction = args.max_outside_fraction;
-    options.outside_fraction = [&views](const std::vector<Eigen::Vector3f>& vertices) {
-      return mesh::VerticesOutsideMasks(vertices, views).Fraction();
+    options.outside_fraction = [&prepared, pool](const std::vector<Eigen::Vector3f>& vertices) {
+      return mesh::VerticesOutsideMasks(vertices, prepared, 2.0, pool).Fraction();
     };
   }
   // The voxel: the explicit resolution, else the training pixel's footprint at the plant.
@@ -251,7 +253,7 @@ MeshStageSummary RunMeshStage(const fs::path& project, const MeshStageOptions& a
   // How much of the mesh the masks disown, and how much of the plant box's height it spans.
   Json outside = nullptr;
   if (masked > 0) {
-    const mesh::OutsideMasksSummary o = mesh::VerticesOutsideMasks(result.filtered.vertices, views);
+    const mesh::OutsideMasksSummary o = mesh::VerticesOutsideMasks(result.filtered.vertices, prepared, 2.0, pool);
     outside = o.Fraction();
     traits["vertices_seen_by_masks"] = o.vertices;
   }

@@ -2,7 +2,8 @@
 // masks: it contains the object and is within a computed bound of it), its fallbacks, the
 // distance transform, the vertices-outside-masks measure, the footprint voxel rule, the mesh
 // grid on a given region with the density zeroed outside a keep predicate, and the automatic iso
-// ladder (one piece, a height target, the masks' stop).
+// ladder (one piece, a height target, the masks' stop); prepared views on a pool match the serial
+// path.
 #include "core/mesh/visual_hull.h"
 
 #include <gtest/gtest.h>
@@ -203,6 +204,32 @@ TEST(VisualHull, VerticesOutsideMasks) {
   std::vector<MaskedView> two = {views[0], views[6]};
   EXPECT_EQ(VerticesOutsideMasks({Eigen::Vector3f(1.0f, 0, 0)}, two).outside, 0);
   EXPECT_EQ(VerticesOutsideMasks({Eigen::Vector3f(1.0f, 0, 0)}, views).outside, 1);
+}
+
+// The prepared views (distance transforms once) on a pool give the same hull and count as the
+// single-threaded path.
+TEST(VisualHull, PreparedViewsOnAPoolMatchTheSerialPath) {
+  std::vector<MaskedView> views = Ring(12);
+  DrawSphere(&views, 0.5);
+  views.push_back(views[0]);
+  views.back().mask = Mask();  // a frame without a mask is left out
+  ThreadPool pool(3);
+  const std::vector<PreparedMaskView> prepared = PrepareMaskViews(views, &pool);
+  ASSERT_EQ(prepared.size(), 12u);
+  const AlignedBox box(Eigen::Vector3d::Constant(-1), Eigen::Vector3d::Constant(1));
+  const VisualHull serial = ComputeVisualHull(views, box);
+  const VisualHull parallel = ComputeVisualHull(prepared, box, VisualHullOptions{}, &pool);
+  ASSERT_TRUE(serial.ok);
+  EXPECT_EQ(parallel.coarse_plant_cells, serial.coarse_plant_cells);
+  EXPECT_EQ(parallel.fine_plant_cells, serial.fine_plant_cells);
+  EXPECT_EQ(parallel.occupied, serial.occupied);
+  std::vector<Eigen::Vector3f> vertices;
+  for (int s = 0; s < 40; ++s) vertices.emplace_back(0, 0, 0.02f * s);
+  const OutsideMasksSummary a = VerticesOutsideMasks(vertices, views);
+  const OutsideMasksSummary b = VerticesOutsideMasks(vertices, prepared, 2.0, &pool);
+  EXPECT_EQ(b.vertices, a.vertices);
+  EXPECT_EQ(b.outside, a.outside);
+  EXPECT_GT(a.outside, 0);
 }
 
 TEST(Footprint, MedianOfDistanceOverFocal) {
