@@ -79,12 +79,19 @@ bool MeshOptions::IsValid(std::string* error) const {
     return false;
   };
   if (resolution < 16 || resolution > 1024) return fail(fmt::format("resolution must be in [16, 1024] (got {})", resolution));
+  if (!(voxel_size >= 0) || !std::isfinite(voxel_size)) return fail(fmt::format("voxel_size must be >= 0 (got {})", voxel_size));
+  if (max_grid_points < 4096) return fail(fmt::format("max_grid_points must be >= 4096 (got {})", max_grid_points));
   if (!std::isfinite(iso) || iso < 0.0f) return fail(fmt::format("iso must be a density >= 0 (0: automatic; got {})", iso));
   if (!(filter_factor > 0.0) || !std::isfinite(filter_factor)) return fail(fmt::format("filter_factor must be > 0 (got {})", filter_factor));
   if (!(color_tolerance > 0.0) || !std::isfinite(color_tolerance)) return fail(fmt::format("color_tolerance must be > 0 (got {})", color_tolerance));
   if (!(epsilon > 0.0 && epsilon <= 1.0)) return fail(fmt::format("epsilon must be in (0, 1] (got {})", epsilon));
   if (std::isnan(q_hat) || q_hat < 0.0) return fail(fmt::format("q_hat must be >= 0 or +inf (got {})", q_hat));
   if (!(threshold_override >= 0.0) || !std::isfinite(threshold_override)) return fail(fmt::format("threshold_override must be >= 0 (got {})", threshold_override));
+  if (!(connected_fraction >= 0 && connected_fraction <= 1)) return fail(fmt::format("connected_fraction must be in [0, 1] (got {})", connected_fraction));
+  if (!up_in_world.allFinite()) return fail("up_in_world must be finite");
+  if (!(connected_height >= 0) || !std::isfinite(connected_height)) return fail(fmt::format("connected_height must be >= 0 (got {})", connected_height));
+  if (!(max_outside_fraction >= 0 && max_outside_fraction <= 1)) return fail(fmt::format("max_outside_fraction must be in [0, 1] (got {})", max_outside_fraction));
+  if (max_iso_divisor < 1 || max_iso_divisor > 1024) return fail(fmt::format("max_iso_divisor must be in [1, 1024] (got {})", max_iso_divisor));
   if (mc_passes < 2) return fail(fmt::format("mc_passes must be >= 2 (got {})", mc_passes));
   for (const auto& d : view_directions) {
     if (!d.allFinite() || d.norm() == 0.0f) return fail("view_directions must be finite and non-zero");
@@ -97,7 +104,17 @@ bool MeshOptions::IsValid(std::string* error) const {
 Json MeshOptions::ToJson() const {
   Json dirs = Json::array();
   for (const auto& d : view_directions) dirs.push_back({d.x(), d.y(), d.z()});
-  return {{"resolution", resolution}, {"iso", iso}, {"filter", filter},
+  Json region = nullptr;
+  if (!region_in_world.IsEmpty()) {
+    region = {{"min", {region_in_world.min.x(), region_in_world.min.y(), region_in_world.min.z()}},
+              {"max", {region_in_world.max.x(), region_in_world.max.y(), region_in_world.max.z()}}};
+  }
+  return {{"resolution", resolution}, {"region_in_world", region}, {"voxel_size", voxel_size},
+          {"max_grid_points", max_grid_points}, {"keep_in_world", static_cast<bool>(keep_in_world)},
+          {"iso", iso}, {"connected_fraction", connected_fraction}, {"max_iso_divisor", max_iso_divisor},
+          {"up_in_world", {up_in_world.x(), up_in_world.y(), up_in_world.z()}}, {"connected_height", connected_height},
+          {"outside_fraction", static_cast<bool>(outside_fraction)}, {"max_outside_fraction", max_outside_fraction},
+          {"filter", filter},
           {"filter_rule", FilterRuleName(filter_rule)}, {"filter_factor", filter_factor},
           {"color_tolerance", color_tolerance}, {"epsilon", epsilon},
           {"q_hat", std::isfinite(q_hat) ? Json(q_hat) : Json("inf")},
@@ -108,9 +125,17 @@ Json MeshOptions::ToJson() const {
 }
 
 Json MeshSummary::ToJson() const {
+  Json trials = Json::array();
+  for (const auto& [t_iso, t_fraction, t_height, t_outside] : iso_trials) {
+    trials.push_back({{"iso", t_iso}, {"largest_component_face_fraction", t_fraction},
+                      {"largest_component_height", t_height},
+                      {"vertices_outside_masks_fraction", t_outside >= 0 ? Json(t_outside) : Json(nullptr)}});
+  }
   return {{"grid", {grid_nx, grid_ny, grid_nz}}, {"points_sampled", points_sampled},
           {"points_inside", points_inside}, {"points_filtered", points_filtered},
+          {"points_outside_keep", points_outside_keep}, {"grid_note", grid_note},
           {"threshold", std::isfinite(threshold) ? Json(threshold) : Json("inf")}, {"iso", iso},
+          {"iso_note", iso_note}, {"iso_trials", trials},
           {"mean_u_total_inside", mean_u_total_inside},
           {"u_total_quantiles", {{"p50", u_total_p50}, {"p90", u_total_p90}, {"p99", u_total_p99}}},
           {"filter_rule", filter_rule}, {"faces_unfiltered", faces_unfiltered},
@@ -167,6 +192,51 @@ void PointUncertainty(Field& field, const float* positions, int64_t n, const Mes
   for (auto& x : *u_al) x /= nd * passes;
 }
 
+LargestComponent LargestComponentOf(const TriangleMesh& mesh, const Eigen::Vector3f& up) {
+  LargestComponent out;
+  int n = 0;
+  const std::vector<int> of = FaceComponents(mesh, &n);
+  if (of.empty()) return out;
+  std::vector<int64_t> faces(static_cast<size_t>(n), 0);
+  for (int c : of) ++faces[static_cast<size_t>(c)];
+  const auto largest = std::max_element(faces.begin(), faces.end());
+  const int id = static_cast<int>(largest - faces.begin());
+  out.face_fraction = static_cast<double>(*largest) / static_cast<double>(of.size());
+  if (up.squaredNorm() > 0) {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (size_t f = 0; f < of.size(); ++f) {
+      if (of[f] != id) continue;
+      for (int k = 0; k < 3; ++k) {
+        const float h = mesh.vertices[mesh.faces[f][k]].dot(up.normalized());
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+      }
+    }
+    out.height = hi - lo;
+  }
+  return out;
+}
+
+double LargestComponentFraction(const TriangleMesh& mesh) {
+  return LargestComponentOf(mesh, Eigen::Vector3f::Zero()).face_fraction;
+}
+
+bool OccupiedRegion(const OccupancyGrid& occupancy, Eigen::Vector3f* lo, Eigen::Vector3f* hi) {
+  const int occ_res = occupancy.resolution();
+  Eigen::Vector3i cmin = Eigen::Vector3i::Constant(occ_res), cmax = Eigen::Vector3i::Constant(-1);
+  for (int k = 0; k < occ_res; ++k)
+    for (int j = 0; j < occ_res; ++j)
+      for (int i = 0; i < occ_res; ++i)
+        if (occupancy.IsCellOccupied(i, j, k)) {
+          cmin = cmin.cwiseMin(Eigen::Vector3i(i, j, k));
+          cmax = cmax.cwiseMax(Eigen::Vector3i(i, j, k));
+        }
+  if (cmax.x() < 0) return false;
+  *lo = ((cmin.array() - 1).cast<float>() / occ_res).max(0.0f).matrix();
+  *hi = ((cmax.array() + 2).cast<float>() / occ_res).min(1.0f).matrix();
+  return true;
+}
+
 MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const SceneBox& box,
                        const MeshOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -175,28 +245,39 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   MeshResult result;
   MeshSummary& summary = result.summary;
 
-  // 1. Region: occupied cells' bounding box plus one cell, in the unit box.
+  // 1. Region: the given world box, else the occupied cells' bounding box plus one cell, in the
+  // unit box.
   Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Ones();
-  int occ_res = 0;
-  if (occupancy) {
-    occ_res = occupancy->resolution();
-    Eigen::Vector3i cmin = Eigen::Vector3i::Constant(occ_res), cmax = Eigen::Vector3i::Constant(-1);
-    for (int k = 0; k < occ_res; ++k)
-      for (int j = 0; j < occ_res; ++j)
-        for (int i = 0; i < occ_res; ++i)
-          if (occupancy->IsCellOccupied(i, j, k)) {
-            cmin = cmin.cwiseMin(Eigen::Vector3i(i, j, k));
-            cmax = cmax.cwiseMax(Eigen::Vector3i(i, j, k));
-          }
-    if (cmax.x() < 0) {
-      summary.message = "the occupancy grid has no occupied cell: empty mesh";
+  const int occ_res = occupancy ? occupancy->resolution() : 0;
+  if (occupancy && !OccupiedRegion(*occupancy, &lo, &hi)) {
+    summary.message = "the occupancy grid has no occupied cell: empty mesh";
+    return result;
+  }
+  if (!options.region_in_world.IsEmpty()) {
+    lo = box.ToUnit(options.region_in_world.min.cast<float>()).cwiseMax(0.0f);
+    hi = box.ToUnit(options.region_in_world.max.cast<float>()).cwiseMin(1.0f);
+    if ((hi.array() <= lo.array()).any()) {
+      summary.message = "the mesh region lies outside the scene box: empty mesh";
       return result;
     }
-    lo = ((cmin.array() - 1).cast<float>() / occ_res).max(0.0f).matrix();
-    hi = ((cmax.array() + 2).cast<float>() / occ_res).min(1.0f).matrix();
   }
   const Eigen::Vector3f extent = hi - lo;
-  const float h = extent.maxCoeff() / (options.resolution - 1);
+  float h = extent.maxCoeff() / (options.resolution - 1);
+  summary.grid_note = fmt::format("{} points along the longest side", options.resolution);
+  if (options.voxel_size > 0) {
+    h = static_cast<float>(options.voxel_size / box.scale);
+    summary.grid_note = fmt::format("voxel {:.4g} (given)", options.voxel_size);
+    if (extent.maxCoeff() / h + 1 > 1024) {
+      h = extent.maxCoeff() / 1023;
+      summary.grid_note += fmt::format(", capped to {:.4g} by the 1024-point side limit", h * box.scale);
+    }
+    const double points = static_cast<double>((extent / h).array().ceil().prod()) ;
+    if (points > static_cast<double>(options.max_grid_points)) {
+      h *= static_cast<float>(std::cbrt(points / static_cast<double>(options.max_grid_points)) * 1.01);
+      summary.grid_note += fmt::format(", capped to {:.4g} by the {} M grid-point budget", h * box.scale,
+                                       options.max_grid_points >> 20);
+    }
+  }
   // One padding layer on each side (always outside, so the surface closes).
   const Eigen::Vector3i dims = ((extent / h).array().ceil().cast<int>() + 3).matrix();
   ScalarGrid grid;
@@ -209,7 +290,7 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.grid_nz = dims.z();
 
   // Block mask: a block is sampled when it overlaps an occupied cell (dilated by one cell).
-  const float iso = options.iso > 0.0f ? options.iso : static_cast<float>(std::log(2.0) / h);
+  float iso = options.iso > 0.0f ? options.iso : static_cast<float>(std::log(2.0) / h);
   summary.iso = iso;
   MarchingCubesOptions mc;
   mc.iso = iso;
@@ -243,6 +324,12 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
           for (int j = std::max(jb * bs, 1); j <= std::min((jb + 1) * bs, dims.y() - 2); ++j)
             for (int i = std::max(ib * bs, 1); i <= std::min((ib + 1) * bs, dims.x() - 2); ++i) {
               const int64_t id = grid.Index(i, j, k);
+              if (!listed[id] && options.keep_in_world &&
+                  !options.keep_in_world(box.ToWorld(grid.Position(i, j, k)))) {
+                listed[id] = 1;
+                ++summary.points_outside_keep;
+                continue;
+              }
               if (!listed[id]) {
                 listed[id] = 1;
                 point_ids.push_back(id);
@@ -267,6 +354,58 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
     field.DensityOnly(xyz.data() + 3 * begin, m, sigma.data() + begin);
   }
   for (size_t p = 0; p < point_ids.size(); ++p) grid.values[point_ids[p]] = sigma[p];
+
+  // 1b. Automatic iso: the highest rung of ln 2 / (k h) whose mesh is one plant, as tall as the
+  // plant when its height is given (unit-box vertices: heights are scaled to world units).
+  if (options.iso <= 0.0f && options.connected_fraction > 0) {
+    double best_score = -1.0, best_fraction = 0.0, best_height = 0.0;
+    float best_iso = iso;
+    bool reached = false;
+    std::string stopped_by_masks;
+    double first_outside = -1.0;
+    for (double k = 1; k <= options.max_iso_divisor * 1.0001; k *= std::sqrt(2.0)) {
+      MarchingCubesOptions trial = mc;
+      trial.iso = static_cast<float>(std::log(2.0) / (k * h));
+      const TriangleMesh m = RemoveSmallComponents(MarchingCubes(grid, trial), options.components);
+      const LargestComponent c = LargestComponentOf(m, options.up_in_world);
+      const double height = c.height * box.scale;
+      const double height_ratio = options.connected_height > 0 ? std::min(1.0, height / options.connected_height) : 1.0;
+      double outside = -1.0;
+      if (options.outside_fraction) {
+        std::vector<Eigen::Vector3f> world(m.vertices.size());
+        for (size_t v = 0; v < world.size(); ++v) world[v] = box.ToWorld(m.vertices[v]);
+        outside = options.outside_fraction(world);
+      }
+      summary.iso_trials.push_back({trial.iso, c.face_fraction, height, outside});
+      const double score = std::min(1.0, c.face_fraction / options.connected_fraction) * height_ratio;
+      // A rung the masks disown (more vertices outside them than the first rung's, by more than
+      // max_outside_fraction) ends the ladder: lower rungs only grow the surface outwards.
+      if (first_outside < 0) first_outside = outside;
+      const bool disowned = outside > first_outside + options.max_outside_fraction;
+      if (disowned) stopped_by_masks = fmt::format(", stopped by the masks: {:.1f} % of the vertices outside at iso {:.4g}",
+                                                   100.0 * outside, trial.iso);
+      if (disowned && best_score >= 0) break;
+      if (score > best_score + 1e-9) {
+        best_score = score;
+        best_iso = trial.iso;
+        best_fraction = c.face_fraction;
+        best_height = height;
+      }
+      if (disowned) break;
+      if (c.face_fraction >= options.connected_fraction && height_ratio >= 1.0) {
+        reached = true;
+        break;
+      }
+    }
+    iso = best_iso;
+    mc.iso = iso;
+    summary.iso = iso;
+    summary.iso_note = fmt::format(
+        "ln 2 / ({:.3g} voxels): largest component {:.1f} % of the faces{}{}{}", std::log(2.0) / (iso * h),
+        100.0 * best_fraction,
+        options.connected_height > 0 ? fmt::format(", {:.4g} of {:.4g} tall", best_height, options.connected_height) : "",
+        stopped_by_masks, reached ? "" : " (no rung reached the targets: the best one)");
+  }
 
   // 2–3. Uncertainty at the inside points, filter.
   ScalarGrid filtered = grid;
@@ -322,9 +461,9 @@ MeshResult ExtractMesh(Field& field, const OccupancyGrid* occupancy, const Scene
   summary.components_removed = filtered_cs.components_before - filtered_cs.components_kept;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.message = fmt::format(
-      "mesh: grid {}x{}x{}, iso {:.4g}, {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
+      "mesh: grid {}x{}x{} ({}), iso {:.4g} ({}), {} points sampled, {} inside, {} removed by U_total > {:.4g} ({} rule); "
       "{} faces filtered / {} unfiltered, {} tiny components dropped, {:.1f} s",
-      dims.x(), dims.y(), dims.z(), iso, summary.points_sampled, summary.points_inside,
+      dims.x(), dims.y(), dims.z(), summary.grid_note, iso, summary.iso_note.empty() ? "given" : summary.iso_note, summary.points_sampled, summary.points_inside,
       summary.points_filtered, summary.threshold, summary.filter_rule, summary.faces_filtered, summary.faces_unfiltered,
       summary.components_removed, summary.seconds);
   LogInfo("{}", summary.message);
