@@ -40,6 +40,10 @@ OptionTable<MaskOptions> MakeTable() {
            "radius of the clean-up closing in pixels; 0: none")
       .Add("min_component_fraction", &T::min_component_fraction, r::InRange(0.0, 0.5),
            "plant regions smaller than this fraction of the image are dropped")
+      .Add("hysteresis", &T::hysteresis, r::InRange(0.0, 0.95),
+           "threshold hysteresis: weaker pixels joined to the plant are plant (fraction of the way "
+           "to the background mean); 0: off", "--mask-hysteresis")
+      .WrittenWhenSet()
       .AddCheck([](const T& o, std::string* error) {
         if (o.min_plant_fraction >= o.max_plant_fraction) {
           return FailValidation(error, fmt::format("min_plant_fraction {} must be below "

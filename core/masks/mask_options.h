@@ -60,6 +60,11 @@ struct MaskOptions {
   int morph_radius_px = 0;
   // Connected plant regions smaller than this fraction of the image are dropped (0.0002).
   double min_component_fraction = 0.0002;
+  // Hysteresis of the threshold, in [0, 0.95]: pixels above a weak threshold, this fraction of the
+  // way from the threshold down to the background class mean, are plant too when their connected
+  // region (8-neighbours) touches a plant pixel. It recovers thin or pale parts (stems, pods)
+  // whose index is diluted by the backdrop they partly cover. 0: off (0).
+  double hysteresis = 0.0;
 
   // The table behind IsValid, ToJson and UpdateFromJson.
   static const OptionTable<MaskOptions>& Table();

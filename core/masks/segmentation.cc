@@ -30,6 +30,29 @@ cv::Mat AsBgr(const cv::Mat& image) {
   return bgr;
 }
 
+// Adds to `mask` the pixels above `weak` whose 8-connected region of such pixels holds a pixel
+// of `mask`.
+void GrowByHysteresis(const std::vector<float>& values, double weak, Mask* mask) {
+  const Mask weak_mask = ThresholdValues(values, mask->width, mask->height, weak);
+  cv::Mat w(mask->height, mask->width, CV_8UC1, const_cast<uint8_t*>(weak_mask.pixels.data()));
+  cv::Mat labels;
+  const int n = cv::connectedComponents(w, labels, 8, CV_32S);
+  std::vector<uint8_t> keep(static_cast<size_t>(n), 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (mask->pixels[static_cast<size_t>(y) * mask->width + x]) keep[static_cast<size_t>(l[x])] = 1;
+    }
+  }
+  keep[0] = 0;
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (keep[static_cast<size_t>(l[x])]) mask->pixels[static_cast<size_t>(y) * mask->width + x] = 255;
+    }
+  }
+}
+
 // One method's candidate: Otsu on `values`, threshold, clean-up, and whether it is plausible.
 struct Candidate {
   SegmentationResult result;
@@ -52,6 +75,10 @@ Candidate Evaluate(const std::string& method, const std::vector<float>& values, 
   c.result.threshold = std::min(otsu.threshold, cap);
   c.result.contrast = otsu.mean_above - otsu.mean_below;
   c.result.mask = ThresholdValues(values, width, height, c.result.threshold);
+  if (options.hysteresis > 0) {
+    const double weak = c.result.threshold - options.hysteresis * (c.result.threshold - otsu.mean_below);
+    GrowByHysteresis(values, weak, &c.result.mask);
+  }
   CleanUpMask(&c.result.mask, options.morph_radius_px, options.min_component_fraction);
   c.result.plant_fraction = PlantFraction(c.result.mask);
   if (c.result.contrast < min_contrast) {

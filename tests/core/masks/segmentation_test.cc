@@ -151,6 +151,30 @@ TEST(Segmentation, CleanUpDropsSpecksAndKeepsTheBlob) {
   EXPECT_NEAR(PlantFraction(m), 0.16, 0.005);
 }
 
+// A pale stem (its index diluted by the backdrop) joined to a green leaf is plant with the
+// hysteresis and not without; a pale patch that touches no plant stays background.
+TEST(Segmentation, HysteresisKeepsAPaleStemJoinedToThePlant) {
+  cv::Mat img(200, 200, CV_8UC3, cv::Scalar(100, 100, 100));                      // grey, BGR
+  img(cv::Rect(80, 120, 40, 40)).setTo(cv::Scalar(40, 200, 40));                  // leaf
+  img(cv::Rect(99, 40, 2, 80)).setTo(cv::Scalar(80, 140, 100));                   // pale stem
+  img(cv::Rect(20, 20, 10, 10)).setTo(cv::Scalar(80, 140, 100));                  // pale patch
+  MaskOptions o;
+  o.method = "exg";
+  const SegmentationResult plain = SegmentImage(img, o);
+  ASSERT_EQ(plain.method, "exg") << plain.note;
+  EXPECT_TRUE(plain.mask.at(100, 140));
+  EXPECT_FALSE(plain.mask.at(100, 60));
+  o.hysteresis = 0.7;
+  const SegmentationResult grown = SegmentImage(img, o);
+  EXPECT_TRUE(grown.mask.at(100, 140));
+  EXPECT_TRUE(grown.mask.at(99, 60));
+  EXPECT_TRUE(grown.mask.at(100, 41));
+  EXPECT_FALSE(grown.mask.at(25, 25));
+  EXPECT_FALSE(grown.mask.at(60, 60));
+  o.hysteresis = 1.0;
+  EXPECT_FALSE(o.IsValid());
+}
+
 TEST(Segmentation, DarkPixelsAreBackgroundForTheColourIndex) {
   cv::Mat img(10, 10, CV_8UC3, cv::Scalar(1, 3, 1));  // almost black, greenish by ratio
   const std::vector<float> v = ColourIndex(img, "exg", 0.04);
