@@ -7,7 +7,7 @@ For each way of choosing --cal calibration plants among the given plants (the ot
 `plantnerf -q coverage --cal-plants <cal> --plants <test> -o OUT_DIR/splitNN.json` (default
 `--calibrate-on plant`; the plants need plant flags: residuals.bin v3, or v2 region labels) and
 prints a Markdown table of the strata coverage (mean, sd, range over the splits, and how many
-splits land within ±1.5 pp of the target). docs/plant_calibration_notes.md has its output.
+splits land within ±1.5 pp of the target). docs/results.md ("Calibration on plant rays") has its output.
 """
 import argparse
 import itertools
