@@ -92,7 +92,7 @@ TEST(TrainStageOptionsJson, BadValuesNameTheFileTheKeyAndTheValue) {
   };
   const Case cases[] = {
       {"downscale", false, "two", "string"},
-      {"downscale", false, 0, "≥ 1"},
+      {"downscale", false, -1, "≥ 0"},  // 0 is automatic
       {"downscale", false, 1.5, "integer"},
       {"holdout_every", false, -1, "≥ 0"},
       {"max_frames", false, true, "integer"},
