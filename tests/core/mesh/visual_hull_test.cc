@@ -14,6 +14,7 @@
 #include "core/mesh/footprint.h"
 #include "core/util/rng.h"
 #include "tests/core/mesh/analytic_field.h"
+#include "tests/core/train/synthetic_scene.h"
 #include "tests/testing.h"
 
 namespace plantnerf::mesh {
@@ -26,14 +27,7 @@ constexpr double kDistance = 4;  // camera distance to the origin
 
 // A camera at `centre` looking at the origin, world +z up (OpenCV axes).
 Rigid3 LookAtOrigin(const Eigen::Vector3d& centre) {
-  const Eigen::Vector3d z = (-centre).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d r;
-  r.row(0) = x;
-  r.row(1) = y;
-  r.row(2) = z;
-  return Rigid3(Eigen::Quaterniond(r), -r * centre);
+  return train::scene::LookAt(centre, Eigen::Vector3d::Zero());
 }
 
 // `n` cameras on a horizontal ring of radius kDistance around the origin.
