@@ -114,7 +114,9 @@ int RunRender(const RenderArgs& args, const GlobalFlags& flags) {
     model::RayBatch rays;
     data.ViewRays(v, &rays);
     model::RenderResult r;
-    model::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
+    model::ModelView ray_model = view_model;
+    ray_model.background_per_ray = rays.background.empty() ? nullptr : rays.background.data();
+    model::RenderRays(ray_model, rays.origins.data(), rays.directions.data(), rays.size(),
                       DropoutMode::Off(), &r, &pool);
     const int w = view.camera.width, h = view.camera.height;
     Image rgb(w, h, 3), depth(w, h, 1), beta(w, h, 1);

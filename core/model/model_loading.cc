@@ -6,11 +6,13 @@ namespace plantnerf::model {
 namespace fs = std::filesystem;
 
 Json DataSectionJson(const fs::path& dataset, const TrainingDataOptions& options) {
-  return Json{{"dataset", fs::absolute(dataset).lexically_normal().string()},
-              {"downscale", options.downscale},
-              {"holdout_every", options.holdout_every},
-              {"max_frames", options.max_frames},
-              {"bounds_margin", options.bounds_margin}};
+  Json j{{"dataset", fs::absolute(dataset).lexically_normal().string()},
+         {"downscale", options.downscale},
+         {"holdout_every", options.holdout_every},
+         {"max_frames", options.max_frames},
+         {"bounds_margin", options.bounds_margin}};
+  if (options.background_image) j["background_image"] = true;  // older configs stay as they were
+  return j;
 }
 
 TrainingDataOptions DataOptionsFromJson(const Json& data, fs::path* dataset) {
@@ -21,6 +23,7 @@ TrainingDataOptions DataOptionsFromJson(const Json& data, fs::path* dataset) {
   o.holdout_every = JsonGetOr<int>(data, "holdout_every", 8, ctx, "an integer");
   o.max_frames = JsonGetOr<int>(data, "max_frames", 0, ctx, "an integer");
   o.bounds_margin = JsonGetOr<double>(data, "bounds_margin", 0.1, ctx, "a number");
+  o.background_image = JsonGetOr<bool>(data, "background_image", false, ctx, "true or false");
   return o;
 }
 

@@ -77,6 +77,7 @@ CompositeInput MakeCompositeInput(const ModelView& model, const RaySamples& samp
   in.t_start = samples.t_start.data();
   in.t_end = samples.t_end.data();
   for (int c = 0; c < 3; ++c) in.background[c] = model.background[c];
+  in.background_per_ray = model.background_per_ray;
   in.beta_min = model.beta_min;
   return in;
 }
@@ -127,10 +128,12 @@ void RenderRays(const ModelView& model, const float* origins_in_world,
     const int64_t m = std::min(chunk_rays, n - begin);
     const float* o = origins_in_world + 3 * begin;
     const float* d = directions_in_world + 3 * begin;
+    ModelView chunk = model;
+    if (chunk.background_per_ray != nullptr) chunk.background_per_ray += 3 * begin;
     if (hierarchical) {
       SampleStratified(o, d, m, model.box, model.sampling.coarse_samples, false, 0, &coarse, pool);
       ForwardSamples(model.coarse_field, coarse, DropoutMode::Off(), &field_out, coarse_ws.get());
-      CompositeForward(MakeCompositeInput(model, coarse, field_out), &ray_out, pool);
+      CompositeForward(MakeCompositeInput(chunk, coarse, field_out), &ray_out, pool);
       out->num_samples += coarse.NumSamples();
       SampleImportance(coarse, ray_out.weights.data(), model.sampling.fine_samples, false, 0,
                        &samples, pool);
@@ -138,7 +141,7 @@ void RenderRays(const ModelView& model, const float* origins_in_world,
       MarchRays(o, d, m, model.box, model.grid, march, 0, &samples, pool);
     }
     ForwardSamples(model.field, samples, dropout, &field_out, ws.get());
-    CompositeForward(MakeCompositeInput(model, samples, field_out), &ray_out, pool);
+    CompositeForward(MakeCompositeInput(chunk, samples, field_out), &ray_out, pool);
     out->num_samples += samples.NumSamples();
     std::copy(ray_out.rgb.begin(), ray_out.rgb.end(), out->rgb.begin() + 3 * begin);
     std::copy(ray_out.u_al.begin(), ray_out.u_al.end(), out->u_al.begin() + begin);

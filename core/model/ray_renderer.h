@@ -45,6 +45,9 @@ struct ModelView {
   SamplingOptions sampling;               // how to sample
   float beta_min = 1e-3f;                 // compositing floor of u_al (the field's β_min)
   float background[3] = {0, 0, 0};        // colour behind the scene
+  // Per-ray colours behind the scene (n×3, aligned with the rays of the call), overriding
+  // `background`; null: `background` for every ray. RenderRays offsets it per chunk.
+  const float* background_per_ray = nullptr;
 };
 
 // Per-ray render results.

@@ -1,6 +1,7 @@
 #include "core/model/training_data.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 
@@ -231,6 +232,7 @@ void TrainingData::Finish(const AlignedBox& bounds_in_world, const TrainingDataO
     for (uint16_t c : view.rgb) color_sum += c;
   }
   THROW_CHECK_LT(NumTrainRays(), int64_t{1} << 32);
+  if (options.background_image) BuildBackgroundImage();
   train_plant_pixels_.clear();
   for (size_t k = 0; k < train_views_.size(); ++k) {
     const std::vector<uint8_t>& mask = views_[train_views_[k]].mask;
@@ -292,11 +294,14 @@ void TrainingData::FillRay(const TrainingView& view, int64_t pixel, RayBatch* ou
     out->directions[3 * slot + k] = d[k];
     out->rgb[3 * slot + k] = view.rgb[3 * pixel + k] * (1.0f / 65535.0f);
   }
+  if (!background_image_.empty()) {
+    for (int k = 0; k < 3; ++k) out->background[3 * slot + k] = background_image_[3 * pixel + k];
+  }
 }
 
 void TrainingData::SampleTrainBatch(int64_t n, Rng* rng, RayBatch* out,
                                     double plant_fraction) const {
-  out->Resize(n);
+  SizeBatch(n, out);
   const uint32_t total = static_cast<uint32_t>(NumTrainRays());
   const uint32_t plant = static_cast<uint32_t>(train_plant_pixels_.size());
   const int64_t from_plant =
@@ -319,7 +324,7 @@ void TrainingData::FixedRays(bool heldout, int64_t n, uint64_t seed, RayBatch* o
   }
   const int64_t total = offsets.back();
   const int64_t count = std::min(n, total);
-  out->Resize(count);
+  SizeBatch(count, out);
   Rng rng(seed);
   for (int64_t i = 0; i < count; ++i) {
     // All pixels in order when there are few; otherwise a uniform draw.
@@ -333,8 +338,82 @@ void TrainingData::FixedRays(bool heldout, int64_t n, uint64_t seed, RayBatch* o
 void TrainingData::ViewRays(int view_index, RayBatch* out) const {
   const TrainingView& view = views_.at(view_index);
   const int64_t n = static_cast<int64_t>(view.camera.width) * view.camera.height;
-  out->Resize(n);
+  SizeBatch(n, out);
   for (int64_t p = 0; p < n; ++p) FillRay(view, p, out, p);
+}
+
+void TrainingData::SizeBatch(int64_t n, RayBatch* out) const {
+  out->Resize(n);
+  out->background.resize(background_image_.empty() ? 0 : static_cast<size_t>(3 * n));
+}
+
+void TrainingData::BuildBackgroundImage() {
+  background_image_.clear();
+  const int width = views_.front().camera.width, height = views_.front().camera.height;
+  const size_t pixels = static_cast<size_t>(width) * height;
+  std::vector<int> masked;
+  for (int v : train_views_) {
+    const TrainingView& view = views_[v];
+    if (view.camera.width != width || view.camera.height != height) return;
+    if (view.mask.size() == pixels) masked.push_back(v);
+  }
+  if (masked.size() < 3) return;
+  // Background = outside the mask grown by 2 px (plant edges and thin stems stay out).
+  std::vector<std::vector<uint8_t>> background(masked.size());
+  int64_t any = 0;
+  for (size_t k = 0; k < masked.size(); ++k) {
+    const std::vector<uint8_t>& mask = views_[masked[k]].mask;
+    std::vector<uint8_t>& bg = background[k];
+    bg.assign(pixels, 1);
+    for (int row = 0; row < height; ++row) {
+      for (int col = 0; col < width; ++col) {
+        if (!mask[static_cast<size_t>(row) * width + col]) continue;
+        for (int dr = -2; dr <= 2; ++dr) {
+          for (int dc = -2; dc <= 2; ++dc) {
+            const int r = row + dr, c = col + dc;
+            if (r >= 0 && r < height && c >= 0 && c < width) bg[static_cast<size_t>(r) * width + c] = 0;
+          }
+        }
+      }
+    }
+    any += std::count(bg.begin(), bg.end(), uint8_t{1});
+  }
+  if (any == 0) return;
+  // The fallback colour: the median of a sample of all background pixels.
+  std::array<std::vector<uint16_t>, 3> sample;
+  const size_t stride = std::max<size_t>(1, static_cast<size_t>(any) / 200000);
+  size_t seen = 0;
+  for (size_t k = 0; k < masked.size(); ++k) {
+    for (size_t p = 0; p < pixels; ++p) {
+      if (!background[k][p] || seen++ % stride != 0) continue;
+      for (int c = 0; c < 3; ++c) sample[c].push_back(views_[masked[k]].rgb[3 * p + c]);
+    }
+  }
+  float fallback[3];
+  for (int c = 0; c < 3; ++c) {
+    std::vector<uint16_t>& v = sample[c];
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    fallback[c] = v[v.size() / 2] * (1.0f / 65535.0f);
+  }
+  background_image_.resize(3 * pixels);
+  std::vector<uint16_t> values;
+  for (size_t p = 0; p < pixels; ++p) {
+    for (int c = 0; c < 3; ++c) {
+      values.clear();
+      for (size_t k = 0; k < masked.size(); ++k) {
+        if (background[k][p]) values.push_back(views_[masked[k]].rgb[3 * p + c]);
+      }
+      if (values.size() < 3) {
+        background_image_[3 * p + c] = fallback[c];
+        continue;
+      }
+      std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+      background_image_[3 * p + c] = values[values.size() / 2] * (1.0f / 65535.0f);
+    }
+  }
+  LogInfo("training data: background image from the masked-out pixels of {} training views "
+          "({}x{}, fallback {:.3f},{:.3f},{:.3f})",
+          masked.size(), width, height, fallback[0], fallback[1], fallback[2]);
 }
 
 Ray TrainingData::PixelWorldRay(int view_index, int col, int row) const {

@@ -31,6 +31,9 @@ struct TrainingDataOptions {
   int max_frames = 0;         // use at most this many frames, evenly spaced (0: all)
   double bounds_margin = 0.1; // the scene box is the dataset bounds grown by this fraction
   float background[3] = {0.0f, 0.0f, 0.0f};  // RGBA images are composited over this colour
+  // Build the background image (BackgroundImage) from the training views' masks, and give every
+  // ray the background colour of its pixel. Default false: one colour for every ray.
+  bool background_image = false;
 
   // Checks downscale ≥ 1, holdout_every ≥ 0, max_frames ≥ 0, margin in [0, 2], background in [0,1].
   bool IsValid(std::string* error) const;
@@ -61,6 +64,9 @@ struct RayBatch {
   std::vector<float> origins;     // n×3, world
   std::vector<float> directions;  // n×3, world, unit
   std::vector<float> rgb;         // n×3, targets in [0, 1]
+  // n×3 colours behind the scene, one per ray (its pixel's in the background image); empty when
+  // the data has no background image.
+  std::vector<float> background;
   // Number of rays.
   int64_t size() const { return static_cast<int64_t>(origins.size() / 3); }
   // Sizes every array for n rays.
@@ -112,6 +118,12 @@ class TrainingData {
   // views' plant pixels (when any view has a mask with plant), the rest uniformly over all
   // training pixels. plant_fraction 0 draws exactly as a uniform sampler does.
   void SampleTrainBatch(int64_t n, Rng* rng, RayBatch* out, double plant_fraction = 0.0) const;
+  // The background image: per pixel (all views share one image size), the median colour over the
+  // training views whose mask says background there (the mask grown by 2 px), or the median of
+  // all background pixels where fewer than 3 views see background. It holds what stays in place
+  // in the frame (a backdrop, letterbox bands, vignetting) and is empty unless
+  // options.background_image is set and at least 3 training views have masks with background.
+  const std::vector<float>& BackgroundImage() const { return background_image_; }
   // Number of plant pixels of the training views (0: no masks).
   int64_t NumTrainPlantRays() const { return static_cast<int64_t>(train_plant_pixels_.size()); }
   // A fixed subset of up to n rays of the training (heldout = false) or held-out views, drawn
@@ -133,12 +145,15 @@ class TrainingData {
  private:
   void Finish(const AlignedBox& bounds_in_world, const TrainingDataOptions& options);
   void FillRay(const TrainingView& view, int64_t pixel, RayBatch* out, int64_t slot) const;
+  void BuildBackgroundImage();
+  void SizeBatch(int64_t n, RayBatch* out) const;
 
   SceneBox box_;
   std::vector<TrainingView> views_;
   std::vector<int> train_views_;
   std::vector<int> heldout_views_;
   std::vector<int64_t> train_pixel_offsets_;  // prefix sums over train views (size + 1)
+  std::vector<float> background_image_;       // height × width × 3, or empty
   std::vector<uint32_t> train_plant_pixels_;  // indices (as in train_pixel_offsets_) of plant pixels
   double hit_fraction_ = 0;
   double mean_color_ = 0;

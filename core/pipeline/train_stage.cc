@@ -327,10 +327,13 @@ PreparedTraining PrepareTraining(const fs::path& project, const TrainStageOption
   }
   LogInfo("loading {} frames from {} (downscale {})", dataset.frames.size(),
           prepared.paths.dataset.string(), data_options.downscale);
-  prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));
   Json overrides = options.Overrides(num_threads);
   const bool preset_sets_background =
       preset.contains("training") && preset["training"].is_object() && preset["training"].contains("background");
+  // Neither the user nor the preset chose one colour: with masks, each pixel's own background
+  // (the median of the masked-out training pixels there) is behind the scene.
+  data_options.background_image = !overrides.contains("background") && !preset_sets_background;
+  prepared.data = std::make_unique<model::TrainingData>(model::TrainingData::FromDataset(dataset, data_options));
   if (!overrides.contains("background") && !preset_sets_background) {
     // Neither the user nor the preset chose: the colour behind the plant in these images.
     const model::BackgroundEstimate background = model::EstimateBackground(*prepared.data);

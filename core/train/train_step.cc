@@ -87,7 +87,8 @@ double TrainStep::RunStage(Field* field, const RaySamples& samples, const float*
 
 StepResult TrainStep::Run(const float* origins_in_world, const float* directions_in_world,
                           const float* target_rgb, int64_t n, const StepLoss& loss,
-                          uint64_t step_seed, ThreadPool* pool) {
+                          uint64_t step_seed, ThreadPool* pool, const float* background_per_ray) {
+  model_.background_per_ray = background_per_ray;  // this step's rays only
   StepResult result;
   if (model_.sampling.Hierarchical()) {
     SampleStratified(origins_in_world, directions_in_world, n, model_.box,

@@ -40,9 +40,11 @@ class TrainStep {
   // Forward + backward of one batch: ACCUMULATES parameter gradients into the field(s) (the
   // caller zeroes them and runs the optimiser). Sampling jitter and dropout masks come from
   // `step_seed`. When the result is not finite the field's gradients must be discarded.
+  // `background_per_ray` (n×3, or null for the model's one colour) is what each ray sees
+  // behind the scene.
   StepResult Run(const float* origins_in_world, const float* directions_in_world,
                  const float* target_rgb, int64_t n, const StepLoss& loss, uint64_t step_seed,
-                 ThreadPool* pool);
+                 ThreadPool* pool, const float* background_per_ray = nullptr);
 
   // Mean samples per ray of the last step.
   double SamplesPerRay() const { return samples_per_ray_; }

@@ -247,7 +247,9 @@ double Trainer::EvaluatePsnr(bool heldout, int64_t n) {
   data_->FixedRays(heldout, n, DeriveSeed(options_.seed, heldout ? 9001 : 9002), &rays);
   if (rays.size() == 0) return kNaN;
   model::RenderResult result;
-  model::RenderRays(View(), rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
+  model::ModelView view = View();
+  view.background_per_ray = rays.background.empty() ? nullptr : rays.background.data();
+  model::RenderRays(view, rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
              &result, pool_.get());
   double sq = 0;
   for (size_t i = 0; i < rays.rgb.size(); ++i) {

@@ -107,7 +107,7 @@ TrainSummary Trainer::Run() {
     const StepResult result =
         step_runner_->Run(batch.origins.data(), batch.directions.data(), batch.rgb.data(),
                           batch.size(), loss, DeriveSeed(options_.seed, static_cast<uint64_t>(step_)),
-                          pool_.get());
+                          pool_.get(), batch.background.empty() ? nullptr : batch.background.data());
     if (!result.finite) {
       if (!roll_back("non-finite loss or gradient")) {
         termination = Termination::kDiverged;

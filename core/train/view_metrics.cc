@@ -36,8 +36,10 @@ std::vector<ViewMetrics> EvaluateViews(const model::ModelView& model, const mode
     // Hierarchical (paper) models keep 192 samples × ~2.5k activations per ray: small chunks
     // (8192 rays would hold ~16 GB of activations).
     const int64_t chunk_rays = model.sampling.Hierarchical() ? 512 : 8192;
-    model::RenderRays(model, rays.origins.data(), rays.directions.data(), rays.size(), DropoutMode::Off(),
-               &r, pool, chunk_rays);
+    model::ModelView view_model = model;
+    view_model.background_per_ray = rays.background.empty() ? nullptr : rays.background.data();
+    model::RenderRays(view_model, rays.origins.data(), rays.directions.data(), rays.size(),
+                      DropoutMode::Off(), &r, pool, chunk_rays);
     ViewMetrics m;
     m.view = v;
     m.name = view.name;

@@ -118,7 +118,9 @@ MapsSummary WriteUncertaintyMaps(const model::LoadedModel& model, const model::T
     model::RayBatch rays;
     data.ViewRays(v, &rays);
     UncertaintyRays u;
-    const McDropoutSummary mc = RenderUncertainty(view_model, rays.origins.data(),
+    model::ModelView ray_model = view_model;
+    ray_model.background_per_ray = rays.background.empty() ? nullptr : rays.background.data();
+    const McDropoutSummary mc = RenderUncertainty(ray_model, rays.origins.data(),
                                                   rays.directions.data(), rays.size(), options.mc,
                                                   &u, pool);
     summary.shared_encoding = mc.shared_encoding;

@@ -123,8 +123,10 @@ class SharedEncodingRenderer {
     THROW_CHECK(evaluator_ != nullptr);
   }
 
-  // Marches and encodes a tile of m rays (once for all passes).
-  int64_t PrepareTile(const float* o, const float* d, int64_t m) {
+  // Marches and encodes a tile of m rays (once for all passes); `background` (m×3 or null) is
+  // what the tile's rays see behind the scene.
+  int64_t PrepareTile(const float* o, const float* d, int64_t m, const float* background) {
+    model_.background_per_ray = background;
     MarchOptions march = model_.sampling.march;
     march.jitter = false;
     MarchRays(o, d, m, model_.box, model_.grid, march, 0, &samples_, pool_);
@@ -176,8 +178,10 @@ McDropoutSummary RenderUncertainty(const model::ModelView& model, const float* o
     const int64_t m = std::min(options.tile_rays, n - begin);
     const float* o = origins_in_world + 3 * begin;
     const float* d = directions_in_world + 3 * begin;
+    model::ModelView tile_model = model;
+    if (tile_model.background_per_ray != nullptr) tile_model.background_per_ray += 3 * begin;
     acc.Reset(m);
-    if (shared) summary.samples += shared->PrepareTile(o, d, m);
+    if (shared) summary.samples += shared->PrepareTile(o, d, m, tile_model.background_per_ray);
     for (int k = 0; k < options.passes; ++k) {
       const DropoutMode mode = DropoutMode::FixedPass(DeriveSeed(options.seed, k));
       if (shared) {
@@ -185,7 +189,7 @@ McDropoutSummary RenderUncertainty(const model::ModelView& model, const float* o
         acc.Add(ray_out.rgb.data(), ray_out.u_al.data(), ray_out.depth.data(),
                 ray_out.opacity.data(), m);
       } else {
-        model::RenderRays(model, o, d, m, mode, &result, pool, m);
+        model::RenderRays(tile_model, o, d, m, mode, &result, pool, m);
         if (k == 0) summary.samples += result.num_samples;
         acc.Add(result.rgb.data(), result.u_al.data(), result.depth.data(), result.opacity.data(),
                 m);

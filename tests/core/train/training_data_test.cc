@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <utility>
+
 #include "core/util/check.h"
 #include "tests/core/train/synthetic_scene.h"
 #include "tests/testing.h"
@@ -88,6 +91,44 @@ TEST(TrainingData, PlantRaysTakeTheirShareOfTheBatch) {
   data.SampleTrainBatch(64, &r2, &b, 0.0);
   EXPECT_EQ(a.origins, b.origins);
   EXPECT_EQ(a.directions, b.directions);
+}
+
+TEST(TrainingData, BackgroundImageIsThePerPixelMedianOfTheMaskedOutPixels) {
+  // 9 views of 16×16 (7 train); the plant mask covers the top-left 4×4 block of each view.
+  std::vector<model::ViewInput> views = scene::MakeSphereViews(9, 16);
+  for (model::ViewInput& v : views) {
+    v.mask.assign(16 * 16, 0);
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < 4; ++col) v.mask[row * 16 + col] = 1;
+    }
+  }
+  model::TrainingDataOptions o;
+  EXPECT_TRUE(model::TrainingData::FromImages(views, scene::SphereBounds(), o).BackgroundImage().empty());
+  o.background_image = true;
+  const model::TrainingData data = model::TrainingData::FromImages(views, scene::SphereBounds(), o);
+  const std::vector<float>& image = data.BackgroundImage();
+  ASSERT_EQ(image.size(), 16u * 16u * 3u);
+  // A pixel far from the mask: the median over the 7 training views of their colour there.
+  for (const auto [col, row] : {std::pair{12, 12}, std::pair{15, 0}, std::pair{0, 15}}) {
+    for (int c = 0; c < 3; ++c) {
+      std::vector<float> values;
+      for (int v : data.train_views()) values.push_back(data.views()[v].Color(col, row, c));
+      std::nth_element(values.begin(), values.begin() + 3, values.end());
+      EXPECT_NEAR(image[3 * (row * 16 + col) + c], values[3], 1e-6) << col << "," << row;
+    }
+  }
+  // Inside the grown mask every view is plant: the fallback (median of all background pixels),
+  // the same colour everywhere there.
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(image[c], image[3 * (5 * 16 + 5) + c]);
+  // Every batch carries each ray's pixel colour of the image.
+  model::RayBatch all;
+  data.ViewRays(2, &all);
+  ASSERT_EQ(all.background.size(), all.rgb.size());
+  EXPECT_EQ(all.background[3 * (12 * 16 + 12) + 1], image[3 * (12 * 16 + 12) + 1]);
+  model::RayBatch batch;
+  Rng rng(4);
+  data.SampleTrainBatch(50, &rng, &batch);
+  EXPECT_EQ(batch.background.size(), 150u);
 }
 
 TEST(TrainingData, DownscaleHalvesTheImages) {
