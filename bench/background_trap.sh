@@ -2,7 +2,7 @@
 # No background trap: a synth rosette on white, black and grey backdrops, trained with no
 # background option (the colour comes from the image borders), with the right --background and
 # with the old default (black). Prints held-out PSNR and samples per ray for each run.
-#   bench/background_trap.sh [WORK_DIR]      (env: PLANTNERF, W, H, IT)
+#   bench/background_trap.sh [WORK_DIR]      (env: PLANTNERF, W, H, IT, MODES="default right black")
 set -euo pipefail
 B=${PLANTNERF:-$(cd "$(dirname "$0")/.." && pwd)/build/bin/plantnerf}
 WORK=${1:-/tmp/background_trap}
@@ -11,7 +11,7 @@ mkdir -p "$WORK" && cd "$WORK"
 for bg in 1,1,1 0,0,0 0.5,0.5,0.5; do
   d=bg_${bg//,/_}
   [ -d "$d" ] || "$B" synth -o "$d" --frames 60 --width "$W" --height "$H" --background "$bg" --no-video --quiet
-  for mode in default right black; do
+  for mode in ${MODES:-default right black}; do
     extra=()
     [ "$mode" = right ] && extra=(--background "$bg")
     [ "$mode" = black ] && extra=(--background 0,0,0)

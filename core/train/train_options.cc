@@ -100,7 +100,8 @@ OptionTable<TrainOptions> MakeTable() {
            },
            "each channel must lie in [0, 1]"},
           "colour behind the scene, r,g,b in [0, 1]")
-      .Add("plant_ray_fraction", &T::plant_ray_fraction, r::InHalfOpenRange(0.0, 1.0),
+      .Add("plant_ray_fraction", &T::plant_ray_fraction,
+           {[](double v) { return v >= 0.0 && v < 1.0; }, "must lie in [0, 1)"},
            "share of each batch drawn from plant pixels (masks); the rest uniform",
            "--plant-ray-fraction")
       .WrittenWhenSet()

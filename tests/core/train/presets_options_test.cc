@@ -32,6 +32,21 @@ TEST(TrainOptions, InvalidValuesNameTheField) {
   EXPECT_FALSE(o.IsValid(&error));
 }
 
+TEST(TrainOptions, PlantRayFractionTakesZeroAndRefusesOne) {
+  TrainOptions o;
+  std::string error;
+  o.plant_ray_fraction = 0.0;  // uniform sampling
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.plant_ray_fraction = 0.99;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  for (double bad : {1.0, -0.1}) {
+    o.plant_ray_fraction = bad;
+    EXPECT_FALSE(o.IsValid(&error)) << bad;
+    EXPECT_NE(error.find("plant_ray_fraction"), std::string::npos) << error;
+    EXPECT_NE(error.find("[0, 1)"), std::string::npos) << error;
+  }
+}
+
 TEST(TrainOptions, DistortionWeightIsDelayedThenRamped) {
   TrainOptions o;
   o.lambda_distortion = 0.01;
